@@ -138,6 +138,7 @@ def verify_certificate(obj: dict) -> Verdict:
 
 
 def write_certificate(path: str | Path, obj: dict) -> None:
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     Path(path).write_text(json.dumps(obj, indent=2) + "\n", encoding="utf-8")
 
 

@@ -1,0 +1,108 @@
+"""Synthesis + exact recheck: the paper's cases and observer problems feasible by construction."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from certificates import read_certificate, verify_certificate
+from workbench import certify, load_system, verify
+from workbench.strategies import infeasible_observer_problems, observer_problems
+
+pytestmark = pytest.mark.synthesis
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def _cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "workbench.cli", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd)
+
+
+@pytest.mark.example1
+def test_example1_basic_is_infeasible_exactly(tmp_path):
+    out = tmp_path / "c.json"
+    r = _cli("certify", EXAMPLES / "example1.toml", "--design", "observer-basic", "-o", out, "--json")
+    assert r.returncode == 1, r.stderr
+    assert json.loads(r.stdout)["status"] == "infeasible"
+    data = read_certificate(out)
+    assert data["status"] == "infeasible" and "dual" in data
+    assert verify_certificate(data).holds
+    assert _cli("verify", out).returncode == 0
+
+
+@pytest.mark.example1
+def test_example1_extended_is_certified(tmp_path):
+    out = tmp_path / "c.json"
+    r = _cli("certify", EXAMPLES / "example1.toml", "--design", "observer-extended", "-o", out)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert _cli("verify", out, "--json").returncode == 0
+
+
+def test_section6_basic_is_certified(tmp_path):
+    out = tmp_path / "c.json"
+    r = _cli("certify", EXAMPLES / "section6.toml", "--design", "observer-basic", "-o", out, "--json")
+    assert r.returncode == 0, r.stderr
+    obj = json.loads(r.stdout)
+    assert obj["status"] == "verified" and all(c["holds"] for c in obj["claims"])
+
+
+def test_verify_names_the_false_claim(tmp_path):
+    data = json.loads((EXAMPLES / "section6.paper-witness.cert.json").read_text())
+    data["witness"]["P"] = [["1", "0"], ["0", "-1"]]
+    f = tmp_path / "bad.json"
+    f.write_text(json.dumps(data))
+    r = _cli("verify", f, "--json")
+    assert r.returncode == 1
+    assert "P positive definite" in json.loads(r.stdout)["failed"]
+
+
+@pytest.mark.parametrize("content", ["{", '{"format": "x"}', "[]", ""])
+def test_verify_bad_file_is_exit_2_one_line(tmp_path, content):
+    f = tmp_path / "bad.json"
+    f.write_text(content)
+    r = _cli("verify", f)
+    assert r.returncode == 2
+    assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr and str(f) in r.stderr
+
+
+def test_certify_bad_system_is_exit_2_and_writes_nothing(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('[matrices]\nA = [["__import__(\'os\').system(\'echo hi\')"]]\nG=[[1]]\nH=[[1]]\nC=[[1]]\n')
+    r = _cli("certify", f, "--design", "observer-basic", cwd=tmp_path)
+    assert r.returncode == 2 and "matrices.A" in r.stderr and "Traceback" not in r.stderr
+    assert "hi" not in r.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
+
+
+def test_default_output_never_overwrites(tmp_path):
+    existing = tmp_path / "section6.observer-basic.cert.json"
+    existing.write_text("mine")
+    r = _cli("certify", EXAMPLES / "section6.toml", "--design", "observer-basic", cwd=tmp_path)
+    assert r.returncode == 0
+    assert existing.read_text() == "mine"
+    assert (tmp_path / "section6.observer-basic.cert-1.json").exists()
+
+
+@settings(suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(observer_problems(min_dim=1, max_dim=8, extended=False, max_scale_exponent=2))
+def test_feasible_basic_problems_always_certify(problem):
+    cert = certify(problem.system, "observer-basic")
+    assert cert.status == "verified", (cert.provenance, [c.name for c in cert.verdict.failed] if cert.verdict else None)
+    assert verify(cert).holds
+
+
+@settings(suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(observer_problems(min_dim=1, max_dim=8, extended=True, max_scale_exponent=2))
+def test_feasible_extended_problems_always_certify(problem):
+    cert = certify(problem.system, "observer-extended")
+    assert cert.status == "verified", (cert.provenance, [c.name for c in cert.verdict.failed] if cert.verdict else None)
+
+
+@given(infeasible_observer_problems(min_dim=2, max_dim=5))
+def test_negative_control_infeasible_problems_never_verify(system):
+    """H G not symmetric: no basic observer exists, and the pipeline must prove it exactly."""
+    cert = certify(system, "observer-basic")
+    assert cert.status == "infeasible" and cert.verdict.holds
+    assert cert.provenance["infeasibility"].startswith("equality")

@@ -1,0 +1,74 @@
+"""System files: exact reading and one clear error per bad input."""
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from workbench import InputError, load_system, system_from_arrays, system_from_statespace
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+GOOD = """name = "t"
+form = "lcs"
+[matrices]
+A = [["0.1", 0.1], [3, "2/7"]]
+G = [[-1], [1]]
+H = [[-1, 1]]
+C = [[2, 2]]
+"""
+
+
+def test_decimals_are_exact(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text(GOOD)
+    s = load_system(f)
+    from certificates import exact
+    assert exact.rows_of(s.A) == [[Fraction(1, 10), Fraction(1, 10)], [Fraction(3), Fraction(2, 7)]]
+
+
+@pytest.mark.parametrize("name", ["section6.toml", "example1.toml", "diode_circuit.toml", "relay_oscillator.json"])
+def test_examples_load(name):
+    s = load_system(EXAMPLES / name)
+    assert s.n >= 2 and s.l >= 1
+
+
+@pytest.mark.parametrize("edit, key", [
+    (lambda t: t.replace('["0.1", 0.1]', '["__import__(\'os\')", 0.1]'), "matrices.A"),
+    (lambda t: t.replace('["0.1", 0.1]', '[nan, 0.1]'), "matrices.A"),
+    (lambda t: t.replace('["0.1", 0.1]', '[inf, 0.1]'), "matrices.A"),
+    (lambda t: t.replace('H = [[-1, 1]]', 'H = [[-1, 1, 3]]'), "matrices.H"),
+    (lambda t: t.replace('G = [[-1], [1]]', 'G = [[-1], [1], [2]]'), "matrices.G"),
+    (lambda t: t.replace('G = [[-1], [1]]', 'G = [[0], [0]]'), "matrices.G"),
+    (lambda t: t.replace('C = [[2, 2]]', ''), "matrices.C"),
+    (lambda t: t.replace('form = "lcs"', 'form = "xyz"'), "form"),
+    (lambda t: t + "[initail]\nx0 = [1, 2]\n", "initail"),
+    (lambda t: t + "[initial]\nx0 = [1, 2, 3]\n", "initial.x0"),
+    (lambda t: t.replace("[matrices]", "[matrices\n"), None),
+])
+def test_bad_input_names_the_key(tmp_path, edit, key):
+    f = tmp_path / "s.toml"
+    f.write_text(edit(GOOD))
+    with pytest.raises(InputError) as info:
+        load_system(f)
+    msg = str(info.value)
+    assert str(f) in msg and "\n" not in msg
+    if key:
+        assert key in msg
+
+
+def test_malformed_json(tmp_path):
+    f = tmp_path / "s.json"
+    f.write_text('{"matrices": {"A": [[1]]')
+    with pytest.raises(InputError, match="malformed JSON"):
+        load_system(f)
+
+
+def test_from_arrays_and_statespace_agree():
+    control = pytest.importorskip("control")
+    A = np.array([[0.1, 0.1], [0.3, 0.1]]); B = np.array([[1.0], [2.0]]); C = np.array([[2.0, 2.0]])
+    G = [[-1], [1]]; H = [[-1, 1]]
+    s1 = system_from_arrays(A, G, H, C, B=B)
+    s2 = system_from_statespace(control.ss(A, B, C, 0), G, H)
+    from certificates import exact
+    assert exact.rows_of(s1.A) == exact.rows_of(s2.A) == [[Fraction(1, 10), Fraction(1, 10)],
+                                                          [Fraction(3, 10), Fraction(1, 10)]]

@@ -1,0 +1,168 @@
+"""The ``workbench`` command line (contract: ``../shared/contract.md``).
+
+Exit codes: 0 success / claim holds; 1 no certificate or a claim is false; 2 bad input
+(one line on stderr naming file, key and problem, never a traceback).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from certificates import CertificateFormatError, RationalParseError
+
+from .errors import InputError, WorkbenchError
+
+__all__ = ["main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2 (argparse's own convention too)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _console():
+    from rich.console import Console
+    return Console(highlight=False, soft_wrap=True)
+
+
+def _free_path(path: Path) -> Path:
+    """``path``, or ``path`` with -1, -2, ... so that no existing file is overwritten."""
+    if not path.exists():
+        return path
+    for i in range(1, 10_000):
+        cand = path.with_name(f"{path.stem}-{i}{path.suffix}")
+        if not cand.exists():
+            return cand
+    raise InputError("no free file name", file=str(path))
+
+
+def _claims_table(title: str, claims, margins: dict | None = None):
+    from rich.table import Table
+    table = Table(title=title, show_lines=False)
+    table.add_column("claim")
+    table.add_column("holds", justify="center")
+    for c in claims:
+        table.add_row(c.name, "[green]yes[/green]" if c.holds else "[red]NO[/red]")
+    if margins:
+        for k, v in margins.items():
+            table.add_row(f"{k} = {v}", f"~{float(v):.6g}")
+    return table
+
+
+def cmd_certify(args) -> int:
+    from certificates import format_rational
+    from .certify import certify
+    from .systems import load_system
+
+    system = load_system(args.system)
+    cert = certify(system, args.design)
+    out = Path(args.output) if args.output else _free_path(Path(f"{Path(args.system).stem}.{args.design}.cert.json"))
+    cert.save(out)
+    ok = cert.verified
+    if args.json:
+        obj = {"status": cert.status, "design": cert.design, "system": str(args.system), "certificate": str(out),
+               "claims": [c.to_json() for c in (cert.verdict.claims if cert.verdict else [])],
+               "margins": {k: format_rational(v) for k, v in cert.margins.items()},
+               "margins_float": {k: float(v) for k, v in cert.margins.items()},
+               "provenance": cert.provenance}
+        if cert.witness:
+            obj["gains"] = {k: [[format_rational(x) for x in r] for r in cert.exact(k)] for k in ("L", "K")}
+        print(json.dumps(obj))
+    else:
+        con = _console()
+        con.print(f"{system.summary()}  design={cert.design}")
+        if cert.verdict is not None:
+            con.print(_claims_table(f"kernel verdict: {cert.status}", cert.verdict.claims, cert.margins))
+        else:
+            con.print(f"status: {cert.status} (no exact certificate of either kind was found)")
+        if cert.witness:
+            con.print(f"L = {cert.L.tolist()}   K = {cert.K.tolist()}")
+        if cert.margins.get("decay_rate_lower") is not None:
+            con.print(f"error decay rate >= {cert.margins['decay_rate_lower']} "
+                      f"(~{float(cert.margins['decay_rate_lower']):.6g}) in (36)/(50)")
+        con.print(f"wrote {out}")
+    return 0 if (ok and cert.status == "verified") else 1
+
+
+def cmd_verify(args) -> int:
+    from certificates import read_certificate, verify_certificate
+
+    try:
+        data = read_certificate(args.certificate)
+        verdict = verify_certificate(data)
+    except CertificateFormatError as exc:
+        raise InputError(str(exc), file=args.certificate) from None
+    if args.json:
+        print(json.dumps({"status": "verified" if verdict.holds else "refuted",
+                          "certificate_status": data.get("status"), "design": data.get("design"),
+                          "claims": [c.to_json() for c in verdict.claims],
+                          "failed": [c.name for c in verdict.failed]}))
+    else:
+        con = _console()
+        con.print(_claims_table(f"{args.certificate}: {data.get('design')} ({data.get('status')})", verdict.claims))
+        if verdict.holds:
+            con.print("every claim holds exactly")
+        else:
+            con.print("FALSE: " + "; ".join(c.name for c in verdict.failed))
+    return 0 if verdict.holds else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .certify import DESIGNS
+
+    p = _Parser(prog="workbench", description="Observers and certainty-equivalence control for "
+                "set-valued Lur'e systems (Brogliato & Heemels), with exact certificates.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    c = sub.add_parser("certify", help="synthesize and exactly verify a certificate")
+    c.add_argument("system")
+    c.add_argument("--design", required=True, choices=DESIGNS)
+    c.add_argument("-o", "--output")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(func=cmd_certify)
+    v = sub.add_parser("verify", help="recheck a certificate file exactly")
+    v.add_argument("certificate")
+    v.add_argument("--json", action="store_true")
+    v.set_defaults(func=cmd_verify)
+    _extra_commands(sub)
+    return p
+
+
+def _extra_commands(sub) -> None:
+    """simulate / theorem / repro live in their own modules (registered when present)."""
+    for modname in ("workbench.cli_simulate", "workbench.cli_theorem", "paper_repro.cli"):
+        try:
+            mod = __import__(modname, fromlist=["register"])
+        except ModuleNotFoundError as exc:
+            if exc.name == modname:
+                continue
+            raise
+        mod.register(sub)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (InputError, CertificateFormatError, RationalParseError) as exc:
+        print(f"workbench {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except WorkbenchError as exc:
+        print(f"workbench {args.command}: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("workbench: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # an internal error still gets one line, not a traceback
+        if os.environ.get("WORKBENCH_DEBUG"):
+            raise
+        print(f"workbench {args.command}: internal error: {type(exc).__name__}: {exc} "
+              "(set WORKBENCH_DEBUG=1 for the traceback)", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,160 @@
+"""The one module that talks to cvxpy (and through it to Clarabel or SCS).
+
+Nothing here is trusted: it proposes floating-point candidates that
+:mod:`workbench.certify` rounds, projects and hands to the kernel.
+
+Solver statuses are mapped into a small vocabulary (cvxpy style):
+``optimal``, ``optimal-inaccurate``, ``infeasible``, ``error`` (anything else).
+
+Primal, LMI (30) homogenized.  The equality G^T P + K C = H fixes the scale of P, so a
+normalization such as trace(P) <= n can cut off every solution.  We solve instead, in
+(P, Z = P L, K, s, t),
+
+    maximize t  s.t.  P - t I >= 0,  Q - t I >= 0,  G^T P + K C = s H,  trace P = 1,  s >= t,
+    Q = -A^T P - P A + C^T Z^T + Z C,
+
+which is scale free: (30) is feasible iff the optimum t* > 0, and then (P, Z, K)/s solves (30).
+Data are first scaled to unit spectral norm (A, G, H, C separately), an exact change of variables.
+
+Dual (theorem of alternatives, see :mod:`certificates.checks`): W1, W2 >= 0, Y with
+W1 = A W2 + W2 A^T + (G Y + Y^T G^T)/2, W2 C^T = 0, (K free) Y C^T = 0,
+trace(W1 + W2) = 1, minimizing <Y, H>.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["LmiResult", "DualResult", "solve_observer_lmi", "solve_observer_dual", "map_status"]
+
+_STATUS = {
+    "optimal": "optimal",
+    "optimal_inaccurate": "optimal-inaccurate",
+    "infeasible": "infeasible",
+    "infeasible_inaccurate": "infeasible",
+}
+
+
+def map_status(cvxpy_status: str | None) -> str:
+    """cvxpy's status -> our vocabulary; unknown (unbounded, user_limit, None, ...) is ``error``."""
+    return _STATUS.get(cvxpy_status or "", "error")
+
+
+@dataclass
+class LmiResult:
+    status: str          # our vocabulary
+    margin: float        # t* of the homogenized problem (> 0 means (30) looks feasible)
+    P: np.ndarray | None = None
+    L: np.ndarray | None = None
+    K: np.ndarray | None = None
+    solver: str = ""
+
+
+@dataclass
+class DualResult:
+    status: str
+    value: float         # <Y, H> at the optimum (<= 0 suggests infeasibility of (30))
+    W1: np.ndarray | None = None
+    W2: np.ndarray | None = None
+    Y: np.ndarray | None = None
+    solver: str = ""
+
+
+def _norm(x: np.ndarray) -> float:
+    v = float(np.linalg.norm(x, 2)) if x.size else 0.0
+    return v if v > 0 else 1.0
+
+
+def _solve(problem, solvers: tuple[str, ...]) -> tuple[str, str]:
+    import cvxpy as cp
+
+    last = "error"
+    for name in solvers:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                if name == "SCS":
+                    problem.solve(solver=cp.SCS, eps=1e-9, max_iters=200_000)
+                else:
+                    problem.solve(solver=getattr(cp, name))
+        except Exception:  # a solver crash is not evidence of anything
+            last = "error"
+            continue
+        last = map_status(problem.status)
+        if last in ("optimal", "infeasible"):
+            return last, name
+    return last, solvers[-1]
+
+
+def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS")) -> LmiResult:
+    """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin."""
+    import cvxpy as cp
+
+    A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
+    n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
+    # diagonal similarity x = D x' (exact for (30): P' = D P D, L' = D^{-1} L, K unchanged)
+    d = _balancing(A)
+    A, G, H, C = A * (1 / d)[:, None] * d[None, :], G / d[:, None], H * d[None, :], C * d[None, :]
+    na, ng, nh, nc = _norm(A), _norm(G), _norm(H), _norm(C)
+    As, Gs, Hs, Cs = A / na, G / ng, H / nh, C / nc
+    P = cp.Variable((n, n), symmetric=True)
+    Z = cp.Variable((n, p))
+    t = cp.Variable()
+    s = cp.Variable()
+    K = cp.Variable((l_dim, p)) if extended else None
+    Qx = -(As.T @ P + P @ As) + Cs.T @ Z.T + Z @ Cs
+    Q = (Qx + Qx.T) / 2
+    eq = Gs.T @ P + (K @ Cs if extended else 0) == s * Hs
+    cons = [P - t * np.eye(n) >> 0, Q - t * np.eye(n) >> 0, eq, cp.trace(P) == 1, s >= t, t <= 1]
+    prob = cp.Problem(cp.Maximize(t), cons)
+    status, solver = _solve(prob, solvers)
+    if status not in ("optimal", "optimal-inaccurate") or t.value is None:
+        return LmiResult(status=status, margin=float("nan"), solver=solver)
+    tv, sv = float(t.value), float(s.value)
+    if tv <= 0 or sv <= 0:
+        return LmiResult(status=status, margin=tv, solver=solver)
+    # undo the homogenization (divide by s) and the scaling of the data
+    scale = sv * ng / nh                      # G^T P + K C = H in the original data
+    Pv = P.value / scale
+    Zv = Z.value * (na / nc) / scale
+    Kv = (K.value * ng / nc / scale) if extended else np.zeros((l_dim, p))
+    Pv = (Pv + Pv.T) / 2
+    Lv = np.linalg.solve(Pv, Zv)
+    Pv = Pv / d[:, None] / d[None, :]        # back to the original coordinates
+    Lv = Lv * d[:, None]
+    return LmiResult(status=status, margin=tv, P=(Pv + Pv.T) / 2, L=Lv, K=Kv, solver=solver)
+
+
+def _balancing(A: np.ndarray) -> np.ndarray:
+    """Diagonal scaling d (powers of 2) with diag(d)^{-1} A diag(d) balanced (LAPACK gebal)."""
+    from scipy.linalg import matrix_balance
+
+    if A.shape[0] == 1 or not np.any(A - np.diag(np.diag(A))):
+        return np.ones(A.shape[0])
+    _, (scale, _perm) = matrix_balance(A, permute=False, separate=True)
+    return np.asarray(scale, dtype=float)
+
+
+def solve_observer_dual(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS")) -> DualResult:
+    """The alternative of (30): multipliers proving infeasibility when <Y, H> <= 0 is reached."""
+    import cvxpy as cp
+
+    A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
+    n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
+    W1 = cp.Variable((n, n), symmetric=True)
+    W2 = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((l_dim, n))
+    GY = G @ Y
+    cons = [W1 >> 0, W2 >> 0, W1 == A @ W2 + W2 @ A.T + (GY + GY.T) / 2,
+            W2 @ C.T == 0, cp.trace(W1) + cp.trace(W2) == 1]
+    if extended:
+        cons.append(Y @ C.T == 0)
+    cons.append(cp.norm(Y, "fro") <= 1e3)   # keep the problem bounded when <Y, H> can be pushed down
+    prob = cp.Problem(cp.Minimize(cp.sum(cp.multiply(Y, H))), cons)
+    status, solver = _solve(prob, solvers)
+    if status not in ("optimal", "optimal-inaccurate") or Y.value is None:
+        return DualResult(status=status, value=float("nan"), solver=solver)
+    return DualResult(status=status, value=float(prob.value), W1=W1.value, W2=W2.value, Y=Y.value,
+                      solver=solver)

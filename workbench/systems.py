@@ -1,0 +1,251 @@
+"""System data: the plants of the paper, read exactly from TOML/JSON files or built from arrays.
+
+Forms (contract, "System files"):
+  * ``lcs``:  x' = A x + G w + B u,  z = H x + E u + F,  0 <= w _|_ z >= 0          (paper (21))
+  * ``lure``: x' = A x - G w + B u,  w in rho(H x - D w + E u)                     (paper (13), (41))
+Both forms share the triple (A, G, H) whose strict passivity (5) the designs of Section 4 need:
+for (21) the complementarity multiplier is w = -lambda with lambda in N(R_+^l; z) (paper (22)-(24)).
+
+Every number is read exactly (:func:`certificates.parse_rational`); a float in a file means the
+decimal written there, because the parsers are given ``parse_float=Decimal``.
+"""
+from __future__ import annotations
+
+import json
+import tomllib
+from dataclasses import dataclass, field
+from decimal import Decimal
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from certificates import exact
+from certificates.exact import MatrixShapeError
+from certificates.rationals import RationalParseError, parse_rational
+
+from .errors import InputError
+
+__all__ = ["System", "load_system", "system_from_arrays", "system_from_statespace", "FORMS"]
+
+FORMS = ("lcs", "lure")
+MATRIX_KEYS = ("A", "B", "C", "G", "H", "E", "F", "D")
+VECTOR_KEYS = ("F",)
+TOP_KEYS = ("name", "form", "description", "matrices", "initial", "mapping")
+
+
+@dataclass(frozen=True)
+class System:
+    """A Lur'e system or LCS with exact data.  Matrices are exact ``DomainMatrix`` over QQ;
+    :meth:`num` gives the float view used by the untrusted numerics."""
+
+    form: str
+    A: Any
+    G: Any
+    H: Any
+    C: Any
+    B: Any
+    E: Any
+    F: Any          # l x 1
+    D: Any | None = None
+    name: str = ""
+    x0: tuple[Fraction, ...] | None = None
+    xhat0: tuple[Fraction, ...] | None = None
+    mapping: Mapping[str, Any] = field(default_factory=dict)
+    source: str = ""
+
+    @property
+    def n(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def l(self) -> int:  # noqa: E743 - the paper's name for the multiplier dimension
+        return self.G.shape[1]
+
+    @property
+    def p(self) -> int:
+        return self.C.shape[0]
+
+    @property
+    def m(self) -> int:
+        return self.B.shape[1]
+
+    def num(self, key: str) -> np.ndarray:
+        """Float view of matrix ``key`` (the exact data stays the reference)."""
+        mat = getattr(self, key)
+        return np.array([[float(x) for x in row] for row in exact.rows_of(mat)], dtype=float)
+
+    def summary(self) -> str:
+        return f"{self.name or 'system'} ({self.form}, n={self.n}, l={self.l}, p={self.p}, m={self.m})"
+
+
+def _read_file(path: Path) -> dict:
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read ({exc.strerror})", file=str(path)) from None
+    suffix = path.suffix.lower()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError("not UTF-8 text", file=str(path)) from None
+    if suffix == ".json":
+        try:
+            return json.loads(text, parse_float=Decimal, parse_constant=_bad_constant)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})",
+                             file=str(path)) from None
+        except ValueError as exc:
+            raise InputError(str(exc), file=str(path)) from None
+    try:
+        return tomllib.loads(text, parse_float=Decimal)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"malformed TOML: {exc}", file=str(path)) from None
+
+
+def _bad_constant(name: str):
+    raise ValueError(f"{name} is not a finite number")
+
+
+def load_system(path: str | Path) -> System:
+    """Read a system file (TOML, or JSON by its ``.json`` suffix) exactly and validate it."""
+    path = Path(path)
+    data = _read_file(path)
+    if not isinstance(data, dict):
+        raise InputError("top level must be a table/object", file=str(path))
+    return _system_from_mapping(data, source=str(path))
+
+
+def _matrix(value: Any, key: str, src: str, vector: bool = False):
+    if vector and isinstance(value, list) and all(not isinstance(v, list) for v in value):
+        value = [[v] for v in value]
+    if not isinstance(value, list) or not value:
+        raise InputError("must be a non-empty list of rows", file=src, key=key)
+    if not all(isinstance(r, list) for r in value):
+        value = [value] if not vector else value  # a single row written flat, e.g. C = [2, 2]
+    try:
+        return exact.matrix(value)
+    except (RationalParseError, MatrixShapeError) as exc:
+        raise InputError(str(exc), file=src, key=key) from None
+
+
+def _vector(value: Any, key: str, src: str, length: int) -> tuple[Fraction, ...]:
+    if not isinstance(value, list):
+        raise InputError("must be a list of numbers", file=src, key=key)
+    if len(value) != length:
+        raise InputError(f"has {len(value)} entries, expected {length}", file=src, key=key)
+    out = []
+    for i, v in enumerate(value):
+        try:
+            out.append(parse_rational(v))
+        except RationalParseError as exc:
+            raise InputError(f"entry {i}: {exc}", file=src, key=key) from None
+    return tuple(out)
+
+
+def _system_from_mapping(data: Mapping[str, Any], source: str = "") -> System:
+    src = source or "<system>"
+    unknown_top = sorted(set(data) - set(TOP_KEYS))
+    if unknown_top:
+        raise InputError(f"unknown key (known: {', '.join(TOP_KEYS)})", file=src, key=unknown_top[0])
+    form = data.get("form", "lcs")
+    if form not in FORMS:
+        raise InputError(f"{form!r} is not one of {', '.join(FORMS)}", file=src, key="form")
+    mats = data.get("matrices")
+    if not isinstance(mats, dict):
+        raise InputError("missing [matrices] table", file=src, key="matrices")
+    unknown = sorted(set(mats) - set(MATRIX_KEYS))
+    if unknown:
+        raise InputError(f"unknown matrix {unknown[0]!r} (known: {', '.join(MATRIX_KEYS)})",
+                         file=src, key=f"matrices.{unknown[0]}")
+    for key in ("A", "G", "H", "C"):
+        if key not in mats:
+            raise InputError("missing (A, G, H and C are required)", file=src, key=f"matrices.{key}")
+    m = {k: _matrix(v, f"matrices.{k}", src, vector=(k in VECTOR_KEYS)) for k, v in mats.items()}
+    n = m["A"].shape[0]
+
+    def need(key: str, shape: tuple[int, int]):
+        if m[key].shape != shape:
+            raise InputError(f"shape {m[key].shape[0]}x{m[key].shape[1]}, expected {shape[0]}x{shape[1]}",
+                             file=src, key=f"matrices.{key}")
+
+    need("A", (n, n))
+    if m["G"].shape[0] != n:
+        raise InputError(f"has {m['G'].shape[0]} rows, expected n = {n}", file=src, key="matrices.G")
+    l_dim = m["G"].shape[1]
+    need("H", (l_dim, n))
+    if m["C"].shape[1] != n:
+        raise InputError(f"has {m['C'].shape[1]} columns, expected n = {n}", file=src, key="matrices.C")
+    if "B" in m:
+        if m["B"].shape[0] != n:
+            raise InputError(f"has {m['B'].shape[0]} rows, expected n = {n}", file=src, key="matrices.B")
+        b = m["B"]
+    else:
+        b = exact.zeros(n, 1)
+    mu = b.shape[1]
+    e = m.get("E", exact.zeros(l_dim, mu))
+    need_e = (l_dim, mu)
+    if e.shape != need_e:
+        raise InputError(f"shape {e.shape[0]}x{e.shape[1]}, expected {need_e[0]}x{need_e[1]}",
+                         file=src, key="matrices.E")
+    f = m.get("F", exact.zeros(l_dim, 1))
+    if f.shape != (l_dim, 1):
+        raise InputError(f"has {f.shape[0]} entries, expected l = {l_dim}", file=src, key="matrices.F")
+    d = m.get("D")
+    if d is not None:
+        need("D", (l_dim, l_dim))
+    if exact.rank(m["G"]) != l_dim:
+        raise InputError(f"G must have full column rank {l_dim} (rank is {exact.rank(m['G'])}); "
+                         "the paper assumes it throughout Sections 3-5", file=src, key="matrices.G")
+    init = data.get("initial", {})
+    if not isinstance(init, dict):
+        raise InputError("must be a table", file=src, key="initial")
+    x0 = _vector(init["x0"], "initial.x0", src, n) if "x0" in init else None
+    xh0 = _vector(init["xhat0"], "initial.xhat0", src, n) if "xhat0" in init else None
+    mapping = data.get("mapping", {"kind": "complementarity"} if form == "lcs" else {})
+    if not isinstance(mapping, dict):
+        raise InputError("must be a table", file=src, key="mapping")
+    name = data.get("name", "")
+    if not isinstance(name, str):
+        raise InputError("must be a string", file=src, key="name")
+    return System(form=form, A=m["A"], G=m["G"], H=m["H"], C=m["C"], B=b, E=e, F=f, D=d,
+                  name=name, x0=x0, xhat0=xh0, mapping=mapping, source=source)
+
+
+def _rows_from_array(x, key: str) -> list[list[object]]:
+    """Exact rows from numbers: floats are read as the decimal repr() writes (0.1 -> 1/10)."""
+    arr = x if isinstance(x, list) else np.asarray(x, dtype=object).tolist()
+    if not isinstance(arr, list) or not arr:
+        raise InputError("must be a non-empty 2-D array", key=key)
+    if not isinstance(arr[0], list):
+        arr = [arr]
+    return [[float(v) if isinstance(v, np.floating) else (int(v) if isinstance(v, np.integer) else v)
+             for v in row] for row in arr]
+
+
+def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str = "lcs",
+                       name: str = "", x0=None, xhat0=None) -> System:
+    """Build a :class:`System` from array-likes (numpy, lists of numbers/strings/Fractions)."""
+    mats: dict[str, Any] = {"A": A, "G": G, "H": H, "C": C}
+    for k, v in (("B", B), ("E", E), ("F", F), ("D", D)):
+        if v is not None:
+            mats[k] = v
+    data: dict[str, Any] = {"form": form, "name": name,
+                            "matrices": {k: (_rows_from_array(v, k) if k != "F" else
+                                             [r[0] if isinstance(r, list) else r for r in
+                                              _rows_from_array(np.reshape(np.asarray(v, dtype=object), (-1, 1)), k)])
+                                         for k, v in mats.items()}}
+    init = {}
+    if x0 is not None:
+        init["x0"] = [float(v) if isinstance(v, np.floating) else v for v in list(np.asarray(x0, dtype=object))]
+    if xhat0 is not None:
+        init["xhat0"] = [float(v) if isinstance(v, np.floating) else v for v in list(np.asarray(xhat0, dtype=object))]
+    if init:
+        data["initial"] = init
+    return _system_from_mapping(data, source=name or "<arrays>")
+
+
+def system_from_statespace(ss, G, H, *, form: str = "lcs", E=None, F=None, name: str = "") -> System:
+    """From a ``control.StateSpace`` (A, B, C) plus the Lur'e data G, H (paper (1), (21))."""
+    return system_from_arrays(ss.A, G, H, ss.C, B=ss.B, E=E, F=F, form=form, name=name)
