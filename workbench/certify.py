@@ -30,7 +30,7 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from certificates import FORMAT, Verdict, exact, format_rational, verify_certificate
-from certificates.checks import lyapunov_q
+from certificates.checks import lyapunov_q  # noqa: F401 (re-exported for benchmarks)
 
 from . import lmi
 from .errors import InputError

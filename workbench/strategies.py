@@ -107,3 +107,37 @@ def infeasible_observer_problems(draw, *, min_dim: int = 2, max_dim: int = 4):
     system = system_from_arrays(exact.rows_of(a), exact.rows_of(g), hr, exact.rows_of(c), form="lure",
                                 name=f"HG not symmetric n={n}")
     return system
+
+
+def grid_observer_problem(n: int, *, l_dim: int = 1, p: int = 1, seed: int = 0, digits: int = 6):
+    """A deterministic observer problem on a decimal grid, feasible by construction (benchmarks).
+
+    A_L = -c I + E with E random on the 10^-digits grid and c large enough that
+    Q0 = -(A_L^T P0 + P0 A_L) = 2 c P0 - (E^T P0 + P0 E) > 0 for the grid matrix
+    P0 = I + F F^T / n; then A = A_L + L0 C, H = G^T P0.  Returns (system, P0, L0) exactly.
+    """
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    scale = 10 ** digits
+
+    def grid(rows, cols, amp=1.0):
+        return [[Fraction(int(round(rng.uniform(-amp, amp) * scale)), scale) for _ in range(cols)]
+                for _ in range(rows)]
+
+    f = exact.matrix(grid(n, n))
+    p0 = exact.identity(n) + f * f.transpose() * exact.qq(Fraction(1, n))
+    e = exact.matrix(grid(n, n, 0.5))
+    # lambda_min(2 c P0) >= 2 c and ||E^T P0 + P0 E||_2 <= 2 ||E||_F ||P0||_F, so c > ||E||_F ||P0||_F
+    # gives Q0 > 0 (the +1 dwarfs any float error in the norms)
+    fro = lambda m: float(np.linalg.norm(np.array([[float(x) for x in r] for r in exact.rows_of(m)])))
+    c_shift = Fraction(int(fro(e) * fro(p0)) + 1)
+    a_l = e - exact.identity(n) * exact.qq(c_shift)
+    c = exact.matrix(grid(p, n))
+    l0 = exact.matrix(grid(n, p))
+    g = exact.matrix([[Fraction(int(i == j)) for j in range(l_dim)] for i in range(l_dim)] + grid(n - l_dim, l_dim))
+    a = a_l + l0 * c
+    h = g.transpose() * p0
+    rows = exact.rows_of
+    system = system_from_arrays(rows(a), rows(g), rows(h), rows(c), form="lure", name=f"grid n={n} seed={seed}")
+    return system, p0, l0
