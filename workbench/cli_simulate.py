@@ -1,0 +1,82 @@
+"""``workbench simulate`` (contract): the reference Moreau integrator from the command line."""
+from __future__ import annotations
+
+import sys
+from fractions import Fraction
+from pathlib import Path
+
+from certificates import CertificateFormatError, exact, parse_certificate, read_certificate, verify_certificate
+from certificates.rationals import RationalParseError, parse_rational
+
+from .errors import InputError
+
+__all__ = ["register", "observer_gains_from_certificate"]
+
+
+def _rational(text: str, key: str) -> Fraction:
+    try:
+        return parse_rational(text)
+    except RationalParseError as exc:
+        raise InputError(str(exc), key=key) from None
+
+
+def _vector(text: str, key: str) -> list[Fraction]:
+    return [_rational(v, key) for v in text.split(",")]
+
+
+def observer_gains_from_certificate(path: str, system) -> tuple[list, list, object]:
+    """L and K of a certificate file, after checking it is for this system; also the kernel verdict."""
+    try:
+        data = read_certificate(path)
+        cert = parse_certificate(data)
+    except CertificateFormatError as exc:
+        raise InputError(str(exc), file=path) from None
+    if cert["witness"] is None:
+        raise InputError(f"status {cert['status']!r} carries no observer gains", file=path, key="witness")
+    for key in ("A", "G", "H", "C"):
+        if not exact.equal(cert["system"][key], getattr(system, key)):
+            raise InputError(f"differs from the system file's {key}", file=path, key=f"system.{key}")
+    verdict = verify_certificate(data)
+    w = cert["witness"]
+    return exact.rows_of(w["L"]), exact.rows_of(w["K"]), verdict
+
+
+def cmd_simulate(args) -> int:
+    from .integrate import simulate
+    from .signals import parse_input_spec
+    from .systems import load_system
+
+    system = load_system(args.system)
+    t_end = _rational(args.t_end, "--t-end")
+    h = _rational(args.h, "--h")
+    theta = _rational(args.theta, "--theta")
+    u = parse_input_spec(args.input, t_end=t_end, dim=system.m)
+    x0 = _vector(args.x0, "--x0") if args.x0 else None
+    xhat0 = _vector(args.xhat0, "--xhat0") if args.xhat0 else None
+    observer = None
+    if args.observer:
+        L, K, verdict = observer_gains_from_certificate(args.observer, system)
+        if not verdict.holds:
+            print(f"workbench simulate: warning: {args.observer} does not verify "
+                  f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
+        observer = (L, K)
+    traj = simulate(system, u, t_end, h, theta=theta, x0=x0, observer=observer, xhat0=xhat0)
+    out = Path(args.output)
+    traj.to_csv(out)
+    print(f"{len(traj.t)} rows, {len(traj.jumps)} jumps, largest one-step residual {traj.residual:.2e}; "
+          f"wrote {out}")
+    return 0
+
+
+def register(sub) -> None:
+    s = sub.add_parser("simulate", help="run the reference Moreau integrator (plant, and observer)")
+    s.add_argument("system")
+    s.add_argument("--input", required=True, help="section6[:N=K] | zero | step:T0:AMP | square:AMP:PERIOD | FILE")
+    s.add_argument("--t-end", required=True)
+    s.add_argument("--h", required=True)
+    s.add_argument("--observer", help="certificate file holding L (and K)")
+    s.add_argument("--theta", default="1")
+    s.add_argument("--x0")
+    s.add_argument("--xhat0")
+    s.add_argument("-o", "--output", required=True)
+    s.set_defaults(func=cmd_simulate)

@@ -1,0 +1,375 @@
+"""The reference Moreau time-stepping integrator (theta-method) for plant and observer.
+
+Internally every system is in Lur'e form (13)/(14): x' = A x - G w + B v, w in rho(z),
+z = H x + E v + F, with rho separable piecewise linear (:mod:`workbench.mappings`).  An LCS
+(21) is the case rho = N(R_+^l; .) with w = -w_lcs (paper (22)-(24)); a polyhedral sweeping
+process (16) with S(t) = {z : M z + N u + F >= 0} is the LCS with G M^T, M H, N (Lemma 1).
+
+One step on [t_k, t_{k+1}], length h, theta in [1/2, 1], in impulse form p = h w:
+
+    x_{k+1} = x_k + h (A x_{k+theta} + B v_{k+theta}) - G p,
+    x_{k+theta} = theta x_{k+1} + (1 - theta) x_k,   v_{k+theta} = theta v(t_{k+1}-) + (1 - theta) v(t_k+),
+    p in h rho(z_{k+1}),   z_{k+1} = H x_{k+1} + E v(t_{k+1}-) + F,
+
+i.e. with W = (I - h theta A)^{-1}, x_free = W ((I + h (1 - theta) A) x_k + h B v_theta):
+    x_{k+1} = x_free - W G p,   p in h rho(q - M p),   q = H x_free + E v + F,   M = H W G.
+The one-step problem is solved exactly to roundoff by enumerating the pieces of the graphs
+(warm-started from the previous step); M + M^T > 0 and monotone rho make the solution
+unique, otherwise every piece combination is tried and a non-unique state raises StepError.
+
+Jumps (h = 0 in the same problem): at an input breakpoint where v jumps, and at t = 0 when
+the initial state is not admissible,
+    x(t+) = x(t-) - G p,   p in rho(H x(t+) + E v(t+) + F)  (cones only),
+which is the projection (10)-(11) onto {x : H x + E v(t+) + F in dom rho} in the metric T
+with G^T T = H, i.e. (46) in the observer's coordinates.  The grid always contains every
+input breakpoint (exact Fractions), so breakpoints closer than double precision near an
+accumulation point (Section 6, N = 100) are visited in order; their step lengths are exact
+differences of Fractions, converted to floats only as lengths.
+
+The observer (basic (17), extended (18)/(19)) is the same kind of system with
+A - L C, inputs v = (u, y), B_o = [B  L], H_o = H - K C, E_o = [E  K]; it runs on the plant's
+grid and, at a jump, uses the plant's post-jump output y(t+).
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Sequence
+
+import numpy as np
+
+from .errors import InputError, StepError
+from .mappings import ScalarGraph, SeparableMap, Slope, Vertical, complementarity, mapping_from_spec
+from .signals import PiecewiseAffine
+from .systems import System
+
+__all__ = ["LurePart", "Jump", "Trajectory", "simulate", "plant_of", "observer_of", "StepSolver"]
+
+
+@dataclass
+class LurePart:
+    """x' = A x - G w + B v, z = H x + E v + F, w in rho(z) (float data for the numerics)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    G: np.ndarray
+    H: np.ndarray
+    E: np.ndarray
+    F: np.ndarray
+    rho: SeparableMap
+    name: str = ""
+
+
+def _mapping(system: System) -> SeparableMap:
+    if system.form == "lcs":
+        return SeparableMap(tuple(complementarity() for _ in range(system.l)))
+    spec = dict(system.mapping)
+    if not spec:
+        raise InputError("a lure system needs a [mapping] table (kind = ...)", file=system.source, key="mapping")
+    return mapping_from_spec(spec, system.l, source=system.source)
+
+
+def plant_of(system: System, rho: SeparableMap | None = None) -> LurePart:
+    """The plant (13)/(21) in internal Lur'e form (for an LCS the sign of w flips, G does not)."""
+    return LurePart(system.num("A"), system.num("B"), system.num("G"), system.num("H"), system.num("E"),
+                    system.num("F").reshape(-1), rho or _mapping(system), "plant")
+
+
+def observer_of(system: System, L, K=None, rho: SeparableMap | None = None) -> LurePart:
+    """The observer (17) (K = 0) or (18)/(19): inputs v = (u, y)."""
+    A, B, C = system.num("A"), system.num("B"), system.num("C")
+    L = np.asarray(L, dtype=float).reshape(system.n, system.p)
+    K = np.zeros((system.l, system.p)) if K is None else np.asarray(K, dtype=float).reshape(system.l, system.p)
+    return LurePart(A - L @ C, np.hstack([B, L]), system.num("G"), system.num("H") - K @ C,
+                    np.hstack([system.num("E"), K]), system.num("F").reshape(-1), rho or _mapping(system),
+                    "observer")
+
+
+def _scaled(piece, h: float):
+    """The piece of the graph of h rho (impulse form)."""
+    if isinstance(piece, Slope):
+        return ("slope", h * piece.a, h * piece.b, piece.z_lo, piece.z_hi)
+    return ("vertical", piece.z0, h * piece.w_lo if piece.w_lo > -np.inf else -np.inf,
+            h * piece.w_hi if piece.w_hi < np.inf else np.inf)
+
+
+class StepSolver:
+    """Solves p in h rho(q - M p) for separable piecewise-linear rho by piece enumeration."""
+
+    def __init__(self, rho: SeparableMap, tol: float = 1e-10):
+        self.rho = rho
+        self.tol = tol
+        self.last: tuple | None = None
+        self.m = rho.dim
+
+    def solve(self, M: np.ndarray, q: np.ndarray, h: float, unique_by_theory: bool,
+              state_map: np.ndarray | None = None) -> np.ndarray:
+        graphs = self.rho.graphs
+        pieces = [[_scaled(p, h) for p in g.pieces] for g in graphs]
+        scale = 1.0 + float(np.max(np.abs(q))) if q.size else 1.0
+        tol = self.tol * scale
+        if self.last is not None and unique_by_theory:
+            p = self._try(M, q, pieces, self.last, tol)
+            if p is not None:
+                return p
+        found = []
+        for combo in itertools.product(*(range(len(ps)) for ps in pieces)):
+            p = self._try(M, q, pieces, combo, tol)
+            if p is None:
+                continue
+            if unique_by_theory:
+                self.last = combo
+                return p
+            found.append((combo, p))
+        if not found:
+            raise StepError(f"the one-step problem has no solution (|q| = {scale - 1:.3g}; "
+                            "is the map maximal monotone and H W G + (H W G)^T > 0?)")
+        sm = state_map if state_map is not None else np.eye(self.m)
+        ref = sm @ found[0][1]
+        for _, p in found[1:]:
+            if np.max(np.abs(sm @ p - ref)) > 1e-7 * (1 + np.max(np.abs(ref))):
+                raise StepError(f"the one-step problem has {len(found)} solutions giving different states "
+                                "(H W G + (H W G)^T is not positive definite and rho does not fix them)")
+        self.last = found[0][0]
+        return found[0][1]
+
+    @staticmethod
+    def _try(M, q, pieces, combo, tol):
+        m = len(combo)
+        S = np.empty((m, m))
+        r = np.empty(m)
+        for i, k in enumerate(combo):
+            pc = pieces[i][k]
+            if pc[0] == "slope":      # p_i = a (q - M p)_i + b
+                S[i] = pc[1] * M[i]
+                S[i, i] += 1.0
+                r[i] = pc[1] * q[i] + pc[2]
+            else:                     # (q - M p)_i = z0
+                S[i] = M[i]
+                r[i] = q[i] - pc[1]
+        try:
+            p = np.linalg.solve(S, r)
+        except np.linalg.LinAlgError:
+            return None
+        z = q - M @ p
+        for i, k in enumerate(combo):
+            pc = pieces[i][k]
+            if pc[0] == "slope":
+                if not (pc[3] - tol <= z[i] <= pc[4] + tol):
+                    return None
+            elif not (pc[2] - tol <= p[i] <= pc[3] + tol):
+                return None
+        return p
+
+
+@dataclass
+class Jump:
+    t: Fraction
+    x_pre: np.ndarray
+    x_post: np.ndarray
+    xhat_pre: np.ndarray | None = None
+    xhat_post: np.ndarray | None = None
+
+    @property
+    def error_pre(self):
+        return None if self.xhat_pre is None else self.x_pre - self.xhat_pre
+
+    @property
+    def error_post(self):
+        return None if self.xhat_post is None else self.x_post - self.xhat_post
+
+
+@dataclass
+class Trajectory:
+    """Rows in time order; a jump time appears twice (pre-, then post-jump row)."""
+
+    t: list[Fraction]
+    u: np.ndarray
+    x: np.ndarray
+    xhat: np.ndarray | None
+    p: np.ndarray                 # plant impulses over the step ending at each row (Lur'e sign)
+    phat: np.ndarray | None
+    post_jump: np.ndarray         # True on the second row of a jump time
+    jumps: list[Jump] = field(default_factory=list)
+    h: float = 0.0
+    theta: float = 1.0
+    residual: float = 0.0         # largest one-step equation residual seen
+    breakpoints_below_double: int = 0
+
+    @property
+    def tf(self) -> np.ndarray:
+        return np.array([float(t) for t in self.t])
+
+    @property
+    def e(self) -> np.ndarray | None:
+        return None if self.xhat is None else self.x - self.xhat
+
+    def to_csv(self, path) -> None:
+        n = self.x.shape[1]
+        cols = ["t"] + [f"u{i + 1}" for i in range(self.u.shape[1])] + [f"x{i + 1}" for i in range(n)]
+        data = [self.tf[:, None], self.u, self.x]
+        if self.xhat is not None:
+            cols += [f"xh{i + 1}" for i in range(n)] + [f"e{i + 1}" for i in range(n)]
+            data += [self.xhat, self.e]
+        cols.append("jump")
+        data.append(self.post_jump.astype(float)[:, None])
+        arr = np.hstack(data)
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(",".join(cols) + "\n")
+            for row, post in zip(arr, self.post_jump):
+                fh.write(",".join(repr(float(v)) for v in row[:-1]) + f",{int(post)}\n")
+
+
+class _Stepper:
+    """Step data of one LurePart, cached by exact step length."""
+
+    def __init__(self, part: LurePart, theta: float):
+        self.part, self.theta = part, theta
+        self.n = part.A.shape[0]
+        self.cache: dict[Fraction, tuple] = {}
+        self.solver = StepSolver(part.rho)
+        self.monotone = part.rho.monotone
+        self.residual = 0.0
+
+    def _data(self, h_exact: Fraction):
+        d = self.cache.get(h_exact)
+        if d is None:
+            h = float(h_exact)
+            A, B, G, H = self.part.A, self.part.B, self.part.G, self.part.H
+            W = np.linalg.inv(np.eye(self.n) - h * self.theta * A)
+            Phi = W @ (np.eye(self.n) + h * (1 - self.theta) * A)
+            Gam = h * W @ B
+            WG = W @ G
+            M = H @ WG
+            pd = bool(np.all(np.linalg.eigvalsh(M + M.T) > 0)) if M.size else True
+            d = (h, Phi, Gam, WG, M, pd and self.monotone)
+            if len(self.cache) < 4096:
+                self.cache[h_exact] = d
+        return d
+
+    def step(self, x, v_plus, v_minus, h_exact: Fraction):
+        h, Phi, Gam, WG, M, unique = self._data(h_exact)
+        v_theta = self.theta * v_minus + (1 - self.theta) * v_plus
+        x_free = Phi @ x + Gam @ v_theta
+        q = self.part.H @ x_free + self.part.E @ v_minus + self.part.F
+        p = self.solver.solve(M, q, h, unique, state_map=WG)
+        self._residual(q - M @ p, p, h)
+        return x_free - WG @ p, p
+
+    def jump(self, x_minus, v_plus):
+        """The h = 0 problem: projection onto the admissible set for v(t+)."""
+        G, H = self.part.G, self.part.H
+        M = H @ G
+        q = H @ x_minus + self.part.E @ v_plus + self.part.F
+        pd = bool(np.all(np.linalg.eigvalsh(M + M.T) > 0)) if M.size else True
+        p = self.solver.solve(M, q, 0.0, pd and self.monotone, state_map=G)
+        self._residual(q - M @ p, p, 0.0)
+        return x_minus - G @ p, p
+
+    def _residual(self, z, p, h):
+        """Distance of (z, p) from the graph of h rho, measured per component (roundoff only)."""
+        worst = 0.0
+        for zi, pi, g in zip(z, p, self.part.rho.graphs):
+            best = np.inf
+            for pc in (_scaled(x, h) for x in g.pieces):
+                if pc[0] == "slope":
+                    zc = min(max(zi, pc[3]), pc[4])
+                    best = min(best, abs(zi - zc) + abs(pi - (pc[1] * zc + pc[2])))
+                else:
+                    pcl = min(max(pi, pc[2]), pc[3])
+                    best = min(best, abs(zi - pc[1]) + abs(pi - pcl))
+            worst = max(worst, best)
+        self.residual = max(self.residual, worst)
+
+
+def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction]) -> list[Fraction]:
+    k = int(t_end / h)
+    pts = {h * i for i in range(k + 1)} | {b for b in breakpoints if 0 < b <= t_end} | {t_end}
+    return sorted(pts)
+
+
+def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, observer=None,
+             xhat0=None, rho: SeparableMap | None = None, observer_rho: SeparableMap | None = None,
+             y_at_jumps: str = "post") -> Trajectory:
+    """Simulate the plant (and, with ``observer=(L, K)``, the observer) on the exact grid.
+
+    ``y_at_jumps="pre"`` makes the observer use y(t-) at jumps: a deliberately wrong observer
+    for the negative controls of Lemma 6 / Theorem 5.
+    """
+    t_end, h, theta_f = Fraction(t_end), Fraction(h), float(Fraction(theta))
+    if h <= 0 or t_end <= 0:
+        raise InputError(f"h={h} and t_end={t_end} must be > 0", key="--h")
+    if not Fraction(1, 2) <= Fraction(theta) <= 1:
+        raise InputError(f"theta={theta} must be in [1/2, 1]", key="--theta")
+    if u.dim != system.m:
+        raise InputError(f"the input has {u.dim} components, the system has m = {system.m}", key="--input")
+    x0 = np.array([float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))], dtype=float)
+    if x0.shape != (system.n,):
+        raise InputError(f"x0 has {x0.size} entries, expected n = {system.n}", key="--x0")
+    plant = _Stepper(plant_of(system, rho), theta_f)
+    C = system.num("C")
+    obs, xh = None, None
+    if observer is not None:
+        L, K = observer
+        obs = _Stepper(observer_of(system, L, K, observer_rho or rho), theta_f)
+        xh = np.array([float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))])
+        if xh.shape != (system.n,):
+            raise InputError(f"xhat0 has {xh.size} entries, expected n = {system.n}", key="--xhat0")
+    bps = u.breakpoints(t_end)
+    grid = _grid(t_end, h, bps)
+    jump_times = set(u.jumps(t_end))
+    T, U, X, XH, P, PH, POST, jumps = [], [], [], [], [], [], [], []
+    m_l = system.l
+
+    def v_obs(uu, xx):
+        return np.concatenate([uu, C @ xx])
+
+    def record(t, uu, xx, xhh, pp, php, post):
+        T.append(t); U.append(uu); X.append(xx); P.append(pp); POST.append(post)
+        if obs is not None:
+            XH.append(xhh); PH.append(php)
+
+    # t = 0: project an inadmissible initial state and log the jump (never absorb it into a step)
+    t = grid[0]
+    u0p = u.float_right(t)
+    x = x0
+    record(t, u0p, x, xh if obs else None, np.zeros(m_l), np.zeros(m_l), False)
+    x_new, pj = plant.jump(x, u0p)
+    xh_new = None
+    if obs is not None:
+        xh_new, _ = obs.jump(xh, v_obs(u0p, x_new))
+    if np.any(x_new != x) or (obs is not None and np.any(xh_new != xh)):
+        jumps.append(Jump(t, x, x_new, xh if obs else None, xh_new))
+        x = x_new
+        if obs is not None:
+            xh = xh_new
+        record(t, u0p, x, xh if obs else None, pj, np.zeros(m_l), True)
+    for t_prev, t_next in zip(grid, grid[1:]):
+        dt = t_next - t_prev
+        up = u.float_right(t_prev)
+        um = u.float_left(t_next)
+        x_next, p = plant.step(x, up, um, dt)
+        ph = None
+        if obs is not None:
+            xh, ph = obs.step(xh, v_obs(up, x), v_obs(um, x_next), dt)
+        x = x_next
+        record(t_next, um, x, xh if obs else None, p, ph, False)
+        if t_next in jump_times:
+            upl = u.float_right(t_next)
+            x_post, pj = plant.jump(x, upl)
+            xh_post = xh
+            if obs is not None:
+                y_used = x_post if y_at_jumps == "post" else x
+                xh_post, _ = obs.jump(xh, v_obs(upl, y_used))
+            if np.any(x_post != x) or (obs is not None and np.any(xh_post != xh)):
+                jumps.append(Jump(t_next, x, x_post, xh if obs else None, xh_post))
+                x = x_post
+                if obs is not None:
+                    xh = xh_post
+                record(t_next, upl, x, xh if obs else None, pj, np.zeros(m_l), True)
+    below = sum(1 for a, b in zip(bps, bps[1:]) if float(a) == float(b))
+    return Trajectory(t=T, u=np.array(U), x=np.array(X), xhat=np.array(XH) if obs else None, p=np.array(P),
+                      phat=np.array(PH) if obs else None, post_jump=np.array(POST, dtype=bool), jumps=jumps,
+                      h=float(h), theta=theta_f,
+                      residual=max(plant.residual, obs.residual if obs else 0.0), breakpoints_below_double=below)

@@ -1,0 +1,242 @@
+"""Set-valued maps of the paper's Figure 2 and Section 3, as separable piecewise-linear graphs.
+
+Each scalar graph is a finite union of pieces in the (z, w) plane:
+  * ``Slope(a, b, z_lo, z_hi)``:    w = a z + b  for z in [z_lo, z_hi]  (non-vertical);
+  * ``Vertical(z0, w_lo, w_hi)``:   z = z0,  w in [w_lo, w_hi]           (a vertical segment).
+Infinite bounds are allowed.  A maximal monotone scalar graph is a non-decreasing "staircase"
+of such pieces with no gaps (Rockafellar-Wets 12.7); :func:`is_monotone_graph` checks
+monotonicity on samples, and the negative controls of the theorem harness use the clearly
+named ``non_monotone_*`` constructors.
+
+Conventions (Lur'e form (13)): w in rho(z).  The complementarity of an LCS (21),
+0 <= w _|_ z >= 0, is rho = N(R_+; .) with the Lur'e multiplier -w (paper (22)): its graph is
+{w = 0, z >= 0} U {z = 0, w <= 0}.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+__all__ = ["Slope", "Vertical", "ScalarGraph", "SeparableMap", "complementarity", "sign", "coulomb",
+           "saturation", "dead_zone", "normal_cone_interval", "relay_with_dead_zone",
+           "monotone_piecewise_linear", "non_monotone_negative_slope", "non_monotone_backwards_relay",
+           "is_monotone_graph", "mapping_from_spec"]
+
+INF = math.inf
+
+
+@dataclass(frozen=True)
+class Slope:
+    a: float
+    b: float
+    z_lo: float = -INF
+    z_hi: float = INF
+
+
+@dataclass(frozen=True)
+class Vertical:
+    z0: float
+    w_lo: float = -INF
+    w_hi: float = INF
+
+
+@dataclass(frozen=True)
+class ScalarGraph:
+    name: str
+    pieces: tuple
+    monotone: bool = True          # as constructed; negative controls say False
+
+    def contains(self, z: float, w: float, tol: float = 1e-9) -> bool:
+        for p in self.pieces:
+            if isinstance(p, Slope):
+                if p.z_lo - tol <= z <= p.z_hi + tol and abs(w - (p.a * z + p.b)) <= tol * (1 + abs(w)):
+                    return True
+            elif abs(z - p.z0) <= tol and p.w_lo - tol * (1 + abs(w)) <= w <= p.w_hi + tol * (1 + abs(w)):
+                return True
+        return False
+
+    def domain(self) -> tuple[float, float]:
+        los = [p.z_lo if isinstance(p, Slope) else p.z0 for p in self.pieces]
+        his = [p.z_hi if isinstance(p, Slope) else p.z0 for p in self.pieces]
+        return min(los), max(his)
+
+    def samples(self, k: int = 5, span: float = 10.0) -> list[tuple[float, float]]:
+        """Points of the graph (for monotonicity checks and plots)."""
+        pts = []
+        for p in self.pieces:
+            if isinstance(p, Slope):
+                lo = p.z_lo if p.z_lo > -INF else min(-span, p.z_hi - span)
+                hi = p.z_hi if p.z_hi < INF else max(span, p.z_lo + span)
+                for z in np.linspace(lo, hi, k):
+                    pts.append((float(z), p.a * float(z) + p.b))
+            else:
+                lo = p.w_lo if p.w_lo > -INF else min(-span, p.w_hi - span)
+                hi = p.w_hi if p.w_hi < INF else max(span, p.w_lo + span)
+                for w in np.linspace(lo, hi, k):
+                    pts.append((p.z0, float(w)))
+        return pts
+
+    def resolvent(self, x: float, gamma: float = 1.0) -> float:
+        """z = (I + gamma rho)^{-1}(x): the unique z with x - z in gamma rho(z) (monotone graphs)."""
+        for p in self.pieces:
+            if isinstance(p, Slope):
+                z = (x - gamma * p.b) / (1 + gamma * p.a)
+                if p.z_lo - 1e-12 <= z <= p.z_hi + 1e-12:
+                    return z
+            else:
+                w = (x - p.z0) / gamma
+                if p.w_lo - 1e-12 <= w <= p.w_hi + 1e-12:
+                    return p.z0
+        raise ValueError(f"{self.name}: no resolvent point for x = {x} (graph not maximal monotone?)")
+
+
+def is_monotone_graph(g: ScalarGraph, k: int = 7) -> bool:
+    """(z1 - z2)(w1 - w2) >= 0 on samples of the graph (necessary condition, checked numerically)."""
+    pts = g.samples(k)
+    for z1, w1 in pts:
+        for z2, w2 in pts:
+            if (z1 - z2) * (w1 - w2) < -1e-12:
+                return False
+    return True
+
+
+@dataclass(frozen=True)
+class SeparableMap:
+    """rho(z) = rho_1(z_1) x ... x rho_l(z_l)."""
+
+    graphs: tuple[ScalarGraph, ...]
+
+    @property
+    def dim(self) -> int:
+        return len(self.graphs)
+
+    @property
+    def monotone(self) -> bool:
+        return all(g.monotone for g in self.graphs)
+
+    def contains(self, z: Sequence[float], w: Sequence[float], tol: float = 1e-9) -> bool:
+        return all(g.contains(float(zi), float(wi), tol) for g, zi, wi in zip(self.graphs, z, w))
+
+    def zero_in_image_of_zero(self) -> bool:
+        """0 in rho(0) (hypothesis of Theorems 6, 7)."""
+        return self.contains([0.0] * self.dim, [0.0] * self.dim)
+
+
+# --- the maps of Figure 2 and Section 3 --------------------------------------------------------
+
+def complementarity() -> ScalarGraph:
+    """N(R_+; z): {w = 0, z >= 0} U {z = 0, w <= 0} (Lur'e multiplier of 0 <= w _|_ z >= 0)."""
+    return ScalarGraph("complementarity", (Slope(0.0, 0.0, 0.0, INF), Vertical(0.0, -INF, 0.0)))
+
+
+def sign(amplitude: float = 1.0) -> ScalarGraph:
+    """Relay: w = -a for z < 0, w in [-a, a] at z = 0, w = a for z > 0 (Remark 1)."""
+    a = float(amplitude)
+    return ScalarGraph(f"sign({a:g})", (Slope(0.0, -a, -INF, 0.0), Vertical(0.0, -a, a), Slope(0.0, a, 0.0, INF)))
+
+
+def coulomb(mu: float = 1.0) -> ScalarGraph:
+    """Coulomb friction mu sign(z) (figure 2c)."""
+    return sign(mu)
+
+
+def saturation(slope: float = 1.0, limit: float = 1.0) -> ScalarGraph:
+    """w = sat(slope z) saturating at +-limit (single-valued, monotone)."""
+    k, c = float(slope), float(limit)
+    zc = c / k
+    return ScalarGraph(f"saturation({k:g},{c:g})", (Slope(0.0, -c, -INF, -zc), Slope(k, 0.0, -zc, zc),
+                                                     Slope(0.0, c, zc, INF)))
+
+
+def dead_zone(width: float = 1.0, slope: float = 1.0) -> ScalarGraph:
+    """w = 0 on |z| <= width, slope (|z| - width) sign(z) outside."""
+    d, k = float(width), float(slope)
+    return ScalarGraph(f"dead_zone({d:g},{k:g})", (Slope(k, k * d, -INF, -d), Slope(0.0, 0.0, -d, d),
+                                                    Slope(k, -k * d, d, INF)))
+
+
+def normal_cone_interval(lo: float = -1.0, hi: float = 1.0) -> ScalarGraph:
+    """N([lo, hi]; z): dead zone with vertical segments (figure 2d type)."""
+    return ScalarGraph(f"normal_cone[{lo:g},{hi:g}]", (Vertical(lo, -INF, 0.0), Slope(0.0, 0.0, lo, hi),
+                                                       Vertical(hi, 0.0, INF)))
+
+
+def relay_with_dead_zone(width: float = 1.0, amplitude: float = 1.0) -> ScalarGraph:
+    """w = 0 on (-width, width), vertical jumps of size amplitude at +-width."""
+    d, a = float(width), float(amplitude)
+    return ScalarGraph(f"relay_dead_zone({d:g},{a:g})", (
+        Slope(0.0, -a, -INF, -d), Vertical(-d, -a, 0.0), Slope(0.0, 0.0, -d, d), Vertical(d, 0.0, a),
+        Slope(0.0, a, d, INF)))
+
+
+def monotone_piecewise_linear(breaks: Sequence[float], slopes: Sequence[float], jumps: Sequence[float],
+                              w0: float = 0.0) -> ScalarGraph:
+    """A maximal monotone graph: slopes[i] >= 0 on the intervals between sorted breaks, a vertical
+    jump jumps[j] >= 0 at breaks[j], value w0 at the first break (from its right... left)."""
+    bs = [float(b) for b in breaks]
+    if sorted(bs) != bs or len(set(bs)) != len(bs):
+        raise ValueError("breaks must be strictly increasing")
+    if len(slopes) != len(bs) + 1 or len(jumps) != len(bs):
+        raise ValueError("need len(breaks) + 1 slopes and len(breaks) jumps")
+    if any(s < 0 for s in slopes) or any(j < 0 for j in jumps):
+        raise ValueError("slopes and jumps must be >= 0 for a monotone graph")
+    pieces = []
+    w_left = float(w0)                       # w at the left end of the current break
+    edges = [-INF] + bs + [INF]
+    # first interval ends at breaks[0] with value w0
+    if bs:
+        pieces.append(Slope(float(slopes[0]), w_left - float(slopes[0]) * bs[0], -INF, bs[0]))
+        for j, b in enumerate(bs):
+            if jumps[j] > 0:
+                pieces.append(Vertical(b, w_left, w_left + float(jumps[j])))
+            w_right = w_left + float(jumps[j])
+            nxt = edges[j + 2]
+            pieces.append(Slope(float(slopes[j + 1]), w_right - float(slopes[j + 1]) * b, b, nxt))
+            if nxt < INF:
+                w_left = w_right + float(slopes[j + 1]) * (nxt - b)
+    else:
+        pieces.append(Slope(float(slopes[0]), w_left, -INF, INF))
+    return ScalarGraph("monotone_pwl", tuple(pieces))
+
+
+# --- negative controls: NOT monotone ----------------------------------------------------------
+
+def non_monotone_negative_slope(slope: float = 1.0) -> ScalarGraph:
+    """w = -slope z: decreasing, so not monotone (negative control)."""
+    return ScalarGraph(f"NON-MONOTONE(-{slope:g} z)", (Slope(-float(slope), 0.0),), monotone=False)
+
+
+def non_monotone_backwards_relay(amplitude: float = 1.0) -> ScalarGraph:
+    """-sign(z): a relay pointing the wrong way (negative control)."""
+    a = float(amplitude)
+    return ScalarGraph(f"NON-MONOTONE(-sign)", (Slope(0.0, a, -INF, 0.0), Vertical(0.0, -a, a),
+                                               Slope(0.0, -a, 0.0, INF)), monotone=False)
+
+
+_KINDS = {
+    "complementarity": lambda spec: complementarity(),
+    "sign": lambda spec: sign(float(spec.get("amplitude", 1))),
+    "relay": lambda spec: sign(float(spec.get("amplitude", 1))),
+    "coulomb": lambda spec: coulomb(float(spec.get("mu", 1))),
+    "saturation": lambda spec: saturation(float(spec.get("slope", 1)), float(spec.get("limit", 1))),
+    "dead-zone": lambda spec: dead_zone(float(spec.get("width", 1)), float(spec.get("slope", 1))),
+    "normal-cone-interval": lambda spec: normal_cone_interval(float(spec.get("lo", -1)), float(spec.get("hi", 1))),
+    "relay-dead-zone": lambda spec: relay_with_dead_zone(float(spec.get("width", 1)), float(spec.get("amplitude", 1))),
+}
+
+
+def mapping_from_spec(spec: dict, dim: int, *, source: str = "") -> SeparableMap:
+    """The ``[mapping]`` table of a system file: ``kind`` (one for every component) and its parameters."""
+    from .errors import InputError
+
+    kind = spec.get("kind", "complementarity")
+    if kind not in _KINDS:
+        raise InputError(f"{kind!r} is not one of {', '.join(sorted(_KINDS))}", file=source, key="mapping.kind")
+    try:
+        g = _KINDS[kind](spec)
+    except (TypeError, ValueError, ZeroDivisionError) as exc:
+        raise InputError(f"bad parameters: {exc}", file=source, key="mapping") from None
+    return SeparableMap(tuple(g for _ in range(dim)))

@@ -1,0 +1,313 @@
+"""Locally piecewise-AC inputs u(t) with exact breakpoints (paper Section 2.1, "pAC").
+
+An input is a finite list of affine pieces: piece i starts at the exact time ``t_i``
+(a :class:`Fraction`), and on [t_i, t_{i+1}) has u(t) = v_i + s_i (t - t_i), with v_i, s_i exact
+vectors.  Right continuity (RCBV) is built in: u(t_i) = u(t_i+) = v_i, and the left limit
+u(t_i-) is the end value of the previous piece.  The last piece extends to +infinity.
+
+Sums, scaling, concatenation in time and periodic extension stay piecewise affine, so every
+breakpoint stays exact.  The paper's Section 6 input (sawtooth on [3 - 2^(-n+1), 3 - 2^(-n)),
+n = 0..N, accumulating at t = 3, then a +-5 square wave) is :func:`section6_input`.  For
+N = 100 its breakpoints near 3 are closer than double precision can resolve; here they stay
+distinct and ordered because times are Fractions.
+"""
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from certificates.rationals import RationalParseError, parse_rational
+
+from .errors import InputError
+
+__all__ = ["Piece", "PiecewiseAffine", "constant", "step", "square_wave", "section6_input",
+           "piecewise_linear", "parse_input_spec"]
+
+Vec = tuple[Fraction, ...]
+
+
+@dataclass(frozen=True)
+class Piece:
+    start: Fraction
+    value: Vec
+    slope: Vec
+
+    def at(self, t: Fraction) -> Vec:
+        dt = t - self.start
+        return tuple(v + s * dt for v, s in zip(self.value, self.slope))
+
+
+class PiecewiseAffine:
+    """u(t) for t >= t_0, affine on each [t_i, t_{i+1}) with exact breakpoints."""
+
+    def __init__(self, pieces: Iterable[Piece]):
+        ps = sorted(pieces, key=lambda p: p.start)
+        if not ps:
+            raise ValueError("an input needs at least one piece")
+        dims = {len(p.value) for p in ps} | {len(p.slope) for p in ps}
+        if len(dims) != 1:
+            raise ValueError("all pieces must have the same dimension")
+        for a, b in zip(ps, ps[1:]):
+            if a.start == b.start:
+                raise ValueError(f"two pieces start at t = {a.start}")
+        self.pieces: tuple[Piece, ...] = tuple(_merge_continuations(ps))
+        self.starts: list[Fraction] = [p.start for p in self.pieces]
+        self._fstarts = np.array([float(s) for s in self.starts])
+        self._vals = np.array([[float(v) for v in p.value] for p in self.pieces])
+        self._slopes = np.array([[float(s) for s in p.slope] for p in self.pieces])
+
+    @property
+    def dim(self) -> int:
+        return len(self.pieces[0].value)
+
+    @property
+    def t0(self) -> Fraction:
+        return self.starts[0]
+
+    def _index(self, t: Fraction) -> int:
+        """Index of the piece containing t (right-continuous)."""
+        i = bisect.bisect_right(self.starts, t) - 1
+        if i < 0:
+            raise ValueError(f"t = {t} is before the input starts ({self.t0})")
+        return i
+
+    def right(self, t) -> Vec:
+        """u(t+) = u(t), exactly."""
+        t = Fraction(t)
+        return self.pieces[self._index(t)].at(t)
+
+    __call__ = right
+
+    def left(self, t) -> Vec:
+        """u(t-), exactly (for t > t_0)."""
+        t = Fraction(t)
+        i = bisect.bisect_left(self.starts, t) - 1
+        if i < 0:
+            return self.right(t)
+        return self.pieces[i].at(t)
+
+    def breakpoints(self, t_end=None) -> list[Fraction]:
+        """Times where u may be discontinuous or change slope (piece starts after t_0), up to t_end."""
+        out = list(self.starts[1:])
+        if t_end is not None:
+            out = [b for b in out if b <= Fraction(t_end)]
+        return out
+
+    def jumps(self, t_end=None) -> list[Fraction]:
+        """Breakpoints where u(t-) != u(t+)."""
+        return [b for b in self.breakpoints(t_end) if self.left(b) != self.right(b)]
+
+    def float_left(self, t_exact: Fraction, t_float: float | None = None) -> np.ndarray:
+        i = bisect.bisect_left(self.starts, t_exact) - 1
+        i = max(i, 0)
+        dt = float(t_exact - self.starts[i])
+        return self._vals[i] + self._slopes[i] * dt
+
+    def float_right(self, t_exact: Fraction) -> np.ndarray:
+        i = self._index(t_exact)
+        return self._vals[i] + self._slopes[i] * float(t_exact - self.starts[i])
+
+    def sample(self, ts: Sequence[float]) -> np.ndarray:
+        """Float values u(t) (right-continuous) at float times, for plots."""
+        ts = np.asarray(ts, dtype=float)
+        idx = np.clip(np.searchsorted(self._fstarts, ts, side="right") - 1, 0, len(self.pieces) - 1)
+        return self._vals[idx] + self._slopes[idx] * (ts - self._fstarts[idx])[:, None]
+
+    # --- algebra ------------------------------------------------------------------------
+    def __add__(self, other: "PiecewiseAffine") -> "PiecewiseAffine":
+        if other.dim != self.dim:
+            raise ValueError("dimensions differ")
+        t0 = max(self.t0, other.t0)
+        starts = sorted({s for s in self.starts + other.starts if s >= t0} | {t0})
+        pieces = []
+        for s in starts:
+            a, b = self.pieces[self._index(s)], other.pieces[other._index(s)]
+            pieces.append(Piece(s, tuple(x + y for x, y in zip(a.at(s), b.at(s))),
+                                tuple(x + y for x, y in zip(a.slope, b.slope))))
+        return PiecewiseAffine(pieces)
+
+    def scale(self, c) -> "PiecewiseAffine":
+        c = Fraction(c)
+        return PiecewiseAffine(Piece(p.start, tuple(c * v for v in p.value), tuple(c * s for s in p.slope))
+                               for p in self.pieces)
+
+    def then(self, other: "PiecewiseAffine", at) -> "PiecewiseAffine":
+        """This input on [t_0, at), then ``other`` (shifted so that its t_0 lands on ``at``)."""
+        at = Fraction(at)
+        shift = at - other.t0
+        mine = [p for p in self.pieces if p.start < at]
+        theirs = [Piece(p.start + shift, p.value, p.slope) for p in other.pieces]
+        return PiecewiseAffine(mine + theirs)
+
+    def periodic(self, period, t_end) -> "PiecewiseAffine":
+        """Repeat the pattern on [t_0, t_0 + period) until t_end (materialized, exact)."""
+        period, t_end = Fraction(period), Fraction(t_end)
+        if period <= 0:
+            raise ValueError("period must be > 0")
+        base = [p for p in self.pieces if p.start < self.t0 + period]
+        pieces, k = [], 0
+        while self.t0 + k * period <= t_end:
+            pieces += [Piece(p.start + k * period, p.value, p.slope) for p in base]
+            k += 1
+        return PiecewiseAffine(pieces)
+
+
+def _merge_continuations(ps: list[Piece]) -> list[Piece]:
+    """Drop piece starts where nothing changes (same affine function continues)."""
+    out = [ps[0]]
+    for p in ps[1:]:
+        prev = out[-1]
+        if prev.slope == p.slope and prev.at(p.start) == p.value:
+            continue
+        out.append(p)
+    return out
+
+
+def _vec(x, dim: int | None = None) -> Vec:
+    if isinstance(x, (list, tuple)):
+        return tuple(parse_rational(v) for v in x)
+    return (parse_rational(x),)
+
+
+def constant(value, t0=0) -> PiecewiseAffine:
+    v = _vec(value)
+    return PiecewiseAffine([Piece(Fraction(t0), v, tuple(Fraction(0) for _ in v))])
+
+
+def step(t_step, amplitude, t0=0) -> PiecewiseAffine:
+    """0 before t_step, amplitude from t_step on."""
+    t_step = Fraction(t_step)
+    a = _vec(amplitude)
+    z = tuple(Fraction(0) for _ in a)
+    pieces = [Piece(Fraction(t0), z, z)]
+    if t_step > Fraction(t0):
+        pieces.append(Piece(t_step, a, z))
+    else:
+        pieces = [Piece(Fraction(t0), a, z)]
+    return PiecewiseAffine(pieces)
+
+
+def square_wave(amplitude, period, t_end, t0=0) -> PiecewiseAffine:
+    """+amplitude on the first half period, -amplitude on the second, until t_end."""
+    a, period = _vec(amplitude), Fraction(period)
+    z = tuple(Fraction(0) for _ in a)
+    base = PiecewiseAffine([Piece(Fraction(t0), a, z), Piece(Fraction(t0) + period / 2, tuple(-x for x in a), z)])
+    return base.periodic(period, t_end)
+
+
+def piecewise_linear(times: Sequence, values: Sequence) -> PiecewiseAffine:
+    """Continuous piecewise-linear interpolation of (times, values), constant after the last time."""
+    ts = [Fraction(t) for t in times]
+    vs = [parse_rational(v) for v in values]
+    if len(ts) != len(vs) or len(ts) < 1:
+        raise ValueError("times and values must have the same non-zero length")
+    pieces = []
+    for (t, v), (t2, v2) in zip(zip(ts, vs), zip(ts[1:], vs[1:])):
+        pieces.append(Piece(t, (v,), ((v2 - v) / (t2 - t),)))
+    pieces.append(Piece(ts[-1], (vs[-1],), (Fraction(0),)))
+    return PiecewiseAffine(pieces)
+
+
+def section6_input(N: int = 100, t_end=15) -> PiecewiseAffine:
+    """The input of the paper's Section 6.
+
+    u = 0 on [0, 1);  u(t) = 5 * 2^(n+1) t + 5 (1 - 2^(n+1) (3 - 2^-n)) on [3 - 2^(-n+1), 3 - 2^-n),
+    n = 0..N (a sawtooth from -5 to 5 on each interval);  then f(t): 0 on [3 - 2^-N, 3), 5 on
+    [3 + 2n, 4 + 2n), -5 on [4 + 2n, 5 + 2n), n >= 0.
+    """
+    if N < 0:
+        raise ValueError(f"N={N} must be >= 0")
+    F = Fraction
+    pieces = [Piece(F(0), (F(0),), (F(0),))]
+    for n in range(N + 1):
+        a = 3 - F(2) ** (-n + 1)
+        slope = 5 * F(2) ** (n + 1)
+        value = slope * a + 5 * (1 - F(2) ** (n + 1) * (3 - F(2) ** (-n)))
+        pieces.append(Piece(a, (value,), (slope,)))
+    pieces.append(Piece(3 - F(2) ** (-N), (F(0),), (F(0),)))
+    k = 0
+    while 3 + 2 * k <= F(t_end):
+        pieces.append(Piece(F(3 + 2 * k), (F(5),), (F(0),)))
+        pieces.append(Piece(F(4 + 2 * k), (F(-5),), (F(0),)))
+        k += 1
+    return PiecewiseAffine(pieces)
+
+
+def parse_input_spec(spec: str, *, t_end, dim: int = 1) -> PiecewiseAffine:
+    """The contract's input SPEC: ``section6``, ``section6:N=K``, ``zero``, ``step:T0:AMP``,
+    ``square:AMP:PERIOD``, or a TOML/JSON file of pieces (``[[piece]] start, value, slope``)."""
+    from pathlib import Path
+
+    def bad(msg):
+        return InputError(msg, key="--input")
+
+    try:
+        if spec == "zero":
+            return constant([0] * dim)
+        if spec == "section6" or spec.startswith("section6:"):
+            n = 100
+            if spec != "section6":
+                opt = spec.split(":", 1)[1]
+                if not opt.startswith("N="):
+                    raise bad(f"{spec!r}: expected section6:N=K")
+                n = int(opt[2:])
+            if dim != 1:
+                raise bad("the section6 input is scalar (m = 1)")
+            return section6_input(n, t_end=t_end)
+        if spec.startswith("step:"):
+            parts = spec.split(":")
+            if len(parts) != 3:
+                raise bad(f"{spec!r}: expected step:T0:AMP")
+            return step(parse_rational(parts[1]), [parts[2]] * dim)
+        if spec.startswith("square:"):
+            parts = spec.split(":")
+            if len(parts) != 3:
+                raise bad(f"{spec!r}: expected square:AMP:PERIOD")
+            return square_wave([parts[1]] * dim, parse_rational(parts[2]), t_end)
+    except (RationalParseError, ValueError) as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise bad(f"{spec!r}: {exc}") from None
+    path = Path(spec)
+    if not path.exists():
+        raise bad(f"{spec!r} is neither a built-in input (section6, zero, step:T0:AMP, square:AMP:PERIOD) "
+                  "nor an existing file")
+    return _input_from_file(path, dim)
+
+
+def _input_from_file(path, dim: int) -> PiecewiseAffine:
+    import json
+    import tomllib
+    from decimal import Decimal
+
+    src = str(path)
+    text = path.read_text(encoding="utf-8")
+    try:
+        data = json.loads(text, parse_float=Decimal) if path.suffix == ".json" else tomllib.loads(text, parse_float=Decimal)
+    except (ValueError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"malformed input file: {exc}", file=src) from None
+    pieces = data.get("piece") if isinstance(data, dict) else None
+    if not isinstance(pieces, list) or not pieces:
+        raise InputError("needs a non-empty list of pieces", file=src, key="piece")
+    out = []
+    for i, p in enumerate(pieces):
+        key = f"piece[{i}]"
+        if not isinstance(p, dict) or "start" not in p or "value" not in p:
+            raise InputError("needs start and value (slope optional)", file=src, key=key)
+        try:
+            start = parse_rational(p["start"])
+            value = _vec(p["value"])
+            slope = _vec(p.get("slope", [0] * len(value)))
+        except RationalParseError as exc:
+            raise InputError(str(exc), file=src, key=key) from None
+        if len(value) != dim or len(slope) != dim:
+            raise InputError(f"value and slope must have {dim} entries (m)", file=src, key=key)
+        out.append(Piece(start, value, slope))
+    try:
+        return PiecewiseAffine(out)
+    except ValueError as exc:
+        raise InputError(str(exc), file=src, key="piece") from None
