@@ -1,0 +1,60 @@
+"""Run an LCS x' = A x + G w + B u(t), 0 <= w _|_ H x + E u(t) + F >= 0 through Siconos 4.4.
+
+Executed by the system interpreter (/usr/bin/python3, Debian's python3-siconos and numpy);
+imports nothing from the workbench.  Reads one JSON object on stdin, writes one on stdout.
+Siconos's own conventions are kept on purpose (they are what the cross-check measures):
+EulerMoreauOSI(theta) on the uniform grid k h, u evaluated at the right end of each step
+(b = B u(t_{k+1}), e = E u(t_{k+1}) + F), no projection of an inadmissible initial state.
+"""
+import bisect
+import json
+import sys
+import time
+
+import numpy as np
+import siconos.kernel as sk
+
+
+def main():
+    d = json.load(sys.stdin)
+    A, B, G, H = (np.array(d[k], dtype=float) for k in ("A", "B", "G", "H"))
+    E, F = np.array(d["E"], dtype=float), np.array(d["F"], dtype=float).reshape(-1)
+    x0 = np.array(d["x0"], dtype=float)
+    h, t_end, theta = float(d["h"]), float(d["t_end"]), float(d["theta"])
+    starts = [p[0] for p in d["pieces"]]
+    vals = [np.array(p[1], dtype=float) for p in d["pieces"]]
+    slopes = [np.array(p[2], dtype=float) for p in d["pieces"]]
+
+    def u(t):
+        i = max(bisect.bisect_right(starts, t + 1e-12 * max(1.0, abs(t))) - 1, 0)
+        return vals[i] + slopes[i] * (t - starts[i])
+
+    n, l = A.shape[0], G.shape[1]
+    ds = sk.FirstOrderLinearTIDS(x0, A)
+    ds.setbPtr(B @ u(0.0))
+    rel = sk.FirstOrderLinearTIR(H, G)
+    rel.setePtr(E @ u(0.0) + F)
+    inter = sk.Interaction(sk.ComplementarityConditionNSL(l), rel)
+    nsds = sk.NonSmoothDynamicalSystem(0.0, t_end)
+    nsds.insertDynamicalSystem(ds)
+    nsds.link(inter, ds)
+    sim = sk.TimeStepping(nsds, sk.TimeDiscretisation(0.0, h))
+    sim.insertIntegrator(sk.EulerMoreauOSI(theta))
+    sim.insertNonSmoothProblem(sk.LCP())
+    ts, xs = [0.0], [x0.tolist()]
+    steps = int(round(t_end / h))
+    t0 = time.perf_counter()
+    for k in range(steps):
+        t_next = (k + 1) * h
+        uk = u(t_next)
+        ds.setbPtr(B @ uk)
+        rel.setePtr(E @ uk + F)
+        sim.computeOneStep()
+        ts.append(t_next)
+        xs.append(np.array(ds.x()).tolist())
+        sim.nextStep()
+    json.dump({"available": True, "t": ts, "x": xs, "seconds": time.perf_counter() - t0, "steps": steps}, sys.stdout)
+
+
+if __name__ == "__main__":
+    main()
