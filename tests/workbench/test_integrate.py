@@ -1,0 +1,125 @@
+"""The reference Moreau integrator: exact cases, order, invariants, and Siconos."""
+from fractions import Fraction as Fr
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from workbench import mappings as mp
+from workbench.integrate import simulate
+from workbench.mappings import SeparableMap
+from workbench.signals import constant, piecewise_linear, section6_input, step
+from workbench.systems import load_system, system_from_arrays
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+# Roundoff allowance for one Moreau step on n <= 4 states: the step is a 4x4 solve, a few
+# matrix-vector products and one LCP solve, well under 1000 rounded operations, each with
+# relative error eps on quantities of size |x|; residuals are per step (not accumulated).
+ROUNDOFF = 1000 * np.finfo(float).eps
+
+
+def test_example2_diode_jumps_from_0_to_1_at_t_1():
+    """Paper Example 2: x' = w, 0 <= z = x + u _|_ w >= 0, u = 0 then -1 at t = 1, x(0) = 0."""
+    s = system_from_arrays([[0]], [[1]], [[1]], [[1]], B=[[0]], E=[[1]], form="lcs")
+    tr = simulate(s, step(1, -1), 2, "1/10", x0=[0])
+    assert len(tr.jumps) == 1 and tr.jumps[0].t == 1
+    assert tr.jumps[0].x_pre.tolist() == [0.0] and tr.jumps[0].x_post.tolist() == [1.0]
+    t = tr.tf
+    assert np.all(tr.x[(t < 1) | ((t == 1) & ~tr.post_jump)] == 0) and np.all(tr.x[t > 1] == 1)
+
+
+def test_sweeping_in_a_moving_half_line_is_exact():
+    """-x' in N(S(t); x), S(t) = {x >= t} (u = -t): x(t) = max(x0, t); implicit Euler is exact here."""
+    s = system_from_arrays([[0]], [[1]], [[1]], [[1]], B=[[0]], E=[[1]], form="lcs")
+    u = piecewise_linear([0, 10], [0, -10])
+    tr = simulate(s, u, 3, "1/8", x0=[Fr(1, 2)])
+    expect = np.maximum(0.5, tr.tf)
+    assert np.max(np.abs(tr.x[:, 0] - expect)) <= 4 * np.finfo(float).eps * 3
+
+
+def test_relay_reaches_and_slides_at_zero():
+    """x' = -w, w in sign(x), x(0) = 1: x = 1 - t, then sliding on x = 0 with w in (-1, 1)."""
+    s = system_from_arrays([[0]], [[1]], [[1]], [[1]], form="lure")
+    rho = SeparableMap((mp.sign(),))
+    tr = simulate(s, constant([0]), 3, "1/16", x0=[1], rho=rho)
+    assert np.max(np.abs(tr.x[:, 0] - np.maximum(1 - tr.tf, 0))) <= 1e-14
+    sliding = tr.tf > 1 + 1e-9
+    assert np.all(np.abs(tr.p[sliding]) < 1 / 16)                # w = p / h strictly inside (-1, 1)
+
+
+def _closed_form(t, x0=2.0):
+    """-x' - x in N([t, inf); x), x(0) = 2: x = 2 e^-t until 2 e^-t = t, then x = t."""
+    from scipy.optimize import brentq
+    ts = brentq(lambda s: 2 * np.exp(-s) - s, 0, 2)
+    return np.where(t < ts, x0 * np.exp(-t), t)
+
+
+def test_first_order_convergence_for_theta_1():
+    s = system_from_arrays([[-1]], [[1]], [[1]], [[1]], B=[[0]], E=[[1]], form="lcs")
+    u = piecewise_linear([0, 10], [0, -10])
+    hs = [Fr(1, 2 ** k) for k in range(4, 9)]
+    errs = []
+    for h in hs:
+        tr = simulate(s, u, 2, h, x0=[2])
+        errs.append(np.max(np.abs(tr.x[:, 0] - _closed_form(tr.tf))))
+    order = np.polyfit(np.log([float(h) for h in hs]), np.log(errs), 1)[0]
+    assert 0.9 <= order <= 1.2, (order, errs)
+
+
+def test_theta_half_is_second_order_on_a_smooth_problem():
+    s = system_from_arrays([[-1, 2], [-2, -1]], [[1], [0]], [[1, 0]], [[1, 0]], B=[[1], [0]], form="lcs")
+    errs = []
+    hs = [Fr(1, 2 ** k) for k in range(3, 7)]
+    ref = simulate(s, constant([1]), 1, Fr(1, 2 ** 10), x0=[1, 1], theta=Fr(1, 2)).x[-1]
+    for h in hs:
+        errs.append(np.max(np.abs(simulate(s, constant([1]), 1, h, x0=[1, 1], theta=Fr(1, 2)).x[-1] - ref)))
+    order = np.polyfit(np.log([float(h) for h in hs]), np.log(errs), 1)[0]
+    assert order > 1.8, (order, errs)
+
+
+def test_inadmissible_initial_state_is_projected_and_logged():
+    s = load_system(EXAMPLES / "section6.toml")
+    tr = simulate(s, section6_input(5, t_end=1), 1, "1/100")
+    assert tr.jumps[0].t == 0 and tr.jumps[0].x_post.tolist() == [5.0, 5.0]
+    assert tr.post_jump[1] and not tr.post_jump[0]
+
+
+@st.composite
+def passive_lcs_runs(draw):
+    from workbench.strategies import observer_problems
+    prob = draw(observer_problems(min_dim=2, max_dim=4, max_multipliers=2))
+    s = prob.system
+    A = np.array(prob.L0, dtype=float) @ s.num("C")        # A - L0 C is the strictly passive part
+    sysA = s.num("A") - A
+    from workbench.systems import system_from_arrays as sfa
+    lcs = sfa(sysA.tolist(), s.num("G").tolist(), s.num("H").tolist(), s.num("C").tolist(), form="lcs")
+    x0 = np.array([draw(st.integers(-3, 3)) for _ in range(s.n)], dtype=float)
+    h = draw(st.sampled_from([Fr(1, 20), Fr(1, 50), Fr(1, 100)]))
+    return lcs, np.array(prob.P0, dtype=float), x0, h
+
+
+@settings(max_examples=20)
+@given(passive_lcs_runs())
+def test_invariants_on_strictly_passive_lcs(run):
+    """Domain (z >= 0), complementarity of the impulses, and the dissipation inequality
+    V(x_{k+1}) <= V(x_k) for u = 0 (strict passivity, Section 2.1), to roundoff."""
+    s, P, x0, h = run
+    tr = simulate(s, constant([0]), 2, h, x0=x0)
+    H = s.num("H")
+    z = tr.x @ H.T
+    scale = 1 + np.max(np.abs(tr.x))
+    pre_jump = np.r_[tr.post_jump[1:], False]   # x(t-) rows before a logged jump may be inadmissible
+    assert np.all(z[~pre_jump] >= -ROUNDOFF * scale)
+    w = -tr.p                                   # LCS multiplier impulse (Lur'e sign flipped)
+    assert np.all(w >= -ROUNDOFF * scale) and np.all(np.abs(w * z)[1:] <= ROUNDOFF * scale ** 2)
+    V = np.einsum("ij,jk,ik->i", tr.x, P, tr.x)
+    assert np.all(np.diff(V) <= ROUNDOFF * np.max(np.abs(P)) * scale ** 2)
+
+
+def test_dissipation_check_has_teeth():
+    """Negative control: with A + A^T not negative definite in any P the storage grows."""
+    s = system_from_arrays([[1, 0], [0, 1]], [[1], [0]], [[1, 0]], [[1, 0]], form="lcs")
+    tr = simulate(s, constant([0]), 1, "1/50", x0=[1, 1])
+    V = np.einsum("ij,ij->i", tr.x, tr.x)
+    assert np.any(np.diff(V) > ROUNDOFF * (1 + V[:-1]))
