@@ -252,8 +252,12 @@ def siconos_crosscheck(h, t_end, theta, N, traj, progress=None) -> dict:
     if not res.get("available"):
         return res
     ts, xs = np.asarray(res["t"]), np.asarray(res["x"])
-    # compare on our pre-jump rows at the uniform grid times k h (Siconos' grid)
-    ours = {float(t): traj.x[i] for i, (t, post) in enumerate(zip(traj.t, traj.post_jump)) if not post}
+    # compare at the uniform grid times k h (Siconos' grid).  At a jump time Siconos's state already
+    # contains the jump (it uses u(t_k) = u(t_k+) in the step ending at t_k), so it is compared
+    # with our post-jump row: the last row we hold at that time.
+    # At t = 0 Siconos holds the unprojected x(0), our first row.
+    ours = {float(t): traj.x[i] for i, t in enumerate(traj.t)}
+    ours[0.0] = traj.x[0]
     diffs, rels, tt = [], [], []
     for t, x in zip(ts, xs):
         if float(t) in ours:
