@@ -134,6 +134,23 @@ class StepSolver:
         self.last = found[0][0]
         return found[0][1]
 
+    def zero_solves(self, q: np.ndarray, h: float) -> bool:
+        """Does p = 0 solve p in h rho(q - M p)?  For a jump (h = 0): is the state admissible?"""
+        scale = 1.0 + float(np.max(np.abs(q))) if q.size else 1.0
+        tol = self.tol * scale
+        for qi, g in zip(q, self.rho.graphs):
+            ok = False
+            for pc in (_scaled(x, h) for x in g.pieces):
+                if pc[0] == "slope":
+                    ok = pc[3] - tol <= qi <= pc[4] + tol and abs(pc[1] * qi + pc[2]) <= tol
+                else:
+                    ok = abs(qi - pc[1]) <= tol and pc[2] - tol <= 0.0 <= pc[3] + tol
+                if ok:
+                    break
+            if not ok:
+                return False
+        return True
+
     @staticmethod
     def _try(M, q, pieces, combo, tol):
         m = len(combo)
@@ -182,9 +199,13 @@ class Jump:
 
 @dataclass
 class Trajectory:
-    """Rows in time order; a jump time appears twice (pre-, then post-jump row)."""
+    """Rows in time order; a jump time appears twice (pre-, then post-jump row).
 
-    t: list[Fraction]
+    Times are exact: ``t_int[i] / denom`` (integers over one common denominator, so that
+    breakpoints closer than double precision stay distinct); ``t`` gives them as Fractions."""
+
+    t_int: list[int]
+    denom: int
     u: np.ndarray
     x: np.ndarray
     xhat: np.ndarray | None
@@ -198,8 +219,19 @@ class Trajectory:
     breakpoints_below_double: int = 0
 
     @property
+    def t(self) -> list[Fraction]:
+        cached = self.__dict__.get("_t")
+        if cached is None:
+            cached = self.__dict__["_t"] = [Fraction(i, self.denom) for i in self.t_int]
+        return cached
+
+    @property
     def tf(self) -> np.ndarray:
-        return np.array([float(t) for t in self.t])
+        cached = self.__dict__.get("_tf")
+        if cached is None:
+            d = self.denom
+            cached = self.__dict__["_tf"] = np.array([i / d for i in self.t_int])
+        return cached
 
     @property
     def e(self) -> np.ndarray | None:
@@ -262,6 +294,8 @@ class _Stepper:
         G, H = self.part.G, self.part.H
         M = H @ G
         q = H @ x_minus + self.part.E @ v_plus + self.part.F
+        if self.solver.zero_solves(q, 0.0):      # admissible already: the state does not move
+            return x_minus, np.zeros(q.shape[0])
         pd = bool(np.all(np.linalg.eigvalsh(M + M.T) > 0)) if M.size else True
         p = self.solver.solve(M, q, 0.0, pd and self.monotone, state_map=G)
         self._residual(q - M @ p, p, 0.0)
@@ -283,19 +317,50 @@ class _Stepper:
         self.residual = max(self.residual, worst)
 
 
-def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction]) -> list[Fraction]:
-    k = int(t_end / h)
-    pts = {h * i for i in range(k + 1)} | {b for b in breakpoints if 0 < b <= t_end} | {t_end}
-    return sorted(pts)
+class _Rows:
+    """Collects trajectory rows (per row on the reference path, in bulk on the fast path)."""
+
+    def __init__(self, with_observer: bool):
+        self.obs = with_observer
+        self.t, self.u, self.x, self.xh, self.p, self.ph, self.post = [], [], [], [], [], [], []
+
+    def __call__(self, t_int, uu, xx, xhh, pp, php, post):
+        self.t.append(t_int); self.u.append(np.atleast_2d(uu)); self.x.append(np.atleast_2d(xx))
+        self.p.append(np.atleast_2d(pp)); self.post.append(np.atleast_1d(post))
+        if self.obs:
+            self.xh.append(np.atleast_2d(xhh)); self.ph.append(np.atleast_2d(php))
+
+    def bulk(self, t_ints, uu, xx, xhh, pp, php, post):
+        self.t.extend(t_ints); self.u.append(uu); self.x.append(xx); self.p.append(pp); self.post.append(post)
+        if self.obs:
+            self.xh.append(xhh); self.ph.append(php)
+
+    def arrays(self):
+        cat = lambda parts: np.concatenate(parts) if parts else None
+        return (self.t, cat(self.u), cat(self.x), cat(self.xh) if self.obs else None, cat(self.p),
+                cat(self.ph) if self.obs else None, cat(self.post).astype(bool))
+
+
+def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction], starts=()) -> tuple[list[int], int]:
+    """The step grid {k h} U breakpoints U {t_end}, as integers over a common denominator D
+    (so that sorting and searching are integer operations)."""
+    import math
+    D = math.lcm(h.denominator, t_end.denominator, *(b.denominator for b in breakpoints),
+                 *(s.denominator for s in starts))
+    hi, ti = int(h * D), int(t_end * D)
+    pts = set(range(0, ti + 1, hi)) | {int(b * D) for b in breakpoints if 0 < b <= t_end} | {ti}
+    return sorted(pts), D
 
 
 def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, observer=None,
              xhat0=None, rho: SeparableMap | None = None, observer_rho: SeparableMap | None = None,
-             y_at_jumps: str = "post") -> Trajectory:
+             y_at_jumps: str = "post", engine: str = "auto") -> Trajectory:
     """Simulate the plant (and, with ``observer=(L, K)``, the observer) on the exact grid.
 
     ``y_at_jumps="pre"`` makes the observer use y(t-) at jumps: a deliberately wrong observer
-    for the negative controls of Lemma 6 / Theorem 5.
+    for the negative controls of Lemma 6 / Theorem 5.  ``engine``: ``reference`` (the Python
+    loop, the specification), ``fast`` (the same loop compiled by numba,
+    :mod:`workbench.fastloop`) or ``auto`` (fast when numba is importable).
     """
     t_end, h, theta_f = Fraction(t_end), Fraction(h), float(Fraction(theta))
     if h <= 0 or t_end <= 0:
@@ -317,59 +382,148 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         if xh.shape != (system.n,):
             raise InputError(f"xhat0 has {xh.size} entries, expected n = {system.n}", key="--xhat0")
     bps = u.breakpoints(t_end)
-    grid = _grid(t_end, h, bps)
+    grid_ints, denom = _grid(t_end, h, bps, u.starts)
     jump_times = set(u.jumps(t_end))
-    T, U, X, XH, P, PH, POST, jumps = [], [], [], [], [], [], [], []
+    jumps: list[Jump] = []
     m_l = system.l
+    record = _Rows(obs is not None)
 
     def v_obs(uu, xx):
         return np.concatenate([uu, C @ xx])
 
-    def record(t, uu, xx, xhh, pp, php, post):
-        T.append(t); U.append(uu); X.append(xx); P.append(pp); POST.append(post)
-        if obs is not None:
-            XH.append(xhh); PH.append(php)
-
     # t = 0: project an inadmissible initial state and log the jump (never absorb it into a step)
-    t = grid[0]
-    u0p = u.float_right(t)
+    u0p = u.float_right(Fraction(0))
     x = x0
-    record(t, u0p, x, xh if obs else None, np.zeros(m_l), np.zeros(m_l), False)
+    record(0, u0p, x, xh if obs else None, np.zeros(m_l), np.zeros(m_l), False)
     x_new, pj = plant.jump(x, u0p)
     xh_new = None
     if obs is not None:
         xh_new, _ = obs.jump(xh, v_obs(u0p, x_new))
     if np.any(x_new != x) or (obs is not None and np.any(xh_new != xh)):
-        jumps.append(Jump(t, x, x_new, xh if obs else None, xh_new))
+        jumps.append(Jump(Fraction(0), x, x_new, xh if obs else None, xh_new))
         x = x_new
         if obs is not None:
             xh = xh_new
-        record(t, u0p, x, xh if obs else None, pj, np.zeros(m_l), True)
-    for t_prev, t_next in zip(grid, grid[1:]):
-        dt = t_next - t_prev
-        up = u.float_right(t_prev)
-        um = u.float_left(t_next)
-        x_next, p = plant.step(x, up, um, dt)
-        ph = None
-        if obs is not None:
-            xh, ph = obs.step(xh, v_obs(up, x), v_obs(um, x_next), dt)
-        x = x_next
-        record(t_next, um, x, xh if obs else None, p, ph, False)
-        if t_next in jump_times:
-            upl = u.float_right(t_next)
-            x_post, pj = plant.jump(x, upl)
-            xh_post = xh
+        record(0, u0p, x, xh if obs else None, pj, np.zeros(m_l), True)
+    if engine not in ("auto", "fast", "reference"):
+        raise InputError(f"engine={engine!r} must be auto, fast or reference", key="engine")
+    use_fast = engine == "fast" or (engine == "auto" and _numba_available())
+    if use_fast:
+        _fast_loop(plant, obs, grid_ints, denom, jump_times, u, x, xh, C, theta_f, y_at_jumps == "post",
+                   record, jumps)
+    else:
+        for i_prev, i_next in zip(grid_ints, grid_ints[1:]):
+            t_prev, t_next = Fraction(i_prev, denom), Fraction(i_next, denom)
+            up = u.float_right(t_prev)
+            um = u.float_left(t_next)
+            x_next, p = plant.step(x, up, um, t_next - t_prev)
+            ph = None
             if obs is not None:
-                y_used = x_post if y_at_jumps == "post" else x
-                xh_post, _ = obs.jump(xh, v_obs(upl, y_used))
-            if np.any(x_post != x) or (obs is not None and np.any(xh_post != xh)):
-                jumps.append(Jump(t_next, x, x_post, xh if obs else None, xh_post))
-                x = x_post
+                xh, ph = obs.step(xh, v_obs(up, x), v_obs(um, x_next), t_next - t_prev)
+            x = x_next
+            record(i_next, um, x, xh if obs else None, p, ph, False)
+            if t_next in jump_times:
+                upl = u.float_right(t_next)
+                x_post, pj = plant.jump(x, upl)
+                xh_post = xh
                 if obs is not None:
-                    xh = xh_post
-                record(t_next, upl, x, xh if obs else None, pj, np.zeros(m_l), True)
+                    y_used = x_post if y_at_jumps == "post" else x
+                    xh_post, _ = obs.jump(xh, v_obs(upl, y_used))
+                if np.any(x_post != x) or (obs is not None and np.any(xh_post != xh)):
+                    jumps.append(Jump(t_next, x, x_post, xh if obs else None, xh_post))
+                    x = x_post
+                    if obs is not None:
+                        xh = xh_post
+                    record(i_next, upl, x, xh if obs else None, pj, np.zeros(m_l), True)
     below = sum(1 for a, b in zip(bps, bps[1:]) if float(a) == float(b))
-    return Trajectory(t=T, u=np.array(U), x=np.array(X), xhat=np.array(XH) if obs else None, p=np.array(P),
-                      phat=np.array(PH) if obs else None, post_jump=np.array(POST, dtype=bool), jumps=jumps,
+    T, U, X, XH, P, PH, POST = record.arrays()
+    return Trajectory(t_int=T, denom=denom, u=U, x=X, xhat=XH, p=P, phat=PH, post_jump=POST, jumps=jumps,
                       h=float(h), theta=theta_f,
                       residual=max(plant.residual, obs.residual if obs else 0.0), breakpoints_below_double=below)
+
+
+def _numba_available() -> bool:
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+_STATUS = {1: "has no solution", 2: "has solutions giving different states"}
+
+
+def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post, record, jumps):
+    """Run the compiled loop over ``grid`` and append its rows through ``record``."""
+    from .fastloop import pack_pieces, run_loop
+
+    K = len(grid_ints) - 1
+    if K == 0:
+        return
+    uniq_dt = {}
+    step_idx = np.fromiter((uniq_dt.setdefault(b - a, len(uniq_dt)) for a, b in zip(grid_ints, grid_ints[1:])),
+                           np.int64, K)
+    order = [Fraction(dt, D) for dt in sorted(uniq_dt, key=uniq_dt.get)]
+
+    def tables(st):
+        data = [st._data(dt) for dt in order]
+        return (np.array([d[1] for d in data]), np.array([d[2] for d in data]), np.array([d[3] for d in data]),
+                np.array([d[4] for d in data]), np.array([d[0] for d in data]), np.array([d[5] for d in data]))
+
+    def jump_data(st):
+        M0 = st.part.H @ st.part.G
+        pd = bool(np.all(np.linalg.eigvalsh(M0 + M0.T) > 0)) if M0.size else True
+        return M0, pd and st.monotone
+
+    right, left = u.floats_on_grid(grid_ints, D)
+    u_plus, u_minus = right[:-1], left[1:]
+    jump_ints = {int(t * D) for t in jump_times}
+    jump_after = np.array([t in jump_ints for t in grid_ints[1:]], dtype=np.bool_)
+    u_jump = np.where(jump_after[:, None], right[1:], 0.0)
+    Phi, Gam, WG, M, hs, uniq = tables(plant)
+    M0, uniq0 = jump_data(plant)
+    ptype, pv, npieces = pack_pieces(plant.part.rho)
+    n, l_dim = x.shape[0], plant.part.G.shape[1]
+    if obs is not None:
+        oPhi, oGam, oWG, oM, _, ouniq = tables(obs)
+        oM0, ouniq0 = jump_data(obs)
+        optype, opv, onpieces = pack_pieces(obs.part.rho)
+        oH, oE, oF, xh0, Cm = obs.part.H, obs.part.E, obs.part.F, xh, C
+    else:
+        oPhi, oGam, oWG, oM, ouniq = Phi, Gam, WG, M, uniq
+        oM0, ouniq0, optype, opv, onpieces = M0, uniq0, ptype, pv, npieces
+        oH, oE, oF, xh0 = plant.part.H, np.zeros((l_dim, u.dim + C.shape[0])), plant.part.F, np.zeros(n)
+        Cm = C
+    X, XJ, P, PJ, XH, XHJ, PH, jumped, status = run_loop(
+        np.asarray(x, float), step_idx, jump_after, u_plus, u_minus, u_jump,
+        Phi, Gam, WG, M, hs, uniq, plant.part.H, plant.part.E, plant.part.F, plant.part.G, M0, uniq0,
+        ptype, pv, npieces, obs is not None, np.asarray(xh0, float), oPhi, oGam, oWG, oM, ouniq, oH, oE, oF,
+        oM0, ouniq0, Cm, optype, opv, onpieces, y_post, float(theta))
+    if status[0]:
+        code, k = int(status[0]), int(status[1])
+        who = "observer" if code % 20 >= 10 or code >= 30 else "plant"
+        raise StepError(f"the {'jump' if code >= 20 else 'one-step'} problem of the {who} at "
+                        f"t = {Fraction(grid_ints[k + 1], D)} "
+                        f"{_STATUS[code % 10]}")
+    has_obs = obs is not None
+    # rows: the pre-jump row of every step, then a post-jump row where a jump happened
+    ks = np.flatnonzero(jumped)
+    pos = np.arange(K) + np.searchsorted(ks, np.arange(K), side="left")   # pre rows after earlier jumps
+    post_pos = pos[ks] + 1
+    total = K + len(ks)
+    def merged(pre, postv):
+        out = np.empty((total,) + pre.shape[1:])
+        out[pos] = pre
+        out[post_pos] = postv[ks]
+        return out
+    t_rows = [0] * total
+    for k, pi in enumerate(pos):
+        t_rows[pi] = grid_ints[k + 1]
+    for k, pi in zip(ks, post_pos):
+        t_rows[pi] = grid_ints[k + 1]
+        jt = Fraction(grid_ints[k + 1], D)
+        jumps.append(Jump(jt, X[k], XJ[k], XH[k] if has_obs else None, XHJ[k] if has_obs else None))
+    flags = np.zeros(total, bool)
+    flags[post_pos] = True
+    record.bulk(t_rows, merged(u_minus, u_jump), merged(X, XJ), merged(XH, XHJ) if has_obs else None,
+                merged(P, PJ), merged(PH, np.zeros_like(PH)) if has_obs else None, flags)

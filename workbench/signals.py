@@ -111,6 +111,32 @@ class PiecewiseAffine:
         i = self._index(t_exact)
         return self._vals[i] + self._slopes[i] * float(t_exact - self.starts[i])
 
+    def floats_on_grid(self, ints: Sequence[int], D: int) -> tuple[np.ndarray, np.ndarray]:
+        """(u(t+), u(t-)) at the exact sorted times t = ints[i] / D, as float arrays.
+
+        Times are integers over the common denominator D: the piece search is an integer merge
+        and the offsets t - t_i are exact integers that ``int / int`` rounds once, correctly.
+        u(t-) differs from u(t+) only at piece starts, where it is the previous piece's end."""
+        starts = [int(s * D) for s in self.starts]
+        if any(Fraction(si, D) != s for si, s in zip(starts, self.starts)):
+            raise ValueError("D is not a common denominator of the breakpoints")
+        idx = np.empty(len(ints), np.int64)
+        off = np.empty(len(ints))
+        j, last = 0, len(starts) - 1
+        left_fix = []
+        for k, ti in enumerate(ints):
+            while j < last and starts[j + 1] <= ti:
+                j += 1
+            idx[k] = j
+            off[k] = (ti - starts[j]) / D
+            if ti == starts[j] and j > 0:
+                left_fix.append((k, j - 1, (ti - starts[j - 1]) / D))
+        right = self._vals[idx] + self._slopes[idx] * off[:, None]
+        left = right.copy()
+        for k, i, o in left_fix:
+            left[k] = self._vals[i] + self._slopes[i] * o
+        return right, left
+
     def sample(self, ts: Sequence[float]) -> np.ndarray:
         """Float values u(t) (right-continuous) at float times, for plots."""
         ts = np.asarray(ts, dtype=float)

@@ -123,3 +123,28 @@ def test_dissipation_check_has_teeth():
     tr = simulate(s, constant([0]), 1, "1/50", x0=[1, 1])
     V = np.einsum("ij,ij->i", tr.x, tr.x)
     assert np.any(np.diff(V) > ROUNDOFF * (1 + V[:-1]))
+
+
+MAPS = [mp.complementarity, mp.sign, lambda: mp.saturation(2, 1), lambda: mp.dead_zone(1, 1),
+        lambda: mp.normal_cone_interval(-1, 1), lambda: mp.relay_with_dead_zone(0.5, 1)]
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.data())
+def test_fast_engine_is_the_reference_loop(data):
+    """The compiled loop (workbench.fastloop) reproduces the reference Python loop to roundoff,
+    plant and observer, on every kind of map, with jumps."""
+    from workbench.strategies import observer_problems
+    prob = data.draw(observer_problems(min_dim=1, max_dim=4, max_multipliers=2))
+    s = prob.system
+    make = data.draw(st.sampled_from(MAPS))
+    rho = SeparableMap(tuple(make() for _ in range(s.l)))
+    u = step(data.draw(st.sampled_from([Fr(1, 3), Fr(1, 2)])), data.draw(st.integers(-2, 2)))
+    x0 = [data.draw(st.integers(-2, 2)) for _ in range(s.n)]
+    kw = dict(x0=x0, rho=rho, observer=(prob.L0, None), xhat0=[0] * s.n)
+    ref = simulate(s, u, 1, "1/40", engine="reference", **kw)
+    fast = simulate(s, u, 1, "1/40", engine="fast", **kw)
+    assert ref.t == fast.t and (ref.post_jump == fast.post_jump).all()
+    scale = 1 + np.max(np.abs(ref.x)) + np.max(np.abs(ref.xhat))
+    assert np.max(np.abs(ref.x - fast.x)) <= ROUNDOFF * 40 * scale
+    assert np.max(np.abs(ref.xhat - fast.xhat)) <= ROUNDOFF * 40 * scale

@@ -1,0 +1,290 @@
+"""The Moreau step loop compiled with numba: the same algorithm as the reference loop of
+:mod:`workbench.integrate` (same step tables, same piece enumeration with warm start, same
+jump rule), run without the Python interpreter in the way.  Tested to give the reference
+trajectory to roundoff; the reference stays the specification.
+
+Kept dependency-light: the step tables (one per distinct exact step length) are built in
+Python by :func:`workbench.integrate._Stepper`; only the loop runs here.
+"""
+from __future__ import annotations
+
+import numpy as np
+import numba as nb
+
+__all__ = ["run_loop", "pack_pieces"]
+
+SLOPE, VERTICAL = 0, 1
+
+
+def pack_pieces(rho):
+    """Graphs of a SeparableMap as arrays: type, a/z0, b/w_lo, lo/w_hi, hi (per component, per piece)."""
+    l_dim = rho.dim
+    P = max(len(g.pieces) for g in rho.graphs)
+    ptype = np.zeros((l_dim, P), np.int64)
+    pv = np.zeros((l_dim, P, 4))
+    npieces = np.zeros(l_dim, np.int64)
+    from .mappings import Slope
+    for i, g in enumerate(rho.graphs):
+        npieces[i] = len(g.pieces)
+        for k, pc in enumerate(g.pieces):
+            if isinstance(pc, Slope):
+                ptype[i, k] = SLOPE
+                pv[i, k] = (pc.a, pc.b, pc.z_lo, pc.z_hi)
+            else:
+                ptype[i, k] = VERTICAL
+                pv[i, k] = (pc.z0, pc.w_lo, pc.w_hi, 0.0)
+    return ptype, pv, npieces
+
+
+@nb.njit(cache=True)
+def _gauss(A, b, out):
+    """Solve A out = b by partial pivoting, in place (A, b are overwritten); False if singular."""
+    m = A.shape[0]
+    for c in range(m):
+        piv = c
+        best = abs(A[c, c])
+        for i in range(c + 1, m):
+            if abs(A[i, c]) > best:
+                best = abs(A[i, c])
+                piv = i
+        if best == 0.0:
+            return False
+        if piv != c:
+            for j in range(m):
+                A[c, j], A[piv, j] = A[piv, j], A[c, j]
+            b[c], b[piv] = b[piv], b[c]
+        for i in range(c + 1, m):
+            f = A[i, c] / A[c, c]
+            if f != 0.0:
+                for j in range(c, m):
+                    A[i, j] -= f * A[c, j]
+                b[i] -= f * b[c]
+    for i in range(m - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, m):
+            s -= A[i, j] * out[j]
+        out[i] = s / A[i, i]
+    return True
+
+
+@nb.njit(cache=True)
+def _try(M, q, h, combo, ptype, pv, tol, p, S, r):
+    m = M.shape[0]
+    for i in range(m):
+        k = combo[i]
+        if ptype[i, k] == 0:
+            a = h * pv[i, k, 0]
+            for j in range(m):
+                S[i, j] = a * M[i, j]
+            S[i, i] += 1.0
+            r[i] = a * q[i] + h * pv[i, k, 1]
+        else:
+            for j in range(m):
+                S[i, j] = M[i, j]
+            r[i] = q[i] - pv[i, k, 0]
+    if not _gauss(S, r, p):
+        return False
+    for i in range(m):
+        k = combo[i]
+        if ptype[i, k] == 0:
+            z = q[i]
+            for j in range(m):
+                z -= M[i, j] * p[j]
+            if z < pv[i, k, 2] - tol or z > pv[i, k, 3] + tol:
+                return False
+        else:
+            lo = h * pv[i, k, 1] if pv[i, k, 1] > -np.inf else -np.inf
+            hi = h * pv[i, k, 2] if pv[i, k, 2] < np.inf else np.inf
+            if p[i] < lo - tol or p[i] > hi + tol:
+                return False
+    return True
+
+
+@nb.njit(cache=True)
+def _zero_solves(q, ptype, pv, npieces):
+    """p = 0 solves the h = 0 problem (the state is admissible), to the solver's tolerance."""
+    scale = 1.0
+    for i in range(q.shape[0]):
+        if abs(q[i]) + 1.0 > scale:
+            scale = abs(q[i]) + 1.0
+    tol = 1e-10 * scale
+    for i in range(q.shape[0]):
+        ok = False
+        for k in range(npieces[i]):
+            if ptype[i, k] == 0:
+                if pv[i, k, 2] - tol <= q[i] <= pv[i, k, 3] + tol:
+                    ok = True
+            else:
+                lo = 0.0 if pv[i, k, 1] > -np.inf else -np.inf
+                hi = 0.0 if pv[i, k, 2] < np.inf else np.inf
+                if abs(q[i] - pv[i, k, 0]) <= tol and lo - tol <= 0.0 <= hi + tol:
+                    ok = True
+            if ok:
+                break
+        if not ok:
+            return False
+    return True
+
+
+@nb.njit(cache=True)
+def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r):
+    """0: solved (p filled, last updated); 1: no solution; 2: solutions with different states."""
+    m = M.shape[0]
+    scale = 1.0
+    for i in range(m):
+        if abs(q[i]) + 1.0 > scale:
+            scale = abs(q[i]) + 1.0
+    tol = 1e-10 * scale
+    if uniq and last[0] >= 0:
+        if _try(M, q, h, last, ptype, pv, tol, p, S, r):
+            return 0
+    combo = np.zeros(m, np.int64)
+    cand = np.zeros(m)
+    found = 0
+    ref = np.zeros(statemap.shape[0])
+    while True:
+        if _try(M, q, h, combo, ptype, pv, tol, cand, S, r):
+            if uniq:
+                p[:] = cand
+                last[:] = combo
+                return 0
+            st = statemap @ cand
+            if found == 0:
+                p[:] = cand
+                last[:] = combo
+                ref[:] = st
+            else:
+                big = 1.0
+                for i in range(ref.shape[0]):
+                    if abs(ref[i]) + 1.0 > big:
+                        big = abs(ref[i]) + 1.0
+                for i in range(ref.shape[0]):
+                    if abs(st[i] - ref[i]) > 1e-7 * big:
+                        return 2
+            found += 1
+        i = 0
+        while i < m:
+            combo[i] += 1
+            if combo[i] < npieces[i]:
+                break
+            combo[i] = 0
+            i += 1
+        if i == m:
+            break
+    return 0 if found > 0 else 1
+
+
+@nb.njit(cache=True, inline="always")
+def _affine(out, A, x, B, v, c):
+    """out = A x + B v + c (c may be empty)."""
+    for i in range(A.shape[0]):
+        s = c[i] if c.shape[0] else 0.0
+        for j in range(A.shape[1]):
+            s += A[i, j] * x[j]
+        for j in range(B.shape[1]):
+            s += B[i, j] * v[j]
+        out[i] = s
+
+
+@nb.njit(cache=True)
+def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
+             Phi, Gam, WG, M, hs, uniq, Hm, E, F, G, M0, uniq0, ptype, pv, npieces,
+             has_obs, xh0, oPhi, oGam, oWG, oM, ouniq, oH, oE, oF, oM0, ouniq0, C, optype, opv, onpieces,
+             y_post, theta):
+    K = step_idx.shape[0]
+    n = x0.shape[0]
+    l_dim = Hm.shape[0]
+    mu = u_plus.shape[1]
+    X = np.zeros((K, n)); XJ = np.zeros((K, n)); P = np.zeros((K, l_dim)); PJ = np.zeros((K, l_dim))
+    XH = np.zeros((K, n)); XHJ = np.zeros((K, n)); PH = np.zeros((K, l_dim))
+    jumped = np.zeros(K, np.bool_)
+    status = np.zeros(2, np.int64)      # (code, step) of the first failure
+    last = -np.ones(l_dim, np.int64)
+    olast = -np.ones(l_dim, np.int64)
+    x = x0.copy()
+    xh = xh0.copy()
+    p = np.zeros(l_dim)
+    ny = C.shape[0]
+    nv = mu + ny
+    vp = np.zeros(nv); vm = np.zeros(nv); vth = np.zeros(nv); uth = np.zeros(mu)
+    xf = np.zeros(n); xn = np.zeros(n); xhf = np.zeros(n); xp = np.zeros(n); xhp = np.zeros(n)
+    q = np.zeros(l_dim); yk = np.zeros(ny); yn = np.zeros(ny)
+    S = np.zeros((l_dim, l_dim)); r = np.zeros(l_dim)
+    empty = np.zeros(0)
+    zero_nv = np.zeros((n, 0))
+    for k in range(K):
+        d = step_idx[k]
+        h = hs[d]
+        for i in range(mu):
+            uth[i] = theta * u_minus[k, i] + (1.0 - theta) * u_plus[k, i]
+        _affine(xf, Phi[d], x, Gam[d], uth, empty)
+        _affine(q, Hm, xf, E, u_minus[k], F)
+        code = _solve(M[d], q, h, uniq[d], WG[d], ptype, pv, npieces, last, p, S, r)
+        if code != 0:
+            status[0] = code; status[1] = k
+            return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
+        _affine(xn, WG[d], -p, zero_nv, empty, xf)
+        P[k] = p
+        if has_obs:
+            _affine(yk, C, x, zero_nv[:ny], empty, empty)
+            _affine(yn, C, xn, zero_nv[:ny], empty, empty)
+            for i in range(mu):
+                vp[i] = u_plus[k, i]; vm[i] = u_minus[k, i]
+            for i in range(ny):
+                vp[mu + i] = yk[i]; vm[mu + i] = yn[i]
+            for i in range(nv):
+                vth[i] = theta * vm[i] + (1.0 - theta) * vp[i]
+            _affine(xhf, oPhi[d], xh, oGam[d], vth, empty)
+            _affine(q, oH, xhf, oE, vm, oF)
+            code = _solve(oM[d], q, h, ouniq[d], oWG[d], optype, opv, onpieces, olast, p, S, r)
+            if code != 0:
+                status[0] = code + 10; status[1] = k
+                return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
+            _affine(xh, oWG[d], -p, zero_nv, empty, xhf)
+            PH[k] = p
+        x[:] = xn
+        X[k] = x
+        XH[k] = xh
+        if jump_after[k]:
+            _affine(q, Hm, x, E, u_jump[k], F)
+            if _zero_solves(q, ptype, pv, npieces):
+                code = 0
+                p[:] = 0.0
+            else:
+                code = _solve(M0, q, 0.0, uniq0, G, ptype, pv, npieces, last, p, S, r)
+            if code != 0:
+                status[0] = code + 20; status[1] = k
+                return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
+            _affine(xp, G, -p, zero_nv, empty, x)
+            PJ[k] = p
+            xhp[:] = xh
+            if has_obs:
+                for i in range(mu):
+                    vp[i] = u_jump[k, i]
+                if y_post:
+                    _affine(yk, C, xp, zero_nv[:ny], empty, empty)
+                else:
+                    _affine(yk, C, x, zero_nv[:ny], empty, empty)
+                for i in range(ny):
+                    vp[mu + i] = yk[i]
+                _affine(q, oH, xh, oE, vp, oF)
+                if _zero_solves(q, optype, opv, onpieces):
+                    code = 0
+                    p[:] = 0.0
+                else:
+                    code = _solve(oM0, q, 0.0, ouniq0, G, optype, opv, onpieces, olast, p, S, r)
+                if code != 0:
+                    status[0] = code + 30; status[1] = k
+                    return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
+                _affine(xhp, G, -p, zero_nv, empty, xh)
+            changed = False
+            for i in range(n):
+                if xp[i] != x[i] or xhp[i] != xh[i]:
+                    changed = True
+            if changed:
+                jumped[k] = True
+                x[:] = xp
+                xh[:] = xhp
+        XJ[k] = x
+        XHJ[k] = xh
+    return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
