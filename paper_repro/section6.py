@@ -291,7 +291,8 @@ def _markdown(r: dict) -> str:
         c = r["convergence"]
         lines.append(f"* Convergence in h: max |x(h={c['h_fine']:g}) - x(h={c['h_coarse']:g})| = "
                      f"{c['max_state_difference']:.3g} (relative to max(1, |x|): {c['max_relative_state_difference']:.3g}; "
-                     f"the plant is unstable and |x| reaches ~480), on e: {c['max_error_difference']:.3g}.")
+                     f"the plant is unstable and |x| reaches ~480), on e: {c['max_error_difference']:.3g} (largest at the jump "
+                     "at t = 2; first order once h <= 1e-3, see tests/paper_repro).")
     s = r["siconos"]
     if s.get("available"):
         lines.append(f"* Siconos cross-check: max |x - x_siconos| = {s['max_difference']:.3g} (relative "
