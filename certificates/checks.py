@@ -15,6 +15,10 @@ Observer designs (paper Section 4, LMI (30)), witness P, L, K (and optionally Q)
     ``lambda_min(Q) >= lambda_min_Q_lower > 0``  (Q - lower I >= 0),
     ``decay_rate_lower == lambda_min_Q_lower / (2 lambda_max_P_upper)``, the rate of (36)/(50).
 
+Remark 5, the quadruple (A - LC, G, H - KC, D) of (43), witness P, Q:
+  * ``P == P^T``, ``P positive definite``, ``Q == Q^T``, ``Q positive definite``
+  * ``(43) >= 0``: [[-(A-LC)^T P - P(A-LC) - Q, -P G + (H-KC)^T], [-G^T P + (H-KC), D + D^T]] >= 0
+
 Infeasibility of (30) (``dual`` of kind ``lmi30-farkas``), multipliers W1, W2, Y:
   For every symmetric P and every Z = P L, K the identity
       <W1, P> + <W2, Q(P, Z)> = <Y, G^T P + K C>,   Q(P, Z) = -A^T P - P A + C^T Z^T + Z C,
@@ -34,7 +38,8 @@ from sympy.polys.matrices import DomainMatrix
 from . import exact
 from .exact import equal, identity, is_positive_definite, is_positive_semidefinite, is_symmetric, is_zero, qq, rank
 
-__all__ = ["Claim", "Verdict", "check_observer", "check_observer_infeasible", "OBSERVER_DESIGNS"]
+__all__ = ["Claim", "Verdict", "check_observer", "check_observer_infeasible", "check_quadruple_43",
+           "OBSERVER_DESIGNS"]
 
 OBSERVER_DESIGNS = ("observer-basic", "observer-extended")
 
@@ -133,4 +138,28 @@ def check_observer_infeasible(system: dict, dual: dict, design: str) -> Verdict:
     nonzero = not (is_zero(w1) and is_zero(w2))
     v.add("<Y, H> < 0, or <Y, H> <= 0 with (W1, W2) != 0",
           yh < 0 or (yh <= 0 and nonzero), f"<Y, H> = {yh}")
+    return v
+
+
+def _blocks(rows_of_blocks) -> DomainMatrix:
+    """An exact block matrix from a list of rows of DomainMatrix blocks."""
+    out = []
+    for brow in rows_of_blocks:
+        lists = [b.to_list() for b in brow]
+        for i in range(brow[0].shape[0]):
+            out.append([x for lst in lists for x in lst[i]])
+    return DomainMatrix(out, (len(out), len(out[0])), brow[0].domain).to_dense()
+
+
+def check_quadruple_43(a_l: DomainMatrix, g: DomainMatrix, h_kc: DomainMatrix, d: DomainMatrix,
+                       p: DomainMatrix, q: DomainMatrix) -> Verdict:
+    """Exact check that (A - LC, G, H - KC, D) is strictly passive in the sense of (43)."""
+    v = Verdict()
+    v.add("P == P^T", is_symmetric(p))
+    v.add("P positive definite", is_positive_definite(p))
+    v.add("Q == Q^T", is_symmetric(q))
+    v.add("Q positive definite", is_positive_definite(q))
+    off = -(p * g) + h_kc.transpose()
+    m43 = _blocks([[lyapunov_q(a_l, p) - q, off], [off.transpose(), d + d.transpose()]])
+    v.add("(43) >= 0", is_positive_semidefinite(m43))
     return v

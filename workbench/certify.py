@@ -13,7 +13,8 @@ Pipeline (each a named step; only the kernel's verdict may say ``verified``):
 
 When no candidate verifies, :func:`infeasibility_certificate` looks for an exact proof that
 (30) has no solution: (a) an exact solution Y of the alternative with W1 = W2 = 0 when the
-equality G^T P + K C = H has no symmetric solution; (b) rounded multipliers of the dual SDP
+equality G^T P + K C = H has no symmetric solution; (a') W1 = e_i e_i^T, W2 = 0 when the
+equality forces P_ii <= 0 (Example 1), Y solved exactly; (b) rounded multipliers of the dual SDP
 (:func:`workbench.lmi.solve_observer_dual`).  Without one, the status is
 ``infeasible-numerical`` (never ``infeasible``), or ``unverified`` if the solver had a
 candidate that no rounding made exact.
@@ -257,21 +258,25 @@ def _margins(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
 
 # --- infeasibility -------------------------------------------------------------------------
 
-def _equality_alternative(system: System, extended: bool) -> DomainMatrix | None:
-    """Exact Y with (G Y + Y^T G^T)/2 = 0, (extended) Y C^T = 0 and <Y, H> = -1, if one exists:
-    then G^T P + K C = H has no symmetric solution (the Farkas alternative with W1 = W2 = 0)."""
+def _equality_alternative(system: System, extended: bool, diag: int | None = None,
+                          target: int = -1) -> DomainMatrix | None:
+    """Exact Y with (G Y + Y^T G^T)/2 = W1, (extended) Y C^T = 0 and <Y, H> = target, if one exists.
+
+    W1 = 0 (``diag`` None): then G^T P + K C = H has no symmetric solution (target -1).
+    W1 = e_i e_i^T (``diag`` = i): then the equality forces P_ii <= 0 (target -1 or 0), the
+    structure of Example 1 (P_11 = 0)."""
     g, h, c = exact.rows_of(system.G), exact.rows_of(system.H), exact.rows_of(system.C)
     n, l_dim, p = system.n, system.l, system.p
     nv = l_dim * n                      # unknown Y[a][b] at index a*n + b
     rows, rhs = [], []
-    for i in range(n):                  # (G Y)_ij + (G Y)_ji = 0 for i <= j
+    for i in range(n):                  # (G Y)_ij + (G Y)_ji = 2 (W1)_ij for i <= j
         for j in range(i, n):
             row = [Fraction(0)] * nv
             for a in range(l_dim):
                 row[a * n + j] += g[i][a]
                 row[a * n + i] += g[j][a]
             rows.append(row)
-            rhs.append(Fraction(0))
+            rhs.append(Fraction(2) if (diag is not None and i == j == diag) else Fraction(0))
     if extended:
         for a in range(l_dim):          # (Y C^T)_ak = sum_b Y_ab C_kb = 0
             for k in range(p):
@@ -281,7 +286,7 @@ def _equality_alternative(system: System, extended: bool) -> DomainMatrix | None
                 rows.append(row)
                 rhs.append(Fraction(0))
     rows.append([h[a][b] for a in range(l_dim) for b in range(n)])
-    rhs.append(Fraction(-1))
+    rhs.append(Fraction(target))
     m = exact.matrix(rows)
     aug = exact.matrix([r + [b] for r, b in zip(rows, rhs)])
     if exact.rank(m) != exact.rank(aug):
@@ -313,6 +318,16 @@ def infeasibility_certificate(system: System, design: str, *, solvers=("CLARABEL
         cert = _infeasible_cert(system, design, dual, "equality G^T P + K C = H has no symmetric solution")
         if cert.verdict.holds:
             return cert
+    for i in range(n):                  # a diagonal entry of P forced to be <= 0 (Example 1)
+        for target in (-1, 0):
+            y = _equality_alternative(system, extended, diag=i, target=target)
+            if y is None:
+                continue
+            w1 = exact.matrix([[Fraction(int(a == b == i)) for b in range(n)] for a in range(n)])
+            dual = {"W1": w1, "W2": exact.zeros(n, n), "Y": y}
+            cert = _infeasible_cert(system, design, dual, f"G^T P + K C = H forces P_{i + 1}{i + 1} <= 0")
+            if cert.verdict.holds:
+                return cert
     d = lmi.solve_observer_dual(system.num("A"), system.num("G"), system.num("H"), system.num("C"),
                                 extended=extended, solvers=solvers)
     if d.Y is None or not (d.value <= 1e-6):

@@ -14,6 +14,7 @@ import numba as nb
 __all__ = ["run_loop", "pack_pieces"]
 
 SLOPE, VERTICAL = 0, 1
+SOLVER_TOL = 1e-12   # = workbench.integrate.SOLVER_TOL (numba needs a global constant)
 
 
 def pack_pieces(rho):
@@ -107,7 +108,7 @@ def _zero_solves(q, ptype, pv, npieces):
     for i in range(q.shape[0]):
         if abs(q[i]) + 1.0 > scale:
             scale = abs(q[i]) + 1.0
-    tol = 1e-10 * scale
+    tol = SOLVER_TOL * scale
     for i in range(q.shape[0]):
         ok = False
         for k in range(npieces[i]):
@@ -134,7 +135,7 @@ def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r):
     for i in range(m):
         if abs(q[i]) + 1.0 > scale:
             scale = abs(q[i]) + 1.0
-    tol = 1e-10 * scale
+    tol = SOLVER_TOL * scale
     if uniq and last[0] >= 0:
         if _try(M, q, h, last, ptype, pv, tol, p, S, r):
             return 0

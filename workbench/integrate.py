@@ -44,7 +44,12 @@ from .mappings import ScalarGraph, SeparableMap, Slope, Vertical, complementarit
 from .signals import PiecewiseAffine
 from .systems import System
 
-__all__ = ["LurePart", "Jump", "Trajectory", "simulate", "plant_of", "observer_of", "StepSolver"]
+__all__ = ["LurePart", "Jump", "Trajectory", "simulate", "plant_of", "observer_of", "StepSolver", "SOLVER_TOL"]
+
+# Acceptance tolerance of the piece enumeration, relative to 1 + |q|: a piece combination is the
+# solution when its linear system's solution satisfies the piece bounds to within this.  The
+# linear solve itself is accurate to ~ n eps cond; 1e-12 (~4500 eps) leaves room for cond ~ 1e3.
+SOLVER_TOL = 1e-12
 
 
 @dataclass
@@ -59,6 +64,7 @@ class LurePart:
     F: np.ndarray
     rho: SeparableMap
     name: str = ""
+    D: np.ndarray | None = None     # z = H x - D w + E v + F (paper (41)); impulse form adds D / h to M
 
 
 def _mapping(system: System) -> SeparableMap:
@@ -73,17 +79,19 @@ def _mapping(system: System) -> SeparableMap:
 def plant_of(system: System, rho: SeparableMap | None = None) -> LurePart:
     """The plant (13)/(21) in internal Lur'e form (for an LCS the sign of w flips, G does not)."""
     return LurePart(system.num("A"), system.num("B"), system.num("G"), system.num("H"), system.num("E"),
-                    system.num("F").reshape(-1), rho or _mapping(system), "plant")
+                    system.num("F").reshape(-1), rho or _mapping(system), "plant",
+                    system.num("D") if system.D is not None else None)
 
 
-def observer_of(system: System, L, K=None, rho: SeparableMap | None = None) -> LurePart:
-    """The observer (17) (K = 0) or (18)/(19): inputs v = (u, y)."""
+def observer_of(system: System, L, K=None, rho: SeparableMap | None = None, *, use_D: bool = True) -> LurePart:
+    """The observer (17) (K = 0), (18)/(19), or (42) when the system has D: inputs v = (u, y).
+    ``use_D=False`` builds an observer that ignores D (a negative control for Remark 5)."""
     A, B, C = system.num("A"), system.num("B"), system.num("C")
     L = np.asarray(L, dtype=float).reshape(system.n, system.p)
     K = np.zeros((system.l, system.p)) if K is None else np.asarray(K, dtype=float).reshape(system.l, system.p)
     return LurePart(A - L @ C, np.hstack([B, L]), system.num("G"), system.num("H") - K @ C,
                     np.hstack([system.num("E"), K]), system.num("F").reshape(-1), rho or _mapping(system),
-                    "observer")
+                    "observer", system.num("D") if (system.D is not None and use_D) else None)
 
 
 def _scaled(piece, h: float):
@@ -97,7 +105,7 @@ def _scaled(piece, h: float):
 class StepSolver:
     """Solves p in h rho(q - M p) for separable piecewise-linear rho by piece enumeration."""
 
-    def __init__(self, rho: SeparableMap, tol: float = 1e-10):
+    def __init__(self, rho: SeparableMap, tol: float = SOLVER_TOL):
         self.rho = rho
         self.tol = tol
         self.last: tuple | None = None
@@ -274,6 +282,8 @@ class _Stepper:
             Gam = h * W @ B
             WG = W @ G
             M = H @ WG
+            if self.part.D is not None:
+                M = M + self.part.D / h
             pd = bool(np.all(np.linalg.eigvalsh(M + M.T) > 0)) if M.size else True
             d = (h, Phi, Gam, WG, M, pd and self.monotone)
             if len(self.cache) < 4096:
@@ -292,6 +302,11 @@ class _Stepper:
     def jump(self, x_minus, v_plus):
         """The h = 0 problem: projection onto the admissible set for v(t+)."""
         G, H = self.part.G, self.part.H
+        if self.part.D is not None and np.any(self.part.D):
+            q = H @ x_minus + self.part.E @ v_plus + self.part.F
+            if self.solver.zero_solves(q, 0.0):
+                return x_minus, np.zeros(q.shape[0])
+            raise StepError("a state jump with D != 0 in (41) is outside the paper's framework (Remark 5)")
         M = H @ G
         q = H @ x_minus + self.part.E @ v_plus + self.part.F
         if self.solver.zero_solves(q, 0.0):      # admissible already: the state does not move
@@ -354,7 +369,7 @@ def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction], starts=
 
 def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, observer=None,
              xhat0=None, rho: SeparableMap | None = None, observer_rho: SeparableMap | None = None,
-             y_at_jumps: str = "post", engine: str = "auto") -> Trajectory:
+             y_at_jumps: str = "post", engine: str = "auto", observer_uses_D: bool = True) -> Trajectory:
     """Simulate the plant (and, with ``observer=(L, K)``, the observer) on the exact grid.
 
     ``y_at_jumps="pre"`` makes the observer use y(t-) at jumps: a deliberately wrong observer
@@ -377,7 +392,7 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     obs, xh = None, None
     if observer is not None:
         L, K = observer
-        obs = _Stepper(observer_of(system, L, K, observer_rho or rho), theta_f)
+        obs = _Stepper(observer_of(system, L, K, observer_rho or rho, use_D=observer_uses_D), theta_f)
         xh = np.array([float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))])
         if xh.shape != (system.n,):
             raise InputError(f"xhat0 has {xh.size} entries, expected n = {system.n}", key="--xhat0")
@@ -407,7 +422,9 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         record(0, u0p, x, xh if obs else None, pj, np.zeros(m_l), True)
     if engine not in ("auto", "fast", "reference"):
         raise InputError(f"engine={engine!r} must be auto, fast or reference", key="engine")
-    use_fast = engine == "fast" or (engine == "auto" and _numba_available())
+    has_d = plant.part.D is not None or (obs is not None and obs.part.D is not None)
+    # the compiled loop's jump step does not model D (Remark 5): systems with D use the reference loop
+    use_fast = (engine == "fast" or (engine == "auto" and _numba_available())) and not has_d
     if use_fast:
         _fast_loop(plant, obs, grid_ints, denom, jump_times, u, x, xh, C, theta_f, y_at_jumps == "post",
                    record, jumps)

@@ -23,6 +23,7 @@ import numpy as np
 __all__ = ["Slope", "Vertical", "ScalarGraph", "SeparableMap", "complementarity", "sign", "coulomb",
            "saturation", "dead_zone", "normal_cone_interval", "relay_with_dead_zone",
            "monotone_piecewise_linear", "non_monotone_negative_slope", "non_monotone_backwards_relay",
+           "non_maximal_relay",
            "is_monotone_graph", "mapping_from_spec"]
 
 INF = math.inf
@@ -48,6 +49,7 @@ class ScalarGraph:
     name: str
     pieces: tuple
     monotone: bool = True          # as constructed; negative controls say False
+    maximal: bool = True           # as constructed; a graph with a gap is monotone but not maximal
 
     def contains(self, z: float, w: float, tol: float = 1e-9) -> bool:
         for p in self.pieces:
@@ -214,6 +216,13 @@ def non_monotone_backwards_relay(amplitude: float = 1.0) -> ScalarGraph:
     a = float(amplitude)
     return ScalarGraph(f"NON-MONOTONE(-sign)", (Slope(0.0, a, -INF, 0.0), Vertical(0.0, -a, a),
                                                Slope(0.0, -a, 0.0, INF)), monotone=False)
+
+
+def non_maximal_relay(amplitude: float = 1.0) -> ScalarGraph:
+    """sign(z) WITHOUT its vertical segment at 0: monotone, not maximal (negative control of Lemma 1)."""
+    a = float(amplitude)
+    return ScalarGraph(f"NON-MAXIMAL(sign without [-{a:g},{a:g}] at 0)",
+                       (Slope(0.0, -a, -INF, 0.0), Slope(0.0, a, 0.0, INF)), maximal=False)
 
 
 _KINDS = {

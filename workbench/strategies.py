@@ -51,8 +51,10 @@ def _spd(draw, n: int):
 
 @st.composite
 def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: bool = False,
-                      max_outputs: int = 2, max_multipliers: int = 2, max_scale_exponent: int = 0):
-    """Observer problems with (30) feasible by construction (module docstring)."""
+                      max_outputs: int = 2, max_multipliers: int = 2, max_scale_exponent: int = 0,
+                      nonzero_k: bool = False, nonzero_c: bool = False):
+    """Observer problems with (30) feasible by construction (module docstring).
+    ``nonzero_k``/``nonzero_c``: K0[0][0] != 0 and C[0][0] != 0 (drawn from nonzero integers)."""
     if not 1 <= min_dim <= max_dim:
         raise ValueError(f"min_dim={min_dim}, max_dim={max_dim} must satisfy 1 <= min_dim <= max_dim")
     if max_outputs < 1 or max_multipliers < 1 or max_scale_exponent < 0:
@@ -67,9 +69,15 @@ def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: boo
                       for i in range(n)])
     half = exact.qq(Fraction(1, 2))
     a_l = p0.inv() * (s - q0 * half)
-    c = exact.matrix(_int_matrices(draw, p, n))
+    c_rows = _int_matrices(draw, p, n)
+    if nonzero_c:
+        c_rows[0][0] = draw(st.sampled_from([-2, -1, 1, 2]))
+    c = exact.matrix(c_rows)
     l0 = exact.matrix(_int_matrices(draw, n, p))
-    k0 = exact.matrix(_int_matrices(draw, l_dim, p)) if extended else exact.zeros(l_dim, p)
+    k_rows = _int_matrices(draw, l_dim, p)
+    if nonzero_k:
+        k_rows[0][0] = draw(st.sampled_from([-2, -1, 1, 2]))
+    k0 = exact.matrix(k_rows) if extended else exact.zeros(l_dim, p)
     g = exact.matrix(_full_column_rank(draw, n, l_dim))
     a = a_l + l0 * c
     h = g.transpose() * p0 + k0 * c
@@ -141,3 +149,121 @@ def grid_observer_problem(n: int, *, l_dim: int = 1, p: int = 1, seed: int = 0, 
     rows = exact.rows_of
     system = system_from_arrays(rows(a), rows(g), rows(h), rows(c), form="lure", name=f"grid n={n} seed={seed}")
     return system, p0, l0
+
+
+# --- maps, inputs, states, steps (issue 4) -----------------------------------------------------
+
+@st.composite
+def monotone_graphs(draw, *, kinds: tuple[str, ...] = ("complementarity", "sign", "saturation", "dead_zone",
+                                                        "normal_cone_interval", "relay_dead_zone", "pwl")):
+    """One maximal monotone scalar graph of the library, with random parameters."""
+    from . import mappings as mp
+
+    if not kinds:
+        raise ValueError("kinds must name at least one graph kind")
+    kind = draw(st.sampled_from(kinds))
+    pos = st.integers(1, 4)
+    if kind == "complementarity":
+        return mp.complementarity()
+    if kind == "sign":
+        return mp.sign(draw(pos))
+    if kind == "saturation":
+        return mp.saturation(draw(pos), draw(pos))
+    if kind == "dead_zone":
+        return mp.dead_zone(draw(pos) / 2, draw(pos))
+    if kind == "normal_cone_interval":
+        lo = -draw(pos) / 2
+        return mp.normal_cone_interval(lo, lo + draw(pos))
+    if kind == "relay_dead_zone":
+        return mp.relay_with_dead_zone(draw(pos) / 2, draw(pos))
+    if kind == "pwl":
+        k = draw(st.integers(1, 3))
+        breaks = sorted(set(draw(st.lists(st.integers(-4, 4), min_size=k, max_size=k, unique=True))))
+        slopes = [draw(st.integers(0, 3)) / 2 for _ in range(len(breaks) + 1)]
+        jumps = [draw(st.integers(0, 2)) for _ in breaks]
+        return mp.monotone_piecewise_linear([float(b) for b in breaks], slopes, jumps, w0=draw(st.integers(-2, 2)))
+    raise ValueError(f"kind={kind!r} is not a known graph kind")
+
+
+@st.composite
+def monotone_maps(draw, dim: int, *, kinds=None, contains_zero: bool = False):
+    """Separable maximal monotone maps rho: R^dim -> R^dim (contains_zero: 0 in rho(0))."""
+    from .mappings import SeparableMap
+
+    if dim < 1:
+        raise ValueError(f"dim={dim} must be >= 1")
+    kw = {} if kinds is None else {"kinds": kinds}
+    graphs = []
+    for _ in range(dim):
+        g = draw(monotone_graphs(**kw))
+        if contains_zero and not g.contains(0.0, 0.0):
+            from . import mappings as mp
+            g = mp.complementarity()
+        graphs.append(g)
+    return SeparableMap(tuple(graphs))
+
+
+@st.composite
+def non_monotone_maps(draw, dim: int):
+    """Negative controls: separable maps with at least one NON-monotone component."""
+    from . import mappings as mp
+    from .mappings import SeparableMap
+
+    graphs = [draw(monotone_graphs()) for _ in range(dim)]
+    i = draw(st.integers(0, dim - 1))
+    graphs[i] = draw(st.sampled_from([mp.non_monotone_negative_slope(draw(st.integers(1, 4))),
+                                      mp.non_monotone_backwards_relay(draw(st.integers(1, 4)))]))
+    return SeparableMap(tuple(graphs))
+
+
+@st.composite
+def pac_inputs(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pieces: int = 6,
+               jumps: bool = True, accumulating: bool = False, max_amplitude: int = 5):
+    """Locally piecewise-AC inputs on [0, t_end]: random exact breakpoints, values and slopes
+    (continuous at the breakpoints when ``jumps`` is False), optionally a cluster of breakpoints
+    3/4 t_end - 2^-n accumulating like the paper's Section 6 input."""
+    from .signals import Piece, PiecewiseAffine
+
+    if min_pieces < 1 or max_pieces < min_pieces:
+        raise ValueError(f"min_pieces={min_pieces}, max_pieces={max_pieces} must satisfy 1 <= min <= max")
+    t_end = Fraction(t_end)
+    k = draw(st.integers(min_pieces, max_pieces))
+    starts = sorted({Fraction(0)} | {t_end * Fraction(draw(st.integers(1, 63)), 64) for _ in range(k - 1)})
+    if accumulating:
+        acc = t_end * Fraction(3, 4)
+        starts = sorted(set(starts) | {acc - Fraction(1, 2 ** j) * t_end / 4 for j in range(1, draw(st.integers(2, 30)))})
+    amp = st.integers(-max_amplitude, max_amplitude)
+    pieces = []
+    prev = None
+    for s in starts:
+        slope = tuple(Fraction(draw(amp)) for _ in range(dim))
+        if jumps or prev is None:
+            value = tuple(Fraction(draw(amp)) for _ in range(dim))
+        else:
+            value = prev.at(s)
+        prev = Piece(s, value, slope)
+        pieces.append(prev)
+    return PiecewiseAffine(pieces)
+
+
+def admissible_state(system, rho, u, rng_values) -> list[float]:
+    """x with H x + E u(0) + F in dom rho, built directly: z0 is chosen in the domain and x solves
+    H x = z0 - E u(0) - F (least-norm, plus a random null-space part)."""
+    import numpy as np
+
+    H, E, F = system.num("H"), system.num("E"), system.num("F").reshape(-1)
+    u0 = np.array([float(v) for v in u.right(0)])
+    z0 = []
+    for g, r in zip(rho.graphs, rng_values):
+        lo, hi = g.domain()
+        lo_f = lo if lo > -np.inf else -5.0
+        hi_f = hi if hi < np.inf else lo_f + 10.0
+        z0.append(lo_f + (hi_f - lo_f) * r)
+    rhs = np.array(z0) - E @ u0 - F
+    x, *_ = np.linalg.lstsq(H, rhs, rcond=None)
+    return x.tolist()
+
+
+@st.composite
+def step_sizes(draw, *, choices=(Fraction(1, 100), Fraction(1, 200), Fraction(1, 500))):
+    return draw(st.sampled_from(choices))

@@ -1,0 +1,75 @@
+"""Every result's campaign: 0 violations with its hypotheses, and a violation found (and shrunk)
+when exactly one hypothesis is broken.  Sizes follow the hypothesis profile (``thorough``: 2000)."""
+import math
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from hypothesis import settings
+
+from theorems import module
+
+OBSERVER_RESULTS = ["example1", "lemma1", "lemma2", "lemma3", "theorem4", "lemma6", "theorem5", "remark5"]
+
+
+def _examples() -> int:
+    return max(40, settings().max_examples)
+
+
+def _param(name):
+    return pytest.param(name, marks=getattr(pytest.mark, name), id=name)
+
+
+@pytest.mark.parametrize("name", [_param(n) for n in OBSERVER_RESULTS])
+def test_campaign_finds_no_violation(name):
+    res = module(name).campaign(examples=_examples(), seed=1)
+    assert res.hypothesis_failures == 0, res.to_json()
+    assert res.violations == 0, res.to_json()
+    assert res.worst_ratio <= 1.0 and res.worst_continuous_over_allowance <= 1.0 + 1e-9, res.to_json()
+    assert res.passed
+
+
+@pytest.mark.parametrize("name", [_param(n) for n in OBSERVER_RESULTS])
+def test_negative_control_is_caught(name):
+    """Teeth: the same campaign with one hypothesis broken must find a violation."""
+    res = module(name).campaign(examples=500, seed=1, negative_control=True)
+    assert res.violations == 1 and res.counterexample, res.to_json()
+    assert res.passed
+
+
+@pytest.mark.example1
+def test_example1_paper_claims():
+    from theorems.example1 import paper_claims
+    claims = paper_claims()
+    assert all(c.holds for c in claims), [c for c in claims if not c.holds]
+
+
+@pytest.mark.theorem4
+def test_continuous_ratio_tends_to_at_most_one_as_h_decreases():
+    """On a fixed instance the ratio ||e(t)|| / bound (36) of the discrete trajectory exceeds 1 by at
+    most exp(mu^2 h t / 2) and falls toward <= 1 as h -> 0."""
+    from theorems._harness import ObserverInstance, continuous_ratio, observer_certificate
+    from workbench.mappings import SeparableMap, dead_zone
+    from workbench.signals import constant
+    from workbench.systems import system_from_arrays
+    # A - L C = -I, P = I, Q = 2 I, mu = 1; a dead zone that never activates: e_k = (1 + h)^-k e_0 exactly
+    s = system_from_arrays([[-1, 0], [0, -1]], [[0], [1]], [[0, 1]], [[1, 0]], form="lure")
+    cert = observer_certificate(s, [[1, 0], [0, 1]], [[0], [0]], [[0]], "observer-basic")
+    assert cert.verdict.holds and cert.margins["decay_rate_lower"] == 1
+    ratios = []
+    for h in (Fraction(1, 10), Fraction(1, 100), Fraction(1, 1000)):
+        inst = ObserverInstance(system=s, rho=SeparableMap((dead_zone(100, 1),)), certificate=cert,
+                                u=constant([0]), x0=[1.0, 1.0], xhat0=[0.0, 0.0], h=h, t_end=Fraction(3))
+        tr = inst.simulate()
+        ratios.append(continuous_ratio(tr, inst))
+        assert ratios[-1] <= math.exp(float(h) * 3 / 2) * (1 + 1e-12)          # exp(mu^2 h t / 2)
+        assert continuous_ratio(tr, inst, over_allowance=True) <= 1 + 1e-12
+    assert ratios[0] > ratios[1] > ratios[2] > 1 and ratios[2] - 1 < 2e-3, ratios
+
+
+@pytest.mark.theorem4
+def test_harness_tolerance_is_not_slack():
+    """The per-step allowance is roundoff-sized: far below what the negative controls violate by."""
+    from theorems._harness import step_allowance
+    assert float(step_allowance(4, 1.0, 1.0, 1.0, 0.0)) < 1e-11      # no multiplier difference: ~ 1e-12
+    assert float(step_allowance(4, 1.0, 1.0, 1.0, 1e-3)) < 1e-7      # a typical impulse difference h |dw|

@@ -1,0 +1,131 @@
+"""Observer instances for the campaigns, valid by construction (hypothesis strategies).
+
+Each instance carries the exact certificate of a constructed witness (P0, L0, K0): the kernel
+judges it again in every theorem's ``hypotheses``.  Negative controls break exactly one
+hypothesis and say which in ``broken``.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+from hypothesis import strategies as st
+
+from certificates import exact
+from workbench.mappings import SeparableMap, complementarity, normal_cone_interval
+from workbench.strategies import (admissible_state, monotone_maps, non_monotone_maps, observer_problems,
+                                  pac_inputs, step_sizes)
+from workbench.systems import system_from_arrays
+
+from ._harness import ObserverInstance, observer_certificate
+
+__all__ = ["observer_instances"]
+
+T_END = Fraction(2)
+
+
+def _rows(m):
+    return exact.rows_of(m)
+
+
+@st.composite
+def observer_instances(draw, *, form: str = "lure", extended: bool = False, jumps: bool = False,
+                       maps: str = "monotone", max_dim: int = 4, with_D: bool = False, broken: str = "",
+                       accumulating: bool = False):
+    """``form``: "lure" (13) with a random maximal monotone rho, or "lcs" (21) with E != 0 (so that
+    input jumps move the admissible set); ``maps``: "monotone", "polyhedral" (N_S for a box /
+    half-lines, Lemma 3), "non-monotone" (negative control); ``jumps``: pAC inputs with jumps (else AC);
+    ``broken``: "" or one of "L" (gain not strictly passive), "K" ((H - K C) G not positive
+    definite), "y(t-)" (observer uses the pre-jump output), "D ignored" (Remark 5)."""
+    need_k = broken in ("y(t-)", "K")
+    prob = draw(observer_problems(min_dim=1, max_dim=max_dim, extended=extended or need_k, max_multipliers=2,
+                                  nonzero_k=need_k, nonzero_c=broken in ("L", "K", "y(t-)")))
+    s0 = prob.system
+    n, l_dim, p = s0.n, s0.l, s0.p
+    ints = lambda r, c, lo=-2, hi=2: [[draw(st.integers(lo, hi)) for _ in range(c)] for _ in range(r)]
+    E = ints(l_dim, 1, 1, 3) if form == "lcs" else [[0] for _ in range(l_dim)]
+    F = [draw(st.integers(0, 2)) for _ in range(l_dim)] if form == "lcs" else [0] * l_dim
+    D = None
+    if with_D:
+        d = draw(st.integers(1, 3))
+        skew = draw(st.integers(-2, 2))
+        D = [[Fraction(d) if i == j else (Fraction(skew) if i < j else Fraction(-skew)) for j in range(l_dim)]
+             for i in range(l_dim)]                           # D + D^T = 2 d I > 0
+    K = prob.K0
+    H_rows = _rows(s0.H)
+    if form == "lcs" and (extended or need_k):
+        # the plant must be well posed too (Assumption 2): H G = G^T P0 G + K0 C G > 0 needs care.
+        # K0 = kappa (C G)^T makes K0 C G = kappa (C G)^T (C G) >= 0; H = G^T P0 + K0 C keeps the witness.
+        kappa = draw(st.integers(1 if need_k else 0, 2))
+        cg = exact.matrix(_rows(s0.C)) * exact.matrix(_rows(s0.G))
+        k_m = cg.transpose() * exact.qq(Fraction(kappa))
+        K = _rows(k_m)
+        H_rows = _rows(exact.matrix(_rows(s0.G)).transpose() * exact.matrix(prob.P0) + k_m * exact.matrix(_rows(s0.C)))
+    system = system_from_arrays(_rows(s0.A), _rows(s0.G), H_rows, _rows(s0.C), B=_rows(s0.B), E=E, F=F, D=D,
+                                form="lcs" if form == "lcs" else "lure", name=s0.name)
+    if form == "lcs":
+        rho = SeparableMap(tuple(complementarity() for _ in range(l_dim)))
+    elif maps == "polyhedral":
+        gs = []
+        for _ in range(l_dim):
+            lo = -draw(st.integers(1, 4))
+            gs.append(normal_cone_interval(float(lo), float(lo + draw(st.integers(1, 6)))))
+        rho = SeparableMap(tuple(gs))
+    elif maps == "non-monotone":
+        rho = draw(non_monotone_maps(l_dim))
+    else:
+        rho = draw(monotone_maps(l_dim))
+    design = "observer-extended" if (extended or need_k) else "observer-basic"
+    cert = observer_certificate(system, prob.P0, prob.L0, K, design)
+    u = draw(pac_inputs(dim=1, t_end=T_END, jumps=jumps, accumulating=accumulating,
+                        max_amplitude=5 if form == "lcs" else 2))
+    fr = lambda: draw(st.integers(0, 8)) / 8
+    x0 = admissible_state(system, rho, u, [fr() for _ in range(l_dim)])
+    x0 = (np.array(x0) + _null_part(system, draw, n)).tolist()
+    xhat0 = _admissible_observer_state(system, rho, u, x0, K, [fr() for _ in range(l_dim)], draw)
+    h = draw(step_sizes())
+    inst = ObserverInstance(system=system, rho=rho, certificate=cert, u=u, x0=x0, xhat0=xhat0, h=h, t_end=T_END,
+                            extended=design == "observer-extended", broken=broken)
+    if broken == "L":
+        c = draw(st.integers(2, 6))
+        bad_l = exact.matrix(prob.L0) - exact.matrix(_rows(s0.C)).transpose() * exact.qq(Fraction(c))
+        inst.gains = (exact.rows_of(bad_l), K)
+    elif broken == "K":
+        # K' with (H - K' C) G = (H - K C) G - c (C G)^T (C G) - ..., pushed to an indefinite matrix
+        c = draw(st.integers(3, 8))
+        cg = exact.matrix(_rows(s0.C)) * exact.matrix(_rows(s0.G))
+        bad_k = exact.matrix(K) + (cg.transpose()) * exact.qq(Fraction(c))
+        inst.gains = (prob.L0, exact.rows_of(bad_k))   # (H - K' C) G = (H - K C) G - c (C G)^T C G
+    elif broken == "y(t-)":
+        inst.y_at_jumps = "pre"
+    elif broken == "D ignored":
+        inst.observer_uses_D = False
+    return inst
+
+
+def _null_part(system, draw, n):
+    """A random vector in null(H) (keeps H x0 and so admissibility)."""
+    H = system.num("H")
+    _, sv, vt = np.linalg.svd(H)
+    rank = int(np.sum(sv > 1e-12))
+    basis = vt[rank:]
+    if basis.shape[0] == 0:
+        return np.zeros(n)
+    coef = np.array([draw(st.integers(-3, 3)) for _ in range(basis.shape[0])], dtype=float)
+    return coef @ basis
+
+
+def _admissible_observer_state(system, rho, u, x0, K, r, draw):
+    """x_hat(0) with (H - K C) x_hat + K y(0) + E u(0) + F in dom rho (Lemma 3 / Lemma 4)."""
+    H, C, E, F = system.num("H"), system.num("C"), system.num("E"), system.num("F").reshape(-1)
+    Kf = np.array([[float(v) for v in row] for row in K])
+    u0 = np.array([float(v) for v in u.right(0)])
+    z0 = []
+    for g, ri in zip(rho.graphs, r):
+        lo, hi = g.domain()
+        lo_f = lo if lo > -np.inf else -5.0
+        hi_f = hi if hi < np.inf else lo_f + 10.0
+        z0.append(lo_f + (hi_f - lo_f) * ri)
+    rhs = np.array(z0) - Kf @ (C @ np.array(x0)) - E @ u0 - F
+    xh, *_ = np.linalg.lstsq(H - Kf @ C, rhs, rcond=None)
+    return xh.tolist()

@@ -1,0 +1,71 @@
+"""Example 1 (Section 3.3): a system with an extended observer but no basic observer.
+
+Statement.  A = diag(1, -1), C = (1, 0), G = (1, 0)^T, H = (0, 1)  (20).  G^T P = H forces the
+first row of P to be (0, 1), so P_11 = 0 and no P > 0 exists: (A - LC, G, H) cannot be made
+strictly passive.  With L = (2, 0)^T, K = -1: A - LC = -I, H - KC = (1, 1), and P = [[1, 1], [1, 2]]
+gives (A - LC, G, H - KC) strictly passive.
+
+Checked exactly: the paper's witness (examples/example1.paper-witness.cert.json) verifies;
+``workbench certify`` finds an exact infeasibility certificate for the basic design and a
+verified extended observer.
+Campaign (the same phenomenon, generalized): G = e_1, H = e_j^T (j != 1) in dimension n, any A, C:
+G^T P = H forces P_11 = 0, so the basic design must come back with an exact Farkas certificate
+(W1 = e_1 e_1^T).  Negative control: problems feasible by construction, for which the claim
+"no basic observer" must fail.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from hypothesis import strategies as st
+
+from certificates import read_certificate, verify_certificate
+from certificates.checks import Claim
+from workbench.certify import certify
+from workbench.strategies import observer_problems
+from workbench.systems import load_system, system_from_arrays
+
+from ._harness import Outcome, run_campaign
+
+NAME = "example1"
+NEGATIVE = "problems that do have a basic observer"
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def paper_claims() -> list[Claim]:
+    s = load_system(ROOT / "examples" / "example1.toml")
+    basic = certify(s, "observer-basic")
+    ext = certify(s, "observer-extended")
+    witness = verify_certificate(read_certificate(ROOT / "examples" / "example1.paper-witness.cert.json"))
+    return [Claim("the paper's extended witness verifies", witness.holds),
+            Claim("basic design: exact infeasibility certificate", basic.status == "infeasible" and basic.verdict.holds),
+            Claim("extended design: verified certificate", ext.status == "verified")]
+
+
+@st.composite
+def instances(draw, *, negative: bool = False):
+    if negative:
+        return draw(observer_problems(min_dim=2, max_dim=4)).system
+    n = draw(st.integers(2, 4))
+    j = draw(st.integers(1, n - 1))
+    A = [[draw(st.integers(-3, 3)) for _ in range(n)] for _ in range(n)]
+    C = [[draw(st.integers(-2, 2)) for _ in range(n)]]
+    G = [[1 if i == 0 else 0] for i in range(n)]
+    H = [[1 if i == j else 0 for i in range(n)]]
+    return system_from_arrays(A, G, H, C, form="lure", name=f"Example-1 type n={n} j={j}")
+
+
+def hypotheses(system):
+    return [Claim("G^T P = H forces P_11 = 0", system.G.to_list()[0][0] == 1 and system.H.to_list()[0][0] == 0)]
+
+
+def check(system) -> Outcome:
+    cert = certify(system, "observer-basic")
+    ok = cert.status == "infeasible" and cert.verdict is not None and cert.verdict.holds
+    return Outcome(ok, 0.0, 0.0, f"basic design status {cert.status}", hypotheses(system))
+
+
+def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
+             counterexample_dir=None):
+    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
+                        negative_control=negative_control, progress=progress)

@@ -1,0 +1,43 @@
+"""Lemma 6 (Section 4.2.2): the jumps of the observation error.
+
+Statement.  Assume (A - LC, G, H - KC) strictly passive and the conditions of Lemma 4 (system (16),
+S(t) polyhedral (12), u locally pAC).  At the atoms of de,
+    e(t+) = R^{-1} prox[S'(t+); R x(t-)] - R^{-1} prox[S'(t+); R x_hat(t-)]        (46)
+with R = P^{1/2}, S'(t) = {xi : (H - KC) R^{-1} xi + K y(t) in S(t)}, and
+    e(t+)^T P e(t+) <= e(t-)^T P e(t-).                                            (47)
+
+Here: LCS (21) with E != 0 (so S(t) = {z : z + E u(t) + F >= 0} jumps with u), pAC inputs with
+jumps.  The integrator's jump is x(t+) = x(t-) - G p, p in N(R_+; z(t+)) (Lur'e sign), the
+projection (10)-(11) in the metric P (G^T P = H - KC); the observer jumps with the plant's
+post-jump output y(t+).  Then ||e(t-)||_P^2 = ||e(t+)||_P^2 + 2 ((H-KC) e(t+))^T (p - p_hat)
++ ||G (p - p_hat)||_P^2 >= ||e(t+)||_P^2, which is (47).
+Conclusion checked: (47) at every jump, to the derived allowance.
+Negative control: an extended observer (K != 0) that uses y(t-) at jumps: then
+z(t+) - z_hat(t+) = (H - KC) e(t+) + K C (x(t+) - x(t-)) and the argument breaks.
+"""
+from __future__ import annotations
+
+from ._harness import ObserverInstance, hypotheses_of_observer, run_campaign
+from ._instances import observer_instances
+from ._observer_checks import jump_outcome
+
+NAME = "lemma6"
+NEGATIVE = "an observer that uses y(t-) instead of y(t+) at jumps"
+
+
+def instances(*, negative: bool = False):
+    return observer_instances(form="lcs", extended=True, jumps=True, broken="y(t-)" if negative else "")
+
+
+def hypotheses(inst: ObserverInstance):
+    return hypotheses_of_observer(inst)
+
+
+def check(inst: ObserverInstance):
+    return jump_outcome(inst)
+
+
+def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
+             counterexample_dir=None):
+    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
+                        negative_control=negative_control, progress=progress, counterexample_dir=counterexample_dir)

@@ -1,0 +1,48 @@
+"""Theorem 5 (Section 4.2.2): exponential recovery with state jumps (time-dependent S(t)).
+
+Statement.  Consider (16) with Assumption 2, the extended observer (19) with (A - LC, G, H - KC)
+strictly passive (P, Q as in (5)), G of full column rank, S(t) non-empty and polyhedral (12), u
+locally pAC, x a locally pAC solution with H x(0) in S(0).  For every x_hat(0) with
+(H - KC) x_hat(0) + K y(0) in S(0) the observer has a unique locally pAC solution and
+
+    ||e(t)|| <= sqrt(lambda_max(P) / lambda_min(P)) ||e(0)|| exp(-lambda_min(Q) / (2 lambda_max(P)) t). (50)
+
+Proof structure: (40) almost everywhere and dV <= 0 at the atoms (47).  Discretely: the step
+bound of theorems/theorem4.py (the step uses u(t_{k+1}-) in both plant and observer, so
+z - z_hat = (H - KC) e_{k+1}) and, at every jump, ||e(t+)||_P <= ||e(t-)||_P (theorems/lemma6.py).
+
+Here: LCS (21) with E != 0, pAC inputs with jumps and, sometimes, breakpoints accumulating like
+the paper's Section 6 input; admissible initial states (the paper's own example violates this:
+see paper_repro/section6.py).
+Conclusion checked: the discrete bound on every step and jump; the continuous ratio is reported.
+Negative control: the observer uses y(t-) at jumps (K != 0).
+"""
+from __future__ import annotations
+
+from hypothesis import strategies as st
+
+from ._harness import ObserverInstance, hypotheses_of_observer, run_campaign
+from ._instances import observer_instances
+from ._observer_checks import decay_outcome
+
+NAME = "theorem5"
+NEGATIVE = "an observer that uses y(t-) instead of y(t+) at jumps"
+
+
+def instances(*, negative: bool = False):
+    return st.booleans().flatmap(lambda acc: observer_instances(
+        form="lcs", extended=True, jumps=True, accumulating=acc, broken="y(t-)" if negative else ""))
+
+
+def hypotheses(inst: ObserverInstance):
+    return hypotheses_of_observer(inst)
+
+
+def check(inst: ObserverInstance):
+    return decay_outcome(inst)
+
+
+def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
+             counterexample_dir=None):
+    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
+                        negative_control=negative_control, progress=progress, counterexample_dir=counterexample_dir)
