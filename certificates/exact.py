@@ -146,3 +146,41 @@ def inner(a: DomainMatrix, b: DomainMatrix) -> Fraction:
 
 def from_fractions(rows: Iterable[Iterable[Fraction]]) -> DomainMatrix:
     return matrix([list(r) for r in rows])
+
+
+def is_p_matrix(m: DomainMatrix) -> bool:
+    """Exact P-matrix test (every principal minor > 0), by the Tsatsomeros-Li recursion:
+    A is a P-matrix iff a_11 > 0, A(1) (first row and column deleted) is one, and the Schur
+    complement A / a_11 = A(1) - A[2:, 1] A[1, 2:] / a_11 is one.  Exact over QQ."""
+    r, c = m.shape
+    if r != c:
+        return False
+    rows = rows_of(m)
+
+    def rec(a: list[list[Fraction]]) -> bool:
+        n = len(a)
+        if n == 0:
+            return True
+        if a[0][0] <= 0:
+            return False
+        if n == 1:
+            return True
+        sub = [row[1:] for row in a[1:]]
+        schur = [[sub[i][j] - a[i + 1][0] * a[0][j + 1] / a[0][0] for j in range(n - 1)] for i in range(n - 1)]
+        return rec(sub) and rec(schur)
+
+    return rec(rows)
+
+
+def principal_minors_positive(m: DomainMatrix) -> bool:
+    """Brute force: every principal minor > 0 (2^n determinants; the reference for is_p_matrix)."""
+    from itertools import combinations
+
+    n = m.shape[0]
+    rows = m.to_list()
+    for k in range(1, n + 1):
+        for idx in combinations(range(n), k):
+            sub = DomainMatrix([[rows[i][j] for j in idx] for i in idx], (k, k), m.domain)
+            if not sub.det() > 0:
+                return False
+    return True

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from . import exact
 from .checks import OBSERVER_DESIGNS, Verdict, check_observer, check_observer_infeasible
+from .control import CLOSED_LOOP_CONSTANTS, check_closed_loop, check_state_feedback, closed_loop_matrices
 from .exact import MatrixShapeError
 from .rationals import RationalParseError, format_rational, parse_rational
 
@@ -21,7 +22,7 @@ __all__ = ["FORMAT", "CertificateFormatError", "read_certificate", "parse_certif
            "verify_certificate", "write_certificate", "KNOWN_DESIGNS"]
 
 FORMAT = "passivity-workbench/certificate/v1"
-KNOWN_DESIGNS = OBSERVER_DESIGNS
+KNOWN_DESIGNS = OBSERVER_DESIGNS + ("state-feedback", "closed-loop")
 MARGIN_KEYS = ("lambda_min_P_lower", "lambda_max_P_upper", "lambda_min_Q_lower", "decay_rate_lower")
 
 
@@ -88,7 +89,15 @@ def parse_certificate(obj: dict) -> dict:
     c = _matrix(sysd, "system", "C", (None, n))
     p_dim = c.shape[0]
     system = {"A": a, "G": g, "H": h, "C": c, "form": sysd.get("form")}
+    if design in ("state-feedback", "closed-loop"):
+        system["B"] = _matrix(sysd, "system", "B", (n, None))
+        if "E" in sysd:
+            system["E"] = _matrix(sysd, "system", "E", (l_dim, system["B"].shape[1]))
     out = {"design": design, "status": status, "system": system, "witness": None, "margins": {}, "dual": None}
+    if design in ("state-feedback", "closed-loop") and status == "infeasible":
+        raise CertificateFormatError(f"status: no exact infeasibility certificate format exists for {design} (yet)")
+    if design in ("state-feedback", "closed-loop") and status != "infeasible-numerical":
+        return _parse_control(obj, out, n, l_dim, p_dim, system["B"].shape[1])
     if status == "infeasible":
         dual = obj.get("dual")
         if not isinstance(dual, dict):
@@ -125,9 +134,60 @@ def parse_certificate(obj: dict) -> dict:
     return out
 
 
+def _scalar(wit: dict, key: str):
+    if key not in wit:
+        raise CertificateFormatError(f"witness.{key}: missing")
+    try:
+        return parse_rational(wit[key])
+    except RationalParseError as exc:
+        raise CertificateFormatError(f"witness.{key}: {exc}") from None
+
+
+def _parse_control(obj: dict, out: dict, n: int, l_dim: int, p_dim: int, m_dim: int) -> dict:
+    wit = obj.get("witness")
+    if not isinstance(wit, dict):
+        raise CertificateFormatError("witness: missing or not an object")
+    w = {"Px": _matrix(wit, "witness", "Px", (n, n)), "M": _matrix(wit, "witness", "M", (m_dim, n))}
+    if "Qx" in wit:
+        w["Qx"] = _matrix(wit, "witness", "Qx", (n, n))
+    if out["design"] == "closed-loop":
+        w["Pe"] = _matrix(wit, "witness", "Pe", (n, n))
+        w["L"] = _matrix(wit, "witness", "L", (n, p_dim))
+        w["K"] = _matrix(wit, "witness", "K", (l_dim, p_dim))
+        for key in ("Qe",):
+            if key in wit:
+                w[key] = _matrix(wit, "witness", key, (n, n))
+        if "Pbar" in wit:
+            w["Pbar"] = _matrix(wit, "witness", "Pbar", (2 * n, 2 * n))
+        if "H_cl_G_cl" in wit:
+            w["H_cl_G_cl"] = _matrix(wit, "witness", "H_cl_G_cl", (2 * l_dim, 2 * l_dim))
+        out["constants"] = {key: _scalar(wit, key) for key in CLOSED_LOOP_CONSTANTS if key in wit}
+    out["witness"] = w
+    margins = obj.get("margins", {})
+    if not isinstance(margins, dict):
+        raise CertificateFormatError("margins: not an object")
+    for key in MARGIN_KEYS:
+        if key in margins:
+            try:
+                out["margins"][key] = parse_rational(margins[key])
+            except RationalParseError as exc:
+                raise CertificateFormatError(f"margins.{key}: {exc}") from None
+    return out
+
+
 def verify_certificate(obj: dict) -> Verdict:
     """The kernel's verdict on a certificate (plain data as read from JSON)."""
     cert = parse_certificate(obj)
+    if cert["design"] == "state-feedback" and cert["witness"] is not None:
+        return check_state_feedback(cert["system"], cert["witness"], margins=cert["margins"])
+    if cert["design"] == "closed-loop" and cert["witness"] is not None:
+        v = check_closed_loop(cert["system"], cert["witness"], cert["constants"], cert["system"].get("form") or "")
+        if "H_cl_G_cl" in cert["witness"]:
+            _, g_cl, h_cl = closed_loop_matrices(cert["system"], cert["witness"]["L"], cert["witness"]["K"],
+                                                 cert["witness"]["M"])
+            from .exact import equal
+            v.add("stored H_cl G_cl == H_cl G_cl", equal(cert["witness"]["H_cl_G_cl"], h_cl * g_cl))
+        return v
     if cert["status"] == "infeasible":
         return check_observer_infeasible(cert["system"], cert["dual"], cert["design"])
     if cert["status"] == "infeasible-numerical":

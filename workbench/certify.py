@@ -58,6 +58,7 @@ class Certificate:
     dual: dict | None = None
     verdict: Verdict | None = None
     provenance: dict = field(default_factory=dict)
+    constants: dict[str, Fraction] = field(default_factory=dict)   # closed-loop constants (Theorem 7)
 
     @property
     def verified(self) -> bool:
@@ -92,6 +93,7 @@ class Certificate:
         }
         if self.witness:
             out["witness"] = {k: exact.text_rows(v) for k, v in self.witness.items()}
+            out["witness"].update({k: format_rational(v) for k, v in self.constants.items()})
         if self.margins:
             out["margins"] = {k: format_rational(v) for k, v in self.margins.items()}
         if self.dual is not None:
@@ -125,8 +127,12 @@ def certify(system: System, design: str = "observer-basic", *, digits=DIGITS,
     """Synthesize and exactly verify a certificate for ``design`` (see module docstring)."""
     if design not in DESIGNS:
         raise InputError(f"design={design!r} must be one of {', '.join(DESIGNS)}", key="--design")
-    if design not in OBSERVER_DESIGNS:
-        raise InputError(f"design={design!r} is not implemented yet (observer designs only)", key="--design")
+    if design == "state-feedback":
+        from .control import certify_state_feedback
+        return certify_state_feedback(system, solvers=solvers)
+    if design == "closed-loop":
+        from .control import certify_closed_loop
+        return certify_closed_loop(system, solvers=solvers)
     extended = design == "observer-extended"
     t0 = time.perf_counter()
     num = lmi.solve_observer_lmi(system.num("A"), system.num("G"), system.num("H"), system.num("C"),

@@ -69,7 +69,10 @@ def cmd_certify(args) -> int:
                "margins_float": {k: float(v) for k, v in cert.margins.items()},
                "provenance": cert.provenance}
         if cert.witness:
-            obj["gains"] = {k: [[format_rational(x) for x in r] for r in cert.exact(k)] for k in ("L", "K")}
+            obj["gains"] = {k: [[format_rational(x) for x in r] for r in cert.exact(k)]
+                            for k in ("L", "K", "M") if k in cert.witness}
+        if cert.constants:
+            obj["constants"] = {k: format_rational(v) for k, v in cert.constants.items()}
         print(json.dumps(obj))
     else:
         con = _console()
@@ -79,7 +82,11 @@ def cmd_certify(args) -> int:
         else:
             con.print(f"status: {cert.status} (no exact certificate of either kind was found)")
         if cert.witness:
-            con.print(f"L = {cert.L.tolist()}   K = {cert.K.tolist()}")
+            con.print("   ".join(f"{k} = {cert.float(k).tolist()}" for k in ("L", "K", "M") if k in cert.witness))
+        if cert.constants:
+            c = cert.constants
+            con.print(f"closed loop (Theorem 7): |(x, e)(t)| <= {c['sigma']} |(x, e)(0)| exp(-{c['mu']} t)  "
+                      f"(sigma ~{float(c['sigma']):.4g}, mu ~{float(c['mu']):.4g}), beta = {c['beta']}")
         if cert.margins.get("decay_rate_lower") is not None:
             con.print(f"error decay rate >= {cert.margins['decay_rate_lower']} "
                       f"(~{float(cert.margins['decay_rate_lower']):.6g}) in (36)/(50)")

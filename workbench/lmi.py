@@ -158,3 +158,36 @@ def solve_observer_dual(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS
         return DualResult(status=status, value=float("nan"), solver=solver)
     return DualResult(status=status, value=float(prob.value), W1=W1.value, W2=W2.value, Y=Y.value,
                       solver=solver)
+
+
+@dataclass
+class FeedbackResult:
+    status: str
+    margin: float
+    X: np.ndarray | None = None      # X = Px^{-1}
+    M: np.ndarray | None = None
+    solver: str = ""
+
+
+def solve_state_feedback_lmi(A, B, G, H, *, solvers=("CLARABEL", "SCS")) -> FeedbackResult:
+    """Theorem 6: (A + B M, G, H) strictly passive.  Linear in X = Px^{-1}, Y = M X:
+        A X + X A^T + B Y + Y^T B^T < 0,  H X = G^T,  X > 0,
+    homogenized like (30): H X = s G^T, trace X = 1, maximize t with X >= t I, -(...) >= t I, s >= t."""
+    import cvxpy as cp
+
+    A, B, G, H = (np.asarray(x, dtype=float) for x in (A, B, G, H))
+    n, m = A.shape[0], B.shape[1]
+    X = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((m, n))
+    t, s = cp.Variable(), cp.Variable()
+    Lx = A @ X + X @ A.T + B @ Y + Y.T @ B.T
+    Lx = (Lx + Lx.T) / 2
+    cons = [X - t * np.eye(n) >> 0, -Lx - t * np.eye(n) >> 0, H @ X == s * G.T, cp.trace(X) == 1, s >= t, t <= 1]
+    prob = cp.Problem(cp.Maximize(t), cons)
+    status, solver = _solve(prob, solvers)
+    if status not in ("optimal", "optimal-inaccurate") or t.value is None or t.value <= 0 or s.value <= 0:
+        return FeedbackResult(status=status, margin=float("nan") if t.value is None else float(t.value), solver=solver)
+    Xv = X.value / s.value
+    Xv = (Xv + Xv.T) / 2
+    Mv = (Y.value / s.value) @ np.linalg.inv(Xv)
+    return FeedbackResult(status=status, margin=float(t.value), X=Xv, M=Mv, solver=solver)

@@ -9,7 +9,8 @@ from hypothesis import settings
 
 from theorems import module
 
-OBSERVER_RESULTS = ["example1", "lemma1", "lemma2", "lemma3", "theorem4", "lemma6", "theorem5", "remark5"]
+OBSERVER_RESULTS = ["example1", "lemma1", "lemma2", "lemma3", "theorem4", "lemma6", "theorem5", "remark5",
+                    "theorem6", "theorem7", "theorem8", "theorem9"]
 
 
 def _examples() -> int:

@@ -1,0 +1,133 @@
+"""Section 5: state feedback, closed-loop certificates, the P-matrix test, the paper's plant."""
+import json
+import subprocess
+import sys
+from fractions import Fraction as F
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from certificates import exact, read_certificate, verify_certificate
+from workbench import load_system, system_from_arrays
+from workbench.control import certify_closed_loop, certify_state_feedback, closed_loop_system
+from workbench.integrate import simulate
+from workbench.signals import constant
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+L_PAPER = [[F(1, 10)], [F(1, 10)]]
+
+
+@st.composite
+def p_matrices(draw, max_n=6):
+    """P-matrices by construction: positive diagonal, strictly diagonally dominant rows."""
+    n = draw(st.integers(1, max_n))
+    off = [[draw(st.integers(-3, 3)) if i != j else 0 for j in range(n)] for i in range(n)]
+    return exact.matrix([[off[i][j] if i != j else sum(abs(v) for v in off[i]) + draw(st.integers(1, 3))
+                          for j in range(n)] for i in range(n)])
+
+
+@st.composite
+def non_p_matrices(draw, max_n=6):
+    """Not P by construction: a 2 x 2 principal minor (rows/columns i, j) is made negative."""
+    n = draw(st.integers(2, max_n))
+    rows = [[F(draw(st.integers(-3, 3))) for _ in range(n)] for _ in range(n)]
+    i, j = draw(st.sampled_from([(a, b) for a in range(n) for b in range(n) if a < b]))
+    rows[i][i], rows[j][j] = F(1), F(1)
+    rows[i][j], rows[j][i] = F(2), F(draw(st.integers(1, 3)))       # minor = 1 - 2 c < 0
+    return exact.matrix(rows)
+
+
+@pytest.mark.theorem9
+@given(p_matrices())
+def test_p_matrices_by_construction_are_accepted(m):
+    assert exact.is_p_matrix(m)
+
+
+@pytest.mark.theorem9
+@given(non_p_matrices())
+def test_non_p_matrices_are_rejected(m):
+    assert not exact.is_p_matrix(m)
+
+
+@pytest.mark.theorem9
+@settings(max_examples=30)
+@given(st.integers(1, 10).flatmap(lambda n: st.lists(st.lists(st.integers(-3, 3), min_size=n, max_size=n),
+                                                    min_size=n, max_size=n)), st.integers(0, 6))
+def test_fast_p_matrix_test_agrees_with_principal_minors(rows, shift):
+    n = len(rows)
+    m = exact.matrix([[rows[i][j] + (shift if i == j else 0) for j in range(n)] for i in range(n)])
+    if n > 7:                      # 2^n determinants: keep the brute force for the larger ones rare
+        from hypothesis import assume
+        assume(shift >= 4)
+    assert exact.is_p_matrix(m) == exact.principal_minors_positive(m)
+
+
+@pytest.mark.theorem6
+def test_section6_state_feedback_is_certified_and_verifies(tmp_path):
+    out = tmp_path / "sf.json"
+    r = subprocess.run([sys.executable, "-m", "workbench.cli", "certify", str(EXAMPLES / "section6.toml"),
+                        "--design", "state-feedback", "-o", str(out), "--json"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert verify_certificate(read_certificate(out)).holds
+
+
+@pytest.mark.theorem9
+def test_section6_closed_loop_is_outside_theorem9_because_E_is_1(tmp_path):
+    """u = M x_hat with E = 1 makes z = H x + E M x_hat: the loop (58), which the paper leaves open."""
+    out = tmp_path / "cl.json"
+    r = subprocess.run([sys.executable, "-m", "workbench.cli", "certify", str(EXAMPLES / "section6.toml"),
+                        "--design", "closed-loop", "-o", str(out), "--json"], capture_output=True, text=True)
+    assert r.returncode == 1
+    failed = [c["name"] for c in json.loads(r.stdout)["claims"] if not c["holds"]]
+    assert failed == ["E == 0 (Theorems 7, 9 need z = H x; E != 0 gives (58))"]
+
+
+@pytest.mark.theorem9
+def test_section6_plant_with_E0_closed_loop_certified_simulated_decaying():
+    s6 = load_system(EXAMPLES / "section6.toml")
+    s0 = system_from_arrays(exact.rows_of(s6.A), exact.rows_of(s6.G), exact.rows_of(s6.H), exact.rows_of(s6.C),
+                            B=exact.rows_of(s6.B), form="lcs", name="Section 6, E = 0")
+    cert = certify_closed_loop(s0, observer=(L_PAPER, [[0]]), observer_P=[[1, 0], [0, 1]])
+    assert cert.status == "verified", [c.name for c in cert.verdict.failed]
+    c = cert.constants
+    tr = simulate(closed_loop_system(s0, cert.exact("M"), L_PAPER), constant([0]), 20, "1/1000", x0=[10, 0, 10, 0])
+    norms = np.linalg.norm(tr.x, axis=1)
+    bound = float(c["sigma"]) * norms[0] * np.exp(-float(c["mu"]) * tr.tf)
+    assert np.all(norms <= bound) and norms[-1] < norms[0] / 5
+    # the paper's own loop (E = 1): not certified, but it decays in simulation too
+    tr1 = simulate(closed_loop_system(s6, cert.exact("M"), L_PAPER), constant([0]), 20, "1/1000", x0=[10, 0, 10, 0])
+    assert np.linalg.norm(tr1.x[-1]) < np.linalg.norm(tr1.x[0]) / 5
+
+
+@pytest.mark.theorem7
+@settings(max_examples=8, deadline=None)
+@given(st.data())
+def test_random_closed_loop_problems_certify(data):
+    """Problems with both triples strictly passive by construction: certify closed-loop succeeds."""
+    from theorems._closed_loop import closed_loop_instances
+    inst = data.draw(closed_loop_instances(form="lcs"))
+    rows = exact.rows_of
+    d = inst.sysd
+    s = system_from_arrays(rows(d["A"]), rows(d["G"]), rows(d["H"]), rows(d["C"]), B=rows(d["B"]), form="lcs")
+    cert = certify_closed_loop(s)
+    assert cert.status == "verified", (cert.provenance, [c.name for c in cert.verdict.failed] if cert.verdict else None)
+    from workbench import verify
+    assert verify(cert).holds
+
+
+@pytest.mark.theorem7
+def test_closed_loop_constants_boundary_pair():
+    """A certified closed-loop certificate; one rational step past mu's value it fails."""
+    s6 = load_system(EXAMPLES / "section6.toml")
+    s0 = system_from_arrays(exact.rows_of(s6.A), exact.rows_of(s6.G), exact.rows_of(s6.H), exact.rows_of(s6.C),
+                            B=exact.rows_of(s6.B), form="lcs")
+    cert = certify_closed_loop(s0, observer=(L_PAPER, [[0]]), observer_P=[[1, 0], [0, 1]])
+    data = json.loads(json.dumps(cert.to_json()))
+    assert verify_certificate(data).holds
+    data["witness"]["mu"] = str(F(data["witness"]["mu"]) + F(1, 10 ** 30))
+    assert [c.name for c in verify_certificate(data).failed] == ["mu == pi / (2 c_max)"]
+    data = json.loads(json.dumps(cert.to_json()))
+    data["witness"]["sigma"] = "1"
+    assert "sigma^2 >= c_max / c_min, sigma >= 0" in [c.name for c in verify_certificate(data).failed]

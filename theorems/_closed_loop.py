@@ -1,0 +1,204 @@
+"""Closed-loop instances (Section 5) built feasible by construction, and their decay check.
+
+Construction (exact): Px > 0, G of full column rank, H = G^T Px; R >= 0 diagonal (p x p);
+Pe = Px + C^T R C and K = -(C G)^T R, so that G^T Pe = H - K C (R = 0: the basic observer, Pe = Px);
+A = Pe^{-1}(-Qe/2 + Se) + L C; B unit lower triangular (integral inverse);
+M = B^{-1}(Px^{-1}(-Qx/2 + Sx) - A).  Then (A + B M, G, H) and (A - LC, G, H - KC) are strictly
+passive with (Px, Qx) and (Pe, Qe), H G = G^T Px G > 0 and (H - KC) G = G^T Pe G > 0, so H_cl G_cl
+is a P-matrix (Theorem 9).
+
+Discrete analogue of Theorem 7 (implicit scheme, derived in theorems/theorem7.py):
+  ||xi_{k+1}||_W <= ||xi_k||_W / (1 + h mu),   W = diag(Px, beta Pe),  mu = pi / (2 c_max).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+from hypothesis import strategies as st
+
+from certificates import exact
+from certificates.checks import Claim, lyapunov_q
+from certificates.control import check_closed_loop, check_state_feedback, closed_loop_matrices
+from workbench.control import _pbar, closed_loop_constants
+from workbench.integrate import StepError, simulate
+from workbench.mappings import SeparableMap, complementarity, normal_cone_interval
+from workbench.signals import constant
+from workbench.strategies import _full_column_rank, _int_matrices, _spd, monotone_maps
+from workbench.systems import system_from_arrays
+
+from ._harness import EPS, Outcome, step_allowance
+
+T_END = Fraction(2)
+
+
+@dataclass
+class ClosedLoopInstance:
+    sysd: dict                    # exact A, B, C, G, H
+    witness: dict                 # Px, M, Qx, Pe, L, K, Qe (exact)
+    constants: dict
+    rho: SeparableMap             # per component of w (the same map for w and w_hat)
+    xi0: list
+    h: Fraction
+    form: str                     # "lure" (54) or "lcs" (59)
+    feedback_only: bool = False   # Theorem 6: the state-feedback loop (52) alone
+    broken: str = ""
+    gains: dict = field(default_factory=dict)   # M, K actually used when a control breaks them
+
+    def used(self, key):
+        return self.gains.get(key, self.witness[key])
+
+
+def _skew(draw, n):
+    up = _int_matrices(draw, n, n)
+    return exact.matrix([[Fraction(up[i][j] if i < j else (-up[j][i] if i > j else 0)) for j in range(n)]
+                         for i in range(n)])
+
+
+@st.composite
+def closed_loop_instances(draw, *, form: str = "lure", basic: bool = False, maps: str = "monotone",
+                          feedback_only: bool = False, broken: str = "", max_dim: int = 3):
+    n = draw(st.integers(1, max_dim))
+    l_dim = draw(st.integers(1, min(n, 2)))
+    p = draw(st.integers(1, min(n, 2)))
+    half = exact.qq(Fraction(1, 2))
+    px = _spd(draw, n)
+    g = exact.matrix(_full_column_rank(draw, n, l_dim))
+    h = g.transpose() * px
+    c_rows = _int_matrices(draw, p, n)
+    c_rows[0][0] = draw(st.sampled_from([-2, -1, 1, 2]))
+    c = exact.matrix(c_rows)
+    r = exact.zeros(p, p) if basic else exact.matrix(
+        [[Fraction(draw(st.integers(0, 2))) if i == j else 0 for j in range(p)] for i in range(p)])
+    pe = px + c.transpose() * r * c
+    k = -((c * g).transpose() * r)
+    l_gain = exact.matrix(_int_matrices(draw, n, p))
+    a = pe.inv() * (_skew(draw, n) - _spd(draw, n) * half) + l_gain * c
+    b = exact.matrix([[Fraction(1) if i == j else (Fraction(draw(st.integers(-2, 2))) if i > j else 0)
+                       for j in range(n)] for i in range(n)])
+    a_x = px.inv() * (_skew(draw, n) - _spd(draw, n) * half)
+    m = b.inv() * (a_x - a)
+    qx = lyapunov_q(a + b * m, px)
+    qe = lyapunov_q(a - l_gain * c, pe)
+    sysd = {"A": a, "B": b, "C": c, "G": g, "H": h}
+    witness = {"Px": px, "M": m, "Qx": qx, "Pe": pe, "L": l_gain, "K": k, "Qe": qe}
+    if exact.is_zero(k):
+        witness["Pbar"] = _pbar(pe)
+    from workbench.systems import system_from_arrays as sfa
+    sys_obj = sfa(exact.rows_of(a), exact.rows_of(g), exact.rows_of(h), exact.rows_of(c), B=exact.rows_of(b))
+    consts = closed_loop_constants(sys_obj, px, m, qx, pe, qe)
+    if form == "lcs":
+        rho = SeparableMap(tuple(complementarity() for _ in range(l_dim)))
+    elif maps == "polyhedral":
+        rho = SeparableMap(tuple(normal_cone_interval(-float(draw(st.integers(1, 3))), float(draw(st.integers(1, 3))))
+                                 for _ in range(l_dim)))
+    else:
+        rho = draw(monotone_maps(l_dim, contains_zero=True))
+    # admissible initial state: H x0 and H x0 - (H - KC) e0 in dom rho (built, not filtered)
+    x0 = np.array([draw(st.integers(-3, 3)) for _ in range(n)], dtype=float)
+    xh0 = np.array([draw(st.integers(-3, 3)) for _ in range(n)], dtype=float)
+    x0 = _into_domain(exact_float(h), x0, rho)
+    kf = exact_float(k)
+    xh0 = _into_domain(exact_float(h) - kf @ exact_float(c), xh0, rho, shift=kf @ exact_float(c) @ x0)
+    xi0 = list(x0) + ([] if feedback_only else list(x0 - xh0))
+    inst = ClosedLoopInstance(sysd, witness, consts, rho, xi0, draw(st.sampled_from([Fraction(1, 100), Fraction(1, 200)])),
+                              form, feedback_only, broken)
+    if broken == "M":
+        cgain = draw(st.integers(2, 6))
+        inst.gains["M"] = m + (b.inv() * exact.identity(n)) * exact.qq(Fraction(cgain))   # A + B M' = A + B M + c I
+    elif broken == "not P":
+        cgain = draw(st.integers(3, 8))
+        cg = c * g
+        inst.gains["K"] = k + cg.transpose() * exact.qq(Fraction(cgain))                  # (H - K' C) G indefinite
+    return inst
+
+
+def exact_float(m):
+    return np.array([[float(x) for x in row] for row in exact.rows_of(m)], dtype=float).reshape(m.shape)
+
+
+def _into_domain(Hm, x, rho, shift=None):
+    """Move x along H^T until H x + shift lies in dom rho (least-norm correction)."""
+    shift = np.zeros(Hm.shape[0]) if shift is None else shift
+    z = Hm @ x + shift
+    target = z.copy()
+    for i, g in enumerate(rho.graphs):
+        lo, hi = g.domain()
+        target[i] = min(max(z[i], lo), hi)
+    dz = target - z
+    if np.any(dz):
+        x = x + np.linalg.lstsq(Hm, dz, rcond=None)[0]
+    return x
+
+
+def closed_loop_system(inst: ClosedLoopInstance):
+    """(52) or (54)/(59) as a plain system for the integrator (state (x, e))."""
+    sysd = dict(inst.sysd)
+    m, k = inst.used("M"), inst.used("K")
+    if inst.feedback_only:
+        a_c = sysd["A"] + sysd["B"] * m
+        g, h = sysd["G"], sysd["H"]
+        rho = inst.rho
+    else:
+        a_c, g, h = closed_loop_matrices(sysd, inst.witness["L"], k, m)
+        rho = SeparableMap(inst.rho.graphs + inst.rho.graphs)
+    rows = exact.rows_of
+    n2 = a_c.shape[0]
+    s = system_from_arrays(rows(a_c), rows(g), rows(h), [[0] * n2], form=inst.form)
+    return s, rho
+
+
+def hypotheses(inst: ClosedLoopInstance) -> list[Claim]:
+    sysd = {**inst.sysd, "form": inst.form}
+    w = {**inst.witness, "M": inst.used("M"), "K": inst.used("K")}
+    if inst.feedback_only:
+        v = check_state_feedback(sysd, w)
+    else:
+        v = check_closed_loop(sysd, w, inst.constants, inst.form)
+    claims = list(v.claims)
+    claims.append(Claim("0 in rho(0)", inst.rho.zero_in_image_of_zero()))
+    claims.append(Claim("rho maximal monotone (declared)", inst.rho.monotone))
+    return claims
+
+
+def decay_check(inst: ClosedLoopInstance) -> Outcome:
+    """||xi_{k+1}||_W <= ||xi_k||_W / (1 + h mu) on every step (W, mu of the certificate)."""
+    hyps = hypotheses(inst)
+    s, rho = closed_loop_system(inst)
+    try:
+        traj = simulate(s, constant([0]), T_END, inst.h, x0=inst.xi0, rho=rho)
+    except StepError as exc:
+        return Outcome(False, float("inf"), float("inf"), f"no unique solution of a step: {exc}", hyps)
+    c = inst.constants
+    px = exact_float(inst.witness["Px"])
+    if inst.feedback_only:
+        W = px
+        from workbench.certify import _margins
+        mg = _margins(inst.witness["Px"], inst.witness["Qx"])
+        mu = float(mg["decay_rate_lower"])
+        lam = float(mg["lambda_max_P_upper"])
+    else:
+        pe = exact_float(inst.witness["Pe"])
+        n = px.shape[0]
+        W = np.block([[px, np.zeros((n, n))], [np.zeros((n, n)), float(c["beta"]) * pe]])
+        mu = float(c["mu"])
+        lam = float(max(c["px_hi"], c["beta"] * c["pe_hi"]))
+    X = traj.x
+    nW = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", X, W, X), 0.0))
+    t, post = traj.tf, traj.post_jump
+    H = s.num("H")
+    scale = np.max(np.abs(X), axis=1) + 1
+    zq = 1 + np.max(np.abs(X @ H.T), axis=1)
+    dp = np.max(np.abs(traj.p), axis=1)
+    start = 1 if len(post) > 1 and post[1] else 0
+    worst, bad = 0.0, []
+    for k in range(start + 1, len(t)):
+        allowed = nW[k - 1] / (1 + (0.0 if post[k] else t[k] - t[k - 1]) * mu)
+        tol = float(step_allowance(X.shape[1], lam, max(scale[k], scale[k - 1]), max(zq[k], zq[k - 1]), dp[k]))
+        worst = max(worst, float(nW[k] / (allowed + tol)))
+        if nW[k] > allowed + tol:
+            bad.append(float(t[k]))
+    detail = f"{len(bad)} rows violate the closed-loop decay (first at t = {bad[0]})" if bad else "decay holds"
+    return Outcome(not bad, worst, 0.0, detail, hyps, steps=int(np.sum(~post)))

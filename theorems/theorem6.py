@@ -1,0 +1,35 @@
+"""Theorem 6 (Section 5.1): state feedback.
+
+Statement.  Consider (52), x' = (A + BM) x - G w, w in rho(H x), with 0 in rho(0) and rho maximal
+monotone.  If (A + BM, G, H) is strictly passive and G has full column rank, then (52) has a
+unique locally AC solution for every x(0) in dom(rho o H) and is globally exponentially stable
+(Definition 3, (53)).
+
+Discrete analogue (implicit scheme): x_{k+1} = x_k + h (A + BM) x_{k+1} - G p, p in h rho(H x_{k+1});
+x_{k+1}^T Px (x_{k+1} - x_k) = -(h/2) x^T Qx x - (H x_{k+1})^T p <= -(h/2) x^T Qx x, because
+(H x - 0)^T (p - 0) >= 0 by monotonicity and 0 in rho(0); hence ||x_{k+1}||_Px <= ||x_k||_Px / (1 + h mu_x),
+mu_x = lambda_min(Qx) / (2 lambda_max(Px)) - the rate in (53) with sigma = sqrt(kappa(Px)).
+Hypotheses (exact, kernel): Px > 0, Qx > 0, G^T Px = H, rank G; 0 in rho(0) (checked on the graph).
+Negative control: a gain M' with A + B M' = A + B M + c I (c = 2..6): no longer strictly passive.
+"""
+from __future__ import annotations
+
+from ._closed_loop import closed_loop_instances, decay_check, hypotheses  # noqa: F401
+from ._harness import run_campaign
+
+NAME = "theorem6"
+NEGATIVE = "a gain M that breaks strict passivity of (A + BM, G, H)"
+
+
+def instances(*, negative: bool = False):
+    return closed_loop_instances(feedback_only=True, broken="M" if negative else "")
+
+
+def check(inst):
+    return decay_check(inst)
+
+
+def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
+             counterexample_dir=None):
+    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
+                        negative_control=negative_control, progress=progress)

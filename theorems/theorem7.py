@@ -1,0 +1,45 @@
+"""Theorem 7 (Section 5.2.1): closed-loop stability of certainty-equivalence control.
+
+Statement.  Consider (54) with (A + BM, G, H) and (A - LC, G, H - KC) strictly passive, G of full
+column rank, 0 in rho(0), and assume (54) has a locally AC solution for every initial state in
+dom(phi o H_cl).  Then (54) is globally exponentially stable.
+
+The proof, derived cleanly (the paper's (56) has typos: a spurious factor 2 beta multiplies
+G(w - w_hat) inside the parenthesis, and "<" should be "<="):
+with V = x^T Px x + beta e^T Pe e and x' = (A+BM) x - BM e - G w, e' = (A-LC) e - G (w - w_hat),
+  dV/dt = -x^T Qx x - 2 x^T Px B M e - 2 (H x)^T w - beta e^T Qe e - 2 beta ((H-KC) e)^T (w - w_hat)
+        <= -alpha |x|^2 + 2 gamma |x| |e| - beta delta |e|^2,
+using G^T Px = H, G^T Pe = H - KC, (H x)^T w >= 0 (monotone, 0 in rho(0)), ((H-KC) e)^T (w - w_hat) >= 0
+(w_hat in rho(H x - (H - KC) e)), alpha <= lambda_min(Qx), delta <= lambda_min(Qe), gamma >= ||Px B M||.
+With alpha beta delta > gamma^2 the 2 x 2 matrix [[alpha, -gamma], [-gamma, beta delta]] is positive
+definite; pi <= its lambda_min gives dV/dt <= -pi |(x, e)|^2 <= -(pi / c_max) V with
+c_min |xi|^2 <= V <= c_max |xi|^2, c_max = max(lambda_max(Px), beta lambda_max(Pe)),
+c_min = min(lambda_min(Px), beta lambda_min(Pe)); so |xi(t)| <= sigma |xi(0)| exp(-mu t) with
+sigma = sqrt(c_max / c_min), mu = pi / (2 c_max).  All constants are certified rationals
+(certificates/control.py).  Implicit scheme: the same three lines with xi_{k+1} give
+||xi_{k+1}||_W <= ||xi_k||_W / (1 + h mu), W = diag(Px, beta Pe).
+
+Here: rho any maximal monotone separable map with 0 in rho(0); extended observer (K from R >= 0).
+Negative control: a gain M that breaks strict passivity of (A + BM, G, H).
+"""
+from __future__ import annotations
+
+from ._closed_loop import closed_loop_instances, decay_check, hypotheses  # noqa: F401
+from ._harness import run_campaign
+
+NAME = "theorem7"
+NEGATIVE = "a gain M that breaks strict passivity of (A + BM, G, H)"
+
+
+def instances(*, negative: bool = False):
+    return closed_loop_instances(form="lure", broken="M" if negative else "")
+
+
+def check(inst):
+    return decay_check(inst)
+
+
+def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
+             counterexample_dir=None):
+    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
+                        negative_control=negative_control, progress=progress)

@@ -1,0 +1,35 @@
+"""Theorem 9 (Section 5.3): separation principle for linear complementarity systems.
+
+Statement.  For the closed-loop LCS (59) with (A + BM, G, H) and (A - LC, G, H - KC) strictly passive
+and G of full column rank, (59) has locally AC solutions on [0, inf) for every (x0, e0) with
+H_cl (x0, e0) >= 0, and is globally exponentially stable.
+Proof: H_cl G_cl = [[H G, 0], [K C G, (H - KC) G]] is a P-matrix (H G and (H - KC) G are symmetric
+positive definite: G^T Px G and G^T Pe G), which gives well-posedness [40]; stability by Theorem 7.
+(The proof's case split has a typo: "In case v_1 != 0" should read "In case v_1 = 0".)
+
+Hypotheses (exact): both triples, the constants of Theorem 7, and "H_cl G_cl is a P-matrix" by the
+kernel's exact Tsatsomeros-Li test, with the structural evidence (H G, (H - KC) G s.p.d.).
+Conclusion: every closed-loop step uniquely solvable and the discrete decay of Theorem 7.
+Negative control: K' = K + c (C G)^T, making (H - K' C) G indefinite, so H_cl G_cl is not a P-matrix.
+"""
+from __future__ import annotations
+
+from ._closed_loop import closed_loop_instances, decay_check, hypotheses  # noqa: F401
+from ._harness import run_campaign
+
+NAME = "theorem9"
+NEGATIVE = "K making H_cl G_cl not a P-matrix"
+
+
+def instances(*, negative: bool = False):
+    return closed_loop_instances(form="lcs", broken="not P" if negative else "")
+
+
+def check(inst):
+    return decay_check(inst)
+
+
+def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
+             counterexample_dir=None):
+    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
+                        negative_control=negative_control, progress=progress)
