@@ -130,13 +130,16 @@ def check_discrete_bound(traj: Trajectory, inst: ObserverInstance, *, start: int
     dp = np.max(np.abs(traj.p - traj.phat), axis=1)
     worst, bad = 0.0, []
     n = inst.system.n
+    tols = np.zeros(len(t))
     for k in range(start + 1, len(t)):
         dt = 0.0 if post[k] else t[k] - t[k - 1]
         allowed = nP[k - 1] / (1.0 + dt * mu)
         tol = step_allowance(n, lam, max(scale_x[k], scale_x[k - 1]) + 1.0, max(zq[k], zq[k - 1]), dp[k])
+        tols[k] = tol
         worst = max(worst, float(nP[k] / (allowed + tol)))     # <= 1 exactly when the row passes
         if nP[k] > allowed + tol:
             bad.append(float(t[k]))
+    inst._row_tolerances = tols      # for continuous_ratio(..., over_allowance=True)
     return worst, bad, nP
 
 
@@ -156,11 +159,17 @@ def continuous_ratio(traj: Trajectory, inst: ObserverInstance, start: int = 0, *
     if e0 == 0:
         return 0.0
     log_bound = np.log(math.sqrt(kappa) * e0) - mu * t
+    norms = np.linalg.norm(e, axis=1)
     if over_allowance:
+        # unrolling ||e_k||_P <= ||e_{k-1}||_P / (1 + h mu) + tol_k: ||e_k|| <= sqrt(kappa) ||e_0|| prod + sum tol_j / sqrt(lambda_min P)
         steps = np.where(traj.post_jump[start:], 0.0, np.r_[0.0, np.diff(t)])
-        log_bound = log_bound + mu * t - np.cumsum(np.log1p(steps * mu))
+        bound = np.exp(log_bound + mu * t - np.cumsum(np.log1p(steps * mu)))
+        tols = getattr(inst, "_row_tolerances", None)
+        if tols is not None:
+            bound = bound + np.cumsum(tols[start:]) / math.sqrt(float(c.margins["lambda_min_P_lower"]))
+        return float(np.max(norms / bound))
     with np.errstate(divide="ignore"):
-        return float(np.max(np.exp(np.log(np.linalg.norm(e, axis=1)) - log_bound)))
+        return float(np.max(np.exp(np.log(norms) - log_bound)))
 
 
 # --- campaigns -------------------------------------------------------------------------------

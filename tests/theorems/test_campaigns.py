@@ -26,7 +26,7 @@ def test_campaign_finds_no_violation(name):
     res = module(name).campaign(examples=_examples(), seed=1)
     assert res.hypothesis_failures == 0, res.to_json()
     assert res.violations == 0, res.to_json()
-    assert res.worst_ratio <= 1.0 and res.worst_continuous_over_allowance <= 1.0 + 1e-9, res.to_json()
+    assert res.worst_ratio <= 1.0 and res.worst_continuous_over_allowance <= 1.0, res.to_json()
     assert res.passed
 
 
@@ -49,7 +49,7 @@ def test_example1_paper_claims():
 def test_continuous_ratio_tends_to_at_most_one_as_h_decreases():
     """On a fixed instance the ratio ||e(t)|| / bound (36) of the discrete trajectory exceeds 1 by at
     most exp(mu^2 h t / 2) and falls toward <= 1 as h -> 0."""
-    from theorems._harness import ObserverInstance, continuous_ratio, observer_certificate
+    from theorems._harness import ObserverInstance, check_discrete_bound, continuous_ratio, observer_certificate
     from workbench.mappings import SeparableMap, dead_zone
     from workbench.signals import constant
     from workbench.systems import system_from_arrays
@@ -64,7 +64,9 @@ def test_continuous_ratio_tends_to_at_most_one_as_h_decreases():
         tr = inst.simulate()
         ratios.append(continuous_ratio(tr, inst))
         assert ratios[-1] <= math.exp(float(h) * 3 / 2) * (1 + 1e-12)          # exp(mu^2 h t / 2)
-        assert continuous_ratio(tr, inst, over_allowance=True) <= 1 + 1e-12
+        worst, bad, _ = check_discrete_bound(tr, inst)          # also sets the per-row tolerances
+        assert not bad and worst <= 1.0
+        assert continuous_ratio(tr, inst, over_allowance=True) <= 1.0
     assert ratios[0] > ratios[1] > ratios[2] > 1 and ratios[2] - 1 < 2e-3, ratios
 
 
