@@ -82,9 +82,13 @@ def lyapunov_q(a_l: DomainMatrix, p: DomainMatrix) -> DomainMatrix:
 
 
 def check_observer(system: dict, witness: dict, margins: dict, design: str) -> Verdict:
-    """Exact check of an observer certificate for LMI (30) (K = 0 for the basic design)."""
+    """Exact check of an observer certificate for LMI (30) (K = 0 for the basic design); when the
+    system has D != 0 (form (41)), for the quadruple (43) of Remark 5 instead (Q then a witness)."""
     a, g, h, c = system["A"], system["G"], system["H"], system["C"]
     p, l_gain, k = witness["P"], witness["L"], witness["K"]
+    d = system.get("D")
+    if d is not None and not is_zero(d):
+        return _check_observer_43(system, witness, margins, design)
     v = Verdict()
     v.add("G full column rank", rank(g) == g.shape[1], f"rank {rank(g)} of {g.shape[1]} columns")
     sym = v.add("P == P^T", is_symmetric(p))
@@ -97,6 +101,23 @@ def check_observer(system: dict, witness: dict, margins: dict, design: str) -> V
         v.add("Q == -(A-LC)^T P - P(A-LC)", equal(witness["Q"], q))
     v.add("Q positive definite", is_positive_definite(q))
     _check_margins(v, p, q, margins, pd)
+    return v
+
+
+def _check_observer_43(system: dict, witness: dict, margins: dict, design: str) -> Verdict:
+    a, g, h, c, d = system["A"], system["G"], system["H"], system["C"], system["D"]
+    p, l_gain, k = witness["P"], witness["L"], witness["K"]
+    v = Verdict()
+    v.add("G full column rank", rank(g) == g.shape[1], f"rank {rank(g)} of {g.shape[1]} columns")
+    if design == "observer-basic":
+        v.add("K == 0", is_zero(k))
+    if "Q" not in witness:
+        v.add("Q given (a witness of (43))", False)
+        return v
+    q = witness["Q"]
+    for claim in check_quadruple_43(a - l_gain * c, g, h - k * c, d, p, q).claims:
+        v.add(claim.name, claim.holds, claim.detail)
+    _check_margins(v, p, q, margins, True)
     return v
 
 

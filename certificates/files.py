@@ -89,6 +89,8 @@ def parse_certificate(obj: dict) -> dict:
     c = _matrix(sysd, "system", "C", (None, n))
     p_dim = c.shape[0]
     system = {"A": a, "G": g, "H": h, "C": c, "form": sysd.get("form")}
+    if "D" in sysd:
+        system["D"] = _matrix(sysd, "system", "D", (l_dim, l_dim))
     if design in ("state-feedback", "closed-loop"):
         system["B"] = _matrix(sysd, "system", "B", (n, None))
         if "E" in sysd:

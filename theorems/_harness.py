@@ -163,11 +163,13 @@ def continuous_ratio(traj: Trajectory, inst: ObserverInstance, start: int = 0, *
     if over_allowance:
         # unrolling ||e_k||_P <= ||e_{k-1}||_P / (1 + h mu) + tol_k: ||e_k|| <= sqrt(kappa) ||e_0|| prod + sum tol_j / sqrt(lambda_min P)
         steps = np.where(traj.post_jump[start:], 0.0, np.r_[0.0, np.diff(t)])
-        bound = np.exp(log_bound + mu * t - np.cumsum(np.log1p(steps * mu)))
+        bound = math.sqrt(kappa) * e0 * np.cumprod(1.0 / (1.0 + steps * mu))
         tols = getattr(inst, "_row_tolerances", None)
         if tols is not None:
             bound = bound + np.cumsum(tols[start:]) / math.sqrt(float(c.margins["lambda_min_P_lower"]))
-        return float(np.max(norms / bound))
+        # the float evaluation of the bound itself: a length-k product and a few operations, (k + 8) eps
+        fl = 1.0 + (np.arange(len(bound)) + 8) * EPS
+        return float(np.max(norms / (bound * fl)))
     with np.errstate(divide="ignore"):
         return float(np.max(np.exp(np.log(norms) - log_bound)))
 

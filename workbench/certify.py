@@ -89,7 +89,8 @@ class Certificate:
         out: dict = {
             "format": FORMAT, "design": self.design, "status": self.status,
             "system": {"form": s.form, "name": s.name,
-                       **{k: exact.text_rows(getattr(s, k)) for k in ("A", "G", "H", "C", "B", "E", "F")}},
+                       **{k: exact.text_rows(getattr(s, k)) for k in ("A", "G", "H", "C", "B", "E", "F")},
+                       **({"D": exact.text_rows(s.D)} if s.D is not None else {})},
         }
         if self.witness:
             out["witness"] = {k: exact.text_rows(v) for k, v in self.witness.items()}
@@ -134,6 +135,8 @@ def certify(system: System, design: str = "observer-basic", *, digits=DIGITS,
         from .control import certify_closed_loop
         return certify_closed_loop(system, solvers=solvers)
     extended = design == "observer-extended"
+    if system.D is not None and not exact.is_zero(system.D):
+        return _certify_43(system, design, digits=digits, solvers=solvers)
     t0 = time.perf_counter()
     num = lmi.solve_observer_lmi(system.num("A"), system.num("G"), system.num("H"), system.num("C"),
                                  extended=extended, solvers=solvers)
@@ -260,6 +263,34 @@ def _margins(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
     if "lambda_min_Q_lower" in out and "lambda_max_P_upper" in out:
         out["decay_rate_lower"] = out["lambda_min_Q_lower"] / (2 * out["lambda_max_P_upper"])
     return out
+
+
+def _certify_43(system: System, design: str, *, digits, solvers) -> Certificate:
+    """Remark 5 (systems with D): round (P, L, K, Q) of :func:`workbench.lmi.solve_observer_lmi_43`;
+    Q is shrunk by 1% before rounding (slack for the exact (43) test); no equality to project on."""
+    num = lmi.solve_observer_lmi_43(system.num("A"), system.num("G"), system.num("H"), system.num("C"),
+                                    system.num("D"), extended=design == "observer-extended", solvers=solvers)
+    prov = {"solver": num.solver, "solver_status": num.status, "margin": num.margin, "lmi": "(43)"}
+    last = None
+    if num.P is not None:
+        for d in digits:
+            p = round_matrix(num.P, d)
+            p = (p + p.transpose()) * exact.qq(Fraction(1, 2))
+            k = round_matrix(num.K, d) if design == "observer-extended" else exact.zeros(system.l, system.p)
+            q = round_matrix(num.Q * 0.99, d)
+            q = (q + q.transpose()) * exact.qq(Fraction(1, 2))
+            cert = Certificate(design=design, status="unverified", system=system,
+                               witness={"P": p, "L": round_matrix(num.L, d), "K": k, "Q": q}, margins=_margins(p, q),
+                               provenance={**prov, "digits": d})
+            cert.verdict = verify(cert)
+            cert.status = "verified" if cert.verdict.holds else "unverified"
+            last = cert
+            if cert.verdict.holds:
+                return cert
+    cert = last or Certificate(design=design, status="infeasible-numerical", system=system, provenance=prov)
+    if last is None:
+        cert.status = "infeasible-numerical"
+    return cert
 
 
 # --- infeasibility -------------------------------------------------------------------------

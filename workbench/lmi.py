@@ -191,3 +191,41 @@ def solve_state_feedback_lmi(A, B, G, H, *, solvers=("CLARABEL", "SCS")) -> Feed
     Xv = (Xv + Xv.T) / 2
     Mv = (Y.value / s.value) @ np.linalg.inv(Xv)
     return FeedbackResult(status=status, margin=float(t.value), X=Xv, M=Mv, solver=solver)
+
+
+def solve_observer_lmi_43(A, G, H, C, D, *, extended: bool, solvers=("CLARABEL", "SCS")) -> LmiResult:
+    """Remark 5: (A - LC, G, H - KC, D) strictly passive in the sense of (43), in P, Z = P L, K, Q:
+        [[-A^T P - P A + C^T Z^T + Z C - Q, -P G + H^T - C^T K^T], [., D + D^T]] >= t I,  P, Q >= t I.
+    (43) is not homogeneous (H is fixed), so P is bounded by trace P <= 1e4 n instead."""
+    import cvxpy as cp
+
+    A, G, H, C, D = (np.asarray(x, dtype=float) for x in (A, G, H, C, D))
+    n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
+    P = cp.Variable((n, n), symmetric=True)
+    Q = cp.Variable((n, n), symmetric=True)
+    Z = cp.Variable((n, p))
+    K = cp.Variable((l_dim, p)) if extended else np.zeros((l_dim, p))
+    t = cp.Variable()
+    top = -(A.T @ P + P @ A) + C.T @ Z.T + Z @ C - Q
+    top = (top + top.T) / 2
+    off = -P @ G + H.T - C.T @ (K.T if extended else K.T)
+    big = cp.bmat([[top, off], [off.T, D + D.T]])
+    big = (big + big.T) / 2
+    cons = [P - t * np.eye(n) >> 0, Q - t * np.eye(n) >> 0, big - t * np.eye(n + l_dim) >> 0,
+            cp.trace(P) <= 1e4 * n, t <= 1]
+    prob = cp.Problem(cp.Maximize(t), cons)
+    status, solver = _solve(prob, solvers)
+    if status not in ("optimal", "optimal-inaccurate") or t.value is None or t.value <= 0:
+        return LmiResult(status=status, margin=float("nan") if t.value is None else float(t.value), solver=solver)
+    # second stage: keep half the margin and take the smallest gains (the margin alone leaves them free)
+    t_star = float(t.value)
+    reg = cp.norm(Z, "fro") + (cp.norm(K, "fro") if extended else 0)
+    prob2 = cp.Problem(cp.Minimize(reg), cons[:-1] + [t >= t_star / 2, t <= 1])
+    status2, _ = _solve(prob2, solvers)
+    if status2 not in ("optimal", "optimal-inaccurate") or P.value is None:
+        _solve(prob, solvers)          # stage 2 failed: restore the stage-1 point
+    Pv = (P.value + P.value.T) / 2
+    res = LmiResult(status=status, margin=float(t.value), P=Pv, L=np.linalg.solve(Pv, Z.value),
+                    K=K.value if extended else np.zeros((l_dim, p)), solver=solver)
+    res.Q = (Q.value + Q.value.T) / 2
+    return res

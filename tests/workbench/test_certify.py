@@ -2,6 +2,7 @@
 import json
 import subprocess
 import sys
+from fractions import Fraction
 from pathlib import Path
 
 import pytest
@@ -106,3 +107,20 @@ def test_negative_control_infeasible_problems_never_verify(system):
     cert = certify(system, "observer-basic")
     assert cert.status == "infeasible" and cert.verdict.holds
     assert cert.provenance["infeasibility"].startswith("equality")
+
+
+@pytest.mark.remark5
+def test_feedthrough_system_is_certified_for_43(tmp_path):
+    """A system with D != 0 (41): the observer designs certify the quadruple (43) (contract: remark5)."""
+    out = tmp_path / "r5.json"
+    r = _cli("certify", EXAMPLES / "remark5_feedthrough.toml", "--design", "observer-extended", "-o", out, "--json")
+    assert r.returncode == 0, r.stdout + r.stderr
+    names = [c["name"] for c in json.loads(r.stdout)["claims"]]
+    assert "(43) >= 0" in names and "G^T P == H - K C" not in names
+    data = read_certificate(out)
+    assert verify_certificate(data).holds
+    # boundary: a larger Q breaks (43) while Q stays positive definite
+    q = [[str(Fraction(x) * 10) for x in row] for row in data["witness"]["Q"]]
+    data["witness"]["Q"] = q
+    failed = [c.name for c in verify_certificate(data).failed]
+    assert "(43) >= 0" in failed and "Q positive definite" not in failed
