@@ -73,11 +73,56 @@ def _mapping(system: System) -> SeparableMap:
     spec = dict(system.mapping)
     if not spec:
         raise InputError("a lure system needs a [mapping] table (kind = ...)", file=system.source, key="mapping")
+    if spec.get("kind") == "normal-cone":
+        poly = _polyhedron(system)
+        return SeparableMap(tuple(complementarity() for _ in range(poly[0].shape[0])))
     return mapping_from_spec(spec, system.l, source=system.source)
 
 
+def _polyhedron(system: System):
+    """(M, N, F) of a ``normal-cone`` mapping: rho = N(S(t); .), S(t) = {z : M z + N u + F >= 0} (12)."""
+    spec = dict(system.mapping)
+    if spec.get("kind") != "normal-cone" or system.form != "lure":
+        return None
+    from certificates.exact import MatrixShapeError
+    from certificates.rationals import RationalParseError
+    from certificates import exact as ex
+    src = system.source
+
+    def mat(key, shape, default=None):
+        if key not in spec:
+            if default is not None:
+                return default
+            raise InputError("missing (normal-cone needs M, and optionally N and F)", file=src, key=f"mapping.{key}")
+        val = spec[key]
+        if key == "F" and isinstance(val, list) and val and not isinstance(val[0], list):
+            val = [[v] for v in val]
+        try:
+            m = ex.matrix(val)
+        except (RationalParseError, MatrixShapeError, TypeError) as exc:
+            raise InputError(str(exc), file=src, key=f"mapping.{key}") from None
+        if shape[1] is not None and m.shape[1] != shape[1] or shape[0] is not None and m.shape[0] != shape[0]:
+            raise InputError(f"shape {m.shape[0]}x{m.shape[1]} does not fit", file=src, key=f"mapping.{key}")
+        return m
+
+    M = mat("M", (None, system.l))
+    r = M.shape[0]
+    N = mat("N", (r, system.m), ex.zeros(r, system.m))
+    F = mat("F", (r, 1), ex.zeros(r, 1))
+    to = lambda m: np.array([[float(x) for x in row] for row in ex.rows_of(m)], dtype=float).reshape(m.shape)
+    return to(M), to(N), to(F).reshape(-1)
+
+
 def plant_of(system: System, rho: SeparableMap | None = None) -> LurePart:
-    """The plant (13)/(21) in internal Lur'e form (for an LCS the sign of w flips, G does not)."""
+    """The plant (13)/(21) in internal Lur'e form (for an LCS the sign of w flips, G does not).
+    A polyhedral normal cone rho = N(S(t); .) (12) becomes complementarity on M H x + N u + F with
+    G M^T (Lemma 1: N(S; z) = -M^T {mu >= 0 _|_ M z + N u + F})."""
+    poly = _polyhedron(system) if rho is None else None
+    if poly is not None:
+        M, N, F = poly
+        comp = SeparableMap(tuple(complementarity() for _ in range(M.shape[0])))
+        return LurePart(system.num("A"), system.num("B"), system.num("G") @ M.T, M @ system.num("H"), N, F, comp,
+                        "plant")
     return LurePart(system.num("A"), system.num("B"), system.num("G"), system.num("H"), system.num("E"),
                     system.num("F").reshape(-1), rho or _mapping(system), "plant",
                     system.num("D") if system.D is not None else None)
@@ -89,6 +134,12 @@ def observer_of(system: System, L, K=None, rho: SeparableMap | None = None, *, u
     A, B, C = system.num("A"), system.num("B"), system.num("C")
     L = np.asarray(L, dtype=float).reshape(system.n, system.p)
     K = np.zeros((system.l, system.p)) if K is None else np.asarray(K, dtype=float).reshape(system.l, system.p)
+    poly = _polyhedron(system) if rho is None else None
+    if poly is not None:           # z_hat = (H - KC) x_hat + K y in S(t): M (H - KC) x_hat + [N, M K] (u, y) + F >= 0
+        M, N, F = poly
+        comp = SeparableMap(tuple(complementarity() for _ in range(M.shape[0])))
+        return LurePart(A - L @ C, np.hstack([B, L]), system.num("G") @ M.T, M @ (system.num("H") - K @ C),
+                        np.hstack([N, M @ K]), F, comp, "observer")
     return LurePart(A - L @ C, np.hstack([B, L]), system.num("G"), system.num("H") - K @ C,
                     np.hstack([system.num("E"), K]), system.num("F").reshape(-1), rho or _mapping(system),
                     "observer", system.num("D") if (system.D is not None and use_D) else None)
@@ -400,7 +451,7 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     grid_ints, denom = _grid(t_end, h, bps, u.starts)
     jump_times = set(u.jumps(t_end))
     jumps: list[Jump] = []
-    m_l = system.l
+    m_l = plant.part.G.shape[1]          # multipliers of the internal form (r rows for a polyhedron)
     record = _Rows(obs is not None)
 
     def v_obs(uu, xx):

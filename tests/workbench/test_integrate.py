@@ -148,3 +148,23 @@ def test_fast_engine_is_the_reference_loop(data):
     scale = 1 + np.max(np.abs(ref.x)) + np.max(np.abs(ref.xhat))
     assert np.max(np.abs(ref.x - fast.x)) <= ROUNDOFF * 40 * scale
     assert np.max(np.abs(ref.xhat - fast.xhat)) <= ROUNDOFF * 40 * scale
+
+
+def test_polyhedral_sweeping_process_stays_in_the_moving_set():
+    """(16) with S(t) = {z : M z + N u + F >= 0} (a triangle that moves with u): every state after a
+    step or a jump lies in S(t), and the jumps are projections (their normals are in -N(S))."""
+    s = load_system(EXAMPLES / "sweeping_polyhedron.toml")
+    u = piecewise_linear([0, 1, 2], [0, 1, 0]) + step(Fr(5, 2), 1)
+    tr = simulate(s, u, 3, "1/100")
+    M = np.array([[1, 0], [0, 1], [-1, -1]], float); N = np.array([[-1], [0], [1]], float); F = np.array([0, 0, 2.])
+    pre_jump = np.r_[tr.post_jump[1:], False]
+    slack = tr.x @ M.T + tr.u @ N.T + F
+    assert np.all(slack[~pre_jump] >= -ROUNDOFF * (1 + np.abs(tr.x).max()))
+    assert len(tr.jumps) == 1 and tr.jumps[0].t == Fr(5, 2)
+    j = tr.jumps[0]
+    from scipy.optimize import nnls
+    d = j.x_post - j.x_pre            # x+ - x- = G M^T mu, mu >= 0, supported on the constraints active at x+
+    s_post = M @ j.x_post + N @ np.array([float(v) for v in u.right(j.t)]) + F
+    active = np.abs(s_post) <= ROUNDOFF * 10
+    mu, resid = nnls(M[active].T, d)
+    assert active.any() and resid <= ROUNDOFF * 10
