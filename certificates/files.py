@@ -123,15 +123,7 @@ def parse_certificate(obj: dict) -> dict:
         raise CertificateFormatError("witness.K: missing (required by observer-extended)")
     if "Q" in wit:
         witness["Q"] = _matrix(wit, "witness", "Q", (n, n))
-    margins = obj.get("margins", {})
-    if not isinstance(margins, dict):
-        raise CertificateFormatError("margins: not an object")
-    for key in MARGIN_KEYS:
-        if key in margins:
-            try:
-                out["margins"][key] = parse_rational(margins[key])
-            except RationalParseError as exc:
-                raise CertificateFormatError(f"margins.{key}: {exc}") from None
+    out["margins"] = _margins(obj)
     out["witness"] = witness
     return out
 
@@ -143,6 +135,20 @@ def _scalar(wit: dict, key: str):
         return parse_rational(wit[key])
     except RationalParseError as exc:
         raise CertificateFormatError(f"witness.{key}: {exc}") from None
+
+
+def _margins(obj: dict) -> dict:
+    margins = obj.get("margins", {})
+    if not isinstance(margins, dict):
+        raise CertificateFormatError("margins: not an object")
+    out = {}
+    for key in MARGIN_KEYS:
+        if key in margins:
+            try:
+                out[key] = parse_rational(margins[key])
+            except RationalParseError as exc:
+                raise CertificateFormatError(f"margins.{key}: {exc}") from None
+    return out
 
 
 def _parse_control(obj: dict, out: dict, n: int, l_dim: int, p_dim: int, m_dim: int) -> dict:
@@ -165,15 +171,7 @@ def _parse_control(obj: dict, out: dict, n: int, l_dim: int, p_dim: int, m_dim: 
             w["H_cl_G_cl"] = _matrix(wit, "witness", "H_cl_G_cl", (2 * l_dim, 2 * l_dim))
         out["constants"] = {key: _scalar(wit, key) for key in CLOSED_LOOP_CONSTANTS if key in wit}
     out["witness"] = w
-    margins = obj.get("margins", {})
-    if not isinstance(margins, dict):
-        raise CertificateFormatError("margins: not an object")
-    for key in MARGIN_KEYS:
-        if key in margins:
-            try:
-                out["margins"][key] = parse_rational(margins[key])
-            except RationalParseError as exc:
-                raise CertificateFormatError(f"margins.{key}: {exc}") from None
+    out["margins"] = _margins(obj)
     return out
 
 

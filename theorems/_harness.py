@@ -33,7 +33,8 @@ from workbench.systems import System
 EPS = float(np.finfo(float).eps)
 
 __all__ = ["ObserverInstance", "Outcome", "observer_certificate", "step_allowance", "check_discrete_bound",
-           "continuous_ratio", "run_campaign", "CampaignResult", "write_counterexample", "hypotheses_of_observer"]
+           "continuous_ratio", "run_campaign", "campaign_for", "CampaignResult", "write_counterexample",
+           "hypotheses_of_observer"]
 
 
 @dataclass
@@ -255,6 +256,17 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
         if counterexample_dir is not None and isinstance(inst, ObserverInstance):
             res.counterexample["files"] = write_counterexample(inst, Path(counterexample_dir))
     return res
+
+
+def campaign_for(name: str, instances: Callable, check: Callable, *, replayable: bool = True) -> Callable:
+    """The ``campaign(...)`` of a theorem module: ``instances(negative=...)`` drives ``check``."""
+    def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
+                 counterexample_dir=None) -> CampaignResult:
+        return run_campaign(name, instances(negative=negative_control), check, examples=examples, seed=seed,
+                            negative_control=negative_control, progress=progress,
+                            counterexample_dir=counterexample_dir if replayable else None)
+    campaign.__doc__ = f"Property-based campaign for {name} (see the module docstring)."
+    return campaign
 
 
 # --- counterexamples as replayable files ----------------------------------------------------------

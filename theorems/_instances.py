@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from certificates import exact
 from workbench.mappings import SeparableMap, complementarity, normal_cone_interval
-from workbench.strategies import (admissible_state, monotone_maps, non_monotone_maps, observer_problems,
+from workbench.strategies import (admissible_state, domain_points, monotone_maps, non_monotone_maps, observer_problems,
                                   pac_inputs, step_sizes)
 from workbench.systems import system_from_arrays
 
@@ -120,12 +120,6 @@ def _admissible_observer_state(system, rho, u, x0, K, r, draw):
     H, C, E, F = system.num("H"), system.num("C"), system.num("E"), system.num("F").reshape(-1)
     Kf = np.array([[float(v) for v in row] for row in K])
     u0 = np.array([float(v) for v in u.right(0)])
-    z0 = []
-    for g, ri in zip(rho.graphs, r):
-        lo, hi = g.domain()
-        lo_f = lo if lo > -np.inf else -5.0
-        hi_f = hi if hi < np.inf else lo_f + 10.0
-        z0.append(lo_f + (hi_f - lo_f) * ri)
-    rhs = np.array(z0) - Kf @ (C @ np.array(x0)) - E @ u0 - F
+    rhs = domain_points(rho, r) - Kf @ (C @ np.array(x0)) - E @ u0 - F
     xh, *_ = np.linalg.lstsq(H - Kf @ C, rhs, rcond=None)
     return xh.tolist()

@@ -25,7 +25,7 @@ from workbench.certify import certify
 from workbench.strategies import observer_problems
 from workbench.systems import load_system, system_from_arrays
 
-from ._harness import Outcome, run_campaign
+from ._harness import Outcome, campaign_for
 
 NAME = "example1"
 NEGATIVE = "problems that do have a basic observer"
@@ -65,7 +65,4 @@ def check(system) -> Outcome:
     return Outcome(ok, 0.0, 0.0, f"basic design status {cert.status}", hypotheses(system))
 
 
-def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
-             counterexample_dir=None):
-    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
-                        negative_control=negative_control, progress=progress)
+campaign = campaign_for(NAME, instances, check, replayable=False)

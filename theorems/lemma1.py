@@ -29,7 +29,7 @@ from workbench.integrate import SOLVER_TOL, StepSolver
 from workbench.mappings import SeparableMap, non_maximal_relay
 from workbench.strategies import monotone_maps
 
-from ._harness import Outcome, run_campaign
+from ._harness import Outcome, campaign_for
 
 NAME = "lemma1"
 NEGATIVE = "a monotone but not maximal rho (relay without its vertical segment)"
@@ -85,7 +85,4 @@ def check(inst) -> Outcome:
     return Outcome(True, worst, 0.0, "monotone, and I + H^T rho(H . + h) onto on the samples", hyps)
 
 
-def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
-             counterexample_dir=None):
-    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
-                        negative_control=negative_control, progress=progress)
+campaign = campaign_for(NAME, instances, check, replayable=False)

@@ -19,7 +19,7 @@ import numpy as np
 
 from workbench.integrate import SOLVER_TOL
 
-from ._harness import ObserverInstance, Outcome, hypotheses_of_observer, run_campaign
+from ._harness import ObserverInstance, Outcome, hypotheses_of_observer, campaign_for
 from ._instances import observer_instances
 from ._observer_checks import simulate_or_outcome
 
@@ -60,7 +60,4 @@ def check(inst: ObserverInstance) -> Outcome:
     return Outcome(True, 0.0, 0.0, "every observer step uniquely solvable, H x_hat in dom rho", hyps)
 
 
-def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
-             counterexample_dir=None):
-    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
-                        negative_control=negative_control, progress=progress, counterexample_dir=counterexample_dir)
+campaign = campaign_for(NAME, instances, check)

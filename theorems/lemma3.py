@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._harness import ObserverInstance, Outcome, run_campaign
+from ._harness import ObserverInstance, Outcome, campaign_for
 from ._instances import observer_instances
 from ._observer_checks import simulate_or_outcome
 from .lemma2 import in_domain
@@ -57,7 +57,4 @@ def check(inst: ObserverInstance) -> Outcome:
     return Outcome(True, 0.0, 0.0, "extended observer well posed, stays in S", hyps)
 
 
-def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
-             counterexample_dir=None):
-    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
-                        negative_control=negative_control, progress=progress, counterexample_dir=counterexample_dir)
+campaign = campaign_for(NAME, instances, check)

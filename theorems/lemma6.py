@@ -17,7 +17,7 @@ z(t+) - z_hat(t+) = (H - KC) e(t+) + K C (x(t+) - x(t-)) and the argument breaks
 """
 from __future__ import annotations
 
-from ._harness import ObserverInstance, hypotheses_of_observer, run_campaign
+from ._harness import ObserverInstance, hypotheses_of_observer, campaign_for
 from ._instances import observer_instances
 from ._observer_checks import jump_outcome
 
@@ -37,7 +37,4 @@ def check(inst: ObserverInstance):
     return jump_outcome(inst)
 
 
-def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
-             counterexample_dir=None):
-    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
-                        negative_control=negative_control, progress=progress, counterexample_dir=counterexample_dir)
+campaign = campaign_for(NAME, instances, check)

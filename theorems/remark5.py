@@ -23,7 +23,7 @@ from __future__ import annotations
 from certificates import exact
 from certificates.checks import Claim, check_quadruple_43
 
-from ._harness import ObserverInstance, run_campaign
+from ._harness import ObserverInstance, campaign_for
 from ._instances import observer_instances
 from ._observer_checks import decay_outcome
 
@@ -51,7 +51,4 @@ def check(inst: ObserverInstance):
     return decay_outcome(inst, hypotheses(inst))
 
 
-def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
-             counterexample_dir=None):
-    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
-                        negative_control=negative_control, progress=progress, counterexample_dir=counterexample_dir)
+campaign = campaign_for(NAME, instances, check)

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from hypothesis import strategies as st
 
-from ._harness import ObserverInstance, hypotheses_of_observer, run_campaign
+from ._harness import ObserverInstance, hypotheses_of_observer, campaign_for
 from ._instances import observer_instances
 from ._observer_checks import decay_outcome
 
@@ -42,7 +42,4 @@ def check(inst: ObserverInstance):
     return decay_outcome(inst)
 
 
-def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
-             counterexample_dir=None):
-    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
-                        negative_control=negative_control, progress=progress, counterexample_dir=counterexample_dir)
+campaign = campaign_for(NAME, instances, check)

@@ -13,7 +13,7 @@ Negative control: a gain M that breaks strict passivity of (A + BM, G, H).
 from __future__ import annotations
 
 from ._closed_loop import closed_loop_instances, decay_check, hypotheses  # noqa: F401
-from ._harness import run_campaign
+from ._harness import campaign_for
 
 NAME = "theorem8"
 NEGATIVE = "a gain M that breaks strict passivity of (A + BM, G, H)"
@@ -27,7 +27,4 @@ def check(inst):
     return decay_check(inst)
 
 
-def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
-             counterexample_dir=None):
-    return run_campaign(NAME, instances(negative=negative_control), check, examples=examples, seed=seed,
-                        negative_control=negative_control, progress=progress)
+campaign = campaign_for(NAME, instances, check, replayable=False)

@@ -246,6 +246,19 @@ def pac_inputs(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pieces: 
     return PiecewiseAffine(pieces)
 
 
+def domain_points(rho, fractions):
+    """A point of dom rho: component i at fraction r_i of its domain (a 10-wide window if unbounded)."""
+    import numpy as np
+
+    z0 = []
+    for g, r in zip(rho.graphs, fractions):
+        lo, hi = g.domain()
+        lo_f = lo if lo > -np.inf else -5.0
+        hi_f = hi if hi < np.inf else lo_f + 10.0
+        z0.append(lo_f + (hi_f - lo_f) * r)
+    return np.array(z0)
+
+
 def admissible_state(system, rho, u, rng_values) -> list[float]:
     """x with H x + E u(0) + F in dom rho, built directly: z0 is chosen in the domain and x solves
     H x = z0 - E u(0) - F (least-norm, plus a random null-space part)."""
@@ -253,13 +266,7 @@ def admissible_state(system, rho, u, rng_values) -> list[float]:
 
     H, E, F = system.num("H"), system.num("E"), system.num("F").reshape(-1)
     u0 = np.array([float(v) for v in u.right(0)])
-    z0 = []
-    for g, r in zip(rho.graphs, rng_values):
-        lo, hi = g.domain()
-        lo_f = lo if lo > -np.inf else -5.0
-        hi_f = hi if hi < np.inf else lo_f + 10.0
-        z0.append(lo_f + (hi_f - lo_f) * r)
-    rhs = np.array(z0) - E @ u0 - F
+    rhs = domain_points(rho, rng_values) - E @ u0 - F
     x, *_ = np.linalg.lstsq(H, rhs, rcond=None)
     return x.tolist()
 

@@ -13,6 +13,7 @@ from workbench import certify, load_system, verify
 from workbench.strategies import infeasible_observer_problems, observer_problems
 
 pytestmark = pytest.mark.synthesis
+MAX_DIM = 20 if settings.default.max_examples >= 1000 else 8     # thorough profile: n up to 20
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
@@ -87,7 +88,7 @@ def test_default_output_never_overwrites(tmp_path):
 
 
 @settings(suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(observer_problems(min_dim=1, max_dim=8, extended=False, max_scale_exponent=2))
+@given(observer_problems(min_dim=1, max_dim=MAX_DIM, extended=False, max_scale_exponent=2))
 def test_feasible_basic_problems_always_certify(problem):
     cert = certify(problem.system, "observer-basic")
     assert cert.status == "verified", (cert.provenance, [c.name for c in cert.verdict.failed] if cert.verdict else None)
@@ -95,7 +96,7 @@ def test_feasible_basic_problems_always_certify(problem):
 
 
 @settings(suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(observer_problems(min_dim=1, max_dim=8, extended=True, max_scale_exponent=2))
+@given(observer_problems(min_dim=1, max_dim=MAX_DIM, extended=True, max_scale_exponent=2))
 def test_feasible_extended_problems_always_certify(problem):
     cert = certify(problem.system, "observer-extended")
     assert cert.status == "verified", (cert.provenance, [c.name for c in cert.verdict.failed] if cert.verdict else None)
