@@ -31,14 +31,16 @@ def _rows(m):
 @st.composite
 def observer_instances(draw, *, form: str = "lure", extended: bool = False, jumps: bool = False,
                        maps: str = "monotone", max_dim: int = 4, with_D: bool = False, broken: str = "",
-                       accumulating: bool = False):
+                       accumulating: bool = False, hard: bool = False):
     """``form``: "lure" (13) with a random maximal monotone rho, or "lcs" (21) with E != 0 (so that
     input jumps move the admissible set); ``maps``: "monotone", "polyhedral" (N_S for a box /
     half-lines, Lemma 3), "non-monotone" (negative control); ``jumps``: pAC inputs with jumps (else AC);
     ``broken``: "" or one of "L" (gain not strictly passive), "K" ((H - K C) G not positive
     definite), "y(t-)" (observer uses the pre-jump output), "D ignored" (Remark 5)."""
     need_k = broken in ("y(t-)", "K")
-    prob = draw(observer_problems(min_dim=1, max_dim=max_dim, extended=extended or need_k, max_multipliers=2,
+    prob = draw(observer_problems(min_dim=1, max_dim=max_dim, extended=extended or need_k,
+                                  max_multipliers=max_dim if hard else 2, max_scale_exponent=1 if hard else 0,
+                                  tiny_margin_exponent=6 if hard else 0,
                                   nonzero_k=need_k, nonzero_c=broken in ("L", "K", "y(t-)")))
     s0 = prob.system
     n, l_dim, p = s0.n, s0.l, s0.p

@@ -52,9 +52,11 @@ def _spd(draw, n: int):
 @st.composite
 def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: bool = False,
                       max_outputs: int = 2, max_multipliers: int = 2, max_scale_exponent: int = 0,
-                      nonzero_k: bool = False, nonzero_c: bool = False):
+                      nonzero_k: bool = False, nonzero_c: bool = False, tiny_margin_exponent: int = 0):
     """Observer problems with (30) feasible by construction (module docstring).
-    ``nonzero_k``/``nonzero_c``: K0[0][0] != 0 and C[0][0] != 0 (drawn from nonzero integers)."""
+    ``nonzero_k``/``nonzero_c``: K0[0][0] != 0 and C[0][0] != 0 (drawn from nonzero integers).
+    Hard cases: ``max_multipliers=n`` allows l = n; ``tiny_margin_exponent=k`` scales Q0 by 10^-j,
+    j <= k (margins down to 10^-k); ``max_scale_exponent`` conditions P (cond up to ~10^(4 e) cond(P0))."""
     if not 1 <= min_dim <= max_dim:
         raise ValueError(f"min_dim={min_dim}, max_dim={max_dim} must satisfy 1 <= min_dim <= max_dim")
     if max_outputs < 1 or max_multipliers < 1 or max_scale_exponent < 0:
@@ -64,6 +66,8 @@ def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: boo
     p = draw(st.integers(1, min(n, max_outputs)))
     p0 = _spd(draw, n)
     q0 = _spd(draw, n)
+    if tiny_margin_exponent:
+        q0 = q0 * exact.qq(Fraction(1, 10 ** draw(st.integers(0, tiny_margin_exponent))))
     s_up = _int_matrices(draw, n, n)
     s = exact.matrix([[Fraction(s_up[i][j] if i < j else (-s_up[j][i] if i > j else 0)) for j in range(n)]
                       for i in range(n)])

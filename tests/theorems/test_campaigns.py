@@ -76,3 +76,14 @@ def test_harness_tolerance_is_not_slack():
     from theorems._harness import step_allowance
     assert float(step_allowance(4, 1.0, 1.0, 1.0, 0.0)) < 1e-11      # no multiplier difference: ~ 1e-12
     assert float(step_allowance(4, 1.0, 1.0, 1.0, 1e-3)) < 1e-7      # a typical impulse difference h |dw|
+
+
+@pytest.mark.theorem4
+def test_hard_instances_find_no_violation():
+    """cond(P) up to ~2e5, certified rates down to ~1e-11, l = n: the derived tolerance still holds."""
+    from theorems import theorem4
+    from theorems._harness import run_campaign
+    from theorems._instances import observer_instances
+    res = run_campaign("theorem4-hard", observer_instances(form="lure", hard=True), theorem4.check,
+                       examples=_examples(), seed=4)
+    assert res.violations == 0 and res.hypothesis_failures == 0 and res.worst_ratio <= 1.0, res.to_json()

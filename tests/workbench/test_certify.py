@@ -125,3 +125,11 @@ def test_feedthrough_system_is_certified_for_43(tmp_path):
     data["witness"]["Q"] = q
     failed = [c.name for c in verify_certificate(data).failed]
     assert "(43) >= 0" in failed and "Q positive definite" not in failed
+
+
+@settings(max_examples=15, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(observer_problems(min_dim=1, max_dim=6, max_multipliers=6, max_scale_exponent=1, tiny_margin_exponent=6))
+def test_hard_problems_certify(problem):
+    """Hard cases: l up to n, margins down to 1e-6 of the data, cond(P) up to ~1e5."""
+    cert = certify(problem.system, "observer-basic")
+    assert cert.status == "verified", cert.provenance
