@@ -5,6 +5,12 @@ Theorem 6, witness Px, M (and optionally Qx):
   ``Px == Px^T``, ``Px positive definite``, ``G^T Px == H``,
   ``Qx == -(A+BM)^T Px - Px(A+BM)`` (if stored), ``Qx positive definite``, rank G = l.
 
+Theorem 6, infeasibility (``dual`` of kind ``state-feedback-farkas``): with X = Px^{-1}, Y = M X the LMI
+  A X + X A^T + B Y + Y^T B^T < 0, H X = G^T, X > 0 is LMI (30) (K = 0) for the transposed data
+  A' = A^T, G' = H^T, H' = G^T, C' = B^T in P = X, Z = -Y^T (so L' = -M^T): the Farkas certificate of
+  :func:`certificates.checks.check_observer_infeasible` on the transposed data proves that no M
+  renders (A + BM, G, H) strictly passive.  Its claims are named in the transposed symbols.
+
 Theorem 7 (the constants the paper only proves exist), with Qe of the observer triple:
   alpha <= lambda_min(Qx)         proved by Qx - alpha I >= 0, alpha > 0
   delta <= lambda_min(Qe)         proved by Qe - delta I >= 0, delta > 0
@@ -35,7 +41,8 @@ from . import exact
 from .checks import Verdict, _blocks, lyapunov_q
 from .exact import equal, identity, is_p_matrix, is_positive_definite, is_positive_semidefinite, is_symmetric, qq, rank
 
-__all__ = ["check_state_feedback", "check_closed_loop", "closed_loop_matrices", "CLOSED_LOOP_CONSTANTS"]
+__all__ = ["check_state_feedback", "check_state_feedback_infeasible", "check_closed_loop", "closed_loop_matrices",
+           "CLOSED_LOOP_CONSTANTS", "transposed_system"]
 
 CLOSED_LOOP_CONSTANTS = ("alpha", "delta", "gamma", "beta", "pi", "px_lo", "px_hi", "pe_lo", "pe_hi", "sigma", "mu")
 
@@ -56,6 +63,22 @@ def check_state_feedback(system: dict, witness: dict, v: Verdict | None = None, 
     if margins:
         from .checks import _check_margins
         _check_margins(v, px, qx, margins, True)
+    return v
+
+
+def transposed_system(system: dict) -> dict:
+    """(A^T, H^T, G^T, B^T) in the roles (A, G, H, C) of LMI (30): the dual of Theorem 6's LMI."""
+    return {"A": system["A"].transpose(), "G": system["H"].transpose(), "H": system["G"].transpose(),
+            "C": system["B"].transpose()}
+
+
+def check_state_feedback_infeasible(system: dict, dual: dict) -> Verdict:
+    """No M makes (A + BM, G, H) strictly passive: a Farkas certificate for the transposed (30)."""
+    from .checks import check_observer_infeasible
+    inner = check_observer_infeasible(transposed_system(system), dual, "observer-basic")
+    v = Verdict()
+    for c in inner.claims:
+        v.add("(30) for (A^T, H^T, G^T, B^T): " + c.name, c.holds, c.detail)
     return v
 
 

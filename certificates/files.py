@@ -96,8 +96,17 @@ def parse_certificate(obj: dict) -> dict:
         if "E" in sysd:
             system["E"] = _matrix(sysd, "system", "E", (l_dim, system["B"].shape[1]))
     out = {"design": design, "status": status, "system": system, "witness": None, "margins": {}, "dual": None}
-    if design in ("state-feedback", "closed-loop") and status == "infeasible":
-        raise CertificateFormatError(f"status: no exact infeasibility certificate format exists for {design} (yet)")
+    if design == "closed-loop" and status == "infeasible":
+        raise CertificateFormatError("status: no exact infeasibility certificate format exists for closed-loop "
+                                     "(certify its state-feedback and observer parts)")
+    if design == "state-feedback" and status == "infeasible":
+        dual = obj.get("dual")
+        if not isinstance(dual, dict) or dual.get("kind") != "state-feedback-farkas":
+            raise CertificateFormatError("dual: a state-feedback infeasibility certificate needs "
+                                         "a dual object of kind 'state-feedback-farkas'")
+        out["dual"] = {"W1": _matrix(dual, "dual", "W1", (n, n)), "W2": _matrix(dual, "dual", "W2", (n, n)),
+                       "Y": _matrix(dual, "dual", "Y", (system["B"].shape[1], n)), "kind": dual["kind"]}
+        return out
     if design in ("state-feedback", "closed-loop") and status != "infeasible-numerical":
         return _parse_control(obj, out, n, l_dim, p_dim, system["B"].shape[1])
     if status == "infeasible":
@@ -178,6 +187,9 @@ def _parse_control(obj: dict, out: dict, n: int, l_dim: int, p_dim: int, m_dim: 
 def verify_certificate(obj: dict) -> Verdict:
     """The kernel's verdict on a certificate (plain data as read from JSON)."""
     cert = parse_certificate(obj)
+    if cert["design"] == "state-feedback" and cert["status"] == "infeasible":
+        from .control import check_state_feedback_infeasible
+        return check_state_feedback_infeasible(cert["system"], cert["dual"])
     if cert["design"] == "state-feedback" and cert["witness"] is not None:
         return check_state_feedback(cert["system"], cert["witness"], margins=cert["margins"])
     if cert["design"] == "closed-loop" and cert["witness"] is not None:

@@ -17,11 +17,16 @@ def simulate_or_outcome(inst: ObserverInstance, hyps):
 
 
 def decay_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
-    """Discrete analogue of (36)/(50) along the whole trajectory (steps and jumps)."""
+    """Simulate, then :func:`decay_conclusion`."""
     hyps = hyps if hyps is not None else hypotheses_of_observer(inst)
     traj, fail = simulate_or_outcome(inst, hyps)
     if fail:
         return fail
+    return decay_conclusion(traj, inst, hyps)
+
+
+def decay_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
+    """Discrete analogue of (36)/(50) along a trajectory (steps and jumps), with the certificate's P, mu."""
     start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
     worst, bad, _ = check_discrete_bound(traj, inst, start=start)
     cr = continuous_ratio(traj, inst, start=start)
@@ -31,11 +36,16 @@ def decay_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
 
 
 def jump_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
-    """(47): e^T P e does not increase across any jump."""
+    """Simulate, then :func:`jump_conclusion`."""
     hyps = hyps if hyps is not None else hypotheses_of_observer(inst)
     traj, fail = simulate_or_outcome(inst, hyps)
     if fail:
         return fail
+    return jump_conclusion(traj, inst, hyps)
+
+
+def jump_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
+    """(47): e^T P e does not increase across any jump of the trajectory."""
     P = inst.certificate.float("P")
     lam = float(inst.certificate.margins["lambda_max_P_upper"])
     worst, bad = 0.0, []

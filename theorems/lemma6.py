@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from ._harness import ObserverInstance, hypotheses_of_observer, campaign_for
 from ._instances import observer_instances
-from ._observer_checks import jump_outcome
+from ._observer_checks import jump_outcome, jump_conclusion
 
 NAME = "lemma6"
 NEGATIVE = "an observer that uses y(t-) instead of y(t+) at jumps"
@@ -35,6 +35,11 @@ def hypotheses(inst: ObserverInstance):
 
 def check(inst: ObserverInstance):
     return jump_outcome(inst)
+
+
+def conclusion(trajectory, instance):
+    """The numerical conclusion on a given trajectory (tolerance: theorems._harness)."""
+    return jump_conclusion(trajectory, instance, hypotheses(instance))
 
 
 campaign = campaign_for(NAME, instances, check)

@@ -25,7 +25,7 @@ from certificates.checks import Claim, check_quadruple_43
 
 from ._harness import ObserverInstance, campaign_for
 from ._instances import observer_instances
-from ._observer_checks import decay_outcome
+from ._observer_checks import decay_outcome, decay_conclusion
 
 NAME = "remark5"
 NEGATIVE = "an observer that ignores D in (42)"
@@ -49,6 +49,11 @@ def hypotheses(inst: ObserverInstance):
 
 def check(inst: ObserverInstance):
     return decay_outcome(inst, hypotheses(inst))
+
+
+def conclusion(trajectory, instance):
+    """The numerical conclusion on a given trajectory (tolerance: theorems._harness)."""
+    return decay_conclusion(trajectory, instance, hypotheses(instance))
 
 
 campaign = campaign_for(NAME, instances, check)

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 from ._harness import ObserverInstance, hypotheses_of_observer, campaign_for
 from ._instances import observer_instances
-from ._observer_checks import decay_outcome
+from ._observer_checks import decay_outcome, decay_conclusion
 
 NAME = "theorem4"
 NEGATIVE = "an L that does not render (A - LC, G, H) strictly passive"
@@ -55,6 +55,11 @@ def hypotheses(inst: ObserverInstance):
 
 def check(inst: ObserverInstance):
     return decay_outcome(inst)
+
+
+def conclusion(trajectory, instance):
+    """The numerical conclusion on a given trajectory (tolerance: theorems._harness)."""
+    return decay_conclusion(trajectory, instance, hypotheses(instance))
 
 
 campaign = campaign_for(NAME, instances, check)

@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 
 from ._harness import ObserverInstance, hypotheses_of_observer, campaign_for
 from ._instances import observer_instances
-from ._observer_checks import decay_outcome
+from ._observer_checks import decay_outcome, decay_conclusion
 
 NAME = "theorem5"
 NEGATIVE = "an observer that uses y(t-) instead of y(t+) at jumps"
@@ -40,6 +40,11 @@ def hypotheses(inst: ObserverInstance):
 
 def check(inst: ObserverInstance):
     return decay_outcome(inst)
+
+
+def conclusion(trajectory, instance):
+    """The numerical conclusion on a given trajectory (tolerance: theorems._harness)."""
+    return decay_conclusion(trajectory, instance, hypotheses(instance))
 
 
 campaign = campaign_for(NAME, instances, check)

@@ -98,7 +98,8 @@ class Certificate:
         if self.margins:
             out["margins"] = {k: format_rational(v) for k, v in self.margins.items()}
         if self.dual is not None:
-            out["dual"] = {"kind": "lmi30-farkas", **{k: exact.text_rows(v) for k, v in self.dual.items()}}
+            kind = "state-feedback-farkas" if self.design == "state-feedback" else "lmi30-farkas"
+            out["dual"] = {"kind": kind, **{k: exact.text_rows(v) for k, v in self.dual.items() if k != "kind"}}
         if self.verdict is not None:
             out["claims"] = [c.to_json() for c in self.verdict.claims]
         if self.provenance:

@@ -63,11 +63,36 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS")) -> Ce
             last = cert
             if cert.verdict.holds:
                 return cert
+    infeasible = _state_feedback_infeasibility(system, solvers)
+    if infeasible is not None:
+        infeasible.provenance = {**prov, **infeasible.provenance}
+        return infeasible
     status = "unverified" if last is not None else "infeasible-numerical"
     cert = last or Certificate(design="state-feedback", status=status, system=system)
     cert.status = status
     cert.provenance = {**prov, **cert.provenance}
     return cert
+
+
+def _state_feedback_infeasibility(system: System, solvers) -> Certificate | None:
+    """An exact proof that no M exists: the observer machinery on the transposed data (kernel docstring)."""
+    from .certify import infeasibility_certificate
+    from .errors import InputError
+    from .systems import system_from_arrays
+
+    rows = exact.rows_of
+    try:
+        dual_sys = system_from_arrays(rows(system.A.transpose()), rows(system.H.transpose()),
+                                      rows(system.G.transpose()), rows(system.B.transpose()), form="lure")
+    except InputError:               # H without full row rank: the transposed G is rank deficient
+        return None
+    found = infeasibility_certificate(dual_sys, "observer-basic", solvers=solvers)
+    if found is None:
+        return None
+    cert = Certificate(design="state-feedback", status="infeasible", system=system, dual=found.dual,
+                       provenance={"infeasibility": found.provenance.get("infeasibility", "") + " (transposed data)"})
+    cert.verdict = verify(cert)
+    return cert if cert.verdict.holds else None
 
 
 def _zero_k(tr):

@@ -20,7 +20,9 @@ from certificates import exact
 
 from .systems import System, system_from_arrays
 
-__all__ = ["ObserverProblem", "observer_problems", "infeasible_observer_problems"]
+__all__ = ["ObserverProblem", "observer_problems", "infeasible_observer_problems", "strictly_passive_triples",
+           "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs", "step_sizes",
+           "grid_observer_problem", "admissible_state", "domain_points"]
 
 
 @dataclass(frozen=True)
@@ -96,6 +98,17 @@ def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: boo
     system = system_from_arrays(rows(a), rows(g), rows(h), rows(c), B=rows(b), form="lure",
                                 name=f"constructed n={n} l={l_dim} p={p}")
     return ObserverProblem(system=system, P0=rows(p0), L0=rows(l0), K0=rows(k0), extended=extended)
+
+
+@st.composite
+def strictly_passive_triples(draw, *, min_dim: int = 1, max_dim: int = 4, max_multipliers: int = 2):
+    """(A, G, H, P, Q) exact, with (A, G, H) strictly passive (5): A = P^{-1}(-Q/2 + S), H = G^T P."""
+    prob = draw(observer_problems(min_dim=min_dim, max_dim=max_dim, max_multipliers=max_multipliers))
+    s = prob.system
+    a = s.A - exact.matrix(prob.L0) * s.C
+    p = exact.matrix(prob.P0)
+    q = -(a.transpose() * p) - p * a
+    return a, s.G, s.H, p, q
 
 
 @st.composite

@@ -131,3 +131,16 @@ def test_closed_loop_constants_boundary_pair():
     data = json.loads(json.dumps(cert.to_json()))
     data["witness"]["sigma"] = "1"
     assert "sigma^2 >= c_max / c_min, sigma >= 0" in [c.name for c in verify_certificate(data).failed]
+
+
+@pytest.mark.theorem6
+def test_no_state_feedback_gets_an_exact_dual_certificate(tmp_path):
+    """The dual of Example 1: H X = G^T forces X_11 = 0; the transposed Farkas certificate proves it."""
+    out = tmp_path / "nsf.json"
+    r = subprocess.run([sys.executable, "-m", "workbench.cli", "certify", str(EXAMPLES / "no_state_feedback.toml"),
+                        "--design", "state-feedback", "-o", str(out), "--json"], capture_output=True, text=True)
+    assert r.returncode == 1 and json.loads(r.stdout)["status"] == "infeasible"
+    data = read_certificate(out)
+    assert data["dual"]["kind"] == "state-feedback-farkas" and verify_certificate(data).holds
+    data["dual"]["Y"] = [["1", "1"]]
+    assert not verify_certificate(data).holds
