@@ -89,13 +89,28 @@ def _solve(problem, solvers: tuple[str, ...]) -> tuple[str, str]:
 
 
 def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS")) -> LmiResult:
-    """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin."""
+    """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin.  When the first
+    solve is inaccurate or its margin small (badly scaled data), solve again after the Jacobi scaling
+    x = diag(P)^{-1/2} x' of the first P (an exact similarity, like the balancing)."""
+    best = _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=None)
+    for _ in range(3):
+        if best.P is None or (best.status == "optimal" and best.margin > 1e-3):
+            break
+        d2 = 1.0 / np.sqrt(np.clip(np.diag(best.P), 1e-300, None))
+        nxt = _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d2)
+        if nxt.P is None or nxt.margin <= best.margin * (1 + 1e-6):
+            break
+        best = nxt
+    return best
+
+
+def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None) -> LmiResult:
     import cvxpy as cp
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
     n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
     # diagonal similarity x = D x' (exact for (30): P' = D P D, L' = D^{-1} L, K unchanged)
-    d = _balancing(A)
+    d = _balancing(A) if d is None else d
     A, G, H, C = A * (1 / d)[:, None] * d[None, :], G / d[:, None], H * d[None, :], C * d[None, :]
     na, ng, nh, nc = _norm(A), _norm(G), _norm(H), _norm(C)
     As, Gs, Hs, Cs = A / na, G / ng, H / nh, C / nc
