@@ -55,8 +55,8 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
              for i in range(l_dim)]                           # D + D^T = 2 d I > 0
     K = prob.K0
     H_rows = _rows(s0.H)
-    if form == "lcs" and (extended or need_k):
-        # the plant must be well posed too (Assumption 2): H G = G^T P0 G + K0 C G > 0 needs care.
+    if extended or need_k:
+        # the plant must be well posed too (Assumptions 1, 2): H G = G^T P0 G + K0 C G > 0 needs care.
         # K0 = kappa (C G)^T makes K0 C G = kappa (C G)^T (C G) >= 0; H = G^T P0 + K0 C keeps the witness.
         kappa = draw(st.integers(1 if need_k else 0, 2))
         cg = exact.matrix(_rows(s0.C)) * exact.matrix(_rows(s0.G))

@@ -14,7 +14,7 @@ OBSERVER_RESULTS = ["example1", "lemma1", "lemma2", "lemma3", "theorem4", "lemma
 
 
 def _examples() -> int:
-    return max(40, settings().max_examples)
+    return max(100, settings().max_examples)
 
 
 def _param(name):
