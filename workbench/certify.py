@@ -43,7 +43,7 @@ __all__ = ["Certificate", "certify", "verify", "DESIGNS", "OBSERVER_DESIGNS"]
 
 OBSERVER_DESIGNS = ("observer-basic", "observer-extended")
 DESIGNS = OBSERVER_DESIGNS + ("state-feedback", "closed-loop")
-DIGITS = (4, 6, 8, 10, 12)
+DIGITS = (4, 6, 8, 10, 12, 14, 16)
 
 
 @dataclass

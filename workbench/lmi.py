@@ -83,7 +83,7 @@ def _solve(problem, solvers: tuple[str, ...]) -> tuple[str, str]:
             last = "error"
             continue
         last = map_status(problem.status)
-        if last in ("optimal", "infeasible"):
+        if last != "error":          # an inaccurate Clarabel point is still better than SCS's (MEASUREMENTS.md)
             return last, name
     return last, solvers[-1]
 

@@ -3,7 +3,7 @@
 Policy: an n x m float matrix is rounded entrywise to the decimal grid
 ``10^(e - digits)`` where ``10^e`` bounds its largest entry: ``digits`` significant
 decimal digits relative to the matrix's scale.  :mod:`workbench.certify` tries
-``digits`` = 4, 6, 8, 10, 12 (the smallest denominators first) and keeps the first
+``digits`` = 4, 6, ..., 16 (the smallest denominators first) and keeps the first
 rounding the kernel accepts.  Dual multipliers are also tried with small denominators
 (``Fraction.limit_denominator``), which recovers the exact certificates of simple
 instances such as Example 1.
