@@ -87,9 +87,10 @@ def cmd_certify(args) -> int:
             c = cert.constants
             con.print(f"closed loop (Theorem 7): |(x, e)(t)| <= {c['sigma']} |(x, e)(0)| exp(-{c['mu']} t)  "
                       f"(sigma ~{float(c['sigma']):.4g}, mu ~{float(c['mu']):.4g}), beta = {c['beta']}")
-        if cert.margins.get("decay_rate_lower") is not None:
-            con.print(f"error decay rate >= {cert.margins['decay_rate_lower']} "
-                      f"(~{float(cert.margins['decay_rate_lower']):.6g}) in (36)/(50)")
+        if cert.margins.get("decay_rate_lower") is not None and not cert.constants:
+            what = ("state decay rate (53) of x' = (A+BM)x - Gw" if cert.design == "state-feedback"
+                    else "observation-error decay rate in (36)/(50)")
+            con.print(f"{what} >= {cert.margins['decay_rate_lower']} (~{float(cert.margins['decay_rate_lower']):.6g})")
         con.print(f"wrote {out}")
     return 0 if (ok and cert.status == "verified") else 1
 
