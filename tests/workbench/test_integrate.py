@@ -168,3 +168,9 @@ def test_polyhedral_sweeping_process_stays_in_the_moving_set():
     active = np.abs(s_post) <= ROUNDOFF * 10
     mu, resid = nnls(M[active].T, d)
     assert active.any() and resid <= ROUNDOFF * 10
+
+
+def test_compiled_loop_uses_the_reference_tolerance():
+    """numba needs its own module constant: it must stay the reference loop's SOLVER_TOL."""
+    from workbench import fastloop, integrate
+    assert fastloop.SOLVER_TOL == integrate.SOLVER_TOL
