@@ -255,13 +255,15 @@ def siconos_crosscheck(h, t_end, theta, N, traj, progress=None) -> dict:
     # compare at the uniform grid times k h (Siconos' grid).  At a jump time Siconos's state already
     # contains the jump (it uses u(t_k) = u(t_k+) in the step ending at t_k), so it is compared
     # with our post-jump row: the last row we hold at that time.
-    # At t = 0 Siconos holds the unprojected x(0), our first row.
-    ours = {float(t): traj.x[i] for i, t in enumerate(traj.t)}
-    ours[0.0] = traj.x[0]
+    # At t = 0 Siconos holds the unprojected x(0), our first row.  Rows are matched by exact time:
+    # Siconos's row k is t = k h.
+    ours = {t: traj.x[i] for i, t in enumerate(traj.t)}
+    ours[Fraction(0)] = traj.x[0]
     diffs, rels, tt = [], [], []
-    for t, x in zip(ts, xs):
-        if float(t) in ours:
-            d = float(np.max(np.abs(ours[float(t)] - x[:2])))
+    for k, x in enumerate(xs):
+        t = k * Fraction(h)
+        if t in ours:
+            d = float(np.max(np.abs(ours[t] - x[:2])))
             diffs.append(d)
             rels.append(d / max(1.0, float(np.max(np.abs(x[:2])))))
             tt.append(float(t))
@@ -282,8 +284,9 @@ def _markdown(r: dict) -> str:
               f"of Lemma 4 / Theorem 5 fails at t = 0. The integrator projects it (x(0+) = {ini['x0_plus']}) and logs "
               f"the jump. From e(0+) (norm {ini['e0_plus_norm']:.4g}) the bound is checked; from e(0-) (norm "
               f"{ini['e0_minus_norm']:.4g}) the worst continuous ratio is {ini['continuous_ratio_from_e0_minus']:.4g}.",
-              f"* {r['breakpoints']['below_double_precision']} of the {r['breakpoints']['total']} input breakpoints near "
-              "t = 3 cannot be told apart in double precision; the grid visits all of them as exact fractions.",
+              f"* {r['breakpoints']['below_double_precision']} of the input's {r['breakpoints']['total']} breakpoints on "
+              f"[0, {r['t_end']}] (all of them near t = 3) cannot be told apart in double precision; the grid visits "
+              "every breakpoint as an exact fraction.",
               "* The bound (50) is tight here: A - LC = -0.1 I + 0.1 J decays at exactly the certified rate 1/10 "
               "while no constraint is active, so ||e(15)|| is close to the bound, not near zero.",
               f"* Jumps: {len(r['jumps'])} (t = {', '.join(j['t_exact'] for j in r['jumps'])}).", ""]
