@@ -69,7 +69,7 @@ def _gauss(A, b, out):
 
 
 @nb.njit(cache=True)
-def _try(M, q, h, combo, ptype, pv, tol, p, S, r):
+def _try(M, q, h, combo, ptype, pv, tol, p, S, r, res):
     m = M.shape[0]
     for i in range(m):
         k = combo[i]
@@ -85,19 +85,26 @@ def _try(M, q, h, combo, ptype, pv, tol, p, S, r):
             r[i] = q[i] - pv[i, k, 0]
     if not _gauss(S, r, p):
         return False
+    worst = 0.0
     for i in range(m):
         k = combo[i]
+        z = q[i]
+        for j in range(m):
+            z -= M[i, j] * p[j]
         if ptype[i, k] == 0:
-            z = q[i]
-            for j in range(m):
-                z -= M[i, j] * p[j]
             if z < pv[i, k, 2] - tol or z > pv[i, k, 3] + tol:
                 return False
+            off = max(pv[i, k, 2] - z, z - pv[i, k, 3], 0.0) + abs(p[i] - h * (pv[i, k, 0] * z + pv[i, k, 1]))
         else:
             lo = h * pv[i, k, 1] if pv[i, k, 1] > -np.inf else -np.inf
             hi = h * pv[i, k, 2] if pv[i, k, 2] < np.inf else np.inf
             if p[i] < lo - tol or p[i] > hi + tol:
                 return False
+            off = max(lo - p[i], p[i] - hi, 0.0) + abs(z - pv[i, k, 0])
+        if off > worst:
+            worst = off
+    if worst > res[0]:
+        res[0] = worst
     return True
 
 
@@ -128,7 +135,7 @@ def _zero_solves(q, ptype, pv, npieces):
 
 
 @nb.njit(cache=True)
-def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r):
+def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res):
     """0: solved (p filled, last updated); 1: no solution; 2: solutions with different states."""
     m = M.shape[0]
     scale = 1.0
@@ -137,14 +144,14 @@ def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r):
             scale = abs(q[i]) + 1.0
     tol = SOLVER_TOL * scale
     if uniq and last[0] >= 0:
-        if _try(M, q, h, last, ptype, pv, tol, p, S, r):
+        if _try(M, q, h, last, ptype, pv, tol, p, S, r, res):
             return 0
     combo = np.zeros(m, np.int64)
     cand = np.zeros(m)
     found = 0
     ref = np.zeros(statemap.shape[0])
     while True:
-        if _try(M, q, h, combo, ptype, pv, tol, cand, S, r):
+        if _try(M, q, h, combo, ptype, pv, tol, cand, S, r, res):
             if uniq:
                 p[:] = cand
                 last[:] = combo
@@ -200,6 +207,7 @@ def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
     XH = np.zeros((K, n)); XHJ = np.zeros((K, n)); PH = np.zeros((K, l_dim))
     jumped = np.zeros(K, np.bool_)
     status = np.zeros(2, np.int64)      # (code, step) of the first failure
+    res = np.zeros(1)                   # largest distance of an accepted (z, p) from its graph piece
     last = -np.ones(l_dim, np.int64)
     olast = -np.ones(l_dim, np.int64)
     x = x0.copy()
@@ -220,10 +228,10 @@ def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
             uth[i] = theta * u_minus[k, i] + (1.0 - theta) * u_plus[k, i]
         _affine(xf, Phi[d], x, Gam[d], uth, empty)
         _affine(q, Hm, xf, E, u_minus[k], F)
-        code = _solve(M[d], q, h, uniq[d], WG[d], ptype, pv, npieces, last, p, S, r)
+        code = _solve(M[d], q, h, uniq[d], WG[d], ptype, pv, npieces, last, p, S, r, res)
         if code != 0:
             status[0] = code; status[1] = k
-            return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
+            return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
         _affine(xn, WG[d], -p, zero_nv, empty, xf)
         P[k] = p
         if has_obs:
@@ -237,10 +245,10 @@ def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
                 vth[i] = theta * vm[i] + (1.0 - theta) * vp[i]
             _affine(xhf, oPhi[d], xh, oGam[d], vth, empty)
             _affine(q, oH, xhf, oE, vm, oF)
-            code = _solve(oM[d], q, h, ouniq[d], oWG[d], optype, opv, onpieces, olast, p, S, r)
+            code = _solve(oM[d], q, h, ouniq[d], oWG[d], optype, opv, onpieces, olast, p, S, r, res)
             if code != 0:
                 status[0] = code + 10; status[1] = k
-                return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
+                return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
             _affine(xh, oWG[d], -p, zero_nv, empty, xhf)
             PH[k] = p
         x[:] = xn
@@ -252,10 +260,10 @@ def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
                 code = 0
                 p[:] = 0.0
             else:
-                code = _solve(M0, q, 0.0, uniq0, G, ptype, pv, npieces, last, p, S, r)
+                code = _solve(M0, q, 0.0, uniq0, G, ptype, pv, npieces, last, p, S, r, res)
             if code != 0:
                 status[0] = code + 20; status[1] = k
-                return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
+                return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
             _affine(xp, G, -p, zero_nv, empty, x)
             PJ[k] = p
             xhp[:] = xh
@@ -273,10 +281,10 @@ def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
                     code = 0
                     p[:] = 0.0
                 else:
-                    code = _solve(oM0, q, 0.0, ouniq0, G, optype, opv, onpieces, olast, p, S, r)
+                    code = _solve(oM0, q, 0.0, ouniq0, G, optype, opv, onpieces, olast, p, S, r, res)
                 if code != 0:
                     status[0] = code + 30; status[1] = k
-                    return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
+                    return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
                 _affine(xhp, G, -p, zero_nv, empty, xh)
             changed = False
             for i in range(n):
@@ -288,4 +296,4 @@ def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
                 xh[:] = xhp
         XJ[k] = x
         XHJ[k] = xh
-    return X, XJ, P, PJ, XH, XHJ, PH, jumped, status
+    return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res

@@ -562,7 +562,7 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
         oM0, ouniq0, optype, opv, onpieces = M0, uniq0, ptype, pv, npieces
         oH, oE, oF, xh0 = plant.part.H, np.zeros((l_dim, u.dim + C.shape[0])), plant.part.F, np.zeros(n)
         Cm = C
-    X, XJ, P, PJ, XH, XHJ, PH, jumped, status = run_loop(
+    X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res = run_loop(
         np.asarray(x, float), step_idx, jump_after, u_plus, u_minus, u_jump,
         Phi, Gam, WG, M, hs, uniq, plant.part.H, plant.part.E, plant.part.F, plant.part.G, M0, uniq0,
         ptype, pv, npieces, obs is not None, np.asarray(xh0, float), oPhi, oGam, oWG, oM, ouniq, oH, oE, oF,
@@ -573,6 +573,7 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
         raise StepError(f"the {'jump' if code >= 20 else 'one-step'} problem of the {who} at "
                         f"t = {Fraction(grid_ints[k + 1], D)} "
                         f"{_STATUS[code % 10]}")
+    plant.residual = max(plant.residual, float(res[0]))   # measured by the compiled solver, like the reference
     has_obs = obs is not None
     # rows: the pre-jump row of every step, then a post-jump row where a jump happened
     ks = np.flatnonzero(jumped)
