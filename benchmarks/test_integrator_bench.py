@@ -60,7 +60,6 @@ def _lcs20():
     S = rng.normal(size=(n, n)); S = S - S.T
     A = np.linalg.solve(P, -Q / 2 + S)
     G = rng.normal(size=(n, l_dim))
-    H = G.T @ P
     s = system_from_arrays(A.round(6).tolist(), G.round(6).tolist(), (G.round(6).T @ P).tolist(),
                            [[1.0] + [0.0] * (n - 1)], B=rng.normal(size=(n, 1)).round(3).tolist(),
                            E=np.ones((l_dim, 1)).tolist(), F=[1.0] * l_dim, form="lcs")

@@ -2,7 +2,6 @@
 T = 2 (1000 steps per trajectory, plant + observer).  Goal: >= 50 examples/s on one core."""
 from fractions import Fraction
 
-from hypothesis import strategies as st
 
 from theorems import theorem4
 from theorems._harness import run_campaign

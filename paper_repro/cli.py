@@ -1,7 +1,6 @@
 """``workbench repro section6 --out DIR [--h H] [--t-end T] [--theta TH]`` (contract)."""
 from __future__ import annotations
 
-import sys
 
 from certificates.rationals import RationalParseError, parse_rational
 

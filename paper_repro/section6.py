@@ -22,7 +22,6 @@ from __future__ import annotations
 import json
 import math
 import shutil
-import subprocess
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -251,7 +250,7 @@ def siconos_crosscheck(h, t_end, theta, N, traj, progress=None) -> dict:
     res = siconos_bridge.run_section6(h, t_end, theta, N)
     if not res.get("available"):
         return res
-    ts, xs = np.asarray(res["t"]), np.asarray(res["x"])
+    xs = np.asarray(res["x"])
     # compare at the uniform grid times k h (Siconos' grid).  At a jump time Siconos's state already
     # contains the jump (it uses u(t_k) = u(t_k+) in the step ending at t_k), so it is compared
     # with our post-jump row: the last row we hold at that time.

@@ -12,7 +12,6 @@ Discrete analogue of Theorem 7 (implicit scheme, derived in theorems/theorem7.py
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -29,7 +28,7 @@ from workbench.signals import constant
 from workbench.strategies import _full_column_rank, _int_matrices, _spd, monotone_maps
 from workbench.systems import system_from_arrays
 
-from ._harness import EPS, Outcome, step_allowance
+from ._harness import Outcome, step_allowance
 
 T_END = Fraction(2)
 

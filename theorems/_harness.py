@@ -13,7 +13,6 @@ Tolerances (one place, derived, never hand-tuned):
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -22,10 +21,10 @@ from typing import Callable
 
 import numpy as np
 
-from certificates import Verdict, exact
+from certificates import exact
 from certificates.checks import Claim, lyapunov_q
-from workbench.certify import Certificate, _margins, verify
-from workbench.integrate import SOLVER_TOL, StepError, Trajectory, simulate
+from workbench.certify import Certificate, _margins
+from workbench.integrate import SOLVER_TOL, Trajectory, simulate
 from workbench.mappings import SeparableMap, is_monotone_graph
 from workbench.signals import PiecewiseAffine
 from workbench.systems import System
@@ -86,8 +85,7 @@ def observer_certificate(system: System, P, L, K, design: str) -> Certificate:
     q = lyapunov_q(system.A - l_gain * system.C, p)
     cert = Certificate(design=design, status="unverified", system=system,
                        witness={"P": p, "L": l_gain, "K": k, "Q": q}, margins=_margins(p, q))
-    cert.verdict = verify(cert)
-    cert.status = "verified" if cert.verdict.holds else "refuted"
+    cert.judged(failed_status="refuted")
     return cert
 
 

@@ -43,7 +43,7 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
                                   tiny_margin_exponent=6 if hard else 0,
                                   nonzero_k=need_k, nonzero_c=broken in ("L", "K", "y(t-)")))
     s0 = prob.system
-    n, l_dim, p = s0.n, s0.l, s0.p
+    n, l_dim = s0.n, s0.l
     ints = lambda r, c, lo=-2, hi=2: [[draw(st.integers(lo, hi)) for _ in range(c)] for _ in range(r)]
     E = ints(l_dim, 1, 1, 3) if form == "lcs" else [[0] for _ in range(l_dim)]
     F = [draw(st.integers(0, 2)) for _ in range(l_dim)] if form == "lcs" else [0] * l_dim

@@ -106,6 +106,12 @@ class Certificate:
             out["provenance"] = self.provenance
         return out
 
+    def judged(self, *, failed_status: str = "unverified") -> "Certificate":
+        """Ask the kernel; ``status`` becomes "verified" only on its verdict (else ``failed_status``)."""
+        self.verdict = verify(self)
+        self.status = "verified" if self.verdict.holds else failed_status
+        return self
+
     def save(self, path: str | Path) -> None:
         from certificates import write_certificate
         write_certificate(path, self.to_json())
@@ -219,8 +225,7 @@ def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -
     witness = {"P": p, "L": l_gain, "K": k, "Q": q}
     cert = Certificate(design=design, status="unverified", system=system, witness=witness,
                        margins=_margins(p, q))
-    cert.verdict = verify(cert)
-    cert.status = "verified" if cert.verdict.holds else "unverified"
+    cert.judged()
     return cert
 
 
@@ -283,8 +288,7 @@ def _certify_43(system: System, design: str, *, digits, solvers) -> Certificate:
             cert = Certificate(design=design, status="unverified", system=system,
                                witness={"P": p, "L": round_matrix(num.L, d), "K": k, "Q": q}, margins=_margins(p, q),
                                provenance={**prov, "digits": d})
-            cert.verdict = verify(cert)
-            cert.status = "verified" if cert.verdict.holds else "unverified"
+            cert.judged()
             last = cert
             if cert.verdict.holds:
                 return cert

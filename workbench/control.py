@@ -17,12 +17,12 @@ from fractions import Fraction
 
 import numpy as np
 
-from certificates import exact, format_rational
+from certificates import exact
 from certificates.checks import lyapunov_q
 from certificates.control import closed_loop_matrices
 
 from . import lmi
-from .certify import Certificate, _bound, _margins, certify, projected_p, verify
+from .certify import Certificate, _margins, certify, projected_p, verify
 from .rounding import float_matrix, rational_above, rational_below, round_matrix
 from .systems import System
 
@@ -58,8 +58,7 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS")) -> Ce
             cert = Certificate(design="state-feedback", status="unverified", system=system,
                                witness={"Px": px, "M": m, "Qx": qx}, margins=_margins(px, qx),
                                provenance={**prov, "digits": d})
-            cert.verdict = verify(cert)
-            cert.status = "verified" if cert.verdict.holds else "unverified"
+            cert.judged()
             last = cert
             if cert.verdict.holds:
                 return cert
@@ -178,8 +177,7 @@ def certify_closed_loop(system: System, *, observer: tuple | None = None, observ
     cert = Certificate(design="closed-loop", status="unverified", system=system, witness=witness,
                        margins={"decay_rate_lower": consts["mu"]}, provenance=sf.provenance)
     cert.constants = consts
-    cert.verdict = verify(cert)
-    cert.status = "verified" if cert.verdict.holds else "unverified"
+    cert.judged()
     return cert
 
 

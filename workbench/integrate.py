@@ -40,7 +40,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import InputError, StepError
-from .mappings import ScalarGraph, SeparableMap, Slope, Vertical, complementarity, mapping_from_spec
+from .mappings import SeparableMap, Slope, complementarity, mapping_from_spec
 from .signals import PiecewiseAffine
 from .systems import System
 

@@ -157,7 +157,7 @@ def solve_observer_dual(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS
     import cvxpy as cp
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
-    n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
+    n, l_dim = A.shape[0], G.shape[1]
     W1 = cp.Variable((n, n), symmetric=True)
     W2 = cp.Variable((n, n), symmetric=True)
     Y = cp.Variable((l_dim, n))

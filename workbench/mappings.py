@@ -214,7 +214,7 @@ def non_monotone_negative_slope(slope: float = 1.0) -> ScalarGraph:
 def non_monotone_backwards_relay(amplitude: float = 1.0) -> ScalarGraph:
     """-sign(z): a relay pointing the wrong way (negative control)."""
     a = float(amplitude)
-    return ScalarGraph(f"NON-MONOTONE(-sign)", (Slope(0.0, a, -INF, 0.0), Vertical(0.0, -a, a),
+    return ScalarGraph("NON-MONOTONE(-sign)", (Slope(0.0, a, -INF, 0.0), Vertical(0.0, -a, a),
                                                Slope(0.0, -a, 0.0, INF)), monotone=False)
 
 

@@ -6,7 +6,6 @@ dependencies, so the LCS goes over a pipe as JSON to :mod:`workbench.siconos_scr
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 from functools import lru_cache
 from pathlib import Path

@@ -29,7 +29,7 @@ def main():
         i = max(bisect.bisect_right(starts, t + 1e-12 * max(1.0, abs(t))) - 1, 0)
         return vals[i] + slopes[i] * (t - starts[i])
 
-    n, l = A.shape[0], G.shape[1]
+    l = G.shape[1]
     ds = sk.FirstOrderLinearTIDS(x0, A)
     ds.setbPtr(B @ u(0.0))
     rel = sk.FirstOrderLinearTIR(H, G)

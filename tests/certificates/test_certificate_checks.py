@@ -1,7 +1,5 @@
 """The kernel on the paper's own witnesses, boundary pairs, and mutated certificates."""
 import copy
-import json
-from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
 

@@ -11,7 +11,7 @@ from hypothesis import given, settings, strategies as st
 
 from certificates import exact, read_certificate, verify_certificate
 from workbench import load_system, system_from_arrays
-from workbench.control import certify_closed_loop, certify_state_feedback, closed_loop_system
+from workbench.control import certify_closed_loop, closed_loop_system
 from workbench.integrate import simulate
 from workbench.signals import constant
 

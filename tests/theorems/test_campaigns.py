@@ -3,7 +3,6 @@ when exactly one hypothesis is broken.  Sizes follow the hypothesis profile (``t
 import math
 from fractions import Fraction
 
-import numpy as np
 import pytest
 from hypothesis import settings
 

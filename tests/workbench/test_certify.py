@@ -6,10 +6,10 @@ from fractions import Fraction
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
 
 from certificates import read_certificate, verify_certificate
-from workbench import certify, load_system, verify
+from workbench import certify, verify
 from workbench.strategies import infeasible_observer_problems, observer_problems
 
 pytestmark = pytest.mark.synthesis

@@ -3,7 +3,6 @@ from fractions import Fraction as Fr
 from pathlib import Path
 
 import numpy as np
-import pytest
 from hypothesis import given, settings, strategies as st
 
 from workbench import mappings as mp
