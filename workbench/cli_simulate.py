@@ -33,6 +33,9 @@ def observer_gains_from_certificate(path: str, system) -> tuple[list, list, obje
         raise InputError(str(exc), file=path) from None
     if cert["witness"] is None:
         raise InputError(f"status {cert['status']!r} carries no observer gains", file=path, key="witness")
+    if "L" not in cert["witness"]:
+        raise InputError(f"design {cert['design']!r} carries no observer gains (L, K); give an observer or "
+                         "closed-loop certificate", file=path, key="witness.L")
     for key in ("A", "G", "H", "C"):
         if not exact.equal(cert["system"][key], getattr(system, key)):
             raise InputError(f"differs from the system file's {key}", file=path, key=f"system.{key}")

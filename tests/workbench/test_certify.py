@@ -133,3 +133,12 @@ def test_hard_problems_certify(problem):
     """Hard cases: l up to n, margins down to 1e-6 of the data, cond(P) up to ~1e5."""
     cert = certify(problem.system, "observer-basic")
     assert cert.status == "verified", cert.provenance
+
+
+def test_simulate_refuses_a_certificate_without_observer_gains(tmp_path):
+    out = tmp_path / "sf.json"
+    assert _cli("certify", EXAMPLES / "section6.toml", "--design", "state-feedback", "-o", out).returncode == 0
+    r = _cli("simulate", EXAMPLES / "section6.toml", "--input", "zero", "--t-end", "1", "--h", "1/10",
+             "--observer", out, "-o", tmp_path / "t.csv")
+    assert r.returncode == 2 and "witness.L" in r.stderr and r.stderr.count("\n") == 1
+    assert not (tmp_path / "t.csv").exists()
