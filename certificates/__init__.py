@@ -4,16 +4,21 @@ It imports only the standard library and sympy (DomainMatrix over QQ, FLINT-back
 python-flint is installed); a test enforces that.  Anything it calls "verified" is true
 whoever produced the witness.  Public surface:
 
-* :func:`parse_rational`, :func:`format_rational` - strict exact numbers;
-* :mod:`certificates.exact` - exact matrices and definiteness tests;
-* :mod:`certificates.checks` - every claim the kernel can prove (the list is there);
-* :func:`read_certificate`, :func:`verify_certificate`, :func:`write_certificate`.
+* :func:`parse_rational`, :func:`format_rational` - strict exact numbers (no floats);
+* :mod:`certificates.exact` - exact matrices, definiteness and P-matrix tests;
+* :mod:`certificates.designs` - the design registry: the proposition each design proves;
+* :mod:`certificates.checks`, :mod:`certificates.control` - every claim the kernel can prove;
+* :func:`read_certificate`, :func:`verify_certificate`, :func:`write_certificate`;
+* :class:`Verdict` (frozen, built only here), :class:`Claim`, :class:`Proposition`;
+* :mod:`certificates.errors` - one error root, :class:`KernelError`; :mod:`certificates.limits`.
 """
-from .checks import Claim, Verdict
-from .files import (FORMAT, CertificateFormatError, parse_certificate, read_certificate,
-                    verify_certificate, write_certificate)
-from .rationals import RationalParseError, format_rational, parse_rational
+from .designs import DESIGN_NAMES, DESIGNS, proposition_for
+from .errors import CertificateFormatError, KernelError, LimitError, MatrixShapeError, RationalParseError
+from .files import FORMAT, parse_certificate, parse_json, read_certificate, verify_certificate, write_certificate
+from .rationals import format_rational, parse_rational
+from .verdict import Claim, Proposition, Verdict
 
-__all__ = ["Claim", "Verdict", "FORMAT", "CertificateFormatError", "parse_certificate",
-           "read_certificate", "verify_certificate", "write_certificate", "RationalParseError",
+__all__ = ["Claim", "Proposition", "Verdict", "FORMAT", "DESIGNS", "DESIGN_NAMES", "proposition_for",
+           "parse_certificate", "parse_json", "read_certificate", "verify_certificate", "write_certificate",
+           "KernelError", "CertificateFormatError", "LimitError", "MatrixShapeError", "RationalParseError",
            "format_rational", "parse_rational"]

@@ -1,66 +1,67 @@
-"""Exact rational matrices (sympy ``DomainMatrix`` over QQ, FLINT-backed when
-python-flint is installed) and the exact matrix facts the kernel proves.
+"""Exact rational matrices (sympy ``DomainMatrix`` over QQ, FLINT-backed when python-flint is
+installed) and the exact matrix facts the kernel proves.
 
-Positive (semi)definiteness of a symmetric rational X is decided from its
-characteristic polynomial det(lambda I - X) = lambda^n + c_1 lambda^(n-1) + ... + c_n:
-the roots are real (X symmetric), and they are all > 0 iff (-1)^k c_k > 0 for every k,
-all >= 0 iff (-1)^k c_k >= 0 for every k (Descartes' rule of signs for a real-rooted
-polynomial).  This is exact and, on FLINT, fast: about 0.1 s at n = 100.
+Positive (semi)definiteness of a symmetric rational X is decided from its characteristic
+polynomial det(lambda I - X) = lambda^n + c_1 lambda^(n-1) + ... + c_n: the roots are real
+(X symmetric), and they are all > 0 iff (-1)^k c_k > 0 for every k, all >= 0 iff
+(-1)^k c_k >= 0 for every k (Descartes' rule of signs for a real-rooted polynomial).  This is
+exact and, on FLINT, fast: about 0.1 s at n = 100.
+
+P-matrices (every principal minor > 0) are decided by :func:`is_p_matrix`: a polynomial path
+(strongly connected blocks of the zero pattern, then a positive definite symmetric part per
+block) and, for a block the polynomial path cannot decide, the exponential Tsatsomeros-Li
+recursion up to ``limits.MAX_P_MATRIX``; beyond it the test refuses (``LimitError``).
 """
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Iterable, Sequence
+from typing import Sequence
 
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from .rationals import RationalParseError, format_rational, parse_rational
+from .errors import LimitError, MatrixShapeError, RationalParseError
+from .limits import MAX_P_MATRIX
+from .rationals import format_rational, parse_rational
 
 __all__ = [
-    "Matrix", "matrix", "rows_of", "text_rows", "identity", "zeros", "is_symmetric",
-    "is_positive_definite", "is_positive_semidefinite", "rank", "inner", "scalar",
-    "MatrixShapeError", "equal", "is_zero", "qq",
+    "Matrix", "matrix", "rows_of", "text_rows", "identity", "zeros", "blocks", "is_symmetric", "symmetric_part",
+    "is_positive_definite", "is_positive_semidefinite", "rank", "inner", "scalar", "MatrixShapeError", "equal",
+    "is_zero", "qq", "is_p_matrix", "principal_minors_positive", "entrywise_nonnegative",
 ]
 
 Matrix = DomainMatrix
 
 
-class MatrixShapeError(ValueError):
-    """Rows of unequal length, an empty matrix where one is needed, mismatched shapes."""
+def qq(x) -> object:
+    """A rational (int or Fraction) as an element of sympy's QQ."""
+    x = Fraction(x)
+    return QQ(x.numerator, x.denominator)
 
 
-def _qq(q: Fraction):
-    return QQ(q.numerator, q.denominator)
-
-
-def matrix(rows: Sequence[Sequence[object]], shape: tuple[int, int] | None = None) -> DomainMatrix:
-    """An exact matrix from a list of rows of exactly parseable entries (see ``parse_rational``)."""
-    if not isinstance(rows, (list, tuple)):
-        raise MatrixShapeError("a matrix must be a list of rows")
-    rows = list(rows)
-    if shape is None:
-        if not rows:
-            raise MatrixShapeError("a matrix must have at least one row (give its shape for empty ones)")
-    ncols = shape[1] if shape is not None else None
+def matrix(rows: Sequence[Sequence[object]]) -> DomainMatrix:
+    """An exact matrix from a non-empty list of rows of exactly parseable entries."""
+    if not isinstance(rows, (list, tuple)) or not rows:
+        raise MatrixShapeError("a matrix must be a non-empty list of rows")
+    ncols = None
     out = []
     for i, row in enumerate(rows):
         if not isinstance(row, (list, tuple)):
             raise MatrixShapeError(f"row {i} is not a list")
         if ncols is None:
             ncols = len(row)
+            if ncols == 0:
+                raise MatrixShapeError("row 0 is empty")
         if len(row) != ncols:
             raise MatrixShapeError(f"row {i} has {len(row)} entries, expected {ncols}")
         new = []
         for j, v in enumerate(row):
             try:
-                new.append(_qq(parse_rational(v)))
+                new.append(qq(parse_rational(v)))
             except RationalParseError as exc:
-                raise RationalParseError(f"entry ({i}, {j}): {exc}") from None
+                raise type(exc)(f"entry ({i}, {j}): {exc}") from None
         out.append(new)
-    if shape is not None and len(out) != shape[0]:
-        raise MatrixShapeError(f"{len(out)} rows, expected {shape[0]}")
-    return DomainMatrix(out, (len(out), ncols or 0), QQ).to_dense()
+    return DomainMatrix(out, (len(out), ncols), QQ).to_dense()
 
 
 def rows_of(m: DomainMatrix) -> list[list[Fraction]]:
@@ -68,7 +69,7 @@ def rows_of(m: DomainMatrix) -> list[list[Fraction]]:
 
 
 def text_rows(m: DomainMatrix) -> list[list[str]]:
-    """The contract's form of a matrix: a list of rows of strings ``"p/q"``."""
+    """The file form of a matrix: a list of rows of strings ``"p/q"``."""
     return [[format_rational(x) for x in row] for row in rows_of(m)]
 
 
@@ -86,24 +87,38 @@ def zeros(r: int, c: int) -> DomainMatrix:
     return DomainMatrix.zeros((r, c), QQ).to_dense()
 
 
+def blocks(rows_of_blocks) -> DomainMatrix:
+    """An exact block matrix from a list of rows of DomainMatrix blocks."""
+    out = []
+    for brow in rows_of_blocks:
+        lists = [b.to_list() for b in brow]
+        for i in range(brow[0].shape[0]):
+            out.append([x for lst in lists for x in lst[i]])
+    return DomainMatrix(out, (len(out), len(out[0])), QQ).to_dense()
+
+
 def equal(a: DomainMatrix, b: DomainMatrix) -> bool:
     """Exact equality of values (DomainMatrix ``==`` also compares the internal format)."""
-    return a.shape == b.shape and (a.shape[0] == 0 or a.shape[1] == 0 or (a - b).is_zero_matrix)
+    return a.shape == b.shape and (a - b).is_zero_matrix
 
 
 def is_zero(m: DomainMatrix) -> bool:
-    return 0 in m.shape or m.is_zero_matrix
+    return m.is_zero_matrix
 
 
-def qq(x: Fraction):
-    """A rational as an element of sympy's QQ (for scaling matrices)."""
-    x = Fraction(x)
-    return QQ(x.numerator, x.denominator)
+def entrywise_nonnegative(m: DomainMatrix) -> bool:
+    return all(x >= 0 for row in m.to_list() for x in row)
 
 
 def is_symmetric(m: DomainMatrix) -> bool:
     r, c = m.shape
     return r == c and equal(m, m.transpose())
+
+
+def symmetric_part(m: DomainMatrix) -> DomainMatrix:
+    """(M + M^T) / 2: x^T M x = x^T sym(M) x, so M is positive definite in the paper's sense
+    (Section 2.1: x^T M x > 0 for x != 0, M not necessarily symmetric) iff sym(M) is."""
+    return (m + m.transpose()) * qq(Fraction(1, 2))
 
 
 def _alternation(m: DomainMatrix) -> list[int]:
@@ -114,7 +129,7 @@ def _alternation(m: DomainMatrix) -> list[int]:
 
 def is_positive_definite(m: DomainMatrix) -> bool:
     """True iff m is symmetric and x^T m x > 0 for all x != 0 (exact)."""
-    if not is_symmetric(m) or m.shape[0] == 0:
+    if not is_symmetric(m):
         return False
     return all(s > 0 for s in _alternation(m))
 
@@ -123,14 +138,10 @@ def is_positive_semidefinite(m: DomainMatrix) -> bool:
     """True iff m is symmetric and x^T m x >= 0 for all x (exact)."""
     if not is_symmetric(m):
         return False
-    if m.shape[0] == 0:
-        return True
     return all(s >= 0 for s in _alternation(m))
 
 
 def rank(m: DomainMatrix) -> int:
-    if 0 in m.shape:
-        return 0
     return m.rank()
 
 
@@ -144,32 +155,101 @@ def inner(a: DomainMatrix, b: DomainMatrix) -> Fraction:
     return total
 
 
-def from_fractions(rows: Iterable[Iterable[Fraction]]) -> DomainMatrix:
-    return matrix([list(r) for r in rows])
+# --- P-matrices ------------------------------------------------------------------------------
+
+def _strong_components(nonzero: list[list[bool]]) -> list[list[int]]:
+    """Strongly connected components of the digraph i -> j (i != j, entry (i, j) nonzero),
+    in an order that makes the matrix block triangular (Tarjan, iterative)."""
+    n = len(nonzero)
+    index, low, on, stack, comps, counter = [None] * n, [0] * n, [False] * n, [], [], [0]
+    for root in range(n):
+        if index[root] is not None:
+            continue
+        work = [(root, 0)]
+        while work:
+            v, i = work.pop()
+            if i == 0:
+                index[v] = low[v] = counter[0]
+                counter[0] += 1
+                stack.append(v)
+                on[v] = True
+            recurse = False
+            for j in range(i, n):
+                if j == v or not nonzero[v][j]:
+                    continue
+                if index[j] is None:
+                    work.append((v, j + 1))
+                    work.append((j, 0))
+                    recurse = True
+                    break
+                if on[j]:
+                    low[v] = min(low[v], index[j])
+            if recurse:
+                continue
+            if low[v] == index[v]:
+                comp = []
+                while True:
+                    w = stack.pop()
+                    on[w] = False
+                    comp.append(w)
+                    if w == v:
+                        break
+                comps.append(sorted(comp))
+            if work:
+                parent = work[-1][0]
+                low[parent] = min(low[parent], low[v])
+    return comps
 
 
-def is_p_matrix(m: DomainMatrix) -> bool:
-    """Exact P-matrix test (every principal minor > 0), by the Tsatsomeros-Li recursion:
-    A is a P-matrix iff a_11 > 0, A(1) (first row and column deleted) is one, and the Schur
-    complement A / a_11 = A(1) - A[2:, 1] A[1, 2:] / a_11 is one.  Exact over QQ."""
+def _principal(rows: list[list[Fraction]], idx: list[int]) -> list[list[Fraction]]:
+    return [[rows[i][j] for j in idx] for i in idx]
+
+
+def _tsatsomeros_li(a: list[list[Fraction]]) -> bool:
+    """A is a P-matrix iff a_11 > 0, A(1) (first row and column deleted) is one, and the Schur
+    complement A / a_11 = A(1) - A[2:, 1] A[1, 2:] / a_11 is one (2^n leaves)."""
+    n = len(a)
+    if n == 0:
+        return True
+    if a[0][0] <= 0:
+        return False
+    if n == 1:
+        return True
+    sub = [row[1:] for row in a[1:]]
+    schur = [[sub[i][j] - a[i + 1][0] * a[0][j + 1] / a[0][0] for j in range(n - 1)] for i in range(n - 1)]
+    return _tsatsomeros_li(sub) and _tsatsomeros_li(schur)
+
+
+def is_p_matrix(m: DomainMatrix, *, max_general: int = MAX_P_MATRIX) -> bool:
+    """Exact P-matrix test (every principal minor > 0).
+
+    A principal submatrix of a block triangular matrix is block triangular with principal
+    submatrices of the diagonal blocks on its diagonal, so M is a P-matrix iff every diagonal
+    block of its strongly-connected-component form is.  A block whose symmetric part is
+    positive definite is a P-matrix (its principal submatrices have positive definite symmetric
+    parts, hence only eigenvalues with positive real part, hence positive determinants).  The
+    remaining blocks go through :func:`_tsatsomeros_li`, refused above ``max_general``."""
     r, c = m.shape
     if r != c:
         return False
     rows = rows_of(m)
-
-    def rec(a: list[list[Fraction]]) -> bool:
-        n = len(a)
-        if n == 0:
-            return True
-        if a[0][0] <= 0:
+    if any(rows[i][i] <= 0 for i in range(r)):
+        return False
+    nonzero = [[x != 0 for x in row] for row in rows]
+    for comp in _strong_components(nonzero):
+        block = _principal(rows, comp)
+        bm = DomainMatrix([[qq(x) for x in row] for row in block], (len(comp), len(comp)), QQ).to_dense()
+        if is_positive_definite(symmetric_part(bm)):
+            continue
+        if bm.det() <= 0:
             return False
-        if n == 1:
-            return True
-        sub = [row[1:] for row in a[1:]]
-        schur = [[sub[i][j] - a[i + 1][0] * a[0][j + 1] / a[0][0] for j in range(n - 1)] for i in range(n - 1)]
-        return rec(sub) and rec(schur)
-
-    return rec(rows)
+        if len(comp) > max_general:
+            raise LimitError(f"a {len(comp)} x {len(comp)} block of the P-matrix test is neither positive "
+                             f"definite in its symmetric part nor within the exponential test's limit "
+                             f"MAX_P_MATRIX = {max_general}")
+        if not _tsatsomeros_li(block):
+            return False
+    return True
 
 
 def principal_minors_positive(m: DomainMatrix) -> bool:

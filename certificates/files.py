@@ -1,185 +1,299 @@
-"""Certificate files, format ``passivity-workbench/certificate/v1`` (contract, "Certificate files").
+"""Certificate files, format ``passivity-workbench/certificate/v1`` (v1.1 additions included).
 
-Reading is strict: every matrix is a list of rows of exactly parseable entries, every
-shape must agree with the system, and any problem raises :class:`CertificateFormatError`
-naming the key.  :func:`verify_certificate` recomputes every claim from the system and
-the witness; the claims stored in the file are never trusted.
+Reading is strict: the file is at most ``MAX_FILE_BYTES``, valid UTF-8 JSON with no duplicate
+keys, nested at most ``MAX_DEPTH`` deep; every key is known (unknown top-level, system, witness,
+margin and dual keys are refused, naming the key); every matrix is a list of rows of exactly
+parseable entries within the limits of :mod:`certificates.limits`, and its shape agrees with the
+system.  Any problem raises a :class:`~certificates.errors.KernelError` naming the key.
+
+:func:`verify_certificate` recomputes every claim from the system and the witness; the claims
+and the status stored in the file are never trusted (a stored status that disagrees with the
+kernel's is reported in the verdict).
 """
 from __future__ import annotations
 
 import json
 from decimal import Decimal
-from fractions import Fraction
 from pathlib import Path
 
 from . import exact
-from .checks import OBSERVER_DESIGNS, Verdict, check_observer, check_observer_infeasible
-from .control import CLOSED_LOOP_CONSTANTS, check_closed_loop, check_state_feedback, closed_loop_matrices
-from .exact import MatrixShapeError
-from .rationals import RationalParseError, format_rational, parse_rational
+from .checks import check_observer, check_observer_infeasible
+from .control import check_closed_loop, check_state_feedback, check_state_feedback_infeasible
+from .designs import DESIGNS, MARGIN_KEYS, STORED_STATUSES, THEOREM7_CONSTANTS, proposition_for
+from .errors import CertificateFormatError, KernelError, LimitError, MatrixShapeError, RationalParseError
+from .limits import MAX_CHANNELS, MAX_DEPTH, MAX_DIGITS, MAX_FILE_BYTES, MAX_MULTIPLIERS, MAX_STATES
+from .rationals import parse_rational
+from .verdict import Verdict, _Ledger
 
-__all__ = ["FORMAT", "CertificateFormatError", "read_certificate", "parse_certificate",
-           "verify_certificate", "write_certificate", "KNOWN_DESIGNS"]
+__all__ = ["FORMAT", "read_certificate", "parse_json", "parse_certificate", "verify_certificate",
+           "write_certificate", "json_depth"]
 
 FORMAT = "passivity-workbench/certificate/v1"
-KNOWN_DESIGNS = OBSERVER_DESIGNS + ("state-feedback", "closed-loop")
-MARGIN_KEYS = ("lambda_min_P_lower", "lambda_max_P_upper", "lambda_min_Q_lower", "decay_rate_lower")
+TOP_KEYS = ("format", "design", "status", "system", "witness", "margins", "dual", "claims", "provenance",
+            "proposition", "verdict")
+SYSTEM_KEYS = ("form", "name", "A", "B", "C", "G", "H", "E", "F", "D")
+DUAL_KEYS = ("kind", "W1", "W2", "Y")
+FORMS = ("lcs", "lure")
+MAX_NAME = 10_000
 
 
-class CertificateFormatError(ValueError):
-    """The file is not a readable certificate; the message names the key."""
+def _no_duplicates(pairs):
+    out = {}
+    for key, value in pairs:
+        if key in out:
+            raise CertificateFormatError(f"duplicate key {key!r} in a JSON object")
+        out[key] = value
+    return out
 
 
-def _reject_constant(name: str):
+def _int(text: str) -> int:
+    if len(text) > MAX_DIGITS:
+        raise LimitError(f"an integer of {len(text)} digits exceeds the limit MAX_DIGITS = {MAX_DIGITS}")
+    return int(text)
+
+
+def _constant(name: str):
     raise CertificateFormatError(f"{name} is not a finite number")
 
 
-def read_certificate(path: str | Path) -> dict:
-    """Parse a certificate file into plain data (numbers as Decimal, never float)."""
+def json_depth(obj) -> int:
+    """Nesting depth of arrays and objects (iterative: no recursion limit)."""
+    depth, stack = 0, [(obj, 1)]
+    while stack:
+        x, d = stack.pop()
+        if isinstance(x, (dict, list)):
+            depth = max(depth, d)
+            if depth > MAX_DEPTH:
+                return depth
+            stack.extend((y, d + 1) for y in (x.values() if isinstance(x, dict) else x))
+    return depth
+
+
+def parse_json(text: str, where: str = "") -> object:
+    """Strict JSON: numbers as Decimal/int within the limits, no NaN, no duplicate keys, bounded depth."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CertificateFormatError(f"cannot read: {exc.strerror if isinstance(exc, OSError) else exc}") from None
-    try:
-        obj = json.loads(text, parse_float=Decimal, parse_constant=_reject_constant)
+        obj = json.loads(text, parse_float=Decimal, parse_int=_int, parse_constant=_constant,
+                         object_pairs_hook=_no_duplicates)
     except json.JSONDecodeError as exc:
         raise CertificateFormatError(f"not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    except RecursionError:
+        raise LimitError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}") from None
+    if json_depth(obj) > MAX_DEPTH:
+        raise LimitError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}")
+    return obj
+
+
+def read_certificate(path: str | Path) -> dict:
+    """Read a certificate file into plain data (numbers as Decimal or int, never float)."""
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise CertificateFormatError(f"cannot read: {exc.strerror}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise LimitError(f"the file exceeds the limit MAX_FILE_BYTES = {MAX_FILE_BYTES}")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise CertificateFormatError("not UTF-8 text") from None
+    obj = parse_json(text)
     if not isinstance(obj, dict):
         raise CertificateFormatError("top level must be a JSON object")
     return obj
 
 
-def _matrix(obj: dict, section: str, key: str, shape: tuple[int | None, int | None]):
+def _object(obj: dict, key: str, where: str = "") -> dict:
+    val = obj.get(key)
+    if not isinstance(val, dict):
+        raise CertificateFormatError(f"{where}{key}: missing or not an object")
+    return val
+
+
+def _unknown(obj: dict, allowed, where: str) -> None:
+    extra = sorted(k for k in obj if k not in allowed)
+    if extra:
+        raise CertificateFormatError(f"{where}{extra[0]}: unknown key (allowed: {', '.join(allowed)})")
+
+
+def _matrix(obj: dict, section: str, key: str, shape: tuple[int | None, int | None], *, vector: bool = False):
     where = f"{section}.{key}"
     if key not in obj:
         raise CertificateFormatError(f"{where}: missing")
     rows = obj[key]
-    try:
-        m = exact.matrix(rows) if rows else None
-    except (RationalParseError, MatrixShapeError) as exc:
-        raise CertificateFormatError(f"{where}: {exc}") from None
-    if m is None:
-        raise CertificateFormatError(f"{where}: empty matrix")
-    for want, got, what in zip(shape, m.shape, ("rows", "columns")):
+    if vector and isinstance(rows, list) and rows and all(not isinstance(r, list) for r in rows):
+        rows = [[r] for r in rows]
+    if not isinstance(rows, list) or not rows or not isinstance(rows[0], list):
+        raise CertificateFormatError(f"{where}: must be a non-empty list of rows")
+    limit = max(MAX_STATES, MAX_CHANNELS, MAX_MULTIPLIERS) * 2
+    if len(rows) > limit or len(rows[0]) > limit:
+        raise LimitError(f"{where}: {len(rows)} x {len(rows[0])} is beyond the dimension limits "
+                         f"(MAX_STATES = {MAX_STATES}, the loop 2 MAX_STATES)")
+    for want, got, what in zip(shape, (len(rows), len(rows[0])), ("rows", "columns")):
         if want is not None and want != got:
             raise CertificateFormatError(f"{where}: {got} {what}, expected {want}")
-    return m
+    try:
+        return exact.matrix(rows)
+    except LimitError as exc:
+        raise LimitError(f"{where}: {exc}") from None
+    except (RationalParseError, MatrixShapeError) as exc:
+        raise CertificateFormatError(f"{where}: {exc}") from None
 
 
-def parse_certificate(obj: dict) -> dict:
-    """Validate the structure and return exact data: design, status, system, witness, margins, dual."""
-    if obj.get("format") != FORMAT:
-        raise CertificateFormatError(f"format: expected {FORMAT!r}, got {obj.get('format')!r}")
-    design = obj.get("design")
-    if design not in KNOWN_DESIGNS:
-        raise CertificateFormatError(f"design: {design!r} is not one of {', '.join(KNOWN_DESIGNS)}")
-    status = obj.get("status")
-    if not isinstance(status, str):
-        raise CertificateFormatError("status: missing or not a string")
-    sysd = obj.get("system")
-    if not isinstance(sysd, dict):
-        raise CertificateFormatError("system: missing or not an object")
+def _rational(obj: dict, section: str, key: str):
+    try:
+        return parse_rational(obj[key])
+    except LimitError as exc:
+        raise LimitError(f"{section}.{key}: {exc}") from None
+    except RationalParseError as exc:
+        raise CertificateFormatError(f"{section}.{key}: {exc}") from None
+
+
+def _dims(n: int, l_dim: int, p_dim: int, m_dim: int | None) -> None:
+    for name, val, lim, key in (("n", n, MAX_STATES, "MAX_STATES"), ("l", l_dim, MAX_MULTIPLIERS, "MAX_MULTIPLIERS"),
+                                ("p", p_dim, MAX_CHANNELS, "MAX_CHANNELS"), ("m", m_dim, MAX_CHANNELS, "MAX_CHANNELS")):
+        if val is not None and val > lim:
+            raise LimitError(f"system: {name} = {val} exceeds the limit {key} = {lim}")
+
+
+def _system(obj: dict, needs_b: bool) -> dict:
+    sysd = _object(obj, "system")
+    _unknown(sysd, SYSTEM_KEYS, "system.")
+    form = sysd.get("form")
+    if form not in FORMS:
+        raise CertificateFormatError(f"system.form: {form!r} is not one of {', '.join(map(repr, FORMS))} "
+                                     "(it decides the sign conventions, so it is required)")
+    name = sysd.get("name", "")
+    if not isinstance(name, str) or len(name) > MAX_NAME:
+        raise CertificateFormatError(f"system.name: must be a string of at most {MAX_NAME} characters")
+    rows_a = sysd.get("A")
+    if isinstance(rows_a, list) and len(rows_a) > MAX_STATES:
+        raise LimitError(f"system.A: n = {len(rows_a)} exceeds the limit MAX_STATES = {MAX_STATES}")
     a = _matrix(sysd, "system", "A", (None, None))
     n = a.shape[0]
     if a.shape != (n, n):
-        raise CertificateFormatError(f"system.A: shape {a.shape} is not square")
+        raise CertificateFormatError(f"system.A: shape {a.shape[0]}x{a.shape[1]} is not square")
     g = _matrix(sysd, "system", "G", (n, None))
     l_dim = g.shape[1]
     h = _matrix(sysd, "system", "H", (l_dim, n))
     c = _matrix(sysd, "system", "C", (None, n))
-    p_dim = c.shape[0]
-    system = {"A": a, "G": g, "H": h, "C": c, "form": sysd.get("form")}
+    _dims(n, l_dim, c.shape[0], None)
+    s = {"form": form, "name": name, "A": a, "G": g, "H": h, "C": c}
+    if "B" in sysd or needs_b:
+        s["B"] = _matrix(sysd, "system", "B", (n, None))
+        _dims(n, l_dim, c.shape[0], s["B"].shape[1])
+    m_dim = s["B"].shape[1] if "B" in s else None
+    if "E" in sysd:
+        if m_dim is None:
+            raise CertificateFormatError("system.E: given without B")
+        s["E"] = _matrix(sysd, "system", "E", (l_dim, m_dim))
+    elif m_dim is not None:
+        s["E"] = exact.zeros(l_dim, m_dim)
+    s["F"] = _matrix(sysd, "system", "F", (l_dim, 1), vector=True) if "F" in sysd else exact.zeros(l_dim, 1)
     if "D" in sysd:
-        system["D"] = _matrix(sysd, "system", "D", (l_dim, l_dim))
-    if design in ("state-feedback", "closed-loop"):
-        system["B"] = _matrix(sysd, "system", "B", (n, None))
-        if "E" in sysd:
-            system["E"] = _matrix(sysd, "system", "E", (l_dim, system["B"].shape[1]))
-    out = {"design": design, "status": status, "system": system, "witness": None, "margins": {}, "dual": None}
-    if design == "closed-loop" and status == "infeasible":
-        raise CertificateFormatError("status: no exact infeasibility certificate format exists for closed-loop "
-                                     "(certify its state-feedback and observer parts)")
-    if design == "state-feedback" and status == "infeasible":
-        dual = obj.get("dual")
-        if not isinstance(dual, dict) or dual.get("kind") != "state-feedback-farkas":
-            raise CertificateFormatError("dual: a state-feedback infeasibility certificate needs "
-                                         "a dual object of kind 'state-feedback-farkas'")
-        out["dual"] = {"W1": _matrix(dual, "dual", "W1", (n, n)), "W2": _matrix(dual, "dual", "W2", (n, n)),
-                       "Y": _matrix(dual, "dual", "Y", (system["B"].shape[1], n)), "kind": dual["kind"]}
-        return out
-    if design in ("state-feedback", "closed-loop") and status != "infeasible-numerical":
-        return _parse_control(obj, out, n, l_dim, p_dim, system["B"].shape[1])
-    if status == "infeasible":
-        dual = obj.get("dual")
-        if not isinstance(dual, dict):
-            raise CertificateFormatError("dual: an infeasible certificate needs a dual object")
-        if dual.get("kind") != "lmi30-farkas":
-            raise CertificateFormatError(f"dual.kind: {dual.get('kind')!r} is not 'lmi30-farkas'")
-        out["dual"] = {"W1": _matrix(dual, "dual", "W1", (n, n)), "W2": _matrix(dual, "dual", "W2", (n, n)),
-                       "Y": _matrix(dual, "dual", "Y", (l_dim, n)), "kind": dual["kind"]}
-        return out
-    if status == "infeasible-numerical":
-        return out
-    wit = obj.get("witness")
-    if not isinstance(wit, dict):
-        raise CertificateFormatError("witness: missing or not an object")
-    witness = {"P": _matrix(wit, "witness", "P", (n, n)), "L": _matrix(wit, "witness", "L", (n, p_dim))}
-    if "K" in wit:
-        witness["K"] = _matrix(wit, "witness", "K", (l_dim, p_dim))
-    elif design == "observer-basic":
-        witness["K"] = exact.zeros(l_dim, p_dim)
-    else:
-        raise CertificateFormatError("witness.K: missing (required by observer-extended)")
-    if "Q" in wit:
-        witness["Q"] = _matrix(wit, "witness", "Q", (n, n))
-    out["margins"] = _margins(obj)
-    out["witness"] = witness
-    return out
-
-
-def _scalar(wit: dict, key: str):
-    if key not in wit:
-        raise CertificateFormatError(f"witness.{key}: missing")
-    try:
-        return parse_rational(wit[key])
-    except RationalParseError as exc:
-        raise CertificateFormatError(f"witness.{key}: {exc}") from None
+        if form == "lcs":
+            raise CertificateFormatError("system.D: the lcs form (21) has no D (only the lure form (41) does)")
+        s["D"] = _matrix(sysd, "system", "D", (l_dim, l_dim))
+    s["has_d"] = "D" in s and not exact.is_zero(s["D"])
+    s["dims"] = (n, l_dim, c.shape[0], m_dim)
+    return s
 
 
 def _margins(obj: dict) -> dict:
-    margins = obj.get("margins", {})
+    if "margins" not in obj:
+        return {}
+    margins = obj["margins"]
     if not isinstance(margins, dict):
         raise CertificateFormatError("margins: not an object")
-    out = {}
-    for key in MARGIN_KEYS:
-        if key in margins:
-            try:
-                out[key] = parse_rational(margins[key])
-            except RationalParseError as exc:
-                raise CertificateFormatError(f"margins.{key}: {exc}") from None
-    return out
+    _unknown(margins, MARGIN_KEYS, "margins.")
+    return {key: _rational(margins, "margins", key) for key in margins}
 
 
-def _parse_control(obj: dict, out: dict, n: int, l_dim: int, p_dim: int, m_dim: int) -> dict:
-    wit = obj.get("witness")
-    if not isinstance(wit, dict):
-        raise CertificateFormatError("witness: missing or not an object")
-    w = {"Px": _matrix(wit, "witness", "Px", (n, n)), "M": _matrix(wit, "witness", "M", (m_dim, n))}
-    if "Qx" in wit:
-        w["Qx"] = _matrix(wit, "witness", "Qx", (n, n))
-    if out["design"] == "closed-loop":
-        w["Pe"] = _matrix(wit, "witness", "Pe", (n, n))
-        w["L"] = _matrix(wit, "witness", "L", (n, p_dim))
-        w["K"] = _matrix(wit, "witness", "K", (l_dim, p_dim))
-        for key in ("Qe",):
-            if key in wit:
-                w[key] = _matrix(wit, "witness", key, (n, n))
-        if "Pbar" in wit:
-            w["Pbar"] = _matrix(wit, "witness", "Pbar", (2 * n, 2 * n))
-        if "H_cl_G_cl" in wit:
-            w["H_cl_G_cl"] = _matrix(wit, "witness", "H_cl_G_cl", (2 * l_dim, 2 * l_dim))
-        out["constants"] = {key: _scalar(wit, key) for key in CLOSED_LOOP_CONSTANTS if key in wit}
-    out["witness"] = w
+def _witness(obj: dict, design: str, s: dict) -> tuple[dict, str]:
+    wit = _object(obj, "witness")
+    spec = DESIGNS[design]
+    route = ""
+    if design == "closed-loop":
+        route = wit.get("route", "separation")
+        if route not in ("separation", "direct"):
+            raise CertificateFormatError(f"witness.route: {route!r} is not 'separation' or 'direct'")
+    required, optional = spec.witness_required[route], spec.witness_optional[route]
+    _unknown(wit, required + optional, "witness.")
+    for key in required:
+        if key not in wit:
+            raise CertificateFormatError(f"witness.{key}: missing (required by {design}"
+                                         f"{' route ' + route if route else ''})")
+    n, l_dim, p_dim, m_dim = s["dims"]
+    shapes = {"P": (n, n), "Q": (n, n), "L": (n, p_dim), "K": (l_dim, p_dim), "Px": (n, n), "Qx": (n, n),
+              "M": (m_dim, n), "Pe": (n, n), "Qe": (n, n), "Pbar": (2 * n, 2 * n), "H_cl_G_cl": (2 * l_dim, 2 * l_dim),
+              "Pcl": (2 * n, 2 * n), "Qcl": (2 * n, 2 * n)}
+    w = {key: _matrix(wit, "witness", key, shapes[key]) for key in wit if key in shapes}
+    if design == "observer-basic" and "K" not in w:
+        w["K"] = exact.zeros(l_dim, p_dim)
+    if design.startswith("observer") and s["has_d"] and "Q" not in w:
+        raise CertificateFormatError("witness.Q: missing (with D != 0 the design is (43), whose witness is (P, Q))")
+    if route == "separation":
+        w["beta"] = _rational(wit, "witness", "beta")
+        present = [key for key in THEOREM7_CONSTANTS if key in wit]
+        if present and len(present) != len(THEOREM7_CONSTANTS):
+            missing = [key for key in THEOREM7_CONSTANTS if key not in wit]
+            raise CertificateFormatError(f"witness.{missing[0]}: missing (Theorem 7's constants come all or none)")
+        w["constants"] = {key: _rational(wit, "witness", key) for key in present}
+    return w, route
+
+
+def _dual(obj: dict, design: str, s: dict) -> dict:
+    dual = _object(obj, "dual")
+    _unknown(dual, DUAL_KEYS, "dual.")
+    kind = DESIGNS[design].dual_kind
+    if dual.get("kind") != kind:
+        raise CertificateFormatError(f"dual.kind: {dual.get('kind')!r} is not {kind!r}")
+    n, l_dim, _, _ = s["dims"]
+    return {"W1": _matrix(dual, "dual", "W1", (n, n)), "W2": _matrix(dual, "dual", "W2", (n, n)),
+            "Y": _matrix(dual, "dual", "Y", (l_dim, n))}
+
+
+def parse_certificate(obj: dict) -> dict:
+    """Validate the structure and return exact data: design, status, kind, route, system, witness,
+    margins, dual (module docstring)."""
+    if not isinstance(obj, dict):
+        raise CertificateFormatError("top level must be a JSON object")
+    if json_depth(obj) > MAX_DEPTH:
+        raise LimitError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}")
+    _unknown(obj, TOP_KEYS, "")
+    if obj.get("format") != FORMAT:
+        raise CertificateFormatError(f"format: expected {FORMAT!r}, got {str(obj.get('format'))[:60]!r}")
+    design = obj.get("design")
+    if design not in DESIGNS:
+        raise CertificateFormatError(f"design: {str(design)[:60]!r} is not one of {', '.join(DESIGNS)}")
+    status = obj.get("status")
+    if status not in STORED_STATUSES:
+        raise CertificateFormatError(f"status: {str(status)[:60]!r} is not one of {', '.join(STORED_STATUSES)}")
+    for key, kind in (("claims", list), ("provenance", dict)):
+        if key in obj and not isinstance(obj[key], kind):
+            raise CertificateFormatError(f"{key}: must be a JSON {'array' if kind is list else 'object'}")
+    s = _system(obj, needs_b=design in ("state-feedback", "closed-loop"))
+    out = {"design": design, "status": status, "system": s, "witness": None, "margins": {}, "dual": None,
+           "route": ""}
+    if status == "infeasible":
+        if DESIGNS[design].dual_kind is None:
+            raise CertificateFormatError(f"status: no exact infeasibility certificate exists for {design} "
+                                         "(certify its parts)")
+        for key in ("witness", "margins"):
+            if key in obj:
+                raise CertificateFormatError(f"{key}: an infeasibility certificate has a dual, not a {key}")
+        out["kind"] = "infeasibility"
+        out["dual"] = _dual(obj, design, s)
+        return out
+    if status == "infeasible-numerical":
+        for key in ("witness", "margins", "dual"):
+            if key in obj:
+                raise CertificateFormatError(f"{key}: a certificate with status infeasible-numerical carries none")
+        out["kind"] = "none"
+        return out
+    if "dual" in obj:
+        raise CertificateFormatError(f"dual: a certificate with status {status!r} has a witness, not a dual")
+    out["kind"] = "certificate"
+    out["witness"], out["route"] = _witness(obj, design, s)
     out["margins"] = _margins(obj)
     return out
 
@@ -187,26 +301,15 @@ def _parse_control(obj: dict, out: dict, n: int, l_dim: int, p_dim: int, m_dim: 
 def verify_certificate(obj: dict) -> Verdict:
     """The kernel's verdict on a certificate (plain data as read from JSON)."""
     cert = parse_certificate(obj)
-    if cert["design"] == "state-feedback" and cert["status"] == "infeasible":
-        from .control import check_state_feedback_infeasible
-        return check_state_feedback_infeasible(cert["system"], cert["dual"])
-    if cert["design"] == "state-feedback" and cert["witness"] is not None:
-        return check_state_feedback(cert["system"], cert["witness"], margins=cert["margins"])
-    if cert["design"] == "closed-loop" and cert["witness"] is not None:
-        v = check_closed_loop(cert["system"], cert["witness"], cert["constants"], cert["system"].get("form") or "")
-        if "H_cl_G_cl" in cert["witness"]:
-            _, g_cl, h_cl = closed_loop_matrices(cert["system"], cert["witness"]["L"], cert["witness"]["K"],
-                                                 cert["witness"]["M"])
-            from .exact import equal
-            v.add("stored H_cl G_cl == H_cl G_cl", equal(cert["witness"]["H_cl_G_cl"], h_cl * g_cl))
-        return v
-    if cert["status"] == "infeasible":
-        return check_observer_infeasible(cert["system"], cert["dual"], cert["design"])
-    if cert["status"] == "infeasible-numerical":
-        v = Verdict()
-        v.add("an exact claim is made", False, "status infeasible-numerical carries no exact certificate")
-        return v
-    return check_observer(cert["system"], cert["witness"], cert["margins"], cert["design"])
+    design, kind, s = cert["design"], cert["kind"], cert["system"]
+    v = _Ledger()
+    if kind == "infeasibility":
+        (check_observer_infeasible if design.startswith("observer") else check_state_feedback_infeasible)(v, cert)
+    elif kind == "certificate":
+        {"observer-basic": check_observer, "observer-extended": check_observer, "state-feedback": check_state_feedback,
+         "closed-loop": check_closed_loop}[design](v, cert)
+    prop = proposition_for(design, kind, s["form"], s["has_d"], cert["route"])
+    return v.verdict(design, prop, kind, cert["status"])
 
 
 def write_certificate(path: str | Path, obj: dict) -> None:
@@ -214,5 +317,4 @@ def write_certificate(path: str | Path, obj: dict) -> None:
     Path(path).write_text(json.dumps(obj, indent=2) + "\n", encoding="utf-8")
 
 
-def fraction_text(q: Fraction) -> str:
-    return format_rational(q)
+__all__ += ["KernelError"]

@@ -1,16 +1,15 @@
 """Strict, exact parsing of numbers: the one place where text becomes a rational.
 
-Accepted (contract, "System files"):
+Accepted (the system-file and certificate formats):
   * Python ``int`` (never ``bool``), ``fractions.Fraction``, ``decimal.Decimal``;
-  * strings holding an integer (``"-3"``), a fraction (``"2/7"``) or a decimal
-    with optional exponent (``"0.1"``, ``"1e-3"``, ``"-2.5E+2"``);
-  * Python ``float``: read as the decimal it is written as (``repr``), so ``0.1`` is
-    1/10, not the nearest binary double.  File readers should pass
-    ``parse_float=decimal.Decimal`` to the TOML/JSON parser so the written digits
-    arrive untouched.
+  * strings holding an integer (``"-3"``), a fraction (``"2/7"``) or a decimal with optional
+    exponent (``"0.1"``, ``"1e-3"``, ``"-2.5E+2"``).
 
-Rejected with :class:`RationalParseError`: anything else (``nan``, ``inf``,
-expressions, ``"1/0"``, booleans, ``None``).  Nothing is ever evaluated.
+Refused with :class:`RationalParseError`: floats (a binary double is not the decimal a user
+wrote; the engine converts floats once, before they reach the kernel), ``nan``, ``inf``,
+expressions, ``"1/0"``, booleans, ``None``, and numbers beyond the limits of
+:mod:`certificates.limits` (more than ``MAX_DIGITS`` digits, exponent included, or more than
+``MAX_ENTRY_BITS`` bits in numerator or denominator).  Nothing is ever evaluated.
 """
 from __future__ import annotations
 
@@ -18,17 +17,14 @@ import re
 from decimal import Decimal
 from fractions import Fraction
 
+from .errors import LimitError, RationalParseError
+from .limits import MAX_DIGITS, MAX_ENTRY_BITS
+
 __all__ = ["RationalParseError", "parse_rational", "format_rational"]
 
 _INTEGER = re.compile(r"[+-]?[0-9]+")
 _FRACTION = re.compile(r"([+-]?[0-9]+)/([0-9]+)")
 _DECIMAL = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
-_MAX_TEXT = 100_000  # digits beyond this are a mistake or an attack, not data
-_MAX_EXPONENT = 10_000
-
-
-class RationalParseError(ValueError):
-    """A value that is not an exactly readable rational number."""
 
 
 def parse_rational(value: object) -> Fraction:
@@ -36,17 +32,14 @@ def parse_rational(value: object) -> Fraction:
     if isinstance(value, bool) or value is None:
         raise RationalParseError(f"{value!r} is not a number")
     if isinstance(value, int):
-        return Fraction(value)
+        return _bounded(Fraction(value))
     if isinstance(value, Fraction):
-        return value
+        return _bounded(value)
     if isinstance(value, Decimal):
-        if not value.is_finite():
-            raise RationalParseError(f"{value} is not a finite number")
-        return _fraction_of_decimal(value)
+        return _of_decimal(value)
     if isinstance(value, float):
-        if value != value or value in (float("inf"), float("-inf")):
-            raise RationalParseError(f"{value!r} is not a finite number")
-        return _fraction_of_decimal(Decimal(repr(value)))
+        raise RationalParseError(f"{value!r} is a binary float; the kernel reads exact numbers only "
+                                 "(write it as a string or a decimal)")
     if isinstance(value, str):
         return _parse_text(value)
     raise RationalParseError(f"{value!r} (a {type(value).__name__}) is not a number")
@@ -54,29 +47,42 @@ def parse_rational(value: object) -> Fraction:
 
 def _parse_text(text: str) -> Fraction:
     s = text.strip()
-    if not s or len(s) > _MAX_TEXT:
-        raise RationalParseError(f"{text[:40]!r} is not a number")
+    if not s:
+        raise RationalParseError("an empty string is not a number")
+    if len(s) > MAX_DIGITS + 8:
+        raise LimitError(f"a number of {len(s)} characters exceeds the limit MAX_DIGITS = {MAX_DIGITS}")
     if _INTEGER.fullmatch(s):
-        return Fraction(int(s))
+        return _bounded(Fraction(int(s)))
     m = _FRACTION.fullmatch(s)
     if m:
         den = int(m.group(2))
         if den == 0:
-            raise RationalParseError(f"{text!r} has a zero denominator")
-        return Fraction(int(m.group(1)), den)
+            raise RationalParseError(f"{s!r} has a zero denominator")
+        return _bounded(Fraction(int(m.group(1)), den))
     if _DECIMAL.fullmatch(s):
-        return _fraction_of_decimal(Decimal(s))
+        return _of_decimal(Decimal(s))
     raise RationalParseError(
-        f"{text[:40]!r} is not an integer, a fraction p/q or a decimal (expressions are never evaluated)")
+        f"{s[:40]!r} is not an integer, a fraction p/q or a decimal (expressions are never evaluated)")
 
 
-def _fraction_of_decimal(d: Decimal) -> Fraction:
-    if abs(d.as_tuple().exponent) > _MAX_EXPONENT:
-        raise RationalParseError(f"{d} has an exponent beyond +-{_MAX_EXPONENT}")
-    return Fraction(d)
+def _of_decimal(d: Decimal) -> Fraction:
+    if not d.is_finite():
+        raise RationalParseError(f"{d} is not a finite number")
+    sign, digits, exponent = d.as_tuple()
+    if len(digits) + abs(exponent) > MAX_DIGITS:
+        raise LimitError(f"{str(d)[:20]}... has {len(digits)} digits and exponent {exponent}: beyond the limit "
+                         f"MAX_DIGITS = {MAX_DIGITS}")
+    return _bounded(Fraction(d))
+
+
+def _bounded(q: Fraction) -> Fraction:
+    if q.numerator.bit_length() > MAX_ENTRY_BITS or q.denominator.bit_length() > MAX_ENTRY_BITS:
+        raise LimitError(f"a number with a {max(q.numerator.bit_length(), q.denominator.bit_length())}-bit "
+                         f"numerator or denominator exceeds the limit MAX_ENTRY_BITS = {MAX_ENTRY_BITS}")
+    return q
 
 
 def format_rational(q: Fraction | int) -> str:
-    """The contract's text form of a rational: ``"3"``, ``"-2/7"``."""
+    """The text form of a rational in files: ``"3"``, ``"-2/7"``."""
     q = Fraction(q)
     return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"

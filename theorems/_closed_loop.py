@@ -18,10 +18,11 @@ from fractions import Fraction
 import numpy as np
 from hypothesis import strategies as st
 
-from certificates import exact
-from certificates.checks import Claim, lyapunov_q
-from certificates.control import check_closed_loop, check_state_feedback, closed_loop_matrices
-from workbench.control import _pbar, closed_loop_constants
+from certificates import Claim, exact
+from certificates.checks import lyapunov_q
+from certificates.control import closed_loop_matrices
+from workbench.certify import Certificate, margins_of
+from workbench.control import closed_loop_constants, pbar_of, separation_matrices, system_matrices
 from workbench.integrate import StepError, simulate
 from workbench.mappings import SeparableMap, complementarity, normal_cone_interval
 from workbench.signals import constant
@@ -35,7 +36,7 @@ T_END = Fraction(2)
 
 @dataclass
 class ClosedLoopInstance:
-    sysd: dict                    # exact A, B, C, G, H
+    system: object                # the plant (workbench System, exact)
     witness: dict                 # Px, M, Qx, Pe, L, K, Qe (exact)
     constants: dict
     rho: SeparableMap             # per component of w (the same map for w and w_hat)
@@ -45,9 +46,14 @@ class ClosedLoopInstance:
     feedback_only: bool = False   # Theorem 6: the state-feedback loop (52) alone
     broken: str = ""
     gains: dict = field(default_factory=dict)   # M, K actually used when a control breaks them
+    rate: float = 0.0             # the certified P-norm rate nu of the unbroken witness (W-norm, or Px-norm)
 
     def used(self, key):
         return self.gains.get(key, self.witness[key])
+
+    @property
+    def sysd(self) -> dict:
+        return system_matrices(self.system)
 
 
 def _skew(draw, n):
@@ -84,10 +90,14 @@ def closed_loop_instances(draw, *, form: str = "lure", basic: bool = False, maps
     sysd = {"A": a, "B": b, "C": c, "G": g, "H": h}
     witness = {"Px": px, "M": m, "Qx": qx, "Pe": pe, "L": l_gain, "K": k, "Qe": qe}
     if exact.is_zero(k):
-        witness["Pbar"] = _pbar(pe)
-    from workbench.systems import system_from_arrays as sfa
-    sys_obj = sfa(exact.rows_of(a), exact.rows_of(g), exact.rows_of(h), exact.rows_of(c), B=exact.rows_of(b))
+        witness["Pbar"] = pbar_of(pe)
+    sys_obj = system_from_arrays(exact.rows_of(a), exact.rows_of(g), exact.rows_of(h), exact.rows_of(c),
+                                 B=exact.rows_of(b), form=form, name=f"closed-loop instance n={n}")
     consts = closed_loop_constants(sys_obj, px, m, qx, pe, qe)
+    if feedback_only:
+        rate = float(margins_of(px, qx)["decay_rate_lower"])
+    else:
+        rate = float(margins_of(*separation_matrices(sys_obj, px, m, qx, qe, pe, consts["beta"]))["decay_rate_lower"])
     if form == "lcs":
         rho = SeparableMap(tuple(complementarity() for _ in range(l_dim)))
     elif maps == "polyhedral":
@@ -102,8 +112,9 @@ def closed_loop_instances(draw, *, form: str = "lure", basic: bool = False, maps
     kf = exact_float(k)
     xh0 = _into_domain(exact_float(h) - kf @ exact_float(c), xh0, rho, shift=kf @ exact_float(c) @ x0)
     xi0 = list(x0) + ([] if feedback_only else list(x0 - xh0))
-    inst = ClosedLoopInstance(sysd, witness, consts, rho, xi0, draw(st.sampled_from([Fraction(1, 100), Fraction(1, 200)])),
-                              form, feedback_only, broken)
+    inst = ClosedLoopInstance(sys_obj, witness, consts, rho, xi0,
+                              draw(st.sampled_from([Fraction(1, 100), Fraction(1, 200)])), form, feedback_only, broken,
+                              rate=rate)
     if broken == "M":
         cgain = draw(st.integers(2, 6))
         inst.gains["M"] = m + (b.inv() * exact.identity(n)) * exact.qq(Fraction(cgain))   # A + B M' = A + B M + c I
@@ -149,22 +160,46 @@ def closed_loop_system(inst: ClosedLoopInstance):
     return s, rho
 
 
-def hypotheses(inst: ClosedLoopInstance) -> list[Claim]:
-    sysd = {**inst.sysd, "form": inst.form}
+def certificate_of(inst: ClosedLoopInstance) -> Certificate:
+    """The certificate of the gains the instance runs (a negative control's broken ones), judged by the kernel:
+    state feedback (Theorem 6) or the closed loop's separation route (Theorems 7-9)."""
     w = {**inst.witness, "M": inst.used("M"), "K": inst.used("K")}
+    s = inst.system
     if inst.feedback_only:
-        v = check_state_feedback(sysd, w)
+        qx = lyapunov_q(s.A + s.B * w["M"], w["Px"])
+        cert = Certificate(design="state-feedback", status="verified", system=s,
+                           witness={"Px": w["Px"], "M": w["M"], "Qx": qx})
     else:
-        v = check_closed_loop(sysd, w, inst.constants, inst.form)
-    claims = list(v.claims)
+        w["Qx"] = lyapunov_q(s.A + s.B * w["M"], w["Px"])
+        w["Qe"] = lyapunov_q(s.A - w["L"] * s.C, w["Pe"])
+        if not exact.is_zero(w["K"]):
+            w.pop("Pbar", None)
+        cert = Certificate(design="closed-loop", status="verified", system=s, witness=w,
+                           constants={"beta": inst.constants["beta"]}, route="separation")
+    return cert.judged(failed_status="refuted")
+
+
+# Theorem 7 assumes the loop's solutions exist; the claims that prove existence (Theorems 8, 9) are not among
+# its hypotheses.
+WELL_POSEDNESS = ("K == 0 (Theorem 8: the basic observer)", "Pbar given (Theorem 8's well-posedness evidence (57))",
+                  "Pbar == Pbar^T", "Pbar positive definite", "Pbar G_cl == H_cl^T (57)",
+                  "H_cl G_cl is a P-matrix (Theorem 9)")
+
+
+def hypotheses(inst: ClosedLoopInstance, *, existence_assumed: bool = False) -> list[Claim]:
+    """The kernel's claims on the certificate of the gains run, plus the map's properties.
+    ``existence_assumed`` (Theorem 7): drop the well-posedness claims of Theorems 8, 9."""
+    claims = [c for c in certificate_of(inst).verdict.claims
+              if not (existence_assumed and c.name in WELL_POSEDNESS)]
     claims.append(Claim("0 in rho(0)", inst.rho.zero_in_image_of_zero()))
     claims.append(Claim("rho maximal monotone (declared)", inst.rho.monotone))
     return claims
 
 
-def decay_check(inst: ClosedLoopInstance) -> Outcome:
-    """||xi_{k+1}||_W <= ||xi_k||_W / (1 + h mu) on every step (W, mu of the certificate)."""
-    hyps = hypotheses(inst)
+def decay_check(inst: ClosedLoopInstance, *, existence_assumed: bool = False) -> Outcome:
+    """||xi_{k+1}||_W <= ||xi_k||_W / (1 + h nu) on every step (W and the P-norm rate nu of the certificate;
+    derived in theorems/theorem7.py)."""
+    hyps = hypotheses(inst, existence_assumed=existence_assumed)
     s, rho = closed_loop_system(inst)
     try:
         traj = simulate(s, constant([0]), T_END, inst.h, x0=inst.xi0, rho=rho)
@@ -172,17 +207,14 @@ def decay_check(inst: ClosedLoopInstance) -> Outcome:
         return Outcome(False, float("inf"), float("inf"), f"no unique solution of a step: {exc}", hyps)
     c = inst.constants
     px = exact_float(inst.witness["Px"])
+    mu = inst.rate
     if inst.feedback_only:
         W = px
-        from workbench.certify import _margins
-        mg = _margins(inst.witness["Px"], inst.witness["Qx"])
-        mu = float(mg["decay_rate_lower"])
-        lam = float(mg["lambda_max_P_upper"])
+        lam = float(c["px_hi"])
     else:
         pe = exact_float(inst.witness["Pe"])
         n = px.shape[0]
         W = np.block([[px, np.zeros((n, n))], [np.zeros((n, n)), float(c["beta"]) * pe]])
-        mu = float(c["mu"])
         lam = float(max(c["px_hi"], c["beta"] * c["pe_hi"]))
     X = traj.x
     nW = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", X, W, X), 0.0))

@@ -22,8 +22,9 @@ from typing import Callable
 import numpy as np
 
 from certificates import exact
-from certificates.checks import Claim, lyapunov_q
-from workbench.certify import Certificate, _margins
+from certificates import Claim
+from certificates.checks import lyapunov_q
+from workbench.certify import Certificate, margins_of
 from workbench.integrate import SOLVER_TOL, Trajectory, simulate
 from workbench.mappings import SeparableMap, is_monotone_graph
 from workbench.signals import PiecewiseAffine
@@ -83,9 +84,12 @@ def observer_certificate(system: System, P, L, K, design: str) -> Certificate:
     l_gain = L if not isinstance(L, list) else exact.matrix(L)
     k = K if not isinstance(K, list) else exact.matrix(K)
     q = lyapunov_q(system.A - l_gain * system.C, p)
-    cert = Certificate(design=design, status="unverified", system=system,
-                       witness={"P": p, "L": l_gain, "K": k, "Q": q}, margins=_margins(p, q))
+    cert = Certificate(design=design, status="verified", system=system,
+                       witness={"P": p, "L": l_gain, "K": k, "Q": q}, margins=margins_of(p, q))
+    claimed = dict(cert.margins)
     cert.judged(failed_status="refuted")
+    if not cert.margins:
+        cert.margins = claimed          # a negative control keeps the bound it claims (and must violate)
     return cert
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 from hypothesis import strategies as st
 
 from certificates import read_certificate, verify_certificate
-from certificates.checks import Claim
+from certificates import Claim
 from workbench.certify import certify
 from workbench.strategies import observer_problems
 from workbench.systems import load_system, system_from_arrays

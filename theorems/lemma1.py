@@ -23,7 +23,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 from certificates import exact
-from certificates.checks import Claim
+from certificates import Claim
 from workbench.errors import StepError
 from workbench.integrate import SOLVER_TOL, StepSolver
 from workbench.mappings import SeparableMap, non_maximal_relay

@@ -20,8 +20,7 @@ z - z_hat = (H - KC) e - D w carries the plant's multiplier and e does not decay
 """
 from __future__ import annotations
 
-from certificates import exact
-from certificates.checks import Claim, check_quadruple_43
+from certificates import Claim, exact
 
 from ._harness import ObserverInstance, campaign_for
 from ._instances import observer_instances
@@ -37,11 +36,8 @@ def instances(*, negative: bool = False):
 
 
 def hypotheses(inst: ObserverInstance):
-    c = inst.certificate
     s = inst.system
-    a_l = s.A - c.witness["L"] * s.C
-    v = check_quadruple_43(a_l, s.G, s.H - c.witness["K"] * s.C, s.D, c.witness["P"], c.witness["Q"])
-    claims = list(v.claims)
+    claims = list(inst.certificate.verdict.claims)      # the kernel's verdict on (43) (D != 0)
     claims.append(Claim("rho monotone (declared)", inst.rho.monotone))
     claims.append(Claim("D != 0", not exact.is_zero(s.D)))
     return claims

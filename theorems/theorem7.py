@@ -36,7 +36,7 @@ def instances(*, negative: bool = False):
 
 
 def check(inst):
-    return decay_check(inst)
+    return decay_check(inst, existence_assumed=True)
 
 
 campaign = campaign_for(NAME, instances, check, replayable=False)

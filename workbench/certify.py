@@ -5,10 +5,11 @@ Pipeline (each a named step; only the kernel's verdict may say ``verified``):
 1. :func:`workbench.lmi.solve_observer_lmi` - a float candidate (P, L, K) with a margin;
 2. :func:`rounded_candidate` - round to a decimal grid (:mod:`workbench.rounding`), then
    project exactly: K onto {(H - K C) G symmetric} (the solvability condition of
-   G^T P = H - K C for symmetric P when G has full column rank), P onto {G^T P = H - K C} by
-       P = P~ + G+^T R + R^T G+ - G+^T (R G) G+,   R = H - K C - G^T P~,   G+ = (G^T G)^{-1} G^T,
-   which is exact because R G is symmetric;  L is rounded directly (small denominators);
-3. rational margins, each proved by the kernel's semidefinite test;
+   G^T P = H - K C for symmetric P when G has full column rank), P onto {G^T P = H - K C}
+   (:func:`workbench.rounding.projected_storage`); L is rounded directly (small denominators);
+3. rational margins (:func:`margins_of`), each proved by the kernel's semidefinite test,
+   among them the P-norm rate nu with Q - 2 nu P >= 0 (contract v1.1), the largest the
+   generalized eigenvalues allow and never below lambda_min(Q) / (2 lambda_max(P));
 4. :func:`certificates.verify_certificate` - the verdict; on failure a finer grid is tried.
 
 When no candidate verifies, :func:`infeasibility_certificate` looks for an exact proof that
@@ -17,7 +18,8 @@ equality G^T P + K C = H has no symmetric solution; (a') W1 = e_i e_i^T, W2 = 0 
 equality forces P_ii <= 0 (Example 1), Y solved exactly; (b) rounded multipliers of the dual SDP
 (:func:`workbench.lmi.solve_observer_dual`).  Without one, the status is
 ``infeasible-numerical`` (never ``infeasible``), or ``unverified`` if the solver had a
-candidate that no rounding made exact.
+candidate that no rounding made exact.  A certificate that the kernel does not verify keeps its
+witness (for inspection) but no margins: the engine never stores a bound the kernel did not prove.
 """
 from __future__ import annotations
 
@@ -27,42 +29,42 @@ from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
-from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from certificates import FORMAT, Verdict, exact, format_rational, verify_certificate
-from certificates.checks import lyapunov_q  # noqa: F401 (re-exported for benchmarks)
+from certificates import DESIGN_NAMES, DESIGNS, FORMAT, Verdict, exact, format_rational, verify_certificate
+from certificates.checks import lyapunov_q
 
 from . import lmi
 from .errors import InputError
-from .rounding import (float_matrix, pinv_left, project_affine, rational_above, rational_below,
-                       round_matrix, snap_matrix)
+from .rounding import (float_matrix, project_affine, project_symmetric_product, projected_storage, rational_above,
+                       rational_below, round_matrix, snap_matrix)
 from .systems import System
 
-__all__ = ["Certificate", "certify", "verify", "DESIGNS", "OBSERVER_DESIGNS"]
+__all__ = ["Certificate", "certify", "verify", "DESIGNS", "OBSERVER_DESIGNS", "margins_of", "lyapunov_q",
+           "exact_alternative", "null_projector"]
 
 OBSERVER_DESIGNS = ("observer-basic", "observer-extended")
-DESIGNS = OBSERVER_DESIGNS + ("state-feedback", "closed-loop")
 DIGITS = (4, 6, 8, 10, 12, 14, 16)
 
 
 @dataclass
 class Certificate:
-    """A certificate with exact witness, exact margins and the kernel's claims."""
+    """A certificate with exact witness, exact margins and the kernel's verdict."""
 
     design: str
-    status: str                      # verified | infeasible | infeasible-numerical | unverified
+    status: str                      # verified | infeasible | infeasible-numerical | unverified | refuted
     system: System
     witness: dict[str, DomainMatrix] = field(default_factory=dict)
     margins: dict[str, Fraction] = field(default_factory=dict)
     dual: dict | None = None
     verdict: Verdict | None = None
     provenance: dict = field(default_factory=dict)
-    constants: dict[str, Fraction] = field(default_factory=dict)   # closed-loop constants (Theorem 7)
+    constants: dict[str, Fraction] = field(default_factory=dict)   # witness scalars: beta, Theorem 7's constants
+    route: str = ""                  # closed loop: "separation" or "direct"
 
     @property
     def verified(self) -> bool:
-        return self.status in ("verified", "infeasible") and self.verdict is not None and self.verdict.holds
+        return self.verdict is not None and self.verdict.holds and self.status in ("verified", "infeasible")
 
     def exact(self, key: str) -> list[list[Fraction]]:
         """Witness matrix ``key`` as rows of Fractions."""
@@ -86,30 +88,42 @@ class Certificate:
 
     def to_json(self) -> dict:
         s = self.system
-        out: dict = {
-            "format": FORMAT, "design": self.design, "status": self.status,
-            "system": {"form": s.form, "name": s.name,
-                       **{k: exact.text_rows(getattr(s, k)) for k in ("A", "G", "H", "C", "B", "E", "F")},
-                       **({"D": exact.text_rows(s.D)} if s.D is not None else {})},
-        }
+        system = {"form": s.form, "name": s.name,
+                  **{k: exact.text_rows(getattr(s, k)) for k in ("A", "G", "H", "C", "B", "E", "F")}}
+        if s.D is not None:
+            system["D"] = exact.text_rows(s.D)
+        out: dict = {"format": FORMAT, "design": self.design, "status": self.status, "system": system}
         if self.witness:
-            out["witness"] = {k: exact.text_rows(v) for k, v in self.witness.items()}
-            out["witness"].update({k: format_rational(v) for k, v in self.constants.items()})
+            wit = {k: exact.text_rows(v) for k, v in self.witness.items()}
+            wit.update({k: format_rational(v) for k, v in self.constants.items()})
+            if self.route:
+                wit["route"] = self.route
+            out["witness"] = wit
         if self.margins:
             out["margins"] = {k: format_rational(v) for k, v in self.margins.items()}
         if self.dual is not None:
-            kind = "state-feedback-farkas" if self.design == "state-feedback" else "lmi30-farkas"
-            out["dual"] = {"kind": kind, **{k: exact.text_rows(v) for k, v in self.dual.items() if k != "kind"}}
+            out["dual"] = {"kind": DESIGNS[self.design].dual_kind,
+                           **{k: exact.text_rows(v) for k, v in self.dual.items() if k != "kind"}}
         if self.verdict is not None:
+            out["proposition"] = self.verdict.proposition.to_json()
             out["claims"] = [c.to_json() for c in self.verdict.claims]
         if self.provenance:
             out["provenance"] = self.provenance
         return out
 
     def judged(self, *, failed_status: str = "unverified") -> "Certificate":
-        """Ask the kernel; ``status`` becomes "verified" only on its verdict (else ``failed_status``)."""
+        """Ask the kernel.  ``status`` becomes the kernel's ("verified" or "infeasible") only on its
+        verdict, else ``failed_status``; an unverified certificate loses its margins and constants."""
+        claimed = self.status
+        if self.status not in ("infeasible",):
+            self.status = "verified"          # what is being claimed; the kernel decides
         self.verdict = verify(self)
-        self.status = "verified" if self.verdict.holds else failed_status
+        if self.verdict.holds:
+            self.status = self.verdict.status
+        else:
+            self.status = failed_status if claimed != "infeasible" else "unverified"
+            self.margins = {}
+            self.constants = {k: v for k, v in self.constants.items() if k == "beta"}
         return self
 
     def save(self, path: str | Path) -> None:
@@ -119,12 +133,10 @@ class Certificate:
 
 def verify(cert: "Certificate | dict | str | Path") -> Verdict:
     """The kernel's verdict on a certificate object, its JSON data, or a file."""
-    from certificates import read_certificate
+    from certificates import parse_json, read_certificate
     if isinstance(cert, Certificate):
         import json
-        from decimal import Decimal
-        data = json.loads(json.dumps(cert.to_json()), parse_float=Decimal)
-        return verify_certificate(data)
+        return verify_certificate(parse_json(json.dumps(cert.to_json())))
     if isinstance(cert, (str, Path)):
         return verify_certificate(read_certificate(cert))
     return verify_certificate(cert)
@@ -133,8 +145,9 @@ def verify(cert: "Certificate | dict | str | Path") -> Verdict:
 def certify(system: System, design: str = "observer-basic", *, digits=DIGITS,
             solvers=("CLARABEL", "SCS")) -> Certificate:
     """Synthesize and exactly verify a certificate for ``design`` (see module docstring)."""
-    if design not in DESIGNS:
-        raise InputError(f"design={design!r} must be one of {', '.join(DESIGNS)}", key="--design")
+    if design not in DESIGN_NAMES:
+        raise InputError(f"design={design!r} must be one of {', '.join(DESIGN_NAMES)}", key="--design")
+    lmi.check_synthesis_size(system.n)
     if design == "state-feedback":
         from .control import certify_state_feedback
         return certify_state_feedback(system, solvers=solvers)
@@ -149,17 +162,16 @@ def certify(system: System, design: str = "observer-basic", *, digits=DIGITS,
                                  extended=extended, solvers=solvers)
     prov = {"solver": num.solver, "solver_status": num.status, "homogenized_margin": num.margin,
             "solve_seconds": round(time.perf_counter() - t0, 4)}
+    last = None
     if num.P is not None:
         for d in digits:
             cand = rounded_candidate(system, design, num, d)
             if cand is None:
                 continue
             cand.provenance = {**prov, "digits": d}
+            last = cand
             if cand.verdict.holds:
                 return cand
-        last = cand
-    else:
-        last = None
     infeasible = infeasibility_certificate(system, design, solvers=solvers)
     if infeasible is not None:
         infeasible.provenance = {**prov, **infeasible.provenance}
@@ -171,62 +183,21 @@ def certify(system: System, design: str = "observer-basic", *, digits=DIGITS,
     return cert
 
 
-def _projected_k(system: System, k_float: np.ndarray, d: int) -> DomainMatrix | None:
-    """Round K, then project it onto {K : (H - K C) G symmetric} (exact)."""
-    g, h, c = system.G, system.H, system.C
-    l_dim, p = system.l, system.p
-    kr = round_matrix(k_float, d)
-    if l_dim == 1:
-        return kr
-    x = c * g                                 # p x l
-    xr = exact.rows_of(x)
-    s0 = exact.rows_of(h * g - (h * g).transpose())
-    rows, rhs = [], []
-    for i in range(l_dim):
-        for j in range(i + 1, l_dim):
-            row = [QQ(0)] * (l_dim * p)
-            for k in range(p):                # (K X)_ij - (K X)_ji
-                row[i * p + k] += QQ(xr[k][j].numerator, xr[k][j].denominator)
-                row[j * p + k] -= QQ(xr[k][i].numerator, xr[k][i].denominator)
-            rows.append(row)
-            rhs.append([exact.qq(s0[i][j])])
-    m = DomainMatrix(rows, (len(rows), l_dim * p), QQ).to_dense()
-    b = DomainMatrix(rhs, (len(rhs), 1), QQ).to_dense()
-    kv = DomainMatrix([[e] for r in kr.to_list() for e in r], (l_dim * p, 1), QQ).to_dense()
-    out = project_affine(m, b, kv)
-    if out is None:
-        return None
-    flat = [r[0] for r in out.to_list()]
-    return DomainMatrix([flat[i * p:(i + 1) * p] for i in range(l_dim)], (l_dim, p), QQ).to_dense()
-
-
-def projected_p(system: System, p_tilde: DomainMatrix, k: DomainMatrix) -> DomainMatrix:
-    """The exact projection of symmetric P~ onto {P = P^T : G^T P = H - K C} (module docstring)."""
-    g = system.G
-    gp = pinv_left(g)
-    half = exact.qq(Fraction(1, 2))
-    pt = (p_tilde + p_tilde.transpose()) * half
-    r = system.H - k * system.C - g.transpose() * pt
-    rg = r * g
-    return pt + gp.transpose() * r + r.transpose() * gp - gp.transpose() * rg * gp
-
-
 def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -> Certificate | None:
     """Round the float solution to ``d`` digits, project exactly, add margins, let the kernel judge."""
     if design == "observer-extended":
-        k = _projected_k(system, num.K, d)
+        k = project_symmetric_product(system.H * system.G, -exact.identity(system.l), system.C * system.G,
+                                      round_matrix(num.K, d))
         if k is None:
             return None
     else:
         k = exact.zeros(system.l, system.p)
-    p = projected_p(system, round_matrix(num.P, d), k)
+    p = projected_storage(system.G, system.H - k * system.C, round_matrix(num.P, d))
     l_gain = round_matrix(num.L, d)
     q = lyapunov_q(system.A - l_gain * system.C, p)
-    witness = {"P": p, "L": l_gain, "K": k, "Q": q}
-    cert = Certificate(design=design, status="unverified", system=system, witness=witness,
-                       margins=_margins(p, q))
-    cert.judged()
-    return cert
+    cert = Certificate(design=design, status="verified", system=system, witness={"P": p, "L": l_gain, "K": k, "Q": q},
+                       margins=margins_of(p, q))
+    return cert.judged()
 
 
 def _bound(mat: DomainMatrix, guess: float, lower: bool) -> Fraction | None:
@@ -239,7 +210,7 @@ def _bound(mat: DomainMatrix, guess: float, lower: bool) -> Fraction | None:
         if exact.is_positive_semidefinite(shifted):
             return simple
     slack = 1e-9 * max(1.0, abs(guess))
-    for attempt in range(12):
+    for _ in range(12):
         if lower:
             q = rational_below(guess - slack)
             ok = exact.is_positive_semidefinite(mat - eye * exact.qq(q))
@@ -252,11 +223,29 @@ def _bound(mat: DomainMatrix, guess: float, lower: bool) -> Fraction | None:
     return None
 
 
-def _margins(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
+def _rate(p: DomainMatrix, q: DomainMatrix, base: Fraction) -> Fraction:
+    """The P-norm rate: the largest short rational nu with Q - 2 nu P >= 0 (exact), at least ``base``."""
+    from scipy.linalg import eigh
+    pf, qf = float_matrix(p), float_matrix(q)
+    try:
+        guess = 0.5 * float(eigh(qf, pf, eigvals_only=True)[0])
+    except (ValueError, np.linalg.LinAlgError):
+        return base
+    for shrink in (1e-9, 1e-6, 1e-3):
+        nu = rational_below(guess * (1 - shrink))
+        if nu <= base:
+            return base
+        if exact.is_positive_semidefinite(q - p * exact.qq(2 * nu)):
+            return nu
+    return base
+
+
+def margins_of(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
+    """Rational margins of the pair (P, Q) for the kernel to prove (module docstring, step 3)."""
     ev_p = np.linalg.eigvalsh(float_matrix(p))
     ev_q = np.linalg.eigvalsh(float_matrix(q))
     out: dict[str, Fraction] = {}
-    if ev_p[0] <= 0 or ev_q[0] <= 0:
+    if ev_p[0] <= 0 or ev_q[0] <= 0 or not exact.is_symmetric(p) or not exact.is_symmetric(q):
         return out
     lo_p, hi_p = _bound(p, ev_p[0], True), _bound(p, ev_p[-1], False)
     lo_q = _bound(q, ev_q[0], True)
@@ -267,7 +256,7 @@ def _margins(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
     if lo_q is not None and lo_q > 0:
         out["lambda_min_Q_lower"] = lo_q
     if "lambda_min_Q_lower" in out and "lambda_max_P_upper" in out:
-        out["decay_rate_lower"] = out["lambda_min_Q_lower"] / (2 * out["lambda_max_P_upper"])
+        out["decay_rate_lower"] = _rate(p, q, out["lambda_min_Q_lower"] / (2 * out["lambda_max_P_upper"]))
     return out
 
 
@@ -285,11 +274,10 @@ def _certify_43(system: System, design: str, *, digits, solvers) -> Certificate:
             k = round_matrix(num.K, d) if design == "observer-extended" else exact.zeros(system.l, system.p)
             q = round_matrix(num.Q * 0.99, d)
             q = (q + q.transpose()) * exact.qq(Fraction(1, 2))
-            cert = Certificate(design=design, status="unverified", system=system,
-                               witness={"P": p, "L": round_matrix(num.L, d), "K": k, "Q": q}, margins=_margins(p, q),
+            cert = Certificate(design=design, status="verified", system=system,
+                               witness={"P": p, "L": round_matrix(num.L, d), "K": k, "Q": q}, margins=margins_of(p, q),
                                provenance={**prov, "digits": d})
-            cert.judged()
-            last = cert
+            last = cert.judged()
             if cert.verdict.holds:
                 return cert
     cert = last or Certificate(design=design, status="infeasible-numerical", system=system, provenance=prov)
@@ -300,47 +288,55 @@ def _certify_43(system: System, design: str, *, digits, solvers) -> Certificate:
 
 # --- infeasibility -------------------------------------------------------------------------
 
-def _equality_alternative(system: System, extended: bool, diag: int | None = None,
-                          target: int = -1) -> DomainMatrix | None:
-    """Exact Y with (G Y + Y^T G^T)/2 = W1, (extended) Y C^T = 0 and <Y, H> = target, if one exists.
+def exact_alternative(gm: DomainMatrix, hm: DomainMatrix, extra: list[list[Fraction]], *, diag: int | None = None,
+                      target: int = -1) -> DomainMatrix | None:
+    """An exact Y (r x n) with (gm Y + Y^T gm^T)/2 = W1, the linear conditions ``extra`` (rows over
+    vec(Y), right side 0) and <Y, hm> = target, if one exists; W1 = 0 (``diag`` None) or e_i e_i^T.
 
-    W1 = 0 (``diag`` None): then G^T P + K C = H has no symmetric solution (target -1).
-    W1 = e_i e_i^T (``diag`` = i): then the equality forces P_ii <= 0 (target -1 or 0), the
-    structure of Example 1 (P_11 = 0)."""
-    g, h, c = exact.rows_of(system.G), exact.rows_of(system.H), exact.rows_of(system.C)
-    n, l_dim, p = system.n, system.l, system.p
-    nv = l_dim * n                      # unknown Y[a][b] at index a*n + b
+    Observers (:mod:`certificates.checks`): gm = G, hm = H, extra = {Y C^T = 0} for the extended
+    design.  State feedback (:mod:`certificates.control`): gm = H^T, hm = G^T, extra = {E^T Y = 0}.
+    W1 = 0: the equality alone has no symmetric solution; W1 = e_i e_i^T: it forces P_ii <= 0."""
+    g, h = exact.rows_of(gm), exact.rows_of(hm)
+    n, r = gm.shape
+    nv = r * n                          # unknown Y[a][b] at index a*n + b
     rows, rhs = [], []
-    for i in range(n):                  # (G Y)_ij + (G Y)_ji = 2 (W1)_ij for i <= j
+    for i in range(n):                  # (gm Y)_ij + (gm Y)_ji = 2 (W1)_ij for i <= j
         for j in range(i, n):
             row = [Fraction(0)] * nv
-            for a in range(l_dim):
+            for a in range(r):
                 row[a * n + j] += g[i][a]
                 row[a * n + i] += g[j][a]
             rows.append(row)
             rhs.append(Fraction(2) if (diag is not None and i == j == diag) else Fraction(0))
-    if extended:
-        for a in range(l_dim):          # (Y C^T)_ak = sum_b Y_ab C_kb = 0
-            for k in range(p):
-                row = [Fraction(0)] * nv
-                for b in range(n):
-                    row[a * n + b] += c[k][b]
-                rows.append(row)
-                rhs.append(Fraction(0))
-    rows.append([h[a][b] for a in range(l_dim) for b in range(n)])
+    for row in extra:
+        rows.append(list(row))
+        rhs.append(Fraction(0))
+    rows.append([h[a][b] for a in range(r) for b in range(n)])
     rhs.append(Fraction(target))
     m = exact.matrix(rows)
-    aug = exact.matrix([r + [b] for r, b in zip(rows, rhs)])
-    if exact.rank(m) != exact.rank(aug):
+    if exact.rank(m) != exact.rank(exact.matrix([r_ + [b] for r_, b in zip(rows, rhs)])):
         return None
     sol = project_affine(m, exact.matrix([[b] for b in rhs]), exact.zeros(nv, 1))
     if sol is None:
         return None
-    flat = [r[0] for r in exact.rows_of(sol)]
-    return exact.matrix([flat[a * n:(a + 1) * n] for a in range(l_dim)])
+    flat = [row[0] for row in exact.rows_of(sol)]
+    return exact.matrix([flat[a * n:(a + 1) * n] for a in range(r)])
 
 
-def _null_projector(c: DomainMatrix) -> DomainMatrix:
+def _rows_y_ct(c: DomainMatrix, r: int, n: int) -> list[list[Fraction]]:
+    """The conditions (Y C^T)_ak = sum_b Y_ab C_kb = 0 over vec(Y), Y of shape r x n."""
+    cr = exact.rows_of(c)
+    out = []
+    for a in range(r):
+        for k in range(len(cr)):
+            row = [Fraction(0)] * (r * n)
+            for b in range(n):
+                row[a * n + b] = cr[k][b]
+            out.append(row)
+    return out
+
+
+def null_projector(c: DomainMatrix) -> DomainMatrix:
     """Exact orthogonal projector onto null(C) (rows of C made independent first)."""
     n = c.shape[1]
     _, pivots = c.transpose().rref()
@@ -353,28 +349,29 @@ def _null_projector(c: DomainMatrix) -> DomainMatrix:
 def infeasibility_certificate(system: System, design: str, *, solvers=("CLARABEL", "SCS")) -> Certificate | None:
     """An exactly verified proof that (30) has no solution, or None (see module docstring)."""
     extended = design == "observer-extended"
-    n = system.n
-    y = _equality_alternative(system, extended)
+    n, l_dim = system.n, system.l
+    extra = _rows_y_ct(system.C, l_dim, n) if extended else []
+    y = exact_alternative(system.G, system.H, extra)
     if y is not None:
-        dual = {"W1": exact.zeros(n, n), "W2": exact.zeros(n, n), "Y": y}
-        cert = _infeasible_cert(system, design, dual, "equality G^T P + K C = H has no symmetric solution")
+        cert = _infeasible_cert(system, design, {"W1": exact.zeros(n, n), "W2": exact.zeros(n, n), "Y": y},
+                                "equality G^T P + K C = H has no symmetric solution")
         if cert.verdict.holds:
             return cert
     for i in range(n):                  # a diagonal entry of P forced to be <= 0 (Example 1)
         for target in (-1, 0):
-            y = _equality_alternative(system, extended, diag=i, target=target)
+            y = exact_alternative(system.G, system.H, extra, diag=i, target=target)
             if y is None:
                 continue
             w1 = exact.matrix([[Fraction(int(a == b == i)) for b in range(n)] for a in range(n)])
-            dual = {"W1": w1, "W2": exact.zeros(n, n), "Y": y}
-            cert = _infeasible_cert(system, design, dual, f"G^T P + K C = H forces P_{i + 1}{i + 1} <= 0")
+            cert = _infeasible_cert(system, design, {"W1": w1, "W2": exact.zeros(n, n), "Y": y},
+                                    f"G^T P + K C = H forces P_{i + 1}{i + 1} <= 0")
             if cert.verdict.holds:
                 return cert
     d = lmi.solve_observer_dual(system.num("A"), system.num("G"), system.num("H"), system.num("C"),
                                 extended=extended, solvers=solvers)
     if d.Y is None or not (d.value <= 1e-6):
         return None
-    proj = _null_projector(system.C)
+    proj = null_projector(system.C)
     half = exact.qq(Fraction(1, 2))
     attempts = [("snap", den) for den in (1, 10, 100, 1000, 10 ** 6)] + [("grid", dg) for dg in (4, 8, 12)]
     for how, arg in attempts:

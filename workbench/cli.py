@@ -11,7 +11,7 @@ import os
 import sys
 from pathlib import Path
 
-from certificates import CertificateFormatError, RationalParseError
+from certificates import KernelError
 
 from .errors import InputError, WorkbenchError
 
@@ -25,7 +25,8 @@ class _Parser(argparse.ArgumentParser):
 
 def _console():
     from rich.console import Console
-    return Console(highlight=False, soft_wrap=True)
+    # markup=False: names, paths, statuses and claim names are user text (or contain brackets), never markup
+    return Console(highlight=False, soft_wrap=True, markup=False)
 
 
 def _free_path(path: Path) -> Path:
@@ -41,15 +42,25 @@ def _free_path(path: Path) -> Path:
 
 def _claims_table(title: str, claims, margins: dict | None = None):
     from rich.table import Table
-    table = Table(title=title, show_lines=False)
+    from rich.text import Text
+    table = Table(title=Text(title), show_lines=False)
     table.add_column("claim")
     table.add_column("holds", justify="center")
     for c in claims:
-        table.add_row(c.name, "[green]yes[/green]" if c.holds else "[red]NO[/red]")
+        table.add_row(Text(c.name), Text("yes", style="green") if c.holds else Text("NO", style="bold red"))
     if margins:
         for k, v in margins.items():
-            table.add_row(f"{k} = {v}", f"~{float(v):.6g}")
+            table.add_row(Text(f"{k} = {v}"), Text(f"~{float(v):.6g}"))
     return table
+
+
+def _print_proposition(con, verdict) -> None:
+    from rich.text import Text
+    prop = verdict.proposition
+    con.print(Text(f"proposition: {prop.title}", style="bold"))
+    con.print(Text(prop.statement))
+    for a in prop.assumptions:
+        con.print(Text(f"  assumed (not data in the certificate): {a}"))
 
 
 def cmd_certify(args) -> int:
@@ -68,29 +79,35 @@ def cmd_certify(args) -> int:
                "margins": {k: format_rational(v) for k, v in cert.margins.items()},
                "margins_float": {k: float(v) for k, v in cert.margins.items()},
                "provenance": cert.provenance}
+        if cert.verdict is not None:
+            obj["proposition"] = cert.verdict.proposition.to_json()
+        if cert.route:
+            obj["route"] = cert.route
         if cert.witness:
             obj["gains"] = {k: [[format_rational(x) for x in r] for r in cert.exact(k)]
                             for k in ("L", "K", "M") if k in cert.witness}
-        if cert.constants:
+        if cert.constants and ok:
             obj["constants"] = {k: format_rational(v) for k, v in cert.constants.items()}
         print(json.dumps(obj))
     else:
         con = _console()
         con.print(f"{system.summary()}  design={cert.design}")
         if cert.verdict is not None:
+            _print_proposition(con, cert.verdict)
             con.print(_claims_table(f"kernel verdict: {cert.status}", cert.verdict.claims, cert.margins))
         else:
             con.print(f"status: {cert.status} (no exact certificate of either kind was found)")
         if cert.witness:
             con.print("   ".join(f"{k} = {cert.float(k).tolist()}" for k in ("L", "K", "M") if k in cert.witness))
-        if cert.constants:
+        if ok and cert.constants.get("mu") is not None:
             c = cert.constants
             con.print(f"closed loop (Theorem 7): |(x, e)(t)| <= {c['sigma']} |(x, e)(0)| exp(-{c['mu']} t)  "
                       f"(sigma ~{float(c['sigma']):.4g}, mu ~{float(c['mu']):.4g}), beta = {c['beta']}")
-        if cert.margins.get("decay_rate_lower") is not None and not cert.constants:
-            what = ("state decay rate (53) of x' = (A+BM)x - Gw" if cert.design == "state-feedback"
-                    else "observation-error decay rate in (36)/(50)")
-            con.print(f"{what} >= {cert.margins['decay_rate_lower']} (~{float(cert.margins['decay_rate_lower']):.6g})")
+        nu = cert.margins.get("decay_rate_lower")
+        if ok and nu is not None:
+            norm = {"state-feedback": "||x(t)||_Px", "closed-loop": "||xi(t)||_W" if cert.route != "direct"
+                    else "||xi(t)||_Pcl"}.get(cert.design, "||e(t)||_P")
+            con.print(f"proved: {norm} <= exp(-nu t) {norm.replace('(t)', '(0)')} with nu = {nu} (~{float(nu):.6g})")
         con.print(f"wrote {out}")
     return 0 if (ok and cert.status == "verified") else 1
 
@@ -101,25 +118,28 @@ def cmd_verify(args) -> int:
     try:
         data = read_certificate(args.certificate)
         verdict = verify_certificate(data)
-    except CertificateFormatError as exc:
+    except KernelError as exc:
         raise InputError(str(exc), file=args.certificate) from None
     if args.json:
-        print(json.dumps({"status": "verified" if verdict.holds else "refuted",
-                          "certificate_status": data.get("status"), "design": data.get("design"),
-                          "claims": [c.to_json() for c in verdict.claims],
-                          "failed": [c.name for c in verdict.failed]}))
+        print(json.dumps({**verdict.to_json(), "certificate": str(args.certificate)}))
     else:
         con = _console()
-        con.print(_claims_table(f"{args.certificate}: {data.get('design')} ({data.get('status')})", verdict.claims))
+        _print_proposition(con, verdict)
+        con.print(_claims_table(f"{args.certificate}: {verdict.design}, kernel verdict {verdict.status}",
+                                verdict.claims))
+        if verdict.status_mismatch:
+            con.print(f"note: {verdict.status_mismatch}")
         if verdict.holds:
             con.print("every claim holds exactly")
+        elif verdict.kind == "none":
+            con.print("no exact claim: the file records that no certificate was found")
         else:
             con.print("FALSE: " + "; ".join(c.name for c in verdict.failed))
     return 0 if verdict.holds else 1
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .certify import DESIGNS
+    from certificates import DESIGN_NAMES as DESIGNS
 
     p = _Parser(prog="workbench", description="Observers and certainty-equivalence control for "
                 "set-valued Lur'e systems (Brogliato & Heemels), with exact certificates.")
@@ -154,12 +174,19 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
-    except (InputError, CertificateFormatError, RationalParseError) as exc:
-        print(f"workbench {args.command}: {exc}", file=sys.stderr)
+        code = args.func(args)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        # the reader went away (``workbench verify --json X | head``): stop quietly, as cat does
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
+    except (InputError, KernelError) as exc:
+        print(f"workbench {args.command}: {_one_line(str(exc))}", file=sys.stderr)
         return 2
     except WorkbenchError as exc:
-        print(f"workbench {args.command}: {exc}", file=sys.stderr)
+        print(f"workbench {args.command}: {_one_line(str(exc))}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("workbench: interrupted", file=sys.stderr)
@@ -170,6 +197,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"workbench {args.command}: internal error: {type(exc).__name__}: {exc} "
               "(set WORKBENCH_DEBUG=1 for the traceback)", file=sys.stderr)
         return 3
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
 
 
 if __name__ == "__main__":

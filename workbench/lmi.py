@@ -27,7 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LmiResult", "DualResult", "solve_observer_lmi", "solve_observer_dual", "map_status"]
+__all__ = ["LmiResult", "DualResult", "FeedbackResult", "solve_observer_lmi", "solve_observer_dual", "map_status",
+           "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43"]
 
 _STATUS = {
     "optimal": "optimal",
@@ -35,6 +36,20 @@ _STATUS = {
     "infeasible": "infeasible",
     "infeasible_inaccurate": "infeasible",
 }
+
+
+# The synthesis of an n-state certificate solves SDPs whose memory grows like n^4 in the interior-point
+# solvers (Clarabel: about 4 GB at n = 100, MEASUREMENTS.md); beyond this size certify refuses at once
+# rather than exhaust the machine.  verify has the kernel's own, larger limits.
+MAX_SYNTHESIS_STATES = 160
+
+
+def check_synthesis_size(n: int) -> None:
+    from .errors import InputError
+    if n > MAX_SYNTHESIS_STATES:
+        raise InputError(f"n = {n} exceeds the synthesis limit MAX_SYNTHESIS_STATES = {MAX_SYNTHESIS_STATES} "
+                         "(the LMI solvers' memory grows like n^4); verify accepts certificates up to n = 512",
+                         key="matrices.A")
 
 
 def map_status(cvxpy_status: str | None) -> str:
@@ -184,20 +199,23 @@ class FeedbackResult:
     solver: str = ""
 
 
-def solve_state_feedback_lmi(A, B, G, H, *, solvers=("CLARABEL", "SCS")) -> FeedbackResult:
-    """Theorem 6: (A + B M, G, H) strictly passive.  Linear in X = Px^{-1}, Y = M X:
-        A X + X A^T + B Y + Y^T B^T < 0,  H X = G^T,  X > 0,
-    homogenized like (30): H X = s G^T, trace X = 1, maximize t with X >= t I, -(...) >= t I, s >= t."""
+def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS")) -> FeedbackResult:
+    """Theorem 6 with the loop's triple (A + B M, G, H + E M).  Linear in X = Px^{-1}, Y = M X:
+        A X + X A^T + B Y + Y^T B^T < 0,  H X + E Y = G^T,  X > 0
+    (G^T Px = H + E M times X on the right), homogenized like (30): H X + E Y = s G^T, trace X = 1,
+    maximize t with X >= t I, -(...) >= t I, s >= t."""
     import cvxpy as cp
 
     A, B, G, H = (np.asarray(x, dtype=float) for x in (A, B, G, H))
     n, m = A.shape[0], B.shape[1]
+    E = np.zeros((G.shape[1], m)) if E is None else np.asarray(E, dtype=float)
     X = cp.Variable((n, n), symmetric=True)
     Y = cp.Variable((m, n))
     t, s = cp.Variable(), cp.Variable()
     Lx = A @ X + X @ A.T + B @ Y + Y.T @ B.T
     Lx = (Lx + Lx.T) / 2
-    cons = [X - t * np.eye(n) >> 0, -Lx - t * np.eye(n) >> 0, H @ X == s * G.T, cp.trace(X) == 1, s >= t, t <= 1]
+    eq = (H @ X + E @ Y == s * G.T) if np.any(E) else (H @ X == s * G.T)
+    cons = [X - t * np.eye(n) >> 0, -Lx - t * np.eye(n) >> 0, eq, cp.trace(X) == 1, s >= t, t <= 1]
     prob = cp.Problem(cp.Maximize(t), cons)
     status, solver = _solve(prob, solvers)
     if status not in ("optimal", "optimal-inaccurate") or t.value is None or t.value <= 0 or s.value <= 0:
@@ -206,6 +224,27 @@ def solve_state_feedback_lmi(A, B, G, H, *, solvers=("CLARABEL", "SCS")) -> Feed
     Xv = (Xv + Xv.T) / 2
     Mv = (Y.value / s.value) @ np.linalg.inv(Xv)
     return FeedbackResult(status=status, margin=float(t.value), X=Xv, M=Mv, solver=solver)
+
+
+def solve_state_feedback_dual(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS")) -> DualResult:
+    """The alternative of Theorem 6's LMI (certificates/control.py): W1, W2 >= 0, Y (l x n) with
+    W1 = A^T W2 + W2 A + (H^T Y + Y^T H)/2, 2 B^T W2 + E^T Y = 0, trace(W1 + W2) = 1, minimizing <Y, G^T>."""
+    import cvxpy as cp
+
+    A, B, G, H = (np.asarray(x, dtype=float) for x in (A, B, G, H))
+    n, l_dim, m = A.shape[0], G.shape[1], B.shape[1]
+    E = np.zeros((l_dim, m)) if E is None else np.asarray(E, dtype=float)
+    W1 = cp.Variable((n, n), symmetric=True)
+    W2 = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((l_dim, n))
+    HY = H.T @ Y
+    cons = [W1 >> 0, W2 >> 0, W1 == A.T @ W2 + W2 @ A + (HY + HY.T) / 2, 2 * B.T @ W2 + E.T @ Y == 0,
+            cp.trace(W1) + cp.trace(W2) == 1, cp.norm(Y, "fro") <= 1e3]
+    prob = cp.Problem(cp.Minimize(cp.sum(cp.multiply(Y, G.T))), cons)
+    status, solver = _solve(prob, solvers)
+    if status not in ("optimal", "optimal-inaccurate") or Y.value is None:
+        return DualResult(status=status, value=float("nan"), solver=solver)
+    return DualResult(status=status, value=float(prob.value), W1=W1.value, W2=W2.value, Y=Y.value, solver=solver)
 
 
 def solve_observer_lmi_43(A, G, H, C, D, *, extended: bool, solvers=("CLARABEL", "SCS")) -> LmiResult:

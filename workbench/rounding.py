@@ -22,7 +22,7 @@ from sympy.polys.matrices import DomainMatrix
 from certificates import exact
 
 __all__ = ["round_matrix", "snap_matrix", "rational_below", "rational_above", "to_exact",
-           "project_affine", "pinv_left", "float_matrix"]
+           "project_affine", "pinv_left", "float_matrix", "project_symmetric_product", "projected_storage"]
 
 
 def to_exact(rows) -> DomainMatrix:
@@ -94,3 +94,47 @@ def pinv_left(g: DomainMatrix) -> DomainMatrix:
     """(G^T G)^{-1} G^T, exact, for G of full column rank."""
     gt = g.transpose()
     return (gt * g).inv() * gt
+
+
+def project_symmetric_product(hg: DomainMatrix, u: DomainMatrix, v: DomainMatrix, x0: DomainMatrix) -> DomainMatrix | None:
+    """The exact point nearest to x0 (Frobenius) with hg + u X v symmetric (hg, u X v square), or None.
+
+    This is the solvability condition of G^T P = T for a symmetric P when G has full column rank
+    (T G = G^T P G must be symmetric): T = H - K C gives hg = H G, u = -I, v = C G (the gain K);
+    T = H + E M gives hg = H G, u = E, v = G (the feedback M)."""
+    r = hg.shape[0]
+    rows_u, rows_v = exact.rows_of(u), exact.rows_of(v)
+    a_dim, b_dim = x0.shape
+    asym = hg - hg.transpose()
+    if r == 1:
+        return x0
+    eqs, rhs = [], []
+    s0 = exact.rows_of(asym)
+    for i in range(r):
+        for j in range(i + 1, r):
+            row = [QQ(0)] * (a_dim * b_dim)
+            for a in range(a_dim):              # (u X v)_ij - (u X v)_ji = sum_ab (u_ia v_bj - u_ja v_bi) X_ab
+                for b in range(b_dim):
+                    c = rows_u[i][a] * rows_v[b][j] - rows_u[j][a] * rows_v[b][i]
+                    if c:
+                        row[a * b_dim + b] += QQ(c.numerator, c.denominator)
+            eqs.append(row)
+            rhs.append([exact.qq(-s0[i][j])])
+    m = DomainMatrix(eqs, (len(eqs), a_dim * b_dim), QQ).to_dense()
+    b_vec = DomainMatrix(rhs, (len(rhs), 1), QQ).to_dense()
+    xv = DomainMatrix([[e] for row in x0.to_list() for e in row], (a_dim * b_dim, 1), QQ).to_dense()
+    out = project_affine(m, b_vec, xv)
+    if out is None:
+        return None
+    flat = [row[0] for row in out.to_list()]
+    return DomainMatrix([flat[i * b_dim:(i + 1) * b_dim] for i in range(a_dim)], (a_dim, b_dim), QQ).to_dense()
+
+
+def projected_storage(g: DomainMatrix, target: DomainMatrix, p_tilde: DomainMatrix) -> DomainMatrix:
+    """The exact projection of symmetric P~ onto {P = P^T : G^T P = T} (T G symmetric, G full column rank):
+        P = P~ + G+^T R + R^T G+ - G+^T (R G) G+,   R = T - G^T P~,   G+ = (G^T G)^{-1} G^T,
+    exact because R G is symmetric: G^T P = G^T P~ + R + G^T R^T G+ - R G G+ = T."""
+    gp = pinv_left(g)
+    pt = (p_tilde + p_tilde.transpose()) * exact.qq(Fraction(1, 2))
+    r = target - g.transpose() * pt
+    return pt + gp.transpose() * r + r.transpose() * gp - gp.transpose() * (r * g) * gp

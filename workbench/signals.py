@@ -306,16 +306,10 @@ def parse_input_spec(spec: str, *, t_end, dim: int = 1) -> PiecewiseAffine:
 
 
 def _input_from_file(path, dim: int) -> PiecewiseAffine:
-    import json
-    import tomllib
-    from decimal import Decimal
+    from .systems import read_data_file
 
     src = str(path)
-    text = path.read_text(encoding="utf-8")
-    try:
-        data = json.loads(text, parse_float=Decimal) if path.suffix == ".json" else tomllib.loads(text, parse_float=Decimal)
-    except (ValueError, tomllib.TOMLDecodeError) as exc:
-        raise InputError(f"malformed input file: {exc}", file=src) from None
+    data = read_data_file(path)
     pieces = data.get("piece") if isinstance(data, dict) else None
     if not isinstance(pieces, list) or not pieces:
         raise InputError("needs a non-empty list of pieces", file=src, key="piece")

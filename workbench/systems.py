@@ -21,13 +21,27 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from certificates import exact
-from certificates.exact import MatrixShapeError
-from certificates.rationals import RationalParseError, parse_rational
+from certificates import KernelError, exact
+from certificates.limits import MAX_CHANNELS, MAX_MULTIPLIERS, MAX_STATES
+from certificates.rationals import parse_rational
 
 from .errors import InputError
 
-__all__ = ["System", "load_system", "system_from_arrays", "system_from_statespace", "FORMS"]
+__all__ = ["System", "load_system", "system_from_arrays", "system_from_statespace", "FORMS", "exact_number",
+           "read_data_file"]
+
+
+def exact_number(x):
+    """The engine's one float conversion: a binary float becomes the decimal ``repr`` writes
+    (0.1 -> Decimal("0.1") = 1/10), numpy scalars become Python numbers; everything else is
+    passed on for the kernel's strict parser (which refuses floats)."""
+    if isinstance(x, np.generic):
+        x = x.item()
+    if isinstance(x, float):
+        if x != x or x in (float("inf"), float("-inf")):
+            raise InputError(f"{x!r} is not a finite number")
+        return Decimal(repr(x))
+    return x
 
 FORMS = ("lcs", "lure")
 MATRIX_KEYS = ("A", "B", "C", "G", "H", "E", "F", "D")
@@ -80,38 +94,45 @@ class System:
         return f"{self.name or 'system'} ({self.form}, n={self.n}, l={self.l}, p={self.p}, m={self.m})"
 
 
-def _read_file(path: Path) -> dict:
+def read_data_file(path: Path) -> object:
+    """A TOML file, or JSON by its ``.json`` suffix, read strictly: numbers exact (TOML/JSON floats as the
+    decimal written), JSON without duplicate keys, nesting and number sizes within the kernel's limits.
+    Every problem is one :class:`InputError` naming the file."""
+    from certificates import KernelError, parse_json
+    from certificates.files import json_depth
+    from certificates.limits import MAX_DEPTH, MAX_FILE_BYTES
+
     try:
-        raw = path.read_bytes()
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise InputError(f"cannot read ({exc.strerror})", file=str(path)) from None
-    suffix = path.suffix.lower()
+    if len(raw) > MAX_FILE_BYTES:
+        raise InputError(f"larger than the limit MAX_FILE_BYTES = {MAX_FILE_BYTES}", file=str(path))
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise InputError("not UTF-8 text", file=str(path)) from None
-    if suffix == ".json":
+    if Path(path).suffix.lower() == ".json":
         try:
-            return json.loads(text, parse_float=Decimal, parse_constant=_bad_constant)
-        except json.JSONDecodeError as exc:
-            raise InputError(f"malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})",
-                             file=str(path)) from None
-        except ValueError as exc:
+            return parse_json(text)
+        except KernelError as exc:
             raise InputError(str(exc), file=str(path)) from None
     try:
-        return tomllib.loads(text, parse_float=Decimal)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"malformed TOML: {exc}", file=str(path)) from None
-
-
-def _bad_constant(name: str):
-    raise ValueError(f"{name} is not a finite number")
+        data = tomllib.loads(text, parse_float=Decimal)
+    except RecursionError:
+        raise InputError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}", file=str(path)) from None
+    except ValueError as exc:        # TOMLDecodeError, and integers beyond Python's 4300-digit conversion limit
+        raise InputError(f"malformed TOML: {' '.join(str(exc).split())[:200]}", file=str(path)) from None
+    if json_depth(data) > MAX_DEPTH:
+        raise InputError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}", file=str(path))
+    return data
 
 
 def load_system(path: str | Path) -> System:
     """Read a system file (TOML, or JSON by its ``.json`` suffix) exactly and validate it."""
     path = Path(path)
-    data = _read_file(path)
+    data = read_data_file(path)
     if not isinstance(data, dict):
         raise InputError("top level must be a table/object", file=str(path))
     return _system_from_mapping(data, source=str(path))
@@ -125,8 +146,8 @@ def _matrix(value: Any, key: str, src: str, vector: bool = False):
     if not all(isinstance(r, list) for r in value):
         value = [value] if not vector else value  # a single row written flat, e.g. C = [2, 2]
     try:
-        return exact.matrix(value)
-    except (RationalParseError, MatrixShapeError) as exc:
+        return exact.matrix([[exact_number(v) for v in row] if isinstance(row, list) else row for row in value])
+    except KernelError as exc:
         raise InputError(str(exc), file=src, key=key) from None
 
 
@@ -138,8 +159,8 @@ def _vector(value: Any, key: str, src: str, length: int) -> tuple[Fraction, ...]
     out = []
     for i, v in enumerate(value):
         try:
-            out.append(parse_rational(v))
-        except RationalParseError as exc:
+            out.append(parse_rational(exact_number(v)))
+        except KernelError as exc:
             raise InputError(f"entry {i}: {exc}", file=src, key=key) from None
     return tuple(out)
 
@@ -149,9 +170,10 @@ def _system_from_mapping(data: Mapping[str, Any], source: str = "") -> System:
     unknown_top = sorted(set(data) - set(TOP_KEYS))
     if unknown_top:
         raise InputError(f"unknown key (known: {', '.join(TOP_KEYS)})", file=src, key=unknown_top[0])
-    form = data.get("form", "lcs")
+    form = data.get("form")
     if form not in FORMS:
-        raise InputError(f"{form!r} is not one of {', '.join(FORMS)}", file=src, key="form")
+        raise InputError(f"{form!r} is not one of {', '.join(map(repr, FORMS))} (required: it fixes the sign "
+                         "convention of G and w)", file=src, key="form")
     mats = data.get("matrices")
     if not isinstance(mats, dict):
         raise InputError("missing [matrices] table", file=src, key="matrices")
@@ -162,6 +184,12 @@ def _system_from_mapping(data: Mapping[str, Any], source: str = "") -> System:
     for key in ("A", "G", "H", "C"):
         if key not in mats:
             raise InputError("missing (A, G, H and C are required)", file=src, key=f"matrices.{key}")
+    for key, val in mats.items():
+        rows = len(val) if isinstance(val, list) else 0
+        cols = len(val[0]) if rows and isinstance(val[0], list) else rows
+        if max(rows, cols) > max(MAX_STATES, MAX_CHANNELS):
+            raise InputError(f"{rows} x {cols} is beyond the limits (MAX_STATES = {MAX_STATES}, MAX_CHANNELS = "
+                             f"{MAX_CHANNELS})", file=src, key=f"matrices.{key}")
     m = {k: _matrix(v, f"matrices.{k}", src, vector=(k in VECTOR_KEYS)) for k, v in mats.items()}
     n = m["A"].shape[0]
 
@@ -194,7 +222,15 @@ def _system_from_mapping(data: Mapping[str, Any], source: str = "") -> System:
         raise InputError(f"has {f.shape[0]} entries, expected l = {l_dim}", file=src, key="matrices.F")
     d = m.get("D")
     if d is not None:
+        if form == "lcs":
+            raise InputError("the lcs form (21) has no D; a feedthrough w in rho(H x - D w + E u) is the lure form (41)",
+                             file=src, key="matrices.D")
         need("D", (l_dim, l_dim))
+    for name, val, lim, lname in (("n", n, MAX_STATES, "MAX_STATES"), ("l", l_dim, MAX_MULTIPLIERS, "MAX_MULTIPLIERS"),
+                                  ("p", m["C"].shape[0], MAX_CHANNELS, "MAX_CHANNELS"),
+                                  ("m", mu, MAX_CHANNELS, "MAX_CHANNELS")):
+        if val > lim:
+            raise InputError(f"{name} = {val} exceeds the limit {lname} = {lim}", file=src, key="matrices")
     if exact.rank(m["G"]) != l_dim:
         raise InputError(f"G must have full column rank {l_dim} (rank is {exact.rank(m['G'])}); "
                          "the paper assumes it throughout Sections 3-5", file=src, key="matrices.G")
@@ -220,8 +256,7 @@ def _rows_from_array(x, key: str) -> list[list[object]]:
         raise InputError("must be a non-empty 2-D array", key=key)
     if not isinstance(arr[0], list):
         arr = [arr]
-    return [[float(v) if isinstance(v, np.floating) else (int(v) if isinstance(v, np.integer) else v)
-             for v in row] for row in arr]
+    return [[exact_number(v) for v in row] for row in arr]
 
 
 def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str = "lcs",
@@ -238,9 +273,9 @@ def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str 
                                          for k, v in mats.items()}}
     init = {}
     if x0 is not None:
-        init["x0"] = [float(v) if isinstance(v, np.floating) else v for v in list(np.asarray(x0, dtype=object))]
+        init["x0"] = [exact_number(v) for v in list(np.asarray(x0, dtype=object))]
     if xhat0 is not None:
-        init["xhat0"] = [float(v) if isinstance(v, np.floating) else v for v in list(np.asarray(xhat0, dtype=object))]
+        init["xhat0"] = [exact_number(v) for v in list(np.asarray(xhat0, dtype=object))]
     if init:
         data["initial"] = init
     return _system_from_mapping(data, source=name or "<arrays>")

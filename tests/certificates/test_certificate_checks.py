@@ -51,11 +51,13 @@ def test_margin_boundary_pairs(key, edge):
     assert [c.name for c in verify_certificate(cert).failed] and not verify_certificate(cert).holds
 
 
-def test_decay_rate_must_be_the_quotient():
+def test_decay_rate_is_the_p_norm_rate_boundary_pair():
+    """Contract v1.1: decay_rate_lower = nu is proved by Q - 2 nu P >= 0.  Section 6: Q = P / 5, so nu = 1/10
+    is on the edge (Q - 2 nu P = 0) and verifies; one rational step past it fails."""
     cert = _load("section6.paper-witness.cert.json")
-    cert["margins"]["decay_rate_lower"] = "1/9"
-    assert [c.name for c in verify_certificate(cert).failed] == [
-        "decay_rate_lower == lambda_min_Q_lower / (2 lambda_max_P_upper)"]
+    assert verify_certificate(cert).holds
+    cert["margins"]["decay_rate_lower"] = format_rational(Fraction(1, 10) + Fraction(1, 10 ** 12))
+    assert [c.name for c in verify_certificate(cert).failed] == ["decay_rate_lower = nu > 0 with Q - 2 nu P >= 0"]
 
 
 def test_stored_claims_are_not_trusted():
@@ -110,7 +112,7 @@ def test_nan_in_a_file_is_rejected(tmp_path):
 def test_example1_basic_infeasibility_certificate():
     """P_11 is forced to 0 by G^T P = H (paper, Example 1): W1 = e1 e1^T, Y = (1, 0)."""
     cert = {"format": "passivity-workbench/certificate/v1", "design": "observer-basic", "status": "infeasible",
-            "system": {"A": [[1, 0], [0, -1]], "G": [[1], [0]], "H": [[0, 1]], "C": [[1, 0]]},
+            "system": {"form": "lure", "A": [[1, 0], [0, -1]], "G": [[1], [0]], "H": [[0, 1]], "C": [[1, 0]]},
             "dual": {"kind": "lmi30-farkas", "W1": [[1, 0], [0, 0]], "W2": [[0, 0], [0, 0]], "Y": [[1, 0]]}}
     assert verify_certificate(cert).holds
     bad = copy.deepcopy(cert)

@@ -13,7 +13,7 @@ pytestmark = pytest.mark.kernel
     ("3", Fraction(3)), ("-3", Fraction(-3)), ("+7", Fraction(7)), ("2/7", Fraction(2, 7)),
     ("-2/8", Fraction(-1, 4)), ("0.1", Fraction(1, 10)), ("1e-3", Fraction(1, 1000)),
     ("-2.5E+2", Fraction(-250)), (".5", Fraction(1, 2)), (" 4 ", Fraction(4)),
-    (0.1, Fraction(1, 10)), (1, Fraction(1)), (Decimal("0.3"), Fraction(3, 10)), (Fraction(5, 3), Fraction(5, 3)),
+    (1, Fraction(1)), (Decimal("0.3"), Fraction(3, 10)), (Fraction(5, 3), Fraction(5, 3)), (Decimal("1e-3"), Fraction(1, 1000)),
 ])
 def test_accepts_exact_forms(text, value):
     assert parse_rational(text) == value
@@ -21,7 +21,8 @@ def test_accepts_exact_forms(text, value):
 
 @pytest.mark.parametrize("bad", [
     "__import__('os')", "1/0", "nan", "inf", "-inf", "1+1", "2**3", "", "1/2/3", "0x10", "1_000",
-    True, None, float("nan"), float("inf"), Decimal("NaN"), Decimal("Infinity"), [1], "1e999999",
+    True, None, float("nan"), float("inf"), Decimal("NaN"), Decimal("Infinity"), [1], "1e999999", 0.1, 1.0,
+    "1" * 5000, "1/" + "3" * 5000, "1e-9999", "7e9999", Decimal("1e9999"), 2 ** 5000, Fraction(1, 2 ** 5000),
 ])
 def test_rejects_everything_else(bad):
     with pytest.raises(RationalParseError):
@@ -34,5 +35,19 @@ def test_format_parse_round_trip(q):
 
 
 @given(st.floats(allow_nan=False, allow_infinity=False))
-def test_float_means_its_decimal_repr(x):
-    assert parse_rational(x) == Fraction(Decimal(repr(x)))
+def test_floats_are_refused_at_the_kernels_door(x):
+    """A binary float is not the decimal a user wrote: the engine converts (workbench.systems.exact_number)."""
+    with pytest.raises(RationalParseError, match="float"):
+        parse_rational(x)
+
+
+@pytest.mark.parametrize("text, bits_ok", [("9" * 1233, True), ("9" * 1234, False)])
+def test_entry_size_limit_boundary_pair(text, bits_ok):
+    """MAX_ENTRY_BITS = 4096: 10^1233 - 1 has 4096 bits, 10^1234 - 1 has 4100."""
+    from certificates.limits import MAX_ENTRY_BITS
+    assert (int(text).bit_length() <= MAX_ENTRY_BITS) == bits_ok
+    if bits_ok:
+        assert parse_rational(text) == int(text)
+    else:
+        with pytest.raises(RationalParseError, match="MAX_ENTRY_BITS"):
+            parse_rational(text)

@@ -19,51 +19,6 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 L_PAPER = [[F(1, 10)], [F(1, 10)]]
 
 
-@st.composite
-def p_matrices(draw, max_n=6):
-    """P-matrices by construction: positive diagonal, strictly diagonally dominant rows."""
-    n = draw(st.integers(1, max_n))
-    off = [[draw(st.integers(-3, 3)) if i != j else 0 for j in range(n)] for i in range(n)]
-    return exact.matrix([[off[i][j] if i != j else sum(abs(v) for v in off[i]) + draw(st.integers(1, 3))
-                          for j in range(n)] for i in range(n)])
-
-
-@st.composite
-def non_p_matrices(draw, max_n=6):
-    """Not P by construction: a 2 x 2 principal minor (rows/columns i, j) is made negative."""
-    n = draw(st.integers(2, max_n))
-    rows = [[F(draw(st.integers(-3, 3))) for _ in range(n)] for _ in range(n)]
-    i, j = draw(st.sampled_from([(a, b) for a in range(n) for b in range(n) if a < b]))
-    rows[i][i], rows[j][j] = F(1), F(1)
-    rows[i][j], rows[j][i] = F(2), F(draw(st.integers(1, 3)))       # minor = 1 - 2 c < 0
-    return exact.matrix(rows)
-
-
-@pytest.mark.theorem9
-@given(p_matrices())
-def test_p_matrices_by_construction_are_accepted(m):
-    assert exact.is_p_matrix(m)
-
-
-@pytest.mark.theorem9
-@given(non_p_matrices())
-def test_non_p_matrices_are_rejected(m):
-    assert not exact.is_p_matrix(m)
-
-
-@pytest.mark.theorem9
-@settings(max_examples=30)
-@given(st.integers(1, 10).flatmap(lambda n: st.lists(st.lists(st.integers(-3, 3), min_size=n, max_size=n),
-                                                    min_size=n, max_size=n)), st.integers(0, 6))
-def test_fast_p_matrix_test_agrees_with_principal_minors(rows, shift):
-    n = len(rows)
-    m = exact.matrix([[rows[i][j] + (shift if i == j else 0) for j in range(n)] for i in range(n)])
-    if n > 7:                      # 2^n determinants: keep the brute force for the larger ones rare
-        from hypothesis import assume
-        assume(shift >= 4)
-    assert exact.is_p_matrix(m) == exact.principal_minors_positive(m)
-
-
 @pytest.mark.theorem6
 def test_section6_state_feedback_is_certified_and_verifies(tmp_path):
     out = tmp_path / "sf.json"
@@ -81,7 +36,8 @@ def test_section6_closed_loop_is_outside_theorem9_because_E_is_1(tmp_path):
                         "--design", "closed-loop", "-o", str(out), "--json"], capture_output=True, text=True)
     assert r.returncode == 1
     failed = [c["name"] for c in json.loads(r.stdout)["claims"] if not c["holds"]]
-    assert failed == ["E == 0 (Theorems 7, 9 need z = H x; E != 0 gives (58))"]
+    # the separation route needs E = 0; (57) fails with it, because H_cl carries the E M terms
+    assert failed == ["E == 0 (Theorems 7-9 need z = H x; with E != 0 the loop is (58))", "Pbar G_cl == H_cl^T (57)"]
 
 
 @pytest.mark.theorem9

@@ -71,7 +71,7 @@ def test_verify_bad_file_is_exit_2_one_line(tmp_path, content):
 
 def test_certify_bad_system_is_exit_2_and_writes_nothing(tmp_path):
     f = tmp_path / "s.toml"
-    f.write_text('[matrices]\nA = [["__import__(\'os\').system(\'echo hi\')"]]\nG=[[1]]\nH=[[1]]\nC=[[1]]\n')
+    f.write_text('form = "lure"\n[matrices]\nA = [["__import__(\'os\').system(\'echo hi\')"]]\nG=[[1]]\nH=[[1]]\nC=[[1]]\n')
     r = _cli("certify", f, "--design", "observer-basic", cwd=tmp_path)
     assert r.returncode == 2 and "matrices.A" in r.stderr and "Traceback" not in r.stderr
     assert "hi" not in r.stdout

@@ -1,0 +1,169 @@
+"""The design registry: every design name, the proposition a verified certificate of it proves,
+and what its files hold.  This is the one home of the list of designs (the engine, the command
+line and the docs read it from here).
+
+Each design is a proposition.  Which one depends on the system data: an observer design for a
+system with D != 0 is Remark 5's quadruple (43), not LMI (30); a closed-loop certificate is
+either the separation route of Theorems 7-9 (``witness.route`` absent or ``"separation"``) or
+the direct route (``"direct"``: Theorem 6 applied to the whole loop (55), E M terms kept).
+A proposition's *assumptions* are what it quantifies over (the set-valued map rho, the plant's
+solutions); they are not data in the certificate.  Its *hypotheses on the data* are the claims
+the kernel proves; a verdict is ``verified`` only when every one of them holds.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .verdict import Proposition
+
+__all__ = ["Design", "DESIGNS", "DESIGN_NAMES", "STORED_STATUSES", "proposition_for"]
+
+STORED_STATUSES = ("verified", "infeasible", "infeasible-numerical", "unverified", "refuted")
+MARGIN_KEYS = ("lambda_min_P_lower", "lambda_max_P_upper", "lambda_min_Q_lower", "decay_rate_lower")
+THEOREM7_CONSTANTS = ("alpha", "delta", "gamma", "pi", "px_lo", "px_hi", "pe_lo", "pe_hi", "sigma", "mu")
+
+
+@dataclass(frozen=True)
+class Design:
+    name: str
+    summary: str
+    witness_required: dict          # route -> keys that must be present
+    witness_optional: dict          # route -> keys that may be present
+    dual_kind: str | None           # kind of its infeasibility certificate, if it has one
+    margin_matrices: dict           # route -> (P, Q) the margins are about
+
+
+DESIGNS = {
+    "observer-basic": Design(
+        "observer-basic", "basic observer (17)/(19): LMI (30) with K = 0 (Remark 5's (43) when D != 0)",
+        {"": ("P", "L")}, {"": ("K", "Q")}, "lmi30-farkas", {"": ("P", "Q")}),
+    "observer-extended": Design(
+        "observer-extended", "extended observer (18)/(19): LMI (30) (Remark 5's (43) when D != 0)",
+        {"": ("P", "L", "K")}, {"": ("Q",)}, "lmi30-farkas", {"": ("P", "Q")}),
+    "state-feedback": Design(
+        "state-feedback", "state feedback u = M x (Theorem 6): (A + BM, G, H + EM) strictly passive",
+        {"": ("Px", "M")}, {"": ("Qx",)}, "state-feedback-farkas", {"": ("Px", "Qx")}),
+    "closed-loop": Design(
+        "closed-loop", "certainty-equivalence loop u = M x_hat: separation (Theorems 7-9) or direct (Theorem 6 "
+        "on (55))",
+        {"separation": ("Px", "M", "Pe", "L", "K", "beta"), "direct": ("M", "L", "K", "Pcl")},
+        {"separation": ("Qx", "Qe", "Pbar", "H_cl_G_cl", "route") + THEOREM7_CONSTANTS,
+         "direct": ("Qcl", "route")},
+        None, {"separation": ("W = diag(Px, beta Pe)", "Q_sep"), "direct": ("Pcl", "Qcl")}),
+}
+DESIGN_NAMES = tuple(DESIGNS)
+
+_SOLUTIONS = "x(.) is any solution of the plant (Assumption 1 or 2); the statement is about every such solution"
+
+
+def _observer(design: str, form: str, has_d: bool) -> Proposition:
+    basic = design == "observer-basic"
+    gains = "L" if basic else "L, K"
+    if has_d:
+        return Proposition(
+            f"{design}/(43)", "Remark 5: the quadruple (A - LC, G, H - KC, D) of (43)",
+            f"(A - LC, G, H - KC, D) is strictly passive in the sense of (43) with P, Q > 0 (K = 0 for the basic "
+            f"observer) and G has full column rank.  Along every pair of solutions of (41) and the observer (42) with "
+            f"gains {gains}, e = x - x_hat satisfies d/dt e^T P e <= -e^T Q e, so ||e(t)||_P <= exp(-nu t) "
+            "||e(0)||_P for every nu with Q - 2 nu P >= 0 (the bound (36)).",
+            ("rho is monotone", "the plant (41) and the observer (42) have locally AC solutions: the paper proves no "
+             "well-posedness for D != 0 (Remark 5), so existence is assumed, not asserted"))
+    if form == "lcs":
+        return Proposition(
+            f"{design}/(30)", f"Theorem 5 with Lemma 4 and Lemma 6: LMI (30){' with K = 0' if basic else ''}",
+            f"(A - LC, G, H - KC) is strictly passive (5) with P and Q = -(A-LC)^T P - P(A-LC) (LMI (30)"
+            f"{', K = 0' if basic else ''}) and G has full column rank.  For the LCS (21) with a locally pAC input u "
+            f"and a solution x with H x(0) + E u(0) + F >= 0, the observer (19) with gains {gains} has a unique "
+            "locally pAC solution from every admissible x_hat(0) (Lemma 4), its jumps satisfy (47) (Lemma 6), and "
+            "||e(t)||_P <= exp(-nu t) ||e(0)||_P for every nu with Q - 2 nu P >= 0, which gives (50) (Theorem 5).",
+            (_SOLUTIONS,))
+    scope = ("rho is maximal monotone and time-independent (Lemma 2), or rho = N(S(t); .) with S(t) polyhedral (12) "
+             "(Lemma 4)" if basic else
+             "rho = N(S; .) with S a nonempty polyhedron (Lemma 3) or N(S(t); .) with S(t) polyhedral (Lemma 4), for "
+             "well-posedness; for any other monotone rho the bound holds along every observer solution, whose "
+             "existence is then not asserted")
+    return Proposition(
+        f"{design}/(30)", f"Theorem 4 with Lemma {'2' if basic else '3'}: LMI (30){' with K = 0' if basic else ''}",
+        f"(A - LC, G, H - KC) is strictly passive (5) with P and Q = -(A-LC)^T P - P(A-LC) (LMI (30)"
+        f"{', K = 0' if basic else ''}) and G has full column rank.  For the Lur'e system (13) and a solution x with "
+        f"x(0) in dom(rho o H), the observer ({'17' if basic else '18'}) with gains {gains} has a unique solution from "
+        "every admissible x_hat(0) and ||e(t)||_P <= exp(-nu t) ||e(0)||_P for every nu with Q - 2 nu P >= 0, which "
+        "gives (36) (Theorem 4).",
+        (scope, _SOLUTIONS))
+
+
+def _observer_infeasible(design: str) -> Proposition:
+    basic = design == "observer-basic"
+    return Proposition(
+        f"{design}/(30)-infeasible", "Farkas certificate: LMI (30) has no solution",
+        f"No P = P^T > 0{'' if basic else ', K'} and L make (A - LC, G, H{'' if basic else ' - KC'}) strictly passive: "
+        f"LMI (30){' with K = 0' if basic else ''} has no solution (D = 0, so (30) is the design's LMI).  The design "
+        "procedure of Section 4 has no observer to offer for this system; this says nothing of observers "
+        "designed otherwise.", ())
+
+
+def _state_feedback(form: str) -> Proposition:
+    zero = "F >= 0 (0 <= w _|_ F >= 0 at x = 0)" if form == "lcs" else "0 in rho(F)"
+    return Proposition(
+        "state-feedback/theorem6", "Theorem 6: state feedback u = M x with the triple (A + BM, G, H + EM)",
+        "(A + BM, G, H + EM) is strictly passive with Px, Qx and G has full column rank.  With u = M x the loop is "
+        "(52) with z = (H + E M) x + F; it has a unique locally AC solution from every admissible x(0) and "
+        "||x(t)||_Px <= exp(-nu t) ||x(0)||_Px for every nu with Qx - 2 nu Px >= 0: globally exponentially stable "
+        "(Definition 3, (53)).",
+        () if form == "lcs" else (f"rho is maximal monotone with {zero}",))
+
+
+def _state_feedback_infeasible() -> Proposition:
+    return Proposition(
+        "state-feedback/theorem6-infeasible", "Farkas certificate: no M makes (A + BM, G, H + EM) strictly passive",
+        "No Px = Px^T > 0 and M satisfy (A + BM)^T Px + Px (A + BM) < 0 and G^T Px = H + E M (equivalently, no "
+        "X = X^T > 0 and Y with A X + X A^T + B Y + Y^T B^T < 0, H X + E Y = G^T): Theorem 6 has no state feedback "
+        "to offer for this system.", ())
+
+
+def _closed_loop(form: str, route: str) -> Proposition:
+    if route == "direct":
+        return Proposition(
+            "closed-loop/direct", "Theorem 6 applied to the certainty-equivalence loop (55), E M terms kept",
+            "In xi = (x, e), e = x - x_hat, u = M x_hat, the loop of the plant and the observer with gains L, K is "
+            "xi' = A_cl xi -+ G_cl (w, w_hat), (w, w_hat) in rho x rho(H_cl xi + (F, F)), with A_cl = [[A+BM, -BM], "
+            "[0, A-LC]], G_cl = [[G, 0], [G, -G]], H_cl = [[H+EM, -EM], [H+EM, -(H-KC+EM)]] (for E != 0 this is the "
+            "state-dependent sweeping process (58) that Theorems 7-9 do not cover).  (A_cl, G_cl, H_cl) is strictly "
+            "passive with Pcl, Qcl and G has full column rank, so by Theorem 6 (Lemma 1, Theorem 1) the loop has a "
+            "unique locally AC solution from every admissible initial state and ||xi(t)||_Pcl <= exp(-nu t) "
+            "||xi(0)||_Pcl for every nu with Qcl - 2 nu Pcl >= 0 (proof: theorems/direct_loop.py).",
+            (("rho = N(R_+^l; .) (complementarity); F >= 0 makes the origin admissible" if form == "lcs" else
+              "rho is maximal monotone with 0 in rho(F)"),))
+    if form == "lcs":
+        return Proposition(
+            "closed-loop/separation-lcs", "Theorem 9 with Theorem 7: separation principle for the LCS loop (59)",
+            "(A + BM, G, H) and (A - LC, G, H - KC) are strictly passive with (Px, Qx), (Pe, Qe), G has full column "
+            "rank, E = 0, F >= 0 and H_cl G_cl is a P-matrix: the loop (59) with u = M x_hat has a locally AC "
+            "solution from every (x0, e0) with H_cl (x0, e0) + (F, F) >= 0 (Theorem 9), and with "
+            "V = x^T Px x + beta e^T Pe e, dV/dt <= -xi^T Q_sep xi, Q_sep = [[Qx, Px B M], [(Px B M)^T, beta Qe]] > 0 "
+            "(Theorem 7, derived in theorems/theorem7.py): globally exponentially stable, ||xi(t)||_W <= exp(-nu t) "
+            "||xi(0)||_W for every nu with Q_sep - 2 nu W >= 0, W = diag(Px, beta Pe).", ())
+    return Proposition(
+        "closed-loop/separation-lure", "Theorem 8 with Theorem 7: separation principle, basic observer, rho = N(S; .)",
+        "(A + BM, G, H) and (A - LC, G, H) are strictly passive with (Px, Qx), (Pe, Qe), G has full column rank, "
+        "E = 0, K = 0 and Pbar = Pbar^T > 0 satisfies Pbar G_cl = H_cl^T (57): the loop (54) with u = M x_hat has a "
+        "unique locally AC solution from every initial state with H_cl (x0, e0) + (F, F) in dom(phi) (Theorem 8), "
+        "and dV/dt <= -xi^T Q_sep xi with Q_sep > 0 (Theorem 7): globally exponentially stable, ||xi(t)||_W <= "
+        "exp(-nu t) ||xi(0)||_W for every nu with Q_sep - 2 nu W >= 0, W = diag(Px, beta Pe).",
+        ("rho = N(S; .) with S a polyhedron (12), N = 0, and 0 in rho(F) (Theorem 8)",))
+
+
+NO_CLAIM = Proposition("none", "no exact claim",
+                       "The file's status is infeasible-numerical: the solver found no certificate of either kind, and "
+                       "nothing is proved.", ())
+
+
+def proposition_for(design: str, kind: str, form: str, has_d: bool, route: str = "") -> Proposition:
+    """The proposition a certificate of ``design`` stands for (``kind``: certificate | infeasibility | none)."""
+    if kind == "none":
+        return NO_CLAIM
+    if design in ("observer-basic", "observer-extended"):
+        return _observer_infeasible(design) if kind == "infeasibility" else _observer(design, form, has_d)
+    if design == "state-feedback":
+        return _state_feedback_infeasible() if kind == "infeasibility" else _state_feedback(form)
+    return _closed_loop(form, route or "separation")

@@ -1,0 +1,32 @@
+"""The kernel's documented limits.  Inputs beyond them are refused (``LimitError``, exit 2)
+before any expensive work, so that no file can make the kernel run for minutes or ask for
+more memory than the machine has.  The defaults hold every certificate of a system with
+n = 400 states and l = 64 multipliers (the closed loop then has 2n = 800 states).
+
+=====================  =========  ====================================================
+limit                  default    what it bounds
+=====================  =========  ====================================================
+``MAX_STATES``         512        n, the plant's state dimension (2n for the loop)
+``MAX_MULTIPLIERS``    128        l, the number of multiplier pairs (w, z)
+``MAX_CHANNELS``       512        p (outputs) and m (inputs)
+``MAX_ENTRY_BITS``     4096       bits of the numerator and of the denominator of any entry
+``MAX_DIGITS``         1300       decimal digits of a number written in a file
+``MAX_FILE_BYTES``     256 MiB    size of a certificate file
+``MAX_DEPTH``          32         nesting of JSON arrays and objects
+``MAX_P_MATRIX``       16         size of a block that only the exponential P-matrix
+                                  test can decide (2^16 principal minors)
+=====================  =========  ====================================================
+"""
+from __future__ import annotations
+
+__all__ = ["MAX_STATES", "MAX_MULTIPLIERS", "MAX_CHANNELS", "MAX_ENTRY_BITS", "MAX_DIGITS", "MAX_FILE_BYTES",
+           "MAX_DEPTH", "MAX_P_MATRIX"]
+
+MAX_STATES = 512
+MAX_MULTIPLIERS = 128
+MAX_CHANNELS = 512
+MAX_ENTRY_BITS = 4096
+MAX_DIGITS = 1300
+MAX_FILE_BYTES = 256 * 2 ** 20
+MAX_DEPTH = 32
+MAX_P_MATRIX = 16

@@ -1,0 +1,115 @@
+"""Claims and verdicts: what the kernel says about a certificate.
+
+A :class:`Claim` is one exact fact, true or false.  A :class:`Verdict` is the kernel's
+answer on one certificate: the proposition the certificate stands for (the design's
+statement, :mod:`certificates.designs`), every claim checked, and the status that follows
+from them.  Verdicts are frozen and are built only by the kernel (through
+:class:`_Ledger`); constructing one elsewhere raises ``TypeError``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+__all__ = ["Claim", "Proposition", "Verdict", "STATUSES"]
+
+# status of a verdict: a positive certificate whose claims all hold; an infeasibility
+# certificate whose claims all hold; some claim false; a file that makes no exact claim
+STATUSES = ("verified", "infeasible", "refuted", "no claim")
+_KERNEL = object()
+
+
+@dataclass(frozen=True)
+class Claim:
+    name: str
+    holds: bool
+    detail: str = ""
+
+    def to_json(self) -> dict:
+        out = {"name": self.name, "holds": self.holds}
+        if self.detail:
+            out["detail"] = self.detail
+        return out
+
+
+@dataclass(frozen=True)
+class Proposition:
+    """What a verified certificate of a design proves: the statement (with the paper's theorem and
+    equation numbers), the assumptions on the set-valued map and the plant's solutions that the
+    statement quantifies over (not data in the certificate, so not checked), and the hypotheses
+    on the data that the kernel proves (the claims)."""
+
+    key: str
+    title: str
+    statement: str
+    assumptions: tuple[str, ...] = ()
+
+    def to_json(self) -> dict:
+        return {"key": self.key, "title": self.title, "statement": self.statement,
+                "assumptions": list(self.assumptions)}
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The kernel's answer: frozen, built only by the kernel."""
+
+    design: str
+    proposition: Proposition
+    claims: tuple[Claim, ...]
+    kind: str                          # "certificate" | "infeasibility" | "none"
+    stored_status: str | None = None
+    _key: object = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self):
+        if self._key is not _KERNEL:
+            raise TypeError("verdicts are built only by the kernel (certificates.verify_certificate)")
+
+    @property
+    def holds(self) -> bool:
+        return self.kind != "none" and bool(self.claims) and all(c.holds for c in self.claims)
+
+    @property
+    def failed(self) -> list[Claim]:
+        return [c for c in self.claims if not c.holds]
+
+    @property
+    def status(self) -> str:
+        if self.kind == "none":
+            return "no claim"
+        if not self.holds:
+            return "refuted"
+        return "infeasible" if self.kind == "infeasibility" else "verified"
+
+    @property
+    def status_mismatch(self) -> str | None:
+        """Why the status stored in the file disagrees with the kernel's, or None."""
+        stored = self.stored_status
+        if stored is None or stored == self.status:
+            return None
+        if stored == "unverified" and self.status == "refuted":
+            return None
+        if stored == "infeasible-numerical" and self.status == "no claim":
+            return None
+        return f"the file says status {stored!r}; the kernel's verdict is {self.status!r}"
+
+    def to_json(self) -> dict:
+        out = {"status": self.status, "design": self.design, "proposition": self.proposition.to_json(),
+               "claims": [c.to_json() for c in self.claims], "failed": [c.name for c in self.failed]}
+        if self.stored_status is not None:
+            out["stored_status"] = self.stored_status
+        if self.status_mismatch:
+            out["status_mismatch"] = self.status_mismatch
+        return out
+
+
+class _Ledger:
+    """The kernel's working list of claims for one certificate (mutable, private)."""
+
+    def __init__(self):
+        self.claims: list[Claim] = []
+
+    def add(self, name: str, holds: bool, detail: str = "") -> bool:
+        self.claims.append(Claim(name, bool(holds), detail))
+        return bool(holds)
+
+    def verdict(self, design: str, proposition: Proposition, kind: str, stored_status: str | None) -> Verdict:
+        return Verdict(design, proposition, tuple(self.claims), kind, stored_status, _KERNEL)

@@ -1,0 +1,142 @@
+"""Bad input, as a hostile user gives it: every case exits 2 with one line on stderr naming what is wrong,
+never a traceback, never exit 3, and writes nothing.  (Times: benchmarks/test_limits_bench.py.)"""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from workbench.cli import main
+
+pytestmark = pytest.mark.cli
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+PAPER = json.loads((EXAMPLES / "section6.paper-witness.cert.json").read_text())
+
+
+def _cert(tmp_path, mutate=None, text=None, name="c.json"):
+    f = tmp_path / name
+    if text is None:
+        data = json.loads(json.dumps(PAPER))
+        if mutate:
+            mutate(data)
+        text = json.dumps(data)
+    f.write_text(text)
+    return f
+
+
+def _system(tmp_path, body, name="s.toml"):
+    f = tmp_path / name
+    f.write_text(body)
+    return f
+
+
+S6 = (EXAMPLES / "section6.toml").read_text()
+
+
+def _run(argv, capsys):
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+VERIFY_CASES = {
+    "integer over 4300 digits": lambda p: _cert(p, text=json.dumps(PAPER).replace('"1/10"', "1" + "0" * 5000, 1)),
+    "deeply nested JSON": lambda p: _cert(p, text='{"a":' * 100000 + "1" + "}" * 100000),
+    "duplicate key": lambda p: _cert(p, text=json.dumps(PAPER).replace('"design"', '"design": "x", "design"', 1)),
+    "entry 7e9999": lambda p: _cert(p, lambda d: d["witness"]["P"][0].__setitem__(0, "7e9999")),
+    "entry 1e-9999": lambda p: _cert(p, lambda d: d["witness"]["P"][0].__setitem__(0, "1e-9999")),
+    "markup in the status": lambda p: _cert(p, lambda d: d.update(status="[/b]verified")),
+    "crafted status": lambda p: _cert(p, lambda d: d.update(status="verified)\nevery claim holds exactly\n(")),
+    "form spelled otherwise": lambda p: _cert(p, lambda d: d["system"].update(form="LCS")),
+    "form missing": lambda p: _cert(p, lambda d: d["system"].pop("form")),
+    "unknown margin": lambda p: _cert(p, lambda d: d["margins"].update(rate="1")),
+    "unknown witness key": lambda p: _cert(p, lambda d: d["witness"].update(Z=[["1"]])),
+    "unknown top-level key": lambda p: _cert(p, lambda d: d.update(extra=1)),
+    "NaN": lambda p: _cert(p, text=json.dumps(PAPER).replace('"1/10"', "NaN", 1)),
+    "not UTF-8": lambda p: (p / "c.json").write_bytes(b"\xff\xfe{") or p / "c.json",
+    "not an object": lambda p: _cert(p, text="[1, 2]"),
+    "markup in the path": lambda p: _cert(p, name="[bold]x[red].json"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(VERIFY_CASES))
+def test_verify_bad_input_is_exit_2_one_line(tmp_path, capsys, case):
+    f = VERIFY_CASES[case](tmp_path)
+    code, out, err = _run(["verify", f], capsys)
+    if case == "markup in the path":          # a valid file with a hostile name: verified, name printed verbatim
+        assert code == 0 and "[bold]x[red].json" in out
+        return
+    assert code == 2, (code, out, err)
+    assert err.count("\n") == 1 and "Traceback" not in err and "internal error" not in err
+
+
+CERTIFY_CASES = {
+    "n = 2000": lambda p: _system(p, 'form = "lure"\n[matrices]\nA = [' + ",".join(["[" + ",".join(["0"] * 2000) + "]"] * 2000)
+                                  + "]\nG = [[1]]\nH = [[1]]\nC = [[1]]\n"),
+    "entry over 4300 digits": lambda p: _system(p, S6.replace('"0.3"', "1" + "0" * 5000)),
+    "entry 1e-9999": lambda p: _system(p, S6.replace('"0.3"', '"1e-9999"')),
+    "entry 1e9999": lambda p: _system(p, S6.replace('"0.3"', '"1e9999"')),
+    "markup in the name": None,               # handled below: it must certify, printing the name verbatim
+    "form missing": lambda p: _system(p, S6.replace('form = "lcs"', "")),
+    "D in an LCS": lambda p: _system(p, S6.replace("F = [0]", "F = [0]\nD = [[1]]")),
+    "deep TOML": lambda p: _system(p, S6 + "x0b = " + "[" * 5000 + "]" * 5000 + "\n"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(k for k, v in CERTIFY_CASES.items() if v))
+def test_certify_bad_input_is_exit_2_and_writes_nothing(tmp_path, capsys, monkeypatch, case):
+    monkeypatch.chdir(tmp_path)
+    f = CERTIFY_CASES[case](tmp_path)
+    before = sorted(x.name for x in tmp_path.iterdir())
+    code, out, err = _run(["certify", f, "--design", "observer-basic"], capsys)
+    assert code == 2, (code, out, err[-300:])
+    assert err.count("\n") == 1 and "Traceback" not in err and "internal error" not in err
+    assert sorted(x.name for x in tmp_path.iterdir()) == before
+
+
+def test_markup_in_a_system_name_is_printed_not_interpreted(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    f = _system(tmp_path, S6.replace('name = "Section 6 example"', 'name = "[/b] [red]x"'))
+    code, out, err = _run(["certify", f, "--design", "observer-basic", "-o", tmp_path / "c.json"], capsys)
+    assert code == 0, err
+    assert "[/b] [red]x" in out
+
+
+def test_broken_pipe_exits_quietly(tmp_path):
+    """``workbench verify --json X | head -c 10``: no 'internal error: BrokenPipeError' on stderr."""
+    f = _cert(tmp_path)
+    p = subprocess.Popen([sys.executable, "-m", "workbench.cli", "verify", str(f), "--json"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.read(10)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    code = p.wait(timeout=120)
+    assert "BrokenPipe" not in err and "internal error" not in err and "Traceback" not in err
+    assert code in (0, 141)
+
+
+def test_verify_prints_the_proposition_and_a_status_mismatch(tmp_path, capsys):
+    f = _cert(tmp_path, lambda d: d.update(status="unverified"))
+    code, out, err = _run(["verify", f], capsys)
+    assert code == 0 and "proposition: Theorem 5" in out and "the file says status 'unverified'" in out
+
+
+def test_no_bound_is_printed_without_the_kernels_verdict(tmp_path, capsys):
+    """Closed loop of Section 6 by the separation route: unverified (E != 0), and no Theorem 7 bound printed."""
+    import workbench.certify as wc
+    from workbench.control import certify_closed_loop
+    from workbench import load_system
+    cert = certify_closed_loop(load_system(EXAMPLES / "section6.toml"))
+    assert cert.status != "verified" and not cert.margins
+    assert all(k == "beta" for k in cert.constants)
+    data = cert.to_json()
+    assert "margins" not in data and "mu" not in data.get("witness", {})
+    assert wc  # module import keeps the engine import path exercised
+
+
+def test_a_json_number_in_a_certificate_means_its_decimal(tmp_path, capsys):
+    """0.1 written as a JSON number is 1/10 exactly (parse_float=Decimal), not the nearest double."""
+    f = _cert(tmp_path, text=json.dumps(PAPER).replace('"1/10"', "0.1"))
+    code, out, err = _run(["verify", f], capsys)
+    assert code == 0, err
