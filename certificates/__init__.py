@@ -8,17 +8,17 @@ whoever produced the witness.  Public surface:
 * :mod:`certificates.exact` - exact matrices, definiteness and P-matrix tests;
 * :mod:`certificates.designs` - the design registry: the proposition each design proves;
 * :mod:`certificates.checks`, :mod:`certificates.control` - every claim the kernel can prove;
-* :func:`read_certificate`, :func:`verify_certificate`, :func:`write_certificate`;
+* :func:`read_certificate`, :func:`verify_certificate` (the kernel reads; the engine writes files);
 * :class:`Verdict` (frozen, built only here), :class:`Claim`, :class:`Proposition`;
 * :mod:`certificates.errors` - one error root, :class:`KernelError`; :mod:`certificates.limits`.
 """
 from .designs import DESIGN_NAMES, DESIGNS, proposition_for
 from .errors import CertificateFormatError, KernelError, LimitError, MatrixShapeError, RationalParseError
-from .files import FORMAT, parse_certificate, parse_json, read_certificate, verify_certificate, write_certificate
+from .files import FORMAT, parse_certificate, parse_json, read_certificate, verify_certificate
 from .rationals import format_rational, parse_rational
 from .verdict import Claim, Proposition, Verdict
 
 __all__ = ["Claim", "Proposition", "Verdict", "FORMAT", "DESIGNS", "DESIGN_NAMES", "proposition_for",
-           "parse_certificate", "parse_json", "read_certificate", "verify_certificate", "write_certificate",
+           "parse_certificate", "parse_json", "read_certificate", "verify_certificate",
            "KernelError", "CertificateFormatError", "LimitError", "MatrixShapeError", "RationalParseError",
            "format_rational", "parse_rational"]

@@ -213,8 +213,6 @@ def _tsatsomeros_li(a: list[list[Fraction]]) -> bool:
         return True
     if a[0][0] <= 0:
         return False
-    if n == 1:
-        return True
     sub = [row[1:] for row in a[1:]]
     schur = [[sub[i][j] - a[i + 1][0] * a[0][j + 1] / a[0][0] for j in range(n - 1)] for i in range(n - 1)]
     return _tsatsomeros_li(sub) and _tsatsomeros_li(schur)

@@ -20,13 +20,12 @@ from . import exact
 from .checks import check_observer, check_observer_infeasible
 from .control import check_closed_loop, check_state_feedback, check_state_feedback_infeasible
 from .designs import DESIGNS, MARGIN_KEYS, STORED_STATUSES, THEOREM7_CONSTANTS, proposition_for
-from .errors import CertificateFormatError, KernelError, LimitError, MatrixShapeError, RationalParseError
+from .errors import CertificateFormatError, LimitError, MatrixShapeError, RationalParseError
 from .limits import MAX_CHANNELS, MAX_DEPTH, MAX_DIGITS, MAX_FILE_BYTES, MAX_MULTIPLIERS, MAX_STATES
 from .rationals import parse_rational
 from .verdict import Verdict, _Ledger
 
-__all__ = ["FORMAT", "read_certificate", "parse_json", "parse_certificate", "verify_certificate",
-           "write_certificate", "json_depth"]
+__all__ = ["FORMAT", "read_certificate", "parse_json", "parse_certificate", "verify_certificate", "json_depth"]
 
 FORMAT = "passivity-workbench/certificate/v1"
 TOP_KEYS = ("format", "design", "status", "system", "witness", "margins", "dual", "claims", "provenance",
@@ -115,7 +114,14 @@ def _unknown(obj: dict, allowed, where: str) -> None:
         raise CertificateFormatError(f"{where}{extra[0]}: unknown key (allowed: {', '.join(allowed)})")
 
 
-def _matrix(obj: dict, section: str, key: str, shape: tuple[int | None, int | None], *, vector: bool = False):
+_LIMIT = {"n": (MAX_STATES, "MAX_STATES"), "2n": (2 * MAX_STATES, "2 MAX_STATES"),
+          "l": (MAX_MULTIPLIERS, "MAX_MULTIPLIERS"), "2l": (2 * MAX_MULTIPLIERS, "2 MAX_MULTIPLIERS"),
+          "p": (MAX_CHANNELS, "MAX_CHANNELS"), "m": (MAX_CHANNELS, "MAX_CHANNELS")}
+
+
+def _matrix(obj: dict, section: str, key: str, shape: tuple, dims: tuple[str, str], *, vector: bool = False):
+    """The exact matrix ``obj[key]``: its size is checked against the limits of its dimensions
+    (``dims``, e.g. ("n", "l")) and against ``shape`` (None: free) before any entry is parsed."""
     where = f"{section}.{key}"
     if key not in obj:
         raise CertificateFormatError(f"{where}: missing")
@@ -124,10 +130,10 @@ def _matrix(obj: dict, section: str, key: str, shape: tuple[int | None, int | No
         rows = [[r] for r in rows]
     if not isinstance(rows, list) or not rows or not isinstance(rows[0], list):
         raise CertificateFormatError(f"{where}: must be a non-empty list of rows")
-    limit = max(MAX_STATES, MAX_CHANNELS, MAX_MULTIPLIERS) * 2
-    if len(rows) > limit or len(rows[0]) > limit:
-        raise LimitError(f"{where}: {len(rows)} x {len(rows[0])} is beyond the dimension limits "
-                         f"(MAX_STATES = {MAX_STATES}, the loop 2 MAX_STATES)")
+    for got, dim in zip((len(rows), len(rows[0])), dims):
+        lim, name = _LIMIT[dim]
+        if got > lim:
+            raise LimitError(f"{where}: {dim} = {got} exceeds the limit {name} = {lim}")
     for want, got, what in zip(shape, (len(rows), len(rows[0])), ("rows", "columns")):
         if want is not None and want != got:
             raise CertificateFormatError(f"{where}: {got} {what}, expected {want}")
@@ -148,53 +154,42 @@ def _rational(obj: dict, section: str, key: str):
         raise CertificateFormatError(f"{section}.{key}: {exc}") from None
 
 
-def _dims(n: int, l_dim: int, p_dim: int, m_dim: int | None) -> None:
-    for name, val, lim, key in (("n", n, MAX_STATES, "MAX_STATES"), ("l", l_dim, MAX_MULTIPLIERS, "MAX_MULTIPLIERS"),
-                                ("p", p_dim, MAX_CHANNELS, "MAX_CHANNELS"), ("m", m_dim, MAX_CHANNELS, "MAX_CHANNELS")):
-        if val is not None and val > lim:
-            raise LimitError(f"system: {name} = {val} exceeds the limit {key} = {lim}")
-
-
 def _system(obj: dict, needs_b: bool) -> dict:
     sysd = _object(obj, "system")
     _unknown(sysd, SYSTEM_KEYS, "system.")
     form = sysd.get("form")
     if form not in FORMS:
-        raise CertificateFormatError(f"system.form: {form!r} is not one of {', '.join(map(repr, FORMS))} "
+        raise CertificateFormatError(f"system.form: {str(form)[:60]!r} is not one of {', '.join(map(repr, FORMS))} "
                                      "(it decides the sign conventions, so it is required)")
     name = sysd.get("name", "")
     if not isinstance(name, str) or len(name) > MAX_NAME:
         raise CertificateFormatError(f"system.name: must be a string of at most {MAX_NAME} characters")
-    rows_a = sysd.get("A")
-    if isinstance(rows_a, list) and len(rows_a) > MAX_STATES:
-        raise LimitError(f"system.A: n = {len(rows_a)} exceeds the limit MAX_STATES = {MAX_STATES}")
-    a = _matrix(sysd, "system", "A", (None, None))
+    a = _matrix(sysd, "system", "A", (None, None), ("n", "n"))
     n = a.shape[0]
     if a.shape != (n, n):
         raise CertificateFormatError(f"system.A: shape {a.shape[0]}x{a.shape[1]} is not square")
-    g = _matrix(sysd, "system", "G", (n, None))
+    g = _matrix(sysd, "system", "G", (n, None), ("n", "l"))
     l_dim = g.shape[1]
-    h = _matrix(sysd, "system", "H", (l_dim, n))
-    c = _matrix(sysd, "system", "C", (None, n))
-    _dims(n, l_dim, c.shape[0], None)
-    s = {"form": form, "name": name, "A": a, "G": g, "H": h, "C": c}
+    s = {"form": form, "name": name, "A": a, "G": g, "H": _matrix(sysd, "system", "H", (l_dim, n), ("l", "n")),
+         "C": _matrix(sysd, "system", "C", (None, n), ("p", "n"))}
+    p_dim, m_dim = s["C"].shape[0], None
     if "B" in sysd or needs_b:
-        s["B"] = _matrix(sysd, "system", "B", (n, None))
-        _dims(n, l_dim, c.shape[0], s["B"].shape[1])
-    m_dim = s["B"].shape[1] if "B" in s else None
+        s["B"] = _matrix(sysd, "system", "B", (n, None), ("n", "m"))
+        m_dim = s["B"].shape[1]
     if "E" in sysd:
         if m_dim is None:
             raise CertificateFormatError("system.E: given without B")
-        s["E"] = _matrix(sysd, "system", "E", (l_dim, m_dim))
+        s["E"] = _matrix(sysd, "system", "E", (l_dim, m_dim), ("l", "m"))
     elif m_dim is not None:
         s["E"] = exact.zeros(l_dim, m_dim)
-    s["F"] = _matrix(sysd, "system", "F", (l_dim, 1), vector=True) if "F" in sysd else exact.zeros(l_dim, 1)
+    s["F"] = (_matrix(sysd, "system", "F", (l_dim, 1), ("l", "l"), vector=True) if "F" in sysd
+              else exact.zeros(l_dim, 1))
     if "D" in sysd:
         if form == "lcs":
             raise CertificateFormatError("system.D: the lcs form (21) has no D (only the lure form (41) does)")
-        s["D"] = _matrix(sysd, "system", "D", (l_dim, l_dim))
+        s["D"] = _matrix(sysd, "system", "D", (l_dim, l_dim), ("l", "l"))
     s["has_d"] = "D" in s and not exact.is_zero(s["D"])
-    s["dims"] = (n, l_dim, c.shape[0], m_dim)
+    s["dims"] = (n, l_dim, p_dim, m_dim)
     return s
 
 
@@ -223,10 +218,11 @@ def _witness(obj: dict, design: str, s: dict) -> tuple[dict, str]:
             raise CertificateFormatError(f"witness.{key}: missing (required by {design}"
                                          f"{' route ' + route if route else ''})")
     n, l_dim, p_dim, m_dim = s["dims"]
-    shapes = {"P": (n, n), "Q": (n, n), "L": (n, p_dim), "K": (l_dim, p_dim), "Px": (n, n), "Qx": (n, n),
-              "M": (m_dim, n), "Pe": (n, n), "Qe": (n, n), "Pbar": (2 * n, 2 * n), "H_cl_G_cl": (2 * l_dim, 2 * l_dim),
-              "Pcl": (2 * n, 2 * n), "Qcl": (2 * n, 2 * n)}
-    w = {key: _matrix(wit, "witness", key, shapes[key]) for key in wit if key in shapes}
+    size = {"n": n, "2n": 2 * n, "l": l_dim, "2l": 2 * l_dim, "p": p_dim, "m": m_dim}
+    dims = {"P": ("n", "n"), "Q": ("n", "n"), "L": ("n", "p"), "K": ("l", "p"), "Px": ("n", "n"), "Qx": ("n", "n"),
+            "M": ("m", "n"), "Pe": ("n", "n"), "Qe": ("n", "n"), "Pbar": ("2n", "2n"), "H_cl_G_cl": ("2l", "2l"),
+            "Pcl": ("2n", "2n"), "Qcl": ("2n", "2n")}
+    w = {key: _matrix(wit, "witness", key, tuple(size[d] for d in dims[key]), dims[key]) for key in wit if key in dims}
     if design == "observer-basic" and "K" not in w:
         w["K"] = exact.zeros(l_dim, p_dim)
     if design.startswith("observer") and s["has_d"] and "Q" not in w:
@@ -248,8 +244,8 @@ def _dual(obj: dict, design: str, s: dict) -> dict:
     if dual.get("kind") != kind:
         raise CertificateFormatError(f"dual.kind: {dual.get('kind')!r} is not {kind!r}")
     n, l_dim, _, _ = s["dims"]
-    return {"W1": _matrix(dual, "dual", "W1", (n, n)), "W2": _matrix(dual, "dual", "W2", (n, n)),
-            "Y": _matrix(dual, "dual", "Y", (l_dim, n))}
+    return {"W1": _matrix(dual, "dual", "W1", (n, n), ("n", "n")), "W2": _matrix(dual, "dual", "W2", (n, n), ("n", "n")),
+            "Y": _matrix(dual, "dual", "Y", (l_dim, n), ("l", "n"))}
 
 
 def parse_certificate(obj: dict) -> dict:
@@ -311,10 +307,3 @@ def verify_certificate(obj: dict) -> Verdict:
     prop = proposition_for(design, kind, s["form"], s["has_d"], cert["route"])
     return v.verdict(design, prop, kind, cert["status"])
 
-
-def write_certificate(path: str | Path, obj: dict) -> None:
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(json.dumps(obj, indent=2) + "\n", encoding="utf-8")
-
-
-__all__ += ["KernelError"]

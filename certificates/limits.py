@@ -10,7 +10,8 @@ limit                  default    what it bounds
 ``MAX_MULTIPLIERS``    128        l, the number of multiplier pairs (w, z)
 ``MAX_CHANNELS``       512        p (outputs) and m (inputs)
 ``MAX_ENTRY_BITS``     4096       bits of the numerator and of the denominator of any entry
-``MAX_DIGITS``         1300       decimal digits of a number written in a file
+``MAX_DIGITS``         2600       decimal digits of a number written in a file (for a decimal,
+                                  its digits plus the size of its exponent)
 ``MAX_FILE_BYTES``     256 MiB    size of a certificate file
 ``MAX_DEPTH``          32         nesting of JSON arrays and objects
 ``MAX_P_MATRIX``       16         size of a block that only the exponential P-matrix
@@ -26,7 +27,7 @@ MAX_STATES = 512
 MAX_MULTIPLIERS = 128
 MAX_CHANNELS = 512
 MAX_ENTRY_BITS = 4096
-MAX_DIGITS = 1300
+MAX_DIGITS = 2600
 MAX_FILE_BYTES = 256 * 2 ** 20
 MAX_DEPTH = 32
 MAX_P_MATRIX = 16

@@ -9,7 +9,8 @@ Refused with :class:`RationalParseError`: floats (a binary double is not the dec
 wrote; the engine converts floats once, before they reach the kernel), ``nan``, ``inf``,
 expressions, ``"1/0"``, booleans, ``None``, and numbers beyond the limits of
 :mod:`certificates.limits` (more than ``MAX_DIGITS`` digits, exponent included, or more than
-``MAX_ENTRY_BITS`` bits in numerator or denominator).  Nothing is ever evaluated.
+``MAX_ENTRY_BITS`` bits in numerator or denominator; the digit limit also keeps every text below
+Python's 4300-digit conversion limit).  Nothing is ever evaluated.
 """
 from __future__ import annotations
 
@@ -47,10 +48,9 @@ def parse_rational(value: object) -> Fraction:
 
 def _parse_text(text: str) -> Fraction:
     s = text.strip()
-    if not s:
-        raise RationalParseError("an empty string is not a number")
-    if len(s) > MAX_DIGITS + 8:
-        raise LimitError(f"a number of {len(s)} characters exceeds the limit MAX_DIGITS = {MAX_DIGITS}")
+    digits = len(s) - sum(s.count(c) for c in "+-./eE")      # what a well-formed number writes besides digits
+    if digits > MAX_DIGITS:
+        raise LimitError(f"a number written with {digits} digits exceeds the limit MAX_DIGITS = {MAX_DIGITS}")
     if _INTEGER.fullmatch(s):
         return _bounded(Fraction(int(s)))
     m = _FRACTION.fullmatch(s)

@@ -15,6 +15,9 @@ __all__ = ["Claim", "Proposition", "Verdict", "STATUSES"]
 # status of a verdict: a positive certificate whose claims all hold; an infeasibility
 # certificate whose claims all hold; some claim false; a file that makes no exact claim
 STATUSES = ("verified", "infeasible", "refuted", "no claim")
+# (status in the file, kernel's status) pairs that agree
+_AGREE = {("verified", "verified"), ("infeasible", "infeasible"), ("unverified", "refuted"), ("refuted", "refuted"),
+          ("infeasible-numerical", "no claim")}
 _KERNEL = object()
 
 
@@ -56,7 +59,7 @@ class Verdict:
     proposition: Proposition
     claims: tuple[Claim, ...]
     kind: str                          # "certificate" | "infeasibility" | "none"
-    stored_status: str | None = None
+    stored_status: str = ""            # the status the file claimed ("" when there was no file)
     _key: object = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
@@ -82,23 +85,14 @@ class Verdict:
     @property
     def status_mismatch(self) -> str | None:
         """Why the status stored in the file disagrees with the kernel's, or None."""
-        stored = self.stored_status
-        if stored is None or stored == self.status:
+        if (self.stored_status, self.status) in _AGREE:
             return None
-        if stored == "unverified" and self.status == "refuted":
-            return None
-        if stored == "infeasible-numerical" and self.status == "no claim":
-            return None
-        return f"the file says status {stored!r}; the kernel's verdict is {self.status!r}"
+        return f"the file says status {self.stored_status!r}; the kernel's verdict is {self.status!r}"
 
     def to_json(self) -> dict:
-        out = {"status": self.status, "design": self.design, "proposition": self.proposition.to_json(),
-               "claims": [c.to_json() for c in self.claims], "failed": [c.name for c in self.failed]}
-        if self.stored_status is not None:
-            out["stored_status"] = self.stored_status
-        if self.status_mismatch:
-            out["status_mismatch"] = self.status_mismatch
-        return out
+        return {"status": self.status, "design": self.design, "proposition": self.proposition.to_json(),
+                "claims": [c.to_json() for c in self.claims], "failed": [c.name for c in self.failed],
+                "stored_status": self.stored_status, "status_mismatch": self.status_mismatch}
 
 
 class _Ledger:
@@ -111,5 +105,5 @@ class _Ledger:
         self.claims.append(Claim(name, bool(holds), detail))
         return bool(holds)
 
-    def verdict(self, design: str, proposition: Proposition, kind: str, stored_status: str | None) -> Verdict:
+    def verdict(self, design: str, proposition: Proposition, kind: str, stored_status: str) -> Verdict:
         return Verdict(design, proposition, tuple(self.claims), kind, stored_status, _KERNEL)

@@ -127,8 +127,11 @@ class Certificate:
         return self
 
     def save(self, path: str | Path) -> None:
-        from certificates import write_certificate
-        write_certificate(path, self.to_json())
+        """Write the certificate file (format ``passivity-workbench/certificate/v1``)."""
+        import json
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(self.to_json(), indent=2) + "\n", encoding="utf-8")
 
 
 def verify(cert: "Certificate | dict | str | Path") -> Verdict:

@@ -207,3 +207,28 @@ def direct_n2(*, a22=-1, s=((1, 0), (0, 1))):
               "H": _m([[1, 0]]), "C": _m([[1, 0]]), "E": _m([["1/2"]]), "F": _m([[0]])}
     w = {"route": "direct", "M": _m([["-3/2", 0]]), "L": _m([[2], [0]]), "K": _m([["-3/4"]]), "Pcl": _m(p)}
     return _cert("closed-loop", "verified", system, w)
+
+
+def no_state_feedback_E_binding():
+    """A = B = G = 1, H = 0, E = 1: H X + E Y_M = G^T forces Y_M = 1, then -(2 X + 2 Y_M) > 0 needs X < -1.
+    W2 = 1, Y = -2 (2 B^T W2 + E^T Y = 0 with both terms nonzero), W1 = A^T W2 + W2 A + H^T Y = 2,
+    <Y, G^T> = -2 < 0."""
+    system = {"form": "lcs", "A": _m([[1]]), "B": _m([[1]]), "G": _m([[1]]), "H": _m([[0]]), "C": _m([[1]]),
+              "E": _m([[1]]), "F": _m([[0]])}
+    return _cert("state-feedback", "infeasible", system,
+                 dual={"kind": "state-feedback-farkas", "W1": _m([[2]]), "W2": _m([[1]]), "Y": _m([[-2]])})
+
+
+def separation_lcs_small_constants():
+    """separation_lcs with beta = 32 and alpha = delta = 1/2 (< 1): alpha beta delta = 8 > gamma^2 = 4;
+    [[1/2 - pi, -2], [-2, 16 - pi]] at pi = 1/5 has det 4.74 - 4 > 0; c_max = 32, c_min = 1, sigma = 6
+    (36 >= 32), mu = (1/5) / 64 = 1/320.  W = diag(1, 32), Q_sep = [[2, -2], [-2, 64]]:
+    Q_sep - W = [[1, -2], [-2, 32]] (det 28), so nu = 1/2; lambda_min(Q_sep) >= 1 (Q_sep - I: det 59)."""
+    c = separation_lcs()
+    c["witness"].update(beta="32", alpha="1/2", delta="1/2", pi="1/5", sigma="6", mu="1/320")
+    c["margins"] = {"lambda_min_P_lower": "1", "lambda_max_P_upper": "32", "lambda_min_Q_lower": "1",
+                    "decay_rate_lower": "1/2"}
+    return c
+
+
+CORPUS.update({f.__name__: f for f in (no_state_feedback_E_binding, separation_lcs_small_constants)})

@@ -14,8 +14,9 @@ import pytest
 from certificates import verify_certificate
 
 from corpus import (CORPUS, direct_lcs, direct_n2, equality_infeasible_extended, example1_basic_infeasible,
-                    example1_extended, no_state_feedback, no_state_feedback_with_E, remark5_feedthrough, section6_basic,
-                    separation_lcs, separation_lure, separation_n2, separation_n3, state_feedback_with_E)
+                    example1_extended, no_state_feedback, no_state_feedback_E_binding, no_state_feedback_with_E,
+                    remark5_feedthrough, section6_basic, separation_lcs, separation_lcs_small_constants, separation_lure,
+                    separation_n2, separation_n3, state_feedback_with_E)
 
 pytestmark = pytest.mark.kernel
 
@@ -221,6 +222,27 @@ ROWS = [
     Row("lambda_max(Pcl) <= lambda_max_P_upper", edit(DIR, ("margins", "lambda_max_P_upper", "1"))),
     Row("lambda_min(Qcl) >= lambda_min_Q_lower > 0", edit(DIR, ("margins", "lambda_min_Q_lower", "1/20"))),
     Row("decay_rate_lower = nu > 0 with Qcl - 2 nu Pcl >= 0", edit(DIR, ("margins", "decay_rate_lower", "1/20"))),
+    # --- boundaries the kernel's mutation run asked for ------------------------------------------------
+    Row("<Y, H> < 0, or <Y, H> <= 0 with (W1, W2) != 0",        # W = 0 and 0 < <Y, H> < 1
+        edit(equality_infeasible_extended, ("dual", "Y", [["0", "1/2"], ["-1/2", "0"]]))),
+    Row("<Y, H> < 0, or <Y, H> <= 0 with (W1, W2) != 0",        # W != 0 and 0 < <Y, H> < 1: W1 = 2 W2 + Y = 3
+        lambda: {"format": "passivity-workbench/certificate/v1", "design": "observer-basic", "status": "infeasible",
+                 "system": {"form": "lure", "A": [["1"]], "G": [["1"]], "H": [["1/2"]], "C": [["0"]]},
+                 "dual": {"kind": "lmi30-farkas", "W1": [["3"]], "W2": [["1"]], "Y": [["1"]]}}),
+    Row("<Y, G^T> < 0, or <Y, G^T> <= 0 with (W1, W2) != 0",    # W = 0 and <Y, G^T> = 1/2 (H = 0)
+        lambda: {"format": "passivity-workbench/certificate/v1", "design": "state-feedback", "status": "infeasible",
+                 "system": {"form": "lure", "A": [["0", "0"], ["0", "0"]], "B": [["0"], ["0"]], "G": [["1"], ["0"]],
+                            "H": [["0", "0"]], "C": [["1", "0"]]},
+                 "dual": {"kind": "state-feedback-farkas", "W1": [["0", "0"], ["0", "0"]],
+                          "W2": [["0", "0"], ["0", "0"]], "Y": [["1/2", "0"]]}}),
+    Row("<Y, G^T> < 0, or <Y, G^T> <= 0 with (W1, W2) != 0",    # W != 0 and <Y, G^T> = 1/2: W1 = 2 W2 + H Y = 3
+        lambda: {"format": "passivity-workbench/certificate/v1", "design": "state-feedback", "status": "infeasible",
+                 "system": {"form": "lure", "A": [["1"]], "B": [["0"]], "G": [["1"]], "H": [["2"]], "C": [["1"]]},
+                 "dual": {"kind": "state-feedback-farkas", "W1": [["3"]], "W2": [["1"]], "Y": [["1/2"]]}}),
+    Row("2 B^T W2 + E^T Y == 0", edit(no_state_feedback_E_binding, ("dual", "Y", [["-3"]]), ("dual", "W1", [["2"]]),
+                                      ("system", "H", [["0"]]))),
+    Row("sigma^2 >= c_max / c_min, sigma >= 0", edit(SEP, ("witness", "sigma", "13/10"))),   # 1.69 < 2 <= 1.3^3
+    Row("alpha <= lambda_min(Qx), alpha > 0", edit(separation_lcs_small_constants, ("witness", "alpha", "3"))),
     # --- claims implied by others: they fail only together with the claims named ------------------------
     Row("Qx positive definite", edit(sep_noextras(SEP), ("witness", "M", [["0"]]), drop=[("witness", "Qx")]),
         implied_by=("Q_sep = [[Qx, Px B M], [(Px B M)^T, beta Qe]] positive definite",)),
@@ -230,6 +252,18 @@ ROWS = [
         implied_by=("Q_sep = [[Qx, Px B M], [(Px B M)^T, beta Qe]] positive definite",)),
     Row("alpha beta delta > gamma^2", edit(SEP, ("witness", "gamma", "3")),
         implied_by=("pi <= lambda_min([[alpha, -gamma], [-gamma, beta delta]]), pi > 0",)),
+    Row("delta <= lambda_min(Qe), delta > 0", edit(SEP, ("witness", "delta", "0")),
+        implied_by=("pi <= lambda_min([[alpha, -gamma], [-gamma, beta delta]]), pi > 0",)),
+    Row("alpha beta delta > gamma^2", edit(SEP, ("witness", "beta", "1"), ("witness", "Qe", [["2"]])),  # 2 * 1 * 2 = 4
+        implied_by=("pi <= lambda_min([[alpha, -gamma], [-gamma, beta delta]]), pi > 0",
+                    "Q_sep = [[Qx, Px B M], [(Px B M)^T, beta Qe]] positive definite")),
+    Row("px_lo <= lambda_min(Px) <= lambda_max(Px) <= px_hi, px_lo > 0", edit(SEP, ("witness", "px_lo", "0")),
+        implied_by=("sigma^2 >= c_max / c_min, sigma >= 0",)),                    # c_min = 0
+    Row("pe_lo <= lambda_min(Pe) <= lambda_max(Pe) <= pe_hi, pe_lo > 0", edit(SEP, ("witness", "pe_lo", "0")),
+        implied_by=("sigma^2 >= c_max / c_min, sigma >= 0",)),
+    Row("mu == pi / (2 c_max)", edit(SEP, ("witness", "px_hi", "0"), ("witness", "pe_hi", "0")),   # c_max = 0
+        implied_by=("px_lo <= lambda_min(Px) <= lambda_max(Px) <= px_hi, px_lo > 0",
+                    "pe_lo <= lambda_min(Pe) <= lambda_max(Pe) <= pe_hi, pe_lo > 0")),
     Row("H_cl G_cl is a P-matrix (Theorem 9)", edit(sep_noextras(SEP), ("witness", "K", [["2"]]),
                                                     drop=[("witness", "Pbar"), ("witness", "H_cl_G_cl")]),
         implied_by=("G^T Pe == H - K C",)),

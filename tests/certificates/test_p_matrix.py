@@ -41,7 +41,7 @@ def test_non_p_matrices_are_rejected(m):
     assert not exact.is_p_matrix(m)
 
 
-@settings(max_examples=60)
+@settings(max_examples=200)
 @given(st.integers(1, 7).flatmap(lambda n: st.lists(st.lists(st.integers(-3, 3), min_size=n, max_size=n),
                                                    min_size=n, max_size=n)), st.integers(0, 6),
        st.booleans())
@@ -55,6 +55,7 @@ def test_p_matrix_test_agrees_with_principal_minors(rows, shift, sparse):
     assert exact.is_p_matrix(mat) == exact.principal_minors_positive(mat)
 
 
+@settings(max_examples=200)
 @given(st.integers(2, 6), st.data())
 def test_exponential_path_agrees_with_principal_minors(n, data):
     """max_general large and symmetric part indefinite: the Tsatsomeros-Li recursion decides."""
@@ -96,3 +97,21 @@ def test_strong_components_make_the_matrix_block_triangular():
 def test_non_square_and_nonpositive_diagonal():
     assert not exact.is_p_matrix(exact.matrix([[1, 2]]))
     assert not exact.is_p_matrix(exact.matrix([[1, 0], [0, 0]]))
+
+
+def test_small_positive_determinant_is_not_refuted_early():
+    """[[1, 2], [-1/8, 1/4]]: minors 1, 1/4, det 1/2, symmetric part indefinite: a P-matrix (det in (0, 1])."""
+    m = exact.matrix([[1, 2], [F(-1, 8), F(1, 4)]])
+    assert not exact.is_positive_definite(exact.symmetric_part(m)) and exact.is_p_matrix(m)
+
+
+def test_a_large_singular_block_is_refuted_not_refused():
+    """det = 0 decides at once (not a P-matrix) even above MAX_P_MATRIX."""
+    from certificates.limits import MAX_P_MATRIX
+    n = MAX_P_MATRIX + 4
+    rows = [[F(1) if i == j else (F(3) if j == (i + 1) % n else F(0)) for j in range(n)] for i in range(n)]
+    rows[n - 2][0] = F(1)                  # close the cycle: one strongly connected block
+    rows[n - 1] = list(rows[n - 2])        # two equal rows: singular (the diagonal stays positive)
+    m = exact.matrix(rows)
+    assert m.det() == 0 and not exact.is_positive_definite(exact.symmetric_part(m))
+    assert not exact.is_p_matrix(m)

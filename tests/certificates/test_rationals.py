@@ -37,7 +37,7 @@ def test_format_parse_round_trip(q):
 @given(st.floats(allow_nan=False, allow_infinity=False))
 def test_floats_are_refused_at_the_kernels_door(x):
     """A binary float is not the decimal a user wrote: the engine converts (workbench.systems.exact_number)."""
-    with pytest.raises(RationalParseError, match="float"):
+    with pytest.raises(RationalParseError, match="is a binary float"):
         parse_rational(x)
 
 

@@ -1,0 +1,245 @@
+"""Every way a certificate file can be malformed, one row per refusal in certificates/files.py, with the key
+the message must name; and the limits as boundary pairs (accepted on the limit, refused one past it)."""
+import copy
+import json
+
+import pytest
+
+from certificates import (CertificateFormatError, LimitError, exact, parse_certificate, parse_json, read_certificate,
+                          verify_certificate)
+from certificates.errors import KernelError, MatrixShapeError, RationalParseError
+from certificates.limits import MAX_CHANNELS, MAX_DEPTH, MAX_DIGITS, MAX_MULTIPLIERS, MAX_STATES
+
+from corpus import (direct_lcs, example1_basic_infeasible, remark5_feedthrough, section6_basic, separation_lcs,
+                    state_feedback_with_E)
+
+pytestmark = pytest.mark.kernel
+
+
+def _set(path, value):
+    def mutate(c):
+        obj = c
+        for k in path[:-1]:
+            obj = obj[k]
+        obj[path[-1]] = value
+    return mutate
+
+
+def _pop(*path):
+    def mutate(c):
+        obj = c
+        for k in path[:-1]:
+            obj = obj[k]
+        obj.pop(path[-1])
+    return mutate
+
+
+def _zeros(r, c):
+    return [["0"] * c for _ in range(r)]
+
+
+ROWS = [
+    # (base, mutation, error class, the message must contain)
+    (section6_basic, _set(["format"], "other/v0"), CertificateFormatError, "format: expected"),
+    (section6_basic, _set(["design"], "nope"), CertificateFormatError, "design: 'nope'"),
+    (section6_basic, _set(["status"], "ok"), CertificateFormatError, "status: 'ok'"),
+    (section6_basic, _set(["claims"], {}), CertificateFormatError, "claims: must be a JSON array"),
+    (section6_basic, _set(["provenance"], []), CertificateFormatError, "provenance: must be a JSON object"),
+    (section6_basic, _set(["system"], 1), CertificateFormatError, "system: missing or not an object"),
+    (section6_basic, _pop("system"), CertificateFormatError, "system: missing or not an object"),
+    (section6_basic, _set(["system", "name"], 7), CertificateFormatError, "system.name"),
+    (section6_basic, _set(["system", "name"], "x" * 10_001), CertificateFormatError, "system.name"),
+    (section6_basic, _pop("system", "A"), CertificateFormatError, "system.A: missing"),
+    (section6_basic, _set(["system", "A"], "1"), CertificateFormatError, "system.A: must be a non-empty list of rows"),
+    (section6_basic, _set(["system", "A"], []), CertificateFormatError, "system.A: must be a non-empty list of rows"),
+    (section6_basic, _set(["system", "A"], ["1", "2"]), CertificateFormatError, "system.A: must be a non-empty list"),
+    (section6_basic, _set(["system", "A"], [["1", "2", "3"]]), CertificateFormatError, "system.A: shape 1x3"),
+    (section6_basic, _set(["system", "A"], [["1", "2"], ["3"]]), CertificateFormatError, "system.A: row 1 has 1"),
+    (section6_basic, _set(["system", "A"], [["1", "2"], "3"]), CertificateFormatError, "system.A: row 1 is not a list"),
+    (section6_basic, _set(["system", "A"], [[], []]), CertificateFormatError, "system.A: row 0 is empty"),
+    (section6_basic, _set(["system", "G"], [["1"]]), CertificateFormatError, "system.G: 1 rows, expected 2"),
+    (section6_basic, _set(["system", "H"], [["1"]]), CertificateFormatError, "system.H: 1 columns, expected 2"),
+    (section6_basic, _set(["system", "C"], [["1", "2", "3"]]), CertificateFormatError, "system.C: 3 columns"),
+    (section6_basic, lambda c: [c["system"].pop(k) for k in ("B", "E")], None, None),   # B optional for observers
+    (state_feedback_with_E, _pop("system", "B"), CertificateFormatError, "system.B: missing"),
+    (section6_basic, lambda c: [c["system"].pop("B")], CertificateFormatError, "system.E: given without B"),
+    (section6_basic, _set(["system", "E"], [["1", "2"]]), CertificateFormatError, "system.E: 2 columns, expected 1"),
+    (section6_basic, _set(["system", "F"], ["0"]), None, None),                       # F as a flat list is a column
+    (section6_basic, _set(["system", "F"], ["0", "1"]), CertificateFormatError, "system.F: 2 rows, expected 1"),
+    (section6_basic, _set(["system", "D"], [["1"]]), CertificateFormatError, "system.D: the lcs form"),
+    (section6_basic, _set(["system", "A"], [["1/0", "0"], ["0", "0"]]), CertificateFormatError, "system.A: entry (0, 0)"),
+    (section6_basic, _set(["witness"], [1]), CertificateFormatError, "witness: missing or not an object"),
+    (section6_basic, _pop("witness"), CertificateFormatError, "witness: missing or not an object"),
+    (section6_basic, _pop("witness", "L"), CertificateFormatError, "witness.L: missing (required by observer-basic"),
+    (section6_basic, _set(["witness", "P"], ["1", "0"]), CertificateFormatError, "witness.P: must be a non-empty list"),
+    (section6_basic, _set(["witness", "L"], [["1", "2"]]), CertificateFormatError, "witness.L: 1 rows, expected 2"),
+    (section6_basic, _set(["margins"], []), CertificateFormatError, "margins: not an object"),
+    (section6_basic, _set(["margins", "decay_rate_lower"], "abc"), CertificateFormatError, "margins.decay_rate_lower"),
+    (section6_basic, _set(["margins", "decay_rate_lower"], "1e9999"), LimitError, "margins.decay_rate_lower"),
+    (section6_basic, _set(["dual"], {}), CertificateFormatError, "dual: a certificate with status 'verified'"),
+    (remark5_feedthrough, _pop("witness", "Q"), CertificateFormatError, "witness.Q: missing (with D != 0"),
+    (separation_lcs, _set(["witness", "route"], "both"), CertificateFormatError, "witness.route: 'both'"),
+    (separation_lcs, _pop("witness", "mu"), CertificateFormatError, "witness.mu: missing (Theorem 7's constants"),
+    (separation_lcs, _pop("witness", "beta"), CertificateFormatError, "witness.beta: missing"),
+    (separation_lcs, _set(["witness", "beta"], "x"), CertificateFormatError, "witness.beta"),
+    (separation_lcs, _set(["status"], "infeasible"), CertificateFormatError, "no exact infeasibility certificate"),
+    (direct_lcs, _pop("witness", "Pcl"), CertificateFormatError, "witness.Pcl: missing (required by closed-loop route direct"),
+    (direct_lcs, _set(["witness", "Pe"], [["1"]]), CertificateFormatError, "witness.Pe: unknown key"),
+    (example1_basic_infeasible, _set(["dual"], 3), CertificateFormatError, "dual: missing or not an object"),
+    (example1_basic_infeasible, _set(["dual", "kind"], "state-feedback-farkas"), CertificateFormatError, "dual.kind"),
+    (example1_basic_infeasible, _set(["dual", "Z"], [["1"]]), CertificateFormatError, "dual.Z: unknown key"),
+    (example1_basic_infeasible, _pop("dual", "W2"), CertificateFormatError, "dual.W2: missing"),
+    (example1_basic_infeasible, _set(["witness"], {}), CertificateFormatError, "witness: an infeasibility certificate"),
+    (example1_basic_infeasible, _set(["margins"], {}), CertificateFormatError, "margins: an infeasibility certificate"),
+    (section6_basic, lambda c: c.update(status="infeasible-numerical"), CertificateFormatError,
+     "witness: a certificate with status infeasible-numerical"),
+]
+
+
+@pytest.mark.parametrize("base, mutate, error, message", ROWS, ids=[f"{i}:{r[3]}" for i, r in enumerate(ROWS)])
+def test_malformed_certificate_is_refused_naming_the_key(base, mutate, error, message):
+    c = copy.deepcopy(base())
+    mutate(c)
+    if error is None:
+        verify_certificate(c)           # accepted (the claims may or may not hold)
+        return
+    with pytest.raises(error) as info:
+        verify_certificate(c)
+    assert message in str(info.value)
+
+
+def test_top_level_must_be_an_object():
+    with pytest.raises(CertificateFormatError, match="top level must be a JSON object"):
+        parse_certificate([1])
+
+
+@pytest.mark.parametrize("key, rows, cols, dims, limit", [
+    ("A", MAX_STATES + 1, MAX_STATES + 1, "n", "MAX_STATES"),
+    ("C", MAX_CHANNELS + 1, 1, "p", "MAX_CHANNELS"),
+])
+def test_dimension_limits_name_the_limit(key, rows, cols, dims, limit):
+    c = section6_basic()
+    c["system"][key] = _zeros(rows, cols)
+    with pytest.raises(LimitError, match=f"system.{key}: {dims} = {rows} exceeds the limit {limit}"):
+        verify_certificate(c)
+
+
+def test_multiplier_and_input_limits():
+    c = state_feedback_with_E()
+    c["system"]["G"] = [["1"] * (MAX_MULTIPLIERS + 1)]
+    with pytest.raises(LimitError, match="system.G: l = 129 exceeds the limit MAX_MULTIPLIERS"):
+        verify_certificate(c)
+    c = state_feedback_with_E()
+    c["system"]["B"] = [["1"] * (MAX_CHANNELS + 1)]
+    with pytest.raises(LimitError, match="system.B: m = 513 exceeds the limit MAX_CHANNELS"):
+        verify_certificate(c)
+
+
+def test_dimension_limit_boundary_pair_on_the_multipliers():
+    """l = MAX_MULTIPLIERS is read (the claims are then judged); l = MAX_MULTIPLIERS + 1 is refused."""
+    c = state_feedback_with_E()
+    lim = MAX_MULTIPLIERS
+    c["system"].update(G=[["1"] * lim], H=[["1"]] * lim, E=[["-1"]] * lim, F=[["0"]] * lim)
+    parse_certificate(c)
+    c["system"].update(G=[["1"] * (lim + 1)], H=[["1"]] * (lim + 1), E=[["-1"]] * (lim + 1), F=[["0"]] * (lim + 1))
+    with pytest.raises(LimitError):
+        parse_certificate(c)
+
+
+def test_name_length_boundary_pair():
+    c = section6_basic()
+    c["system"]["name"] = "x" * 10_000
+    assert verify_certificate(c).holds
+    c["system"]["name"] = "x" * 10_001
+    with pytest.raises(CertificateFormatError, match="system.name"):
+        verify_certificate(c)
+
+
+def test_depth_boundary_pair():
+    assert parse_json("[" * MAX_DEPTH + "]" * MAX_DEPTH) is not None
+    with pytest.raises(LimitError, match="MAX_DEPTH"):
+        parse_json("[" * (MAX_DEPTH + 1) + "]" * (MAX_DEPTH + 1))
+    deep = {"a": 1}
+    for _ in range(MAX_DEPTH):
+        deep = {"a": deep}
+    with pytest.raises(LimitError, match="MAX_DEPTH"):
+        parse_certificate({**section6_basic(), "provenance": deep})
+    shallow = {"a": 1}
+    for _ in range(MAX_DEPTH - 3):
+        shallow = {"a": shallow}
+    parse_certificate({**section6_basic(), "provenance": shallow})
+
+
+def test_json_integer_digits_boundary_pair():
+    """A JSON integer of MAX_DIGITS digits is read (and then refused by the entry-bits limit); one digit more is
+    refused by the digit limit itself (it would exceed Python's 4300-digit conversion limit otherwise)."""
+    assert parse_json("[" + "1" * MAX_DIGITS + "]")[0] == int("1" * MAX_DIGITS)
+    with pytest.raises(LimitError, match="MAX_DIGITS"):
+        parse_json("[" + "1" * (MAX_DIGITS + 1) + "]")
+
+
+def test_nan_and_not_json():
+    with pytest.raises(CertificateFormatError, match="NaN is not a finite number"):
+        parse_json('{"a": NaN}')
+    with pytest.raises(CertificateFormatError, match="not JSON: Expecting value at line 1 column 7"):
+        parse_json('{"a": }')
+
+
+def test_read_errors(tmp_path):
+    with pytest.raises(CertificateFormatError, match="cannot read: No such file"):
+        read_certificate(tmp_path / "missing.json")
+    (tmp_path / "bad.json").write_bytes(b"\xff{}")
+    with pytest.raises(CertificateFormatError, match="not UTF-8"):
+        read_certificate(tmp_path / "bad.json")
+    (tmp_path / "list.json").write_text("[]")
+    with pytest.raises(CertificateFormatError, match="top level must be a JSON object"):
+        read_certificate(tmp_path / "list.json")
+
+
+def test_file_size_boundary_pair(tmp_path, monkeypatch):
+    import certificates.files as files
+    text = json.dumps(section6_basic())
+    monkeypatch.setattr(files, "MAX_FILE_BYTES", len(text.encode()))
+    f = tmp_path / "c.json"
+    f.write_text(text)
+    assert verify_certificate(read_certificate(f)).holds
+    f.write_text(text + " ")
+    with pytest.raises(LimitError, match="MAX_FILE_BYTES"):
+        read_certificate(f)
+
+
+# --- exact matrices and numbers ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("rows, message", [
+    ([], "non-empty list of rows"), ("12", "non-empty list of rows"), ([1, 2], "row 0 is not a list"),
+    ([[]], "row 0 is empty"), ([[1], [1, 2]], "row 1 has 2 entries, expected 1"),
+])
+def test_exact_matrix_shape_errors(rows, message):
+    with pytest.raises(MatrixShapeError, match=message):
+        exact.matrix(rows)
+
+
+def test_inner_product_shapes():
+    assert exact.inner(exact.matrix([[1, 2]]), exact.matrix([[3, 4]])) == 11
+    with pytest.raises(MatrixShapeError, match="inner product"):
+        exact.inner(exact.matrix([[1, 2]]), exact.matrix([[1], [2]]))
+
+
+@pytest.mark.parametrize("text, error", [
+    ("1" * MAX_DIGITS, "MAX_ENTRY_BITS"), ("1" * (MAX_DIGITS + 1), "MAX_DIGITS"),
+    ("1e" + str(MAX_DIGITS - 1), "MAX_ENTRY_BITS"), ("1e" + str(MAX_DIGITS), "MAX_DIGITS"),
+    ("1/" + "9" * 1233, None), ("1/" + "9" * 1234, "MAX_ENTRY_BITS"), ("", "not an integer"),
+])
+def test_number_limits_boundary_pairs(text, error):
+    from certificates import parse_rational
+    if error is None:
+        assert parse_rational(text).denominator == int("9" * 1233)
+        return
+    with pytest.raises(RationalParseError, match=error):
+        parse_rational(text)
+
+
+def test_kernel_errors_share_one_root():
+    for cls in (CertificateFormatError, LimitError, MatrixShapeError, RationalParseError):
+        assert issubclass(cls, KernelError) and issubclass(cls, ValueError)
+    assert issubclass(LimitError, RationalParseError) and issubclass(LimitError, CertificateFormatError)

@@ -1,0 +1,94 @@
+"""The design registry: which proposition each certificate stands for, what it says, and that the kernel's
+objects cannot be changed after the fact."""
+import dataclasses
+
+import pytest
+
+from certificates import DESIGN_NAMES, DESIGNS, format_rational, proposition_for, verify_certificate
+
+from corpus import CORPUS, no_claim, separation_lure
+
+pytestmark = pytest.mark.kernel
+
+EXPECTED = {   # corpus entry: (proposition key, words of its title, words of its statement, number of assumptions)
+    "section6_basic": ("observer-basic/(30)", "Theorem 5 with Lemma 4", "K = 0", 1),
+    "example1_extended": ("observer-extended/(30)", "Theorem 4 with Lemma 3", "observer (18) with gains L, K", 2),
+    "remark5_feedthrough": ("observer-basic/(43)", "Remark 5", "gains L", 2),
+    "example1_basic_infeasible": ("observer-basic/(30)-infeasible", "LMI (30) has no solution", "with K = 0", 0),
+    "equality_infeasible_extended": ("observer-extended/(30)-infeasible", "Farkas", "K and L", 0),
+    "state_feedback_with_E": ("state-feedback/theorem6", "Theorem 6", "(H + E M) x + F", 0),
+    "no_state_feedback": ("state-feedback/theorem6-infeasible", "no M", "H X + E Y = G^T", 0),
+    "separation_lcs": ("closed-loop/separation-lcs", "Theorem 9 with Theorem 7", "P-matrix", 0),
+    "separation_lure": ("closed-loop/separation-lure", "Theorem 8 with Theorem 7", "(57)", 1),
+    "direct_lcs": ("closed-loop/direct", "Theorem 6 applied to", "(58)", 1),
+}
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_each_certificate_stands_for_its_proposition(name):
+    key, title, statement, n_assumptions = EXPECTED[name]
+    prop = verify_certificate(CORPUS[name]()).proposition
+    assert prop.key == key and title in prop.title and statement in prop.statement
+    assert len(prop.assumptions) == n_assumptions
+
+
+def test_lure_state_feedback_assumes_0_in_rho_of_F():
+    c = CORPUS["state_feedback_with_E"]()
+    c["system"]["form"] = "lure"
+    c["system"].pop("F")
+    prop = verify_certificate(c).proposition
+    assert prop.assumptions == ("rho is maximal monotone with 0 in rho(F)",)
+
+
+def test_lure_observers_name_their_well_posedness_lemma():
+    basic = proposition_for("observer-basic", "certificate", "lure", False)
+    ext = proposition_for("observer-extended", "certificate", "lure", False)
+    assert "Lemma 2" in basic.title and "(17)" in basic.statement and "K = 0" in basic.statement
+    assert "Lemma 3" in ext.title and "(18)" in ext.statement and "K = 0" not in ext.statement
+    assert "Lemma 2" in basic.assumptions[0] and "Lemma 3" in ext.assumptions[0]
+    lcs_ext = proposition_for("observer-extended", "certificate", "lcs", False)
+    assert "K = 0" not in lcs_ext.title and "gains L, K" in lcs_ext.statement
+
+
+def test_no_claim_proposition():
+    v = verify_certificate(no_claim())
+    assert v.proposition.key == "none" and v.status == "no claim"
+    assert proposition_for("closed-loop", "certificate", "lure", False).key == "closed-loop/separation-lure"
+    assert proposition_for("closed-loop", "certificate", "lcs", False, "direct").key == "closed-loop/direct"
+
+
+def test_registry_lists_every_design_once():
+    assert DESIGN_NAMES == ("observer-basic", "observer-extended", "state-feedback", "closed-loop")
+    assert DESIGNS["closed-loop"].dual_kind is None and DESIGNS["observer-basic"].dual_kind == "lmi30-farkas"
+
+
+def test_kernel_objects_are_frozen():
+    v = verify_certificate(separation_lure())
+    for obj, field in ((v, "status"), (v.claims[0], "holds"), (v.proposition, "title"), (DESIGNS["closed-loop"], "name")):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(obj, field, None)
+    assert "_key" not in repr(v)
+
+
+@pytest.mark.parametrize("stored, mismatch", [("verified", False), ("unverified", True), ("refuted", True)])
+def test_stored_status_pairs_on_a_verified_certificate(stored, mismatch):
+    c = separation_lure()
+    c["status"] = stored
+    v = verify_certificate(c)
+    assert v.status == "verified" and (v.status_mismatch is not None) == mismatch
+    assert v.to_json()["stored_status"] == stored
+
+
+@pytest.mark.parametrize("stored, mismatch", [("verified", True), ("unverified", False), ("refuted", False)])
+def test_stored_status_pairs_on_a_refuted_certificate(stored, mismatch):
+    c = separation_lure()
+    c["status"] = stored
+    c["witness"]["Px"] = [["2"]]
+    v = verify_certificate(c)
+    assert v.status == "refuted" and (v.status_mismatch is not None) == mismatch
+
+
+def test_format_rational_writes_integers_without_denominator():
+    assert format_rational(3) == "3" and format_rational(-6) == "-6"
+    from fractions import Fraction
+    assert format_rational(Fraction(-4, 6)) == "-2/3"
