@@ -9,7 +9,8 @@ import pytest
 
 from certificates import verify_certificate
 from workbench import certify
-from workbench.certify import Certificate, lyapunov_q
+from certificates.checks import lyapunov_q
+from workbench.synthesis.certificate import Certificate
 from workbench.strategies import grid_observer_problem
 
 

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from workbench import siconos_bridge
-from workbench.integrate import simulate
-from workbench.signals import piecewise_linear, section6_input
-from workbench.systems import load_system, system_from_arrays
+from workbench.crosscheck import siconos_bridge
+from workbench.simulation import simulate
+from workbench.model.signals import piecewise_linear, section6_input
+from workbench.model.systems import load_system, system_from_arrays
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = {}

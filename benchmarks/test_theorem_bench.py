@@ -4,8 +4,8 @@ from fractions import Fraction
 
 
 from theorems import theorem4
-from theorems._harness import run_campaign
-from theorems._instances import observer_instances
+from theorems.campaigns import run_campaign
+from theorems.instances import observer_instances
 
 
 def test_theorem4_campaign(benchmark):

@@ -74,7 +74,7 @@ def parse_json(text: str, where: str = "") -> object:
         obj = json.loads(text, parse_float=Decimal, parse_int=_int, parse_constant=_constant,
                          object_pairs_hook=_no_duplicates)
     except json.JSONDecodeError as exc:
-        raise CertificateFormatError(f"not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+        raise CertificateFormatError(f"malformed JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
     except RecursionError:
         raise LimitError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}") from None
     if json_depth(obj) > MAX_DEPTH:
@@ -114,14 +114,15 @@ def _unknown(obj: dict, allowed, where: str) -> None:
         raise CertificateFormatError(f"{where}{extra[0]}: unknown key (allowed: {', '.join(allowed)})")
 
 
-_LIMIT = {"n": (MAX_STATES, "MAX_STATES"), "2n": (2 * MAX_STATES, "2 MAX_STATES"),
-          "l": (MAX_MULTIPLIERS, "MAX_MULTIPLIERS"), "2l": (2 * MAX_MULTIPLIERS, "2 MAX_MULTIPLIERS"),
+_LIMIT = {"n": (MAX_STATES, "MAX_STATES"), "l": (MAX_MULTIPLIERS, "MAX_MULTIPLIERS"),
           "p": (MAX_CHANNELS, "MAX_CHANNELS"), "m": (MAX_CHANNELS, "MAX_CHANNELS")}
 
 
-def _matrix(obj: dict, section: str, key: str, shape: tuple, dims: tuple[str, str], *, vector: bool = False):
-    """The exact matrix ``obj[key]``: its size is checked against the limits of its dimensions
-    (``dims``, e.g. ("n", "l")) and against ``shape`` (None: free) before any entry is parsed."""
+def _matrix(obj: dict, section: str, key: str, shape: tuple, dims: tuple[str, str] = ("", ""), *,
+            vector: bool = False):
+    """The exact matrix ``obj[key]``, its size checked before any entry is parsed: a free dimension
+    (``shape`` None) against the limit of its name in ``dims`` ("n", "l", "p", "m"), a fixed one against
+    ``shape`` (whose sizes come from limited dimensions)."""
     where = f"{section}.{key}"
     if key not in obj:
         raise CertificateFormatError(f"{where}: missing")
@@ -130,10 +131,11 @@ def _matrix(obj: dict, section: str, key: str, shape: tuple, dims: tuple[str, st
         rows = [[r] for r in rows]
     if not isinstance(rows, list) or not rows or not isinstance(rows[0], list):
         raise CertificateFormatError(f"{where}: must be a non-empty list of rows")
-    for got, dim in zip((len(rows), len(rows[0])), dims):
-        lim, name = _LIMIT[dim]
-        if got > lim:
-            raise LimitError(f"{where}: {dim} = {got} exceeds the limit {name} = {lim}")
+    for got, want, dim in zip((len(rows), len(rows[0])), shape, dims):
+        if want is None:
+            lim, name = _LIMIT[dim]
+            if got > lim:
+                raise LimitError(f"{where}: {dim} = {got} exceeds the limit {name} = {lim}")
     for want, got, what in zip(shape, (len(rows), len(rows[0])), ("rows", "columns")):
         if want is not None and want != got:
             raise CertificateFormatError(f"{where}: {got} {what}, expected {want}")
@@ -222,7 +224,7 @@ def _witness(obj: dict, design: str, s: dict) -> tuple[dict, str]:
     dims = {"P": ("n", "n"), "Q": ("n", "n"), "L": ("n", "p"), "K": ("l", "p"), "Px": ("n", "n"), "Qx": ("n", "n"),
             "M": ("m", "n"), "Pe": ("n", "n"), "Qe": ("n", "n"), "Pbar": ("2n", "2n"), "H_cl_G_cl": ("2l", "2l"),
             "Pcl": ("2n", "2n"), "Qcl": ("2n", "2n")}
-    w = {key: _matrix(wit, "witness", key, tuple(size[d] for d in dims[key]), dims[key]) for key in wit if key in dims}
+    w = {key: _matrix(wit, "witness", key, tuple(size[d] for d in dims[key])) for key in wit if key in dims}
     if design == "observer-basic" and "K" not in w:
         w["K"] = exact.zeros(l_dim, p_dim)
     if design.startswith("observer") and s["has_d"] and "Q" not in w:
@@ -244,8 +246,8 @@ def _dual(obj: dict, design: str, s: dict) -> dict:
     if dual.get("kind") != kind:
         raise CertificateFormatError(f"dual.kind: {dual.get('kind')!r} is not {kind!r}")
     n, l_dim, _, _ = s["dims"]
-    return {"W1": _matrix(dual, "dual", "W1", (n, n), ("n", "n")), "W2": _matrix(dual, "dual", "W2", (n, n), ("n", "n")),
-            "Y": _matrix(dual, "dual", "Y", (l_dim, n), ("l", "n"))}
+    return {"W1": _matrix(dual, "dual", "W1", (n, n)), "W2": _matrix(dual, "dual", "W2", (n, n)),
+            "Y": _matrix(dual, "dual", "Y", (l_dim, n))}
 
 
 def parse_certificate(obj: dict) -> dict:

@@ -131,8 +131,8 @@ class Claim:
 def run(out: str | Path, *, h="1/1000", t_end=15, theta=1, N=100, compare=True, progress=None) -> dict:
     """Run the reproduction into ``out``; returns the report (also written as report.json)."""
     from workbench import load_system
-    from workbench.integrate import simulate
-    from workbench.signals import section6_input
+    from workbench.simulation import simulate
+    from workbench.model.signals import section6_input
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -241,7 +241,7 @@ def _difference(fine, coarse) -> dict:
 
 def siconos_crosscheck(h, t_end, theta, N, traj, progress=None) -> dict:
     """The same plant + observer through Siconos (Debian python3-siconos, /usr/bin/python3)."""
-    from workbench import siconos_bridge
+    from workbench.crosscheck import siconos_bridge
 
     if not siconos_bridge.available():
         return {"available": False, "why": siconos_bridge.why_unavailable()}

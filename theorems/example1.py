@@ -21,11 +21,11 @@ from hypothesis import strategies as st
 
 from certificates import read_certificate, verify_certificate
 from certificates import Claim
-from workbench.certify import certify
+from workbench.synthesis import certify
 from workbench.strategies import observer_problems
-from workbench.systems import load_system, system_from_arrays
+from workbench.model.systems import load_system, system_from_arrays
 
-from ._harness import Outcome, campaign_for
+from .campaigns import Outcome, campaign_for
 
 NAME = "example1"
 NEGATIVE = "problems that do have a basic observer"

@@ -25,11 +25,11 @@ from hypothesis import strategies as st
 from certificates import exact
 from certificates import Claim
 from workbench.errors import StepError
-from workbench.integrate import SOLVER_TOL, StepSolver
-from workbench.mappings import SeparableMap, non_maximal_relay
+from workbench.simulation import SOLVER_TOL, StepSolver
+from workbench.model.mappings import SeparableMap, non_maximal_relay
 from workbench.strategies import monotone_maps
 
-from ._harness import Outcome, campaign_for
+from .campaigns import Outcome, campaign_for
 
 NAME = "lemma1"
 NEGATIVE = "a monotone but not maximal rho (relay without its vertical segment)"

@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from workbench.integrate import SOLVER_TOL
+from workbench.simulation import SOLVER_TOL
 
-from ._harness import ObserverInstance, Outcome, hypotheses_of_observer, campaign_for
-from ._instances import observer_instances
-from ._observer_checks import simulate_or_outcome
+from .campaigns import Outcome, campaign_for
+from .instances import ObserverInstance, hypotheses_of_observer, observer_instances
+from .conclusions import simulate_or_outcome
 
 NAME = "lemma2"
 NEGATIVE = "a non-monotone rho"
@@ -38,7 +38,7 @@ def hypotheses(inst: ObserverInstance):
 
 def in_domain(rho, z: np.ndarray, scale: float = 1.0) -> bool:
     """z in dom rho, to the roundoff of forming z from terms of size ``scale`` (e.g. |H| |x|)."""
-    from theorems._harness import EPS
+    from .bounds import EPS
     for zi, g in zip(z, rho.graphs):
         lo, hi = g.domain()
         tol = (SOLVER_TOL + 64 * EPS) * (1 + abs(zi) + scale)

@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._harness import ObserverInstance, Outcome, campaign_for
-from ._instances import observer_instances
-from ._observer_checks import simulate_or_outcome
+from .campaigns import Outcome, campaign_for
+from .instances import ObserverInstance, hypotheses_of_observer, observer_instances
+from .conclusions import simulate_or_outcome
 from .lemma2 import in_domain
 
 NAME = "lemma3"
@@ -33,7 +33,6 @@ def instances(*, negative: bool = False):
 
 
 def hypotheses(inst: ObserverInstance):
-    from ._harness import hypotheses_of_observer
     names = ("P == P^T", "P positive definite", "G^T P == H - K C", "G full column rank")
     return [c for c in hypotheses_of_observer(inst) if c.name in names]
 

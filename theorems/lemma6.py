@@ -17,9 +17,9 @@ z(t+) - z_hat(t+) = (H - KC) e(t+) + K C (x(t+) - x(t-)) and the argument breaks
 """
 from __future__ import annotations
 
-from ._harness import ObserverInstance, hypotheses_of_observer, campaign_for
-from ._instances import observer_instances
-from ._observer_checks import jump_outcome, jump_conclusion
+from .campaigns import campaign_for
+from .instances import ObserverInstance, hypotheses_of_observer, observer_instances
+from .conclusions import jump_outcome, jump_conclusion
 
 NAME = "lemma6"
 NEGATIVE = "an observer that uses y(t-) instead of y(t+) at jumps"
@@ -38,7 +38,7 @@ def check(inst: ObserverInstance):
 
 
 def conclusion(trajectory, instance):
-    """The numerical conclusion on a given trajectory (tolerance: theorems._harness)."""
+    """The numerical conclusion on a given trajectory (tolerance: theorems.bounds)."""
     return jump_conclusion(trajectory, instance, hypotheses(instance))
 
 

@@ -22,9 +22,9 @@ from __future__ import annotations
 
 from certificates import Claim, exact
 
-from ._harness import ObserverInstance, campaign_for
-from ._instances import observer_instances
-from ._observer_checks import decay_outcome, decay_conclusion
+from .campaigns import campaign_for
+from .instances import ObserverInstance, observer_instances
+from .conclusions import decay_outcome, decay_conclusion
 
 NAME = "remark5"
 NEGATIVE = "an observer that ignores D in (42)"
@@ -48,7 +48,7 @@ def check(inst: ObserverInstance):
 
 
 def conclusion(trajectory, instance):
-    """The numerical conclusion on a given trajectory (tolerance: theorems._harness)."""
+    """The numerical conclusion on a given trajectory (tolerance: theorems.bounds)."""
     return decay_conclusion(trajectory, instance, hypotheses(instance))
 
 

@@ -30,15 +30,15 @@ Since prod (1 + h mu)^{-1} <= exp(-mu t + mu^2 h t / 2), the continuous-time rat
 as h -> 0; the campaign reports it.
 
 Conclusion checked: the discrete bound on every step, to the derived roundoff allowance of
-theorems._harness (no hand-picked slack).
+theorems.bounds (no hand-picked slack).
 Negative control: an observer gain L - c C^T (c = 2..6) that no longer renders the triple
 strictly passive, while the bound is claimed with the original P and mu.
 """
 from __future__ import annotations
 
-from ._harness import ObserverInstance, hypotheses_of_observer, campaign_for
-from ._instances import observer_instances
-from ._observer_checks import decay_outcome, decay_conclusion
+from .campaigns import campaign_for
+from .instances import ObserverInstance, hypotheses_of_observer, observer_instances
+from .conclusions import decay_outcome, decay_conclusion
 
 NAME = "theorem4"
 NEGATIVE = "an L that does not render (A - LC, G, H) strictly passive"
@@ -58,7 +58,7 @@ def check(inst: ObserverInstance):
 
 
 def conclusion(trajectory, instance):
-    """The numerical conclusion on a given trajectory (tolerance: theorems._harness)."""
+    """The numerical conclusion on a given trajectory (tolerance: theorems.bounds)."""
     return decay_conclusion(trajectory, instance, hypotheses(instance))
 
 

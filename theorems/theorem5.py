@@ -21,9 +21,9 @@ from __future__ import annotations
 
 from hypothesis import strategies as st
 
-from ._harness import ObserverInstance, hypotheses_of_observer, campaign_for
-from ._instances import observer_instances
-from ._observer_checks import decay_outcome, decay_conclusion
+from .campaigns import campaign_for
+from .instances import ObserverInstance, hypotheses_of_observer, observer_instances
+from .conclusions import decay_outcome, decay_conclusion
 
 NAME = "theorem5"
 NEGATIVE = "an observer that uses y(t-) instead of y(t+) at jumps"
@@ -43,7 +43,7 @@ def check(inst: ObserverInstance):
 
 
 def conclusion(trajectory, instance):
-    """The numerical conclusion on a given trajectory (tolerance: theorems._harness)."""
+    """The numerical conclusion on a given trajectory (tolerance: theorems.bounds)."""
     return decay_conclusion(trajectory, instance, hypotheses(instance))
 
 

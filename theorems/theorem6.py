@@ -14,8 +14,8 @@ Negative control: a gain M' with A + B M' = A + B M + c I (c = 2..6): no longer 
 """
 from __future__ import annotations
 
-from ._closed_loop import closed_loop_instances, decay_check, hypotheses  # noqa: F401
-from ._harness import campaign_for
+from .loop_instances import closed_loop_instances, decay_check, hypotheses  # noqa: F401
+from .campaigns import campaign_for
 
 NAME = "theorem6"
 NEGATIVE = "a gain M that breaks strict passivity of (A + BM, G, H)"

@@ -14,8 +14,8 @@ Negative control: K' = K + c (C G)^T, making (H - K' C) G indefinite, so H_cl G_
 """
 from __future__ import annotations
 
-from ._closed_loop import closed_loop_instances, decay_check, hypotheses  # noqa: F401
-from ._harness import campaign_for
+from .loop_instances import closed_loop_instances, decay_check, hypotheses  # noqa: F401
+from .campaigns import campaign_for
 
 NAME = "theorem9"
 NEGATIVE = "K making H_cl G_cl not a P-matrix"

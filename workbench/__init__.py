@@ -1,10 +1,19 @@
-"""The untrusted engine: system data, LMI synthesis, rounding, the command line.
+"""The untrusted engine: it proposes, the kernel (:mod:`certificates`) disposes.
 
-It proposes; the kernel (:mod:`certificates`) disposes.
+Layers (each a package with one job; docs/architecture.md has the map):
+
+* :mod:`workbench.model` - systems, inputs, set-valued maps, the one place numbers change kind;
+* :mod:`workbench.synthesis` - LMI synthesis, rounding, certificates, :func:`certify`;
+* :mod:`workbench.simulation` - the Moreau integrator and trajectories, :func:`simulate`;
+* :mod:`workbench.io` - trajectory writers and counterexample files;
+* :mod:`workbench.strategies` - hypothesis strategies for the paper's objects;
+* :mod:`workbench.crosscheck` - Siconos;
+* :mod:`workbench.cli` - the ``workbench`` command line.
 """
-from .certify import Certificate, certify, verify
 from .errors import InputError, SolverError, StepError, WorkbenchError
-from .systems import System, load_system, system_from_arrays, system_from_statespace
+from .model import System, load_system, system_from_arrays, system_from_statespace
+from .simulation import simulate
+from .synthesis import Certificate, certify, verify
 
-__all__ = ["Certificate", "certify", "verify", "InputError", "SolverError", "StepError", "WorkbenchError",
+__all__ = ["Certificate", "certify", "verify", "simulate", "InputError", "SolverError", "StepError", "WorkbenchError",
            "System", "load_system", "system_from_arrays", "system_from_statespace"]

@@ -165,8 +165,10 @@ def test_depth_boundary_pair():
     with pytest.raises(LimitError, match="MAX_DEPTH"):
         parse_certificate({**section6_basic(), "provenance": deep})
     shallow = {"a": 1}
-    for _ in range(MAX_DEPTH - 3):
+    for _ in range(MAX_DEPTH - 2):          # the certificate (1) + provenance (MAX_DEPTH - 1 levels): depth MAX_DEPTH
         shallow = {"a": shallow}
+    from certificates.files import json_depth
+    assert json_depth({**section6_basic(), "provenance": shallow}) == MAX_DEPTH
     parse_certificate({**section6_basic(), "provenance": shallow})
 
 
@@ -181,7 +183,7 @@ def test_json_integer_digits_boundary_pair():
 def test_nan_and_not_json():
     with pytest.raises(CertificateFormatError, match="NaN is not a finite number"):
         parse_json('{"a": NaN}')
-    with pytest.raises(CertificateFormatError, match="not JSON: Expecting value at line 1 column 7"):
+    with pytest.raises(CertificateFormatError, match="malformed JSON: Expecting value at line 1 column 7"):
         parse_json('{"a": }')
 
 
@@ -243,3 +245,10 @@ def test_kernel_errors_share_one_root():
     for cls in (CertificateFormatError, LimitError, MatrixShapeError, RationalParseError):
         assert issubclass(cls, KernelError) and issubclass(cls, ValueError)
     assert issubclass(LimitError, RationalParseError) and issubclass(LimitError, CertificateFormatError)
+
+
+def test_a_wrong_sized_witness_is_refused_before_its_entries_are_read():
+    c = direct_lcs()
+    c["witness"]["Pcl"] = [["1e9999"] * 3] * 3       # 3 x 3 for 2n = 2: the shape, not the entries, is reported
+    with pytest.raises(CertificateFormatError, match="witness.Pcl: 3 rows, expected 2"):
+        verify_certificate(c)

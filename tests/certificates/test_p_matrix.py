@@ -115,3 +115,15 @@ def test_a_large_singular_block_is_refuted_not_refused():
     m = exact.matrix(rows)
     assert m.det() == 0 and not exact.is_positive_definite(exact.symmetric_part(m))
     assert not exact.is_p_matrix(m)
+
+
+def test_a_zero_diagonal_is_refuted_before_any_block_is_examined():
+    """Every principal 1 x 1 minor must be > 0: a zero diagonal entry decides at once, even in a strongly
+    connected block above MAX_P_MATRIX that only the exponential test could otherwise decide."""
+    from certificates.limits import MAX_P_MATRIX
+    n = MAX_P_MATRIX + 4
+    rows = [[F(1) if i == j else (F(3) if j == (i + 1) % n else F(0)) for j in range(n)] for i in range(n)]
+    rows[2][2] = F(0)
+    rows[n - 1][0] = F(-3)            # det = (-1)^(n-1) * 3^(n-1) * (-3) = 3^n > 0: the determinant decides nothing
+    m = exact.matrix(rows)
+    assert m.det() > 0 and not exact.is_p_matrix(m)

@@ -92,3 +92,10 @@ def test_format_rational_writes_integers_without_denominator():
     assert format_rational(3) == "3" and format_rational(-6) == "-6"
     from fractions import Fraction
     assert format_rational(Fraction(-4, 6)) == "-2/3"
+
+
+def test_direct_route_assumption_depends_on_the_form():
+    lcs = proposition_for("closed-loop", "certificate", "lcs", False, "direct")
+    lure = proposition_for("closed-loop", "certificate", "lure", False, "direct")
+    assert "complementarity" in lcs.assumptions[0] and "F >= 0" in lcs.assumptions[0]
+    assert lure.assumptions == ("rho is maximal monotone with 0 in rho(F)",)

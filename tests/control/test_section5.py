@@ -11,9 +11,11 @@ from hypothesis import given, settings, strategies as st
 
 from certificates import exact, read_certificate, verify_certificate
 from workbench import load_system, system_from_arrays
-from workbench.control import certify_closed_loop, closed_loop_system
-from workbench.integrate import simulate
-from workbench.signals import constant
+from workbench.model.loops import closed_loop_system
+from workbench.synthesis.feedback import certify_state_feedback
+from workbench.synthesis.loop import certify_closed_loop
+from workbench.simulation import simulate
+from workbench.model.signals import constant
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 L_PAPER = [[F(1, 10)], [F(1, 10)]]
@@ -62,7 +64,7 @@ def test_section6_plant_with_E0_closed_loop_certified_simulated_decaying():
 @given(st.data())
 def test_random_closed_loop_problems_certify(data):
     """Problems with both triples strictly passive by construction: certify closed-loop succeeds."""
-    from theorems._closed_loop import closed_loop_instances
+    from theorems.loop_instances import closed_loop_instances
     inst = data.draw(closed_loop_instances(form="lcs"))
     rows = exact.rows_of
     d = inst.sysd
@@ -100,3 +102,35 @@ def test_no_state_feedback_gets_an_exact_dual_certificate(tmp_path):
     assert data["dual"]["kind"] == "state-feedback-farkas" and verify_certificate(data).holds
     data["dual"]["Y"] = [["1", "1"]]
     assert not verify_certificate(data).holds
+
+
+@pytest.mark.theorem6
+def test_state_feedback_synthesis_uses_the_loops_triple_with_E():
+    """The review's divergence, from the engine's side: for the plant whose E-blind feedback M = [[0, 0], [0, 1]]
+    admits the exact solution x(t) = e^t (1, -1), certify finds a feedback verified for (A + BM, G, H + EM), and
+    the loop it defines decays in simulation from that very state."""
+    s = system_from_arrays([[-1, 2], [-2, -2]], [[1], [0]], [[1, 0]], [[1, 0]], B=[[1, 0], [0, 1]], E=[[0, 1]],
+                           F=[0], form="lcs", name="E-blind feedback diverges")
+    cert = certify_state_feedback(s)
+    assert cert.status == "verified", [c.name for c in cert.verdict.failed]
+    m = cert.witness["M"]
+    assert exact.equal(s.G.transpose() * cert.witness["Px"], s.H + s.E * m)
+    loop = system_from_arrays(exact.rows_of(s.A + s.B * m), exact.rows_of(s.G), exact.rows_of(s.H + s.E * m),
+                              exact.rows_of(s.C), form="lcs")
+    tr = simulate(loop, constant([0]), 5, "1/200", x0=[1, -1])
+    nu = float(cert.margins["decay_rate_lower"])
+    px = cert.float("Px")
+    v = np.sqrt(np.einsum("ij,jk,ik->i", tr.x, px, tr.x))
+    assert v[-1] <= v[0] * np.exp(-nu * 5) * (1 + 1e-9)          # ||x(t)||_Px <= exp(-nu t) ||x(0)||_Px (implicit Euler)
+
+
+@pytest.mark.theorem6
+def test_diode_circuit_state_feedback_is_proved_impossible(tmp_path):
+    """l = 2 != m = 1 (the Farkas multiplier is l x n); and FINDINGS.md 9: no M makes (27) strictly passive."""
+    out = tmp_path / "sf.json"
+    r = subprocess.run([sys.executable, "-m", "workbench.cli", "certify", str(EXAMPLES / "diode_circuit.toml"),
+                        "--design", "state-feedback", "-o", str(out), "--json"], capture_output=True, text=True)
+    assert r.returncode == 1 and json.loads(r.stdout)["status"] == "infeasible", r.stdout + r.stderr
+    data = read_certificate(out)
+    v = verify_certificate(data)
+    assert v.holds and v.status == "infeasible" and len(data["dual"]["Y"]) == 2

@@ -132,8 +132,8 @@ def test_observer_error_converges_at_first_order():
     """max |e_h - e_{10h}| on [0, 3] (it peaks at the jump at t = 2) drops by about 10 per decade
     once h <= 1e-3: measured 2.58e-3 (1e-3 vs 1e-4) and 2.58e-4 (1e-4 vs 1e-5)."""
     from workbench import load_system
-    from workbench.integrate import simulate
-    from workbench.signals import section6_input
+    from workbench.simulation import simulate
+    from workbench.model.signals import section6_input
     from paper_repro.section6 import SYSTEM_FILE
     s = load_system(SYSTEM_FILE)
     u = section6_input(100, t_end=3)

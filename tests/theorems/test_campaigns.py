@@ -1,6 +1,8 @@
 """Every result's campaign: 0 violations with its hypotheses, and a violation found (and shrunk)
 when exactly one hypothesis is broken.  Sizes follow the hypothesis profile (``thorough``: 2000)."""
 import math
+
+import numpy as np
 from fractions import Fraction
 
 import pytest
@@ -48,10 +50,11 @@ def test_example1_paper_claims():
 def test_continuous_ratio_tends_to_at_most_one_as_h_decreases():
     """On a fixed instance the ratio ||e(t)|| / bound (36) of the discrete trajectory exceeds 1 by at
     most exp(mu^2 h t / 2) and falls toward <= 1 as h -> 0."""
-    from theorems._harness import ObserverInstance, check_discrete_bound, continuous_ratio, observer_certificate
-    from workbench.mappings import SeparableMap, dead_zone
-    from workbench.signals import constant
-    from workbench.systems import system_from_arrays
+    from theorems.bounds import continuous_ratio, observer_bound
+    from theorems.instances import ObserverInstance, observer_certificate
+    from workbench.model.mappings import SeparableMap, dead_zone
+    from workbench.model.signals import constant
+    from workbench.model.systems import system_from_arrays
     # A - L C = -I, P = I, Q = 2 I, mu = 1; a dead zone that never activates: e_k = (1 + h)^-k e_0 exactly
     s = system_from_arrays([[-1, 0], [0, -1]], [[0], [1]], [[0, 1]], [[1, 0]], form="lure")
     cert = observer_certificate(s, [[1, 0], [0, 1]], [[0], [0]], [[0]], "observer-basic")
@@ -61,18 +64,18 @@ def test_continuous_ratio_tends_to_at_most_one_as_h_decreases():
         inst = ObserverInstance(system=s, rho=SeparableMap((dead_zone(100, 1),)), certificate=cert,
                                 u=constant([0]), x0=[1.0, 1.0], xhat0=[0.0, 0.0], h=h, t_end=Fraction(3))
         tr = inst.simulate()
-        ratios.append(continuous_ratio(tr, inst))
+        ratios.append(continuous_ratio(tr, 1.0, 1.0, 1.0))
         assert ratios[-1] <= math.exp(float(h) * 3 / 2) * (1 + 1e-12)          # exp(mu^2 h t / 2)
-        worst, bad, _ = check_discrete_bound(tr, inst)          # also sets the per-row tolerances
-        assert not bad and worst <= 1.0
-        assert continuous_ratio(tr, inst, over_allowance=True) <= 1.0
+        bound = observer_bound(tr, np.eye(2), 1.0, 1.0, s.num("H"))
+        assert bound.holds and bound.worst <= 1.0
+        assert continuous_ratio(tr, 1.0, 1.0, 1.0, tolerances=bound.tolerances) <= 1.0
     assert ratios[0] > ratios[1] > ratios[2] > 1 and ratios[2] - 1 < 2e-3, ratios
 
 
 @pytest.mark.theorem4
 def test_harness_tolerance_is_not_slack():
     """The per-step allowance is roundoff-sized: far below what the negative controls violate by."""
-    from theorems._harness import step_allowance
+    from theorems.bounds import step_allowance
     assert float(step_allowance(4, 1.0, 1.0, 1.0, 0.0)) < 1e-11      # no multiplier difference: ~ 1e-12
     assert float(step_allowance(4, 1.0, 1.0, 1.0, 1e-3)) < 1e-7      # a typical impulse difference h |dw|
 
@@ -81,8 +84,8 @@ def test_harness_tolerance_is_not_slack():
 def test_hard_instances_find_no_violation():
     """cond(P) up to ~2e5, certified rates down to ~1e-11, l = n: the derived tolerance still holds."""
     from theorems import theorem4
-    from theorems._harness import run_campaign
-    from theorems._instances import observer_instances
+    from theorems.campaigns import run_campaign
+    from theorems.instances import observer_instances
     res = run_campaign("theorem4-hard", observer_instances(form="lure", hard=True), theorem4.check,
                        examples=_examples(), seed=4)
     assert res.violations == 0 and res.hypothesis_failures == 0 and res.worst_ratio <= 1.0, res.to_json()

@@ -5,11 +5,11 @@ from pathlib import Path
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from workbench import mappings as mp
-from workbench.integrate import simulate
-from workbench.mappings import SeparableMap
-from workbench.signals import constant, piecewise_linear, section6_input, step
-from workbench.systems import load_system, system_from_arrays
+from workbench.model import mappings as mp
+from workbench.simulation import simulate
+from workbench.model.mappings import SeparableMap
+from workbench.model.signals import constant, piecewise_linear, section6_input, step
+from workbench.model.systems import load_system, system_from_arrays
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 # Roundoff allowance for one Moreau step on n <= 4 states: the step is a 4x4 solve, a few
@@ -91,7 +91,7 @@ def passive_lcs_runs(draw):
     s = prob.system
     A = np.array(prob.L0, dtype=float) @ s.num("C")        # A - L0 C is the strictly passive part
     sysA = s.num("A") - A
-    from workbench.systems import system_from_arrays as sfa
+    from workbench.model.systems import system_from_arrays as sfa
     lcs = sfa(sysA.tolist(), s.num("G").tolist(), s.num("H").tolist(), s.num("C").tolist(), form="lcs")
     x0 = np.array([draw(st.integers(-3, 3)) for _ in range(s.n)], dtype=float)
     h = draw(st.sampled_from([Fr(1, 20), Fr(1, 50), Fr(1, 100)]))
@@ -171,5 +171,5 @@ def test_polyhedral_sweeping_process_stays_in_the_moving_set():
 
 def test_compiled_loop_uses_the_reference_tolerance():
     """numba needs its own module constant: it must stay the reference loop's SOLVER_TOL."""
-    from workbench import fastloop, integrate
+    from workbench.simulation import fastloop, stepsolver as integrate
     assert fastloop.SOLVER_TOL == integrate.SOLVER_TOL

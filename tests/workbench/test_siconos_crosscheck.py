@@ -22,10 +22,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from workbench import siconos_bridge
-from workbench.integrate import simulate
-from workbench.signals import piecewise_linear
-from workbench.systems import system_from_arrays
+from workbench.crosscheck import siconos_bridge
+from workbench.simulation import simulate
+from workbench.model.signals import piecewise_linear
+from workbench.model.systems import system_from_arrays
 
 pytestmark = pytest.mark.skipif(
     not siconos_bridge.available(),
@@ -73,8 +73,8 @@ def test_same_scheme_same_trajectory_on_ac_inputs(case):
 
 def test_section6_difference_is_order_h_and_shrinks():
     from paper_repro.section6 import siconos_crosscheck
-    from workbench.signals import section6_input
-    from workbench.systems import load_system
+    from workbench.model.signals import section6_input
+    from workbench.model.systems import load_system
     from pathlib import Path
     s = load_system(Path(__file__).resolve().parents[2] / "examples" / "section6.toml")
     diffs = {}

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from workbench import mappings as mp
-from workbench.signals import PiecewiseAffine, Piece, constant, parse_input_spec, section6_input, square_wave, step
+from workbench.model import mappings as mp
+from workbench.model.signals import PiecewiseAffine, Piece, constant, parse_input_spec, section6_input, square_wave, step
 
 
 def test_section6_input_values_and_limits():

@@ -8,7 +8,7 @@ from pathlib import Path
 from certificates import CertificateFormatError, exact, parse_certificate, read_certificate, verify_certificate
 from certificates.rationals import RationalParseError, parse_rational
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["register", "observer_gains_from_certificate"]
 
@@ -45,9 +45,9 @@ def observer_gains_from_certificate(path: str, system) -> tuple[list, list, obje
 
 
 def cmd_simulate(args) -> int:
-    from .integrate import simulate
-    from .signals import parse_input_spec
-    from .systems import load_system
+    from ..model.signals import parse_input_spec
+    from ..model.systems import load_system
+    from ..simulation import simulate
 
     system = load_system(args.system)
     t_end = _rational(args.t_end, "--t-end")

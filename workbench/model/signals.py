@@ -22,7 +22,7 @@ import numpy as np
 
 from certificates.rationals import RationalParseError, parse_rational
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["Piece", "PiecewiseAffine", "constant", "step", "square_wave", "section6_input",
            "piecewise_linear", "parse_input_spec"]

@@ -25,23 +25,10 @@ from certificates import KernelError, exact
 from certificates.limits import MAX_CHANNELS, MAX_MULTIPLIERS, MAX_STATES
 from certificates.rationals import parse_rational
 
-from .errors import InputError
+from ..errors import InputError
+from .numbers import exact_number, float_view
 
-__all__ = ["System", "load_system", "system_from_arrays", "system_from_statespace", "FORMS", "exact_number",
-           "read_data_file"]
-
-
-def exact_number(x):
-    """The engine's one float conversion: a binary float becomes the decimal ``repr`` writes
-    (0.1 -> Decimal("0.1") = 1/10), numpy scalars become Python numbers; everything else is
-    passed on for the kernel's strict parser (which refuses floats)."""
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float):
-        if x != x or x in (float("inf"), float("-inf")):
-            raise InputError(f"{x!r} is not a finite number")
-        return Decimal(repr(x))
-    return x
+__all__ = ["System", "load_system", "system_from_arrays", "system_from_statespace", "FORMS", "read_data_file"]
 
 FORMS = ("lcs", "lure")
 MATRIX_KEYS = ("A", "B", "C", "G", "H", "E", "F", "D")
@@ -87,8 +74,7 @@ class System:
 
     def num(self, key: str) -> np.ndarray:
         """Float view of matrix ``key`` (the exact data stays the reference)."""
-        mat = getattr(self, key)
-        return np.array([[float(x) for x in row] for row in exact.rows_of(mat)], dtype=float)
+        return float_view(getattr(self, key))
 
     def summary(self) -> str:
         return f"{self.name or 'system'} ({self.form}, n={self.n}, l={self.l}, p={self.p}, m={self.m})"

@@ -1,27 +1,88 @@
-"""Observer instances for the campaigns, valid by construction (hypothesis strategies).
-
-Each instance carries the exact certificate of a constructed witness (P0, L0, K0): the kernel
-judges it again in every theorem's ``hypotheses``.  Negative controls break exactly one
-hypothesis and say which in ``broken``.
-"""
+"""Observer instances for the campaigns, valid by construction (hypothesis strategies), with the exact
+certificate of their constructed witness; negative controls break exactly one hypothesis and say which."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
 from hypothesis import strategies as st
 
-from certificates import exact
-from workbench.mappings import SeparableMap, complementarity, normal_cone_interval
+from certificates import Claim, exact
+from certificates.checks import lyapunov_q
+from workbench.model.mappings import SeparableMap, complementarity, is_monotone_graph, normal_cone_interval
+from workbench.model.signals import PiecewiseAffine
+from workbench.model.systems import System, system_from_arrays
+from workbench.simulation import Trajectory, simulate
 from workbench.strategies import (admissible_state, domain_points, monotone_maps, non_monotone_maps, observer_problems,
                                   pac_inputs, step_sizes)
-from workbench.systems import system_from_arrays
+from workbench.synthesis.certificate import Certificate, margins_of
 
-from ._harness import ObserverInstance, observer_certificate
-
-__all__ = ["observer_instances"]
+__all__ = ["ObserverInstance", "observer_certificate", "hypotheses_of_observer", "observer_instances", "T_END"]
 
 T_END = Fraction(2)
+
+
+@dataclass
+class ObserverInstance:
+    """Plant + observer + input + initial states + step, with the exact observer certificate."""
+
+    system: System
+    rho: SeparableMap
+    certificate: Certificate
+    u: PiecewiseAffine
+    x0: list
+    xhat0: list
+    h: Fraction
+    t_end: Fraction
+    extended: bool = False
+    y_at_jumps: str = "post"
+    observer_uses_D: bool = True
+    broken: str = ""                       # the hypothesis a negative control breaks
+    observer_rho: SeparableMap | None = None
+    gains: tuple | None = None             # (L, K) actually used, when they differ from the certificate's
+
+    @property
+    def used_gains(self) -> tuple:
+        c = self.certificate
+        return self.gains if self.gains is not None else (c.exact("L"), c.exact("K"))
+
+    def certificate_of_run(self) -> Certificate:
+        """The certificate of the gains actually run (a negative control's broken gains: refuted)."""
+        if self.gains is None:
+            return self.certificate
+        c = self.certificate
+        return observer_certificate(self.system, c.witness["P"], exact.matrix(self.gains[0]),
+                                    exact.matrix(self.gains[1]), c.design)
+
+    def simulate(self) -> Trajectory:
+        return simulate(self.system, self.u, self.t_end, self.h, x0=self.x0, xhat0=self.xhat0, rho=self.rho,
+                        observer=self.used_gains, observer_rho=self.observer_rho,
+                        y_at_jumps=self.y_at_jumps, observer_uses_D=self.observer_uses_D)
+
+
+def observer_certificate(system: System, P, L, K, design: str) -> Certificate:
+    """The exact certificate (P, L, K, Q, margins) of a constructed witness, judged by the kernel."""
+    p = P if not isinstance(P, list) else exact.matrix(P)
+    l_gain = L if not isinstance(L, list) else exact.matrix(L)
+    k = K if not isinstance(K, list) else exact.matrix(K)
+    q = lyapunov_q(system.A - l_gain * system.C, p)
+    cert = Certificate(design=design, status="verified", system=system,
+                       witness={"P": p, "L": l_gain, "K": k, "Q": q}, margins=margins_of(p, q))
+    claimed = dict(cert.margins)
+    cert.judged(failed_status="refuted")
+    if not cert.margins:
+        cert.margins = claimed          # a negative control keeps the bound it claims (and must violate)
+    return cert
+
+
+def hypotheses_of_observer(inst: ObserverInstance) -> list[Claim]:
+    """The exact verdicts (kernel) and the structural checks shared by Lemmas 2-6, Theorems 4-5.
+    With gains other than the certificate's (a negative control), the kernel judges those gains."""
+    claims = list(inst.certificate_of_run().verdict.claims)
+    claims.append(Claim("rho maximal monotone (declared; sampled)",
+                        inst.rho.monotone and all(is_monotone_graph(g) for g in inst.rho.graphs)))
+    return claims
 
 
 def _rows(m):

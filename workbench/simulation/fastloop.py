@@ -4,17 +4,27 @@ jump rule), run without the Python interpreter in the way.  Tested to give the r
 trajectory to roundoff; the reference stays the specification.
 
 Kept dependency-light: the step tables (one per distinct exact step length) are built in
-Python by :func:`workbench.integrate._Stepper`; only the loop runs here.
+Python by :class:`workbench.simulation.stepper.Stepper`; only the loop runs here.  Its inputs are
+two records (numba accepts named tuples of arrays): a :data:`Schedule` (the grid's step indices,
+step lengths, jump flags and input values) and one :data:`PartTables` per system (plant, observer).
+The status it returns is (:class:`~workbench.simulation.trajectory.StepFailure`,
+:class:`~workbench.simulation.trajectory.Stage`, step index).
 """
 from __future__ import annotations
+
+from collections import namedtuple
 
 import numpy as np
 import numba as nb
 
-__all__ = ["run_loop", "pack_pieces"]
+__all__ = ["run_loop", "pack_pieces", "PartTables", "Schedule"]
 
 SLOPE, VERTICAL = 0, 1
-SOLVER_TOL = 1e-12   # = workbench.integrate.SOLVER_TOL (numba needs a global constant)
+SOLVER_TOL = 1e-12   # = workbench.simulation.stepsolver.SOLVER_TOL (numba needs a global constant)
+
+PartTables = namedtuple("PartTables", ["Phi", "Gam", "WG", "M", "uniq", "H", "E", "F", "G", "M0", "uniq0",
+                                       "ptype", "pv", "npieces"])
+Schedule = namedtuple("Schedule", ["step_idx", "hs", "jump_after", "u_plus", "u_minus", "u_jump"])
 
 
 def pack_pieces(rho):
@@ -24,7 +34,7 @@ def pack_pieces(rho):
     ptype = np.zeros((l_dim, P), np.int64)
     pv = np.zeros((l_dim, P, 4))
     npieces = np.zeros(l_dim, np.int64)
-    from .mappings import Slope
+    from ..model.mappings import Slope
     for i, g in enumerate(rho.graphs):
         npieces[i] = len(g.pieces)
         for k, pc in enumerate(g.pieces):
@@ -195,18 +205,18 @@ def _affine(out, A, x, B, v, c):
 
 
 @nb.njit(cache=True)
-def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
-             Phi, Gam, WG, M, hs, uniq, Hm, E, F, G, M0, uniq0, ptype, pv, npieces,
-             has_obs, xh0, oPhi, oGam, oWG, oM, ouniq, oH, oE, oF, oM0, ouniq0, C, optype, opv, onpieces,
-             y_post, theta):
+def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
+    """The Moreau loop over the schedule: plant tables ``pt``, observer tables ``ob`` (ignored unless has_obs)."""
+    step_idx, hs, jump_after = sched.step_idx, sched.hs, sched.jump_after
+    u_plus, u_minus, u_jump = sched.u_plus, sched.u_minus, sched.u_jump
     K = step_idx.shape[0]
     n = x0.shape[0]
-    l_dim = Hm.shape[0]
+    l_dim = pt.H.shape[0]
     mu = u_plus.shape[1]
     X = np.zeros((K, n)); XJ = np.zeros((K, n)); P = np.zeros((K, l_dim)); PJ = np.zeros((K, l_dim))
     XH = np.zeros((K, n)); XHJ = np.zeros((K, n)); PH = np.zeros((K, l_dim))
     jumped = np.zeros(K, np.bool_)
-    status = np.zeros(2, np.int64)      # (code, step) of the first failure
+    status = np.zeros(3, np.int64)      # (StepFailure, Stage, step) of the first failure
     res = np.zeros(1)                   # largest distance of an accepted (z, p) from its graph piece
     last = -np.ones(l_dim, np.int64)
     olast = -np.ones(l_dim, np.int64)
@@ -226,13 +236,13 @@ def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
         h = hs[d]
         for i in range(mu):
             uth[i] = theta * u_minus[k, i] + (1.0 - theta) * u_plus[k, i]
-        _affine(xf, Phi[d], x, Gam[d], uth, empty)
-        _affine(q, Hm, xf, E, u_minus[k], F)
-        code = _solve(M[d], q, h, uniq[d], WG[d], ptype, pv, npieces, last, p, S, r, res)
+        _affine(xf, pt.Phi[d], x, pt.Gam[d], uth, empty)
+        _affine(q, pt.H, xf, pt.E, u_minus[k], pt.F)
+        code = _solve(pt.M[d], q, h, pt.uniq[d], pt.WG[d], pt.ptype, pt.pv, pt.npieces, last, p, S, r, res)
         if code != 0:
-            status[0] = code; status[1] = k
+            status[0] = code; status[1] = 0; status[2] = k
             return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
-        _affine(xn, WG[d], -p, zero_nv, empty, xf)
+        _affine(xn, pt.WG[d], -p, zero_nv, empty, xf)
         P[k] = p
         if has_obs:
             _affine(yk, C, x, zero_nv[:ny], empty, empty)
@@ -243,28 +253,28 @@ def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
                 vp[mu + i] = yk[i]; vm[mu + i] = yn[i]
             for i in range(nv):
                 vth[i] = theta * vm[i] + (1.0 - theta) * vp[i]
-            _affine(xhf, oPhi[d], xh, oGam[d], vth, empty)
-            _affine(q, oH, xhf, oE, vm, oF)
-            code = _solve(oM[d], q, h, ouniq[d], oWG[d], optype, opv, onpieces, olast, p, S, r, res)
+            _affine(xhf, ob.Phi[d], xh, ob.Gam[d], vth, empty)
+            _affine(q, ob.H, xhf, ob.E, vm, ob.F)
+            code = _solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res)
             if code != 0:
-                status[0] = code + 10; status[1] = k
+                status[0] = code; status[1] = 1; status[2] = k
                 return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
-            _affine(xh, oWG[d], -p, zero_nv, empty, xhf)
+            _affine(xh, ob.WG[d], -p, zero_nv, empty, xhf)
             PH[k] = p
         x[:] = xn
         X[k] = x
         XH[k] = xh
         if jump_after[k]:
-            _affine(q, Hm, x, E, u_jump[k], F)
-            if _zero_solves(q, ptype, pv, npieces):
+            _affine(q, pt.H, x, pt.E, u_jump[k], pt.F)
+            if _zero_solves(q, pt.ptype, pt.pv, pt.npieces):
                 code = 0
                 p[:] = 0.0
             else:
-                code = _solve(M0, q, 0.0, uniq0, G, ptype, pv, npieces, last, p, S, r, res)
+                code = _solve(pt.M0, q, 0.0, pt.uniq0, pt.G, pt.ptype, pt.pv, pt.npieces, last, p, S, r, res)
             if code != 0:
-                status[0] = code + 20; status[1] = k
+                status[0] = code; status[1] = 2; status[2] = k
                 return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
-            _affine(xp, G, -p, zero_nv, empty, x)
+            _affine(xp, pt.G, -p, zero_nv, empty, x)
             PJ[k] = p
             xhp[:] = xh
             if has_obs:
@@ -276,16 +286,16 @@ def run_loop(x0, step_idx, jump_after, u_plus, u_minus, u_jump,
                     _affine(yk, C, x, zero_nv[:ny], empty, empty)
                 for i in range(ny):
                     vp[mu + i] = yk[i]
-                _affine(q, oH, xh, oE, vp, oF)
-                if _zero_solves(q, optype, opv, onpieces):
+                _affine(q, ob.H, xh, ob.E, vp, ob.F)
+                if _zero_solves(q, ob.ptype, ob.pv, ob.npieces):
                     code = 0
                     p[:] = 0.0
                 else:
-                    code = _solve(oM0, q, 0.0, ouniq0, G, optype, opv, onpieces, olast, p, S, r, res)
+                    code = _solve(ob.M0, q, 0.0, ob.uniq0, ob.G, ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res)
                 if code != 0:
-                    status[0] = code + 30; status[1] = k
+                    status[0] = code; status[1] = 3; status[2] = k
                     return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
-                _affine(xhp, G, -p, zero_nv, empty, xh)
+                _affine(xhp, ob.G, -p, zero_nv, empty, xh)
             changed = False
             for i in range(n):
                 if xp[i] != x[i] or xhp[i] != xh[i]:

@@ -68,10 +68,10 @@ def section6_lcs(system, L):
 def run_section6(h, t_end, theta, N) -> dict:
     from fractions import Fraction
 
-    from .signals import section6_input
-    from .systems import load_system
+    from ..model.signals import section6_input
+    from ..model.systems import load_system
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     system = load_system(root / "examples" / "section6.toml")
     Ab, Bb, Gb, Hb, Eb, Fb = section6_lcs(system, [[0.1], [0.1]])
     x0 = [float(v) for v in system.x0] + [float(v) for v in system.xhat0]

@@ -22,16 +22,12 @@ from sympy.polys.matrices import DomainMatrix
 from certificates import exact
 
 __all__ = ["round_matrix", "snap_matrix", "rational_below", "rational_above", "to_exact",
-           "project_affine", "pinv_left", "float_matrix", "project_symmetric_product", "projected_storage"]
+           "project_affine", "pinv_left", "project_symmetric_product", "projected_storage"]
 
 
 def to_exact(rows) -> DomainMatrix:
     """Exact matrix from rows of Fractions/ints."""
     return exact.matrix([[Fraction(x) for x in r] for r in rows])
-
-
-def float_matrix(m: DomainMatrix) -> np.ndarray:
-    return np.array([[float(x) for x in r] for r in exact.rows_of(m)], dtype=float).reshape(m.shape)
 
 
 def round_matrix(x: np.ndarray, digits: int) -> DomainMatrix:

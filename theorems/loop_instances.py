@@ -21,15 +21,19 @@ from hypothesis import strategies as st
 from certificates import Claim, exact
 from certificates.checks import lyapunov_q
 from certificates.control import closed_loop_matrices
-from workbench.certify import Certificate, margins_of
-from workbench.control import closed_loop_constants, pbar_of, separation_matrices, system_matrices
-from workbench.integrate import StepError, simulate
-from workbench.mappings import SeparableMap, complementarity, normal_cone_interval
-from workbench.signals import constant
-from workbench.strategies import _full_column_rank, _int_matrices, _spd, monotone_maps
-from workbench.systems import system_from_arrays
+from workbench.errors import StepError
+from workbench.model.loops import system_matrices
+from workbench.model.mappings import SeparableMap, complementarity, normal_cone_interval
+from workbench.model.numbers import float_view
+from workbench.model.signals import constant
+from workbench.model.systems import system_from_arrays
+from workbench.simulation import simulate
+from workbench.strategies import full_column_rank_rows, integer_rows, monotone_maps, positive_definite_matrix
+from workbench.synthesis.certificate import Certificate, margins_of
+from workbench.synthesis.loop import closed_loop_constants, pbar_of, separation_matrices
 
-from ._harness import Outcome, step_allowance
+from .bounds import discrete_bound, step_allowance
+from .campaigns import Outcome
 
 T_END = Fraction(2)
 
@@ -57,7 +61,7 @@ class ClosedLoopInstance:
 
 
 def _skew(draw, n):
-    up = _int_matrices(draw, n, n)
+    up = integer_rows(draw, n, n)
     return exact.matrix([[Fraction(up[i][j] if i < j else (-up[j][i] if i > j else 0)) for j in range(n)]
                          for i in range(n)])
 
@@ -69,21 +73,21 @@ def closed_loop_instances(draw, *, form: str = "lure", basic: bool = False, maps
     l_dim = draw(st.integers(1, min(n, 2)))
     p = draw(st.integers(1, min(n, 2)))
     half = exact.qq(Fraction(1, 2))
-    px = _spd(draw, n)
-    g = exact.matrix(_full_column_rank(draw, n, l_dim))
+    px = positive_definite_matrix(draw, n)
+    g = exact.matrix(full_column_rank_rows(draw, n, l_dim))
     h = g.transpose() * px
-    c_rows = _int_matrices(draw, p, n)
+    c_rows = integer_rows(draw, p, n)
     c_rows[0][0] = draw(st.sampled_from([-2, -1, 1, 2]))
     c = exact.matrix(c_rows)
     r = exact.zeros(p, p) if basic else exact.matrix(
         [[Fraction(draw(st.integers(0, 2))) if i == j else 0 for j in range(p)] for i in range(p)])
     pe = px + c.transpose() * r * c
     k = -((c * g).transpose() * r)
-    l_gain = exact.matrix(_int_matrices(draw, n, p))
-    a = pe.inv() * (_skew(draw, n) - _spd(draw, n) * half) + l_gain * c
+    l_gain = exact.matrix(integer_rows(draw, n, p))
+    a = pe.inv() * (_skew(draw, n) - positive_definite_matrix(draw, n) * half) + l_gain * c
     b = exact.matrix([[Fraction(1) if i == j else (Fraction(draw(st.integers(-2, 2))) if i > j else 0)
                        for j in range(n)] for i in range(n)])
-    a_x = px.inv() * (_skew(draw, n) - _spd(draw, n) * half)
+    a_x = px.inv() * (_skew(draw, n) - positive_definite_matrix(draw, n) * half)
     m = b.inv() * (a_x - a)
     qx = lyapunov_q(a + b * m, px)
     qe = lyapunov_q(a - l_gain * c, pe)
@@ -108,9 +112,9 @@ def closed_loop_instances(draw, *, form: str = "lure", basic: bool = False, maps
     # admissible initial state: H x0 and H x0 - (H - KC) e0 in dom rho (built, not filtered)
     x0 = np.array([draw(st.integers(-3, 3)) for _ in range(n)], dtype=float)
     xh0 = np.array([draw(st.integers(-3, 3)) for _ in range(n)], dtype=float)
-    x0 = _into_domain(exact_float(h), x0, rho)
-    kf = exact_float(k)
-    xh0 = _into_domain(exact_float(h) - kf @ exact_float(c), xh0, rho, shift=kf @ exact_float(c) @ x0)
+    x0 = _into_domain(float_view(h), x0, rho)
+    kf = float_view(k)
+    xh0 = _into_domain(float_view(h) - kf @ float_view(c), xh0, rho, shift=kf @ float_view(c) @ x0)
     xi0 = list(x0) + ([] if feedback_only else list(x0 - xh0))
     inst = ClosedLoopInstance(sys_obj, witness, consts, rho, xi0,
                               draw(st.sampled_from([Fraction(1, 100), Fraction(1, 200)])), form, feedback_only, broken,
@@ -123,10 +127,6 @@ def closed_loop_instances(draw, *, form: str = "lure", basic: bool = False, maps
         cg = c * g
         inst.gains["K"] = k + cg.transpose() * exact.qq(Fraction(cgain))                  # (H - K' C) G indefinite
     return inst
-
-
-def exact_float(m):
-    return np.array([[float(x) for x in row] for row in exact.rows_of(m)], dtype=float).reshape(m.shape)
 
 
 def _into_domain(Hm, x, rho, shift=None):
@@ -143,7 +143,7 @@ def _into_domain(Hm, x, rho, shift=None):
     return x
 
 
-def closed_loop_system(inst: ClosedLoopInstance):
+def loop_as_system(inst: ClosedLoopInstance):
     """(52) or (54)/(59) as a plain system for the integrator (state (x, e))."""
     sysd = dict(inst.sysd)
     m, k = inst.used("M"), inst.used("K")
@@ -200,36 +200,33 @@ def decay_check(inst: ClosedLoopInstance, *, existence_assumed: bool = False) ->
     """||xi_{k+1}||_W <= ||xi_k||_W / (1 + h nu) on every step (W and the P-norm rate nu of the certificate;
     derived in theorems/theorem7.py)."""
     hyps = hypotheses(inst, existence_assumed=existence_assumed)
-    s, rho = closed_loop_system(inst)
+    s, rho = loop_as_system(inst)
     try:
         traj = simulate(s, constant([0]), T_END, inst.h, x0=inst.xi0, rho=rho)
     except StepError as exc:
         return Outcome(False, float("inf"), float("inf"), f"no unique solution of a step: {exc}", hyps)
     c = inst.constants
-    px = exact_float(inst.witness["Px"])
+    px = float_view(inst.witness["Px"])
     mu = inst.rate
     if inst.feedback_only:
         W = px
         lam = float(c["px_hi"])
     else:
-        pe = exact_float(inst.witness["Pe"])
+        pe = float_view(inst.witness["Pe"])
         n = px.shape[0]
         W = np.block([[px, np.zeros((n, n))], [np.zeros((n, n)), float(c["beta"]) * pe]])
         lam = float(max(c["px_hi"], c["beta"] * c["pe_hi"]))
     X = traj.x
     nW = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", X, W, X), 0.0))
-    t, post = traj.tf, traj.post_jump
     H = s.num("H")
     scale = np.max(np.abs(X), axis=1) + 1
     zq = 1 + np.max(np.abs(X @ H.T), axis=1)
     dp = np.max(np.abs(traj.p), axis=1)
-    start = 1 if len(post) > 1 and post[1] else 0
-    worst, bad = 0.0, []
-    for k in range(start + 1, len(t)):
-        allowed = nW[k - 1] / (1 + (0.0 if post[k] else t[k] - t[k - 1]) * mu)
-        tol = float(step_allowance(X.shape[1], lam, max(scale[k], scale[k - 1]), max(zq[k], zq[k - 1]), dp[k]))
-        worst = max(worst, float(nW[k] / (allowed + tol)))
-        if nW[k] > allowed + tol:
-            bad.append(float(t[k]))
+    start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
+    tols = np.zeros(len(nW))
+    for k in range(start + 1, len(nW)):
+        tols[k] = step_allowance(X.shape[1], lam, max(scale[k], scale[k - 1]), max(zq[k], zq[k - 1]), dp[k])
+    bound = discrete_bound(traj.tf, nW, traj.post_jump, mu, tols, start=start)
+    worst, bad = bound.worst, bound.violations
     detail = f"{len(bad)} rows violate the closed-loop decay (first at t = {bad[0]})" if bad else "decay holds"
-    return Outcome(not bad, worst, 0.0, detail, hyps, steps=int(np.sum(~post)))
+    return Outcome(not bad, worst, 0.0, detail, hyps, steps=int(np.sum(~traj.post_jump)))

@@ -239,7 +239,7 @@ _KINDS = {
 
 def mapping_from_spec(spec: dict, dim: int, *, source: str = "") -> SeparableMap:
     """The ``[mapping]`` table of a system file: ``kind`` (one for every component) and its parameters."""
-    from .errors import InputError
+    from ..errors import InputError
 
     kind = spec.get("kind", "complementarity")
     if kind not in _KINDS:

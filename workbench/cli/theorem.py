@@ -5,7 +5,7 @@ import json
 import sys
 from pathlib import Path
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["register"]
 

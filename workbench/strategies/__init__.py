@@ -18,9 +18,9 @@ from hypothesis import strategies as st
 
 from certificates import exact
 
-from .systems import System, system_from_arrays
+from ..model.systems import System, system_from_arrays
 
-__all__ = ["ObserverProblem", "observer_problems", "infeasible_observer_problems", "strictly_passive_triples",
+__all__ = ["integer_rows", "full_column_rank_rows", "positive_definite_matrix", "ObserverProblem", "observer_problems", "infeasible_observer_problems", "strictly_passive_triples",
            "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs", "step_sizes",
            "grid_observer_problem", "admissible_state", "domain_points"]
 
@@ -34,20 +34,23 @@ class ObserverProblem:
     extended: bool
 
 
-def _int_matrices(draw, rows: int, cols: int, lo: int = -3, hi: int = 3):
+def integer_rows(draw, rows: int, cols: int, lo: int = -3, hi: int = 3):
+    """Rows of integers in [lo, hi] drawn with ``draw`` (a helper for composite strategies)."""
     return [[draw(st.integers(lo, hi)) for _ in range(cols)] for _ in range(rows)]
 
 
-def _full_column_rank(draw, n: int, l_dim: int):
-    """G = [I_l ; R] then rows permuted and mixed by a unimodular shear: rank l by construction."""
-    r = _int_matrices(draw, n - l_dim, l_dim)
+def full_column_rank_rows(draw, n: int, l_dim: int):
+    """Rows of an n x l integer matrix of full column rank, drawn with ``draw``: [I_l ; R] with its rows
+    permuted (rank l by construction)."""
+    r = integer_rows(draw, n - l_dim, l_dim)
     g = [[Fraction(int(i == j)) for j in range(l_dim)] for i in range(l_dim)] + [[Fraction(x) for x in row] for row in r]
     perm = draw(st.permutations(list(range(n))))
     return [g[i] for i in perm]
 
 
-def _spd(draw, n: int):
-    m = exact.matrix(_int_matrices(draw, n, n))
+def positive_definite_matrix(draw, n: int):
+    """An exact symmetric positive definite n x n matrix M M^T + c I (c in 1..4), drawn with ``draw``."""
+    m = exact.matrix(integer_rows(draw, n, n))
     return m * m.transpose() + exact.identity(n) * exact.qq(Fraction(draw(st.integers(1, 4))))
 
 
@@ -66,28 +69,28 @@ def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: boo
     n = draw(st.integers(min_dim, max_dim))
     l_dim = draw(st.integers(1, min(n, max_multipliers)))
     p = draw(st.integers(1, min(n, max_outputs)))
-    p0 = _spd(draw, n)
-    q0 = _spd(draw, n)
+    p0 = positive_definite_matrix(draw, n)
+    q0 = positive_definite_matrix(draw, n)
     if tiny_margin_exponent:
         q0 = q0 * exact.qq(Fraction(1, 10 ** draw(st.integers(0, tiny_margin_exponent))))
-    s_up = _int_matrices(draw, n, n)
+    s_up = integer_rows(draw, n, n)
     s = exact.matrix([[Fraction(s_up[i][j] if i < j else (-s_up[j][i] if i > j else 0)) for j in range(n)]
                       for i in range(n)])
     half = exact.qq(Fraction(1, 2))
     a_l = p0.inv() * (s - q0 * half)
-    c_rows = _int_matrices(draw, p, n)
+    c_rows = integer_rows(draw, p, n)
     if nonzero_c:
         c_rows[0][0] = draw(st.sampled_from([-2, -1, 1, 2]))
     c = exact.matrix(c_rows)
-    l0 = exact.matrix(_int_matrices(draw, n, p))
-    k_rows = _int_matrices(draw, l_dim, p)
+    l0 = exact.matrix(integer_rows(draw, n, p))
+    k_rows = integer_rows(draw, l_dim, p)
     if nonzero_k:
         k_rows[0][0] = draw(st.sampled_from([-2, -1, 1, 2]))
     k0 = exact.matrix(k_rows) if extended else exact.zeros(l_dim, p)
-    g = exact.matrix(_full_column_rank(draw, n, l_dim))
+    g = exact.matrix(full_column_rank_rows(draw, n, l_dim))
     a = a_l + l0 * c
     h = g.transpose() * p0 + k0 * c
-    b = exact.matrix(_int_matrices(draw, n, 1))
+    b = exact.matrix(integer_rows(draw, n, 1))
     if max_scale_exponent:
         ks = [draw(st.integers(-max_scale_exponent, max_scale_exponent)) for _ in range(n)]
         t = exact.matrix([[Fraction(10) ** ks[i] if i == j else 0 for j in range(n)] for i in range(n)])
@@ -118,8 +121,8 @@ def infeasible_observer_problems(draw, *, min_dim: int = 2, max_dim: int = 4):
         raise ValueError(f"min_dim={min_dim}, max_dim={max_dim} must satisfy 2 <= min_dim <= max_dim")
     n = draw(st.integers(min_dim, max_dim))
     l_dim = 2
-    g = exact.matrix(_full_column_rank(draw, n, l_dim))
-    p0 = _spd(draw, n)
+    g = exact.matrix(full_column_rank_rows(draw, n, l_dim))
+    p0 = positive_definite_matrix(draw, n)
     h = g.transpose() * p0
     # break the symmetry of H G by adding a multiple of a row orthogonal to nothing in particular:
     # H' = H + e_1 v^T with v^T G e_2 != 0 makes (H' G)_{12} - (H' G)_{21} = v^T G e_2 != 0.
@@ -127,8 +130,8 @@ def infeasible_observer_problems(draw, *, min_dim: int = 2, max_dim: int = 4):
     v = [Fraction(x) for x in gt[1]]          # v = G e_2, so v^T G e_2 = |G e_2|^2 > 0
     hr = exact.rows_of(h)
     hr[0] = [x + y for x, y in zip(hr[0], v)]
-    a = exact.matrix(_int_matrices(draw, n, n))
-    c = exact.matrix(_int_matrices(draw, 1, n))
+    a = exact.matrix(integer_rows(draw, n, n))
+    c = exact.matrix(integer_rows(draw, 1, n))
     system = system_from_arrays(exact.rows_of(a), exact.rows_of(g), hr, exact.rows_of(c), form="lure",
                                 name=f"HG not symmetric n={n}")
     return system
@@ -174,7 +177,7 @@ def grid_observer_problem(n: int, *, l_dim: int = 1, p: int = 1, seed: int = 0, 
 def monotone_graphs(draw, *, kinds: tuple[str, ...] = ("complementarity", "sign", "saturation", "dead_zone",
                                                         "normal_cone_interval", "relay_dead_zone", "pwl")):
     """One maximal monotone scalar graph of the library, with random parameters."""
-    from . import mappings as mp
+    from ..model import mappings as mp
 
     if not kinds:
         raise ValueError("kinds must name at least one graph kind")
@@ -205,7 +208,7 @@ def monotone_graphs(draw, *, kinds: tuple[str, ...] = ("complementarity", "sign"
 @st.composite
 def monotone_maps(draw, dim: int, *, kinds=None, contains_zero: bool = False):
     """Separable maximal monotone maps rho: R^dim -> R^dim (contains_zero: 0 in rho(0))."""
-    from .mappings import SeparableMap
+    from ..model.mappings import SeparableMap
 
     if dim < 1:
         raise ValueError(f"dim={dim} must be >= 1")
@@ -214,7 +217,7 @@ def monotone_maps(draw, dim: int, *, kinds=None, contains_zero: bool = False):
     for _ in range(dim):
         g = draw(monotone_graphs(**kw))
         if contains_zero and not g.contains(0.0, 0.0):
-            from . import mappings as mp
+            from ..model import mappings as mp
             g = mp.complementarity()
         graphs.append(g)
     return SeparableMap(tuple(graphs))
@@ -223,8 +226,8 @@ def monotone_maps(draw, dim: int, *, kinds=None, contains_zero: bool = False):
 @st.composite
 def non_monotone_maps(draw, dim: int):
     """Negative controls: separable maps with at least one NON-monotone component."""
-    from . import mappings as mp
-    from .mappings import SeparableMap
+    from ..model import mappings as mp
+    from ..model.mappings import SeparableMap
 
     graphs = [draw(monotone_graphs()) for _ in range(dim)]
     i = draw(st.integers(0, dim - 1))
@@ -239,7 +242,7 @@ def pac_inputs(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pieces: 
     """Locally piecewise-AC inputs on [0, t_end]: random exact breakpoints, values and slopes
     (continuous at the breakpoints when ``jumps`` is False), optionally a cluster of breakpoints
     3/4 t_end - 2^-n accumulating like the paper's Section 6 input."""
-    from .signals import Piece, PiecewiseAffine
+    from ..model.signals import Piece, PiecewiseAffine
 
     if min_pieces < 1 or max_pieces < min_pieces:
         raise ValueError(f"min_pieces={min_pieces}, max_pieces={max_pieces} must satisfy 1 <= min <= max")

@@ -1,15 +1,20 @@
-"""The numerical conclusions shared by the observer results (bounds (36), (47), (50))."""
+"""The numerical conclusions shared by the observer results: the discrete analogues of (36), (47), (50)
+along a simulated trajectory (tolerances: :mod:`theorems.bounds`)."""
 from __future__ import annotations
 
 import numpy as np
 
-from workbench.integrate import StepError
+from workbench.errors import StepError
 
-from ._harness import (ObserverInstance, Outcome, check_discrete_bound, continuous_ratio, hypotheses_of_observer,
-                       step_allowance)
+from .bounds import continuous_ratio, observer_bound, step_allowance
+from .campaigns import Outcome
+from .instances import ObserverInstance, hypotheses_of_observer
+
+__all__ = ["simulate_or_outcome", "decay_outcome", "decay_conclusion", "jump_outcome", "jump_conclusion"]
 
 
 def simulate_or_outcome(inst: ObserverInstance, hyps):
+    """(trajectory, None), or (None, a failed Outcome) when a step has no unique solution."""
     try:
         return inst.simulate(), None
     except StepError as exc:
@@ -25,14 +30,23 @@ def decay_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
     return decay_conclusion(traj, inst, hyps)
 
 
+def _constants(inst: ObserverInstance):
+    m = inst.certificate.margins
+    return (float(m["decay_rate_lower"]), float(m["lambda_max_P_upper"]),
+            float(m["lambda_max_P_upper"] / m["lambda_min_P_lower"]), float(m["lambda_min_P_lower"]))
+
+
 def decay_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
-    """Discrete analogue of (36)/(50) along a trajectory (steps and jumps), with the certificate's P, mu."""
+    """Discrete analogue of (36)/(50) along a trajectory (steps and jumps), with the certificate's P and rate."""
     start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
-    worst, bad, _ = check_discrete_bound(traj, inst, start=start)
-    cr = continuous_ratio(traj, inst, start=start)
-    cra = continuous_ratio(traj, inst, start=start, over_allowance=True)
+    rate, lam_max, kappa, lam_min = _constants(inst)
+    bound = observer_bound(traj, inst.certificate.float("P"), rate, lam_max, inst.system.num("H"), start=start)
+    cr = continuous_ratio(traj, rate, kappa, lam_min, start=start)
+    cra = continuous_ratio(traj, rate, kappa, lam_min, start=start, tolerances=bound.tolerances)
+    bad = bound.violations
     detail = f"{len(bad)} rows violate the discrete bound (first at t = {bad[0]})" if bad else "bound holds"
-    return Outcome(not bad, worst, cr, detail, hyps, steps=int(np.sum(~traj.post_jump)), continuous_over_allowance=cra)
+    return Outcome(bound.holds, bound.worst, cr, detail, hyps, steps=int(np.sum(~traj.post_jump)),
+                   continuous_over_allowance=cra)
 
 
 def jump_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
@@ -47,7 +61,7 @@ def jump_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
 def jump_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
     """(47): e^T P e does not increase across any jump of the trajectory."""
     P = inst.certificate.float("P")
-    lam = float(inst.certificate.margins["lambda_max_P_upper"])
+    rate, lam, kappa, lam_min = _constants(inst)
     worst, bad = 0.0, []
     H = inst.system.num("H")
     for j in traj.jumps:
@@ -63,4 +77,5 @@ def jump_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
             bad.append(float(j.t))
     detail = (f"e^T P e increases at {len(bad)} of {len(traj.jumps)} jumps (first at t = {bad[0]})" if bad
               else f"(47) holds at all {len(traj.jumps)} jumps")
-    return Outcome(not bad, worst, continuous_ratio(traj, inst), detail, hyps, steps=int(np.sum(~traj.post_jump)))
+    return Outcome(not bad, worst, continuous_ratio(traj, rate, kappa, lam_min), detail, hyps,
+                   steps=int(np.sum(~traj.post_jump)))

@@ -45,7 +45,7 @@ MAX_SYNTHESIS_STATES = 160
 
 
 def check_synthesis_size(n: int) -> None:
-    from .errors import InputError
+    from ..errors import InputError
     if n > MAX_SYNTHESIS_STATES:
         raise InputError(f"n = {n} exceeds the synthesis limit MAX_SYNTHESIS_STATES = {MAX_SYNTHESIS_STATES} "
                          "(the LMI solvers' memory grows like n^4); verify accepts certificates up to n = 512",

@@ -1,0 +1,73 @@
+"""The ``workbench`` command line: one module per command (certify, verify, simulate, theorem; repro from
+:mod:`paper_repro.cli`).
+
+Exit codes: 0 success / claim holds; 1 no certificate or a claim is false; 2 bad input (one line on stderr
+naming file, key and problem, never a traceback).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from certificates import KernelError
+
+from ..errors import InputError, WorkbenchError
+
+__all__ = ["main", "build_parser"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2 (argparse's own convention too)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every command."""
+    from paper_repro import cli as repro
+    from . import certify, simulate, theorem, verify
+
+    p = _Parser(prog="workbench", description="Observers and certainty-equivalence control for "
+                "set-valued Lur'e systems (Brogliato & Heemels), with exact certificates.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for mod in (certify, verify, simulate, theorem, repro):
+        mod.register(sub)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        code = args.func(args)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        # the reader went away (``workbench verify --json X | head``): stop quietly, as cat does
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
+    except (InputError, KernelError) as exc:
+        print(f"workbench {args.command}: {_one_line(str(exc))}", file=sys.stderr)
+        return 2
+    except WorkbenchError as exc:
+        print(f"workbench {args.command}: {_one_line(str(exc))}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("workbench: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # an internal error still gets one line, not a traceback
+        if os.environ.get("WORKBENCH_DEBUG"):
+            raise
+        print(f"workbench {args.command}: internal error: {type(exc).__name__}: {exc} "
+              "(set WORKBENCH_DEBUG=1 for the traceback)", file=sys.stderr)
+        return 3
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
+
+
+if __name__ == "__main__":
+    sys.exit(main())

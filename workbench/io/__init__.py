@@ -1,0 +1,1 @@
+"""Input and output: trajectory writers, counterexample files."""

@@ -1,0 +1,66 @@
+"""A campaign's shrunk counterexample as files that ``workbench certify`` / ``verify`` / ``simulate`` replay:
+system.toml, input.toml (pieces), observer.cert.json, REPLAY.md (the command lines)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from certificates import exact
+
+__all__ = ["write_counterexample"]
+
+
+def _toml_matrix(m) -> str:
+    return "[" + ", ".join("[" + ", ".join(f'"{x}"' for x in row) + "]" for row in exact.text_rows(m)) + "]"
+
+
+def write_counterexample(inst, out: Path) -> dict:
+    """Write the files of a shrunk counterexample.
+
+    Parameters
+    ----------
+    inst : theorems.instances.ObserverInstance
+        The instance (system, map, input, states, step, and ``certificate_of_run()``).
+    out : pathlib.Path
+        The folder (created).
+
+    Returns
+    -------
+    dict
+        The folder and the replay command lines.
+    """
+    """The shrunk counterexample as files ``workbench certify`` / ``simulate`` replay:
+    system.toml, input.toml (pieces), observer.cert.json, and the command lines."""
+    out.mkdir(parents=True, exist_ok=True)
+    s = inst.system
+    lines = [f'name = "counterexample ({inst.broken or "no hypothesis broken"})"', f'form = "{s.form}"', "",
+             "[matrices]"]
+    for key in ("A", "B", "C", "G", "H", "E"):
+        lines.append(f"{key} = {_toml_matrix(getattr(s, key))}")
+    lines.append("F = [" + ", ".join(f'"{r[0]}"' for r in exact.text_rows(s.F)) + "]")
+    if s.D is not None:
+        lines.append(f"D = {_toml_matrix(s.D)}")
+    lines += ["", "[initial]", "x0 = [" + ", ".join(repr(float(v)) for v in inst.x0) + "]",
+              "xhat0 = [" + ", ".join(repr(float(v)) for v in inst.xhat0) + "]"]
+    kinds = {g.name for g in inst.rho.graphs}
+    lines += ["", "# the map of the campaign (per component): " + ", ".join(g.name for g in inst.rho.graphs)]
+    if s.form == "lure" and len(kinds) == 1:
+        base = next(iter(kinds)).split("(")[0].split("[")[0]
+        known = {"sign": "sign", "complementarity": "complementarity", "saturation": "saturation",
+                 "dead_zone": "dead-zone", "normal_cone": "normal-cone-interval"}
+        if base in known:
+            lines += ["[mapping]", f'kind = "{known[base]}"']
+    (out / "system.toml").write_text("\n".join(lines) + "\n")
+    pieces = []
+    for p in inst.u.pieces:
+        pieces += ["[[piece]]", f'start = "{p.start}"', "value = [" + ", ".join(f'"{v}"' for v in p.value) + "]",
+                   "slope = [" + ", ".join(f'"{v}"' for v in p.slope) + "]", ""]
+    (out / "input.toml").write_text("\n".join(pieces))
+    cert = inst.certificate_of_run()        # of the gains the campaign ran (a negative control's: refuted)
+    cert.save(out / "observer.cert.json")
+    cmds = {"certify": f"workbench certify {out / 'system.toml'} --design "
+                       f"{'observer-extended' if inst.extended else 'observer-basic'}",
+            "verify": f"workbench verify {out / 'observer.cert.json'}",
+            "simulate": f"workbench simulate {out / 'system.toml'} --input {out / 'input.toml'} --t-end {inst.t_end} "
+                        f"--h {inst.h} --observer {out / 'observer.cert.json'} -o {out / 'trajectory.csv'}"}
+    (out / "REPLAY.md").write_text("# Replay\n\n" + "\n".join(f"    {c}" for c in cmds.values()) + "\n")
+    return {"dir": str(out), **cmds}

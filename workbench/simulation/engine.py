@@ -1,0 +1,248 @@
+"""The reference Moreau time-stepping integrator (theta-method) for plant and observer.
+
+Internally every system is in Lur'e form (13)/(14): x' = A x - G w + B v, w in rho(z),
+z = H x + E v + F, with rho separable piecewise linear (:mod:`workbench.mappings`).  An LCS
+(21) is the case rho = N(R_+^l; .) with w = -w_lcs (paper (22)-(24)); a polyhedral sweeping
+process (16) with S(t) = {z : M z + N u + F >= 0} is the LCS with G M^T, M H, N (Lemma 1).
+
+One step on [t_k, t_{k+1}], length h, theta in [1/2, 1], in impulse form p = h w:
+
+    x_{k+1} = x_k + h (A x_{k+theta} + B v_{k+theta}) - G p,
+    x_{k+theta} = theta x_{k+1} + (1 - theta) x_k,   v_{k+theta} = theta v(t_{k+1}-) + (1 - theta) v(t_k+),
+    p in h rho(z_{k+1}),   z_{k+1} = H x_{k+1} + E v(t_{k+1}-) + F,
+
+i.e. with W = (I - h theta A)^{-1}, x_free = W ((I + h (1 - theta) A) x_k + h B v_theta):
+    x_{k+1} = x_free - W G p,   p in h rho(q - M p),   q = H x_free + E v + F,   M = H W G.
+The one-step problem is solved exactly to roundoff by enumerating the pieces of the graphs
+(warm-started from the previous step); M + M^T > 0 and monotone rho make the solution
+unique, otherwise every piece combination is tried and a non-unique state raises StepError.
+
+Jumps (h = 0 in the same problem): at an input breakpoint where v jumps, and at t = 0 when
+the initial state is not admissible,
+    x(t+) = x(t-) - G p,   p in rho(H x(t+) + E v(t+) + F)  (cones only),
+which is the projection (10)-(11) onto {x : H x + E v(t+) + F in dom rho} in the metric T
+with G^T T = H, i.e. (46) in the observer's coordinates.  The grid always contains every
+input breakpoint (exact Fractions), so breakpoints closer than double precision near an
+accumulation point (Section 6, N = 100) are visited in order; their step lengths are exact
+differences of Fractions, converted to floats only as lengths.
+
+The observer (basic (17), extended (18)/(19)) is the same kind of system with
+A - L C, inputs v = (u, y), B_o = [B  L], H_o = H - K C, E_o = [E  K]; it runs on the plant's
+grid and, at a jump, uses the plant's post-jump output y(t+).
+"""
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import InputError, StepError
+from ..model.mappings import SeparableMap
+from ..model.signals import PiecewiseAffine
+from ..model.systems import System
+from .parts import observer_of, plant_of
+from .stepper import Stepper
+from .trajectory import Jump, Stage, StepFailure, Trajectory
+
+__all__ = ["simulate"]
+
+
+class _Rows:
+    """Collects trajectory rows (per row on the reference path, in bulk on the fast path)."""
+
+    def __init__(self, with_observer: bool):
+        self.obs = with_observer
+        self.t, self.u, self.x, self.xh, self.p, self.ph, self.post = [], [], [], [], [], [], []
+
+    def __call__(self, t_int, uu, xx, xhh, pp, php, post):
+        self.t.append(t_int); self.u.append(np.atleast_2d(uu)); self.x.append(np.atleast_2d(xx))
+        self.p.append(np.atleast_2d(pp)); self.post.append(np.atleast_1d(post))
+        if self.obs:
+            self.xh.append(np.atleast_2d(xhh)); self.ph.append(np.atleast_2d(php))
+
+    def bulk(self, t_ints, uu, xx, xhh, pp, php, post):
+        self.t.extend(t_ints); self.u.append(uu); self.x.append(xx); self.p.append(pp); self.post.append(post)
+        if self.obs:
+            self.xh.append(xhh); self.ph.append(php)
+
+    def arrays(self):
+        cat = lambda parts: np.concatenate(parts) if parts else None
+        return (self.t, cat(self.u), cat(self.x), cat(self.xh) if self.obs else None, cat(self.p),
+                cat(self.ph) if self.obs else None, cat(self.post).astype(bool))
+
+
+def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction], starts=()) -> tuple[list[int], int]:
+    """The step grid {k h} U breakpoints U {t_end}, as integers over a common denominator D
+    (so that sorting and searching are integer operations)."""
+    D = math.lcm(h.denominator, t_end.denominator, *(b.denominator for b in breakpoints),
+                 *(s.denominator for s in starts))
+    hi, ti = int(h * D), int(t_end * D)
+    pts = set(range(0, ti + 1, hi)) | {int(b * D) for b in breakpoints if 0 < b <= t_end} | {ti}
+    return sorted(pts), D
+
+
+def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, observer=None,
+             xhat0=None, rho: SeparableMap | None = None, observer_rho: SeparableMap | None = None,
+             y_at_jumps: str = "post", engine: str = "auto", observer_uses_D: bool = True) -> Trajectory:
+    """Simulate the plant (and, with ``observer=(L, K)``, the observer) on the exact grid.
+
+    ``y_at_jumps="pre"`` makes the observer use y(t-) at jumps: a deliberately wrong observer
+    for the negative controls of Lemma 6 / Theorem 5.  ``engine``: ``reference`` (the Python
+    loop, the specification), ``fast`` (the same loop compiled by numba,
+    :mod:`workbench.fastloop`) or ``auto`` (fast when numba is importable).
+    """
+    t_end, h, theta_f = Fraction(t_end), Fraction(h), float(Fraction(theta))
+    if h <= 0 or t_end <= 0:
+        raise InputError(f"h={h} and t_end={t_end} must be > 0", key="--h")
+    if not Fraction(1, 2) <= Fraction(theta) <= 1:
+        raise InputError(f"theta={theta} must be in [1/2, 1]", key="--theta")
+    if u.dim != system.m:
+        raise InputError(f"the input has {u.dim} components, the system has m = {system.m}", key="--input")
+    x0 = np.array([float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))], dtype=float)
+    if x0.shape != (system.n,):
+        raise InputError(f"x0 has {x0.size} entries, expected n = {system.n}", key="--x0")
+    plant = Stepper(plant_of(system, rho), theta_f)
+    C = system.num("C")
+    obs, xh = None, None
+    if observer is not None:
+        L, K = observer
+        obs = Stepper(observer_of(system, L, K, observer_rho or rho, use_D=observer_uses_D), theta_f)
+        xh = np.array([float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))])
+        if xh.shape != (system.n,):
+            raise InputError(f"xhat0 has {xh.size} entries, expected n = {system.n}", key="--xhat0")
+    bps = u.breakpoints(t_end)
+    grid_ints, denom = _grid(t_end, h, bps, u.starts)
+    jump_times = set(u.jumps(t_end))
+    jumps: list[Jump] = []
+    m_l = plant.part.G.shape[1]          # multipliers of the internal form (r rows for a polyhedron)
+    record = _Rows(obs is not None)
+
+    def v_obs(uu, xx):
+        return np.concatenate([uu, C @ xx])
+
+    # t = 0: project an inadmissible initial state and log the jump (never absorb it into a step)
+    u0p = u.float_right(Fraction(0))
+    x = x0
+    record(0, u0p, x, xh if obs else None, np.zeros(m_l), np.zeros(m_l), False)
+    x_new, pj = plant.jump(x, u0p)
+    xh_new = None
+    if obs is not None:
+        xh_new, _ = obs.jump(xh, v_obs(u0p, x_new))
+    if np.any(x_new != x) or (obs is not None and np.any(xh_new != xh)):
+        jumps.append(Jump(Fraction(0), x, x_new, xh if obs else None, xh_new))
+        x = x_new
+        if obs is not None:
+            xh = xh_new
+        record(0, u0p, x, xh if obs else None, pj, np.zeros(m_l), True)
+    if engine not in ("auto", "fast", "reference"):
+        raise InputError(f"engine={engine!r} must be auto, fast or reference", key="engine")
+    has_d = plant.part.D is not None or (obs is not None and obs.part.D is not None)
+    # the compiled loop's jump step does not model D (Remark 5): systems with D use the reference loop
+    use_fast = (engine == "fast" or (engine == "auto" and _numba_available())) and not has_d
+    if use_fast:
+        _fast_loop(plant, obs, grid_ints, denom, jump_times, u, x, xh, C, theta_f, y_at_jumps == "post",
+                   record, jumps)
+    else:
+        for i_prev, i_next in zip(grid_ints, grid_ints[1:]):
+            t_prev, t_next = Fraction(i_prev, denom), Fraction(i_next, denom)
+            up = u.float_right(t_prev)
+            um = u.float_left(t_next)
+            x_next, p = plant.step(x, up, um, t_next - t_prev)
+            ph = None
+            if obs is not None:
+                xh, ph = obs.step(xh, v_obs(up, x), v_obs(um, x_next), t_next - t_prev)
+            x = x_next
+            record(i_next, um, x, xh if obs else None, p, ph, False)
+            if t_next in jump_times:
+                upl = u.float_right(t_next)
+                x_post, pj = plant.jump(x, upl)
+                xh_post = xh
+                if obs is not None:
+                    y_used = x_post if y_at_jumps == "post" else x
+                    xh_post, _ = obs.jump(xh, v_obs(upl, y_used))
+                if np.any(x_post != x) or (obs is not None and np.any(xh_post != xh)):
+                    jumps.append(Jump(t_next, x, x_post, xh if obs else None, xh_post))
+                    x = x_post
+                    if obs is not None:
+                        xh = xh_post
+                    record(i_next, upl, x, xh if obs else None, pj, np.zeros(m_l), True)
+    below = sum(1 for a, b in zip(bps, bps[1:]) if float(a) == float(b))
+    T, U, X, XH, P, PH, POST = record.arrays()
+    return Trajectory(t_int=T, denom=denom, u=U, x=X, xhat=XH, p=P, phat=PH, post_jump=POST, jumps=jumps,
+                      h=float(h), theta=theta_f,
+                      residual=max(plant.residual, obs.residual if obs else 0.0), breakpoints_below_double=below)
+
+
+def _numba_available() -> bool:
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post, record, jumps):
+    """Run the compiled loop over ``grid`` and append its rows through ``record``."""
+    from .fastloop import PartTables, Schedule, pack_pieces, run_loop
+
+    K = len(grid_ints) - 1
+    if K == 0:
+        return
+    uniq_dt = {}
+    step_idx = np.fromiter((uniq_dt.setdefault(b - a, len(uniq_dt)) for a, b in zip(grid_ints, grid_ints[1:])),
+                           np.int64, K)
+    order = [Fraction(dt, D) for dt in sorted(uniq_dt, key=uniq_dt.get)]
+
+    def tables(st, l_dim, nv):
+        data = [st.step_tables(dt) for dt in order]
+        M0 = st.part.H @ st.part.G
+        pd = bool(np.all(np.linalg.eigvalsh(M0 + M0.T) > 0)) if M0.size else True
+        ptype, pv, npieces = pack_pieces(st.part.rho)
+        return PartTables(np.array([d[1] for d in data]), np.array([d[2] for d in data]),
+                          np.array([d[3] for d in data]), np.array([d[4] for d in data]), np.array([d[5] for d in data]),
+                          st.part.H, st.part.E, st.part.F, st.part.G, M0, pd and st.monotone, ptype, pv, npieces)
+
+    right, left = u.floats_on_grid(grid_ints, D)
+    u_plus, u_minus = right[:-1], left[1:]
+    jump_ints = {int(t * D) for t in jump_times}
+    jump_after = np.array([t in jump_ints for t in grid_ints[1:]], dtype=np.bool_)
+    u_jump = np.where(jump_after[:, None], right[1:], 0.0)
+    n, l_dim = x.shape[0], plant.part.G.shape[1]
+    hs = np.array([float(h) for h in order])
+    pt = tables(plant, l_dim, u.dim)
+    if obs is not None:
+        ob, xh0 = tables(obs, l_dim, u.dim + C.shape[0]), xh
+    else:      # a stand-in of the right types (numba compiles one signature); never used
+        ob, xh0 = pt._replace(E=np.zeros((l_dim, u.dim + C.shape[0]))), np.zeros(n)
+    X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res = run_loop(
+        np.asarray(x, float), np.asarray(xh0, float), Schedule(step_idx, hs, jump_after, u_plus, u_minus, u_jump),
+        pt, ob, obs is not None, C, y_post, float(theta))
+    if status[0]:
+        failure, stage, k = StepFailure(int(status[0])), Stage(int(status[1])), int(status[2])
+        raise StepError(f"the {stage.problem} problem of the {stage.who} at t = {Fraction(grid_ints[k + 1], D)} "
+                        f"{failure.describe()}")
+    plant.residual = max(plant.residual, float(res[0]))   # measured by the compiled solver, like the reference
+    has_obs = obs is not None
+    # rows: the pre-jump row of every step, then a post-jump row where a jump happened
+    ks = np.flatnonzero(jumped)
+    pos = np.arange(K) + np.searchsorted(ks, np.arange(K), side="left")   # pre rows after earlier jumps
+    post_pos = pos[ks] + 1
+    total = K + len(ks)
+    def merged(pre, postv):
+        out = np.empty((total,) + pre.shape[1:])
+        out[pos] = pre
+        out[post_pos] = postv[ks]
+        return out
+    t_rows = [0] * total
+    for k, pi in enumerate(pos):
+        t_rows[pi] = grid_ints[k + 1]
+    for k, pi in zip(ks, post_pos):
+        t_rows[pi] = grid_ints[k + 1]
+        jt = Fraction(grid_ints[k + 1], D)
+        jumps.append(Jump(jt, X[k], XJ[k], XH[k] if has_obs else None, XHJ[k] if has_obs else None))
+    flags = np.zeros(total, bool)
+    flags[post_pos] = True
+    record.bulk(t_rows, merged(u_minus, u_jump), merged(X, XJ), merged(XH, XHJ) if has_obs else None,
+                merged(P, PJ), merged(PH, np.zeros_like(PH)) if has_obs else None, flags)

@@ -1,0 +1,85 @@
+"""The theta-method step of one LurePart, cached by exact step length (module docstring of
+:mod:`workbench.simulation.engine` for the scheme)."""
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+
+from ..errors import StepError
+from .parts import LurePart
+from .stepsolver import StepSolver, scaled_piece
+
+__all__ = ["Stepper"]
+
+
+class Stepper:
+    """Step data of one LurePart, cached by exact step length."""
+
+    def __init__(self, part: LurePart, theta: float):
+        self.part, self.theta = part, theta
+        self.n = part.A.shape[0]
+        self.cache: dict[Fraction, tuple] = {}
+        self.solver = StepSolver(part.rho)
+        self.monotone = part.rho.monotone
+        self.residual = 0.0
+
+    def step_tables(self, h_exact: Fraction):
+        """(h, Phi, Gam, W G, M, unique) of the step of exact length ``h_exact`` (cached)."""
+        d = self.cache.get(h_exact)
+        if d is None:
+            h = float(h_exact)
+            A, B, G, H = self.part.A, self.part.B, self.part.G, self.part.H
+            W = np.linalg.inv(np.eye(self.n) - h * self.theta * A)
+            Phi = W @ (np.eye(self.n) + h * (1 - self.theta) * A)
+            Gam = h * W @ B
+            WG = W @ G
+            M = H @ WG
+            if self.part.D is not None:
+                M = M + self.part.D / h
+            pd = bool(np.all(np.linalg.eigvalsh(M + M.T) > 0)) if M.size else True
+            d = (h, Phi, Gam, WG, M, pd and self.monotone)
+            if len(self.cache) < 4096:
+                self.cache[h_exact] = d
+        return d
+
+    def step(self, x, v_plus, v_minus, h_exact: Fraction):
+        h, Phi, Gam, WG, M, unique = self.step_tables(h_exact)
+        v_theta = self.theta * v_minus + (1 - self.theta) * v_plus
+        x_free = Phi @ x + Gam @ v_theta
+        q = self.part.H @ x_free + self.part.E @ v_minus + self.part.F
+        p = self.solver.solve(M, q, h, unique, state_map=WG)
+        self._residual(q - M @ p, p, h)
+        return x_free - WG @ p, p
+
+    def jump(self, x_minus, v_plus):
+        """The h = 0 problem: projection onto the admissible set for v(t+)."""
+        G, H = self.part.G, self.part.H
+        if self.part.D is not None and np.any(self.part.D):
+            q = H @ x_minus + self.part.E @ v_plus + self.part.F
+            if self.solver.zero_solves(q, 0.0):
+                return x_minus, np.zeros(q.shape[0])
+            raise StepError("a state jump with D != 0 in (41) is outside the paper's framework (Remark 5)")
+        M = H @ G
+        q = H @ x_minus + self.part.E @ v_plus + self.part.F
+        if self.solver.zero_solves(q, 0.0):      # admissible already: the state does not move
+            return x_minus, np.zeros(q.shape[0])
+        pd = bool(np.all(np.linalg.eigvalsh(M + M.T) > 0)) if M.size else True
+        p = self.solver.solve(M, q, 0.0, pd and self.monotone, state_map=G)
+        self._residual(q - M @ p, p, 0.0)
+        return x_minus - G @ p, p
+
+    def _residual(self, z, p, h):
+        """Distance of (z, p) from the graph of h rho, measured per component (roundoff only)."""
+        worst = 0.0
+        for zi, pi, g in zip(z, p, self.part.rho.graphs):
+            best = np.inf
+            for pc in (scaled_piece(x, h) for x in g.pieces):
+                if pc[0] == "slope":
+                    zc = min(max(zi, pc[3]), pc[4])
+                    best = min(best, abs(zi - zc) + abs(pi - (pc[1] * zc + pc[2])))
+                else:
+                    pcl = min(max(pi, pc[2]), pc[3])
+                    best = min(best, abs(zi - pc[1]) + abs(pi - pcl))
+            worst = max(worst, best)
+        self.residual = max(self.residual, worst)

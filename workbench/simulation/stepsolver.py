@@ -1,0 +1,116 @@
+"""The one-step problem of a Moreau step, p in h rho(q - M p), for separable piecewise-linear rho,
+solved exactly to roundoff by enumerating the pieces of the graphs (warm-started from the previous step).
+
+M + M^T > 0 and monotone rho make the solution unique; otherwise every piece combination is tried and a
+non-unique state raises :class:`~workbench.errors.StepError`.
+"""
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from ..errors import StepError
+from ..model.mappings import SeparableMap, Slope
+
+__all__ = ["StepSolver", "SOLVER_TOL", "scaled_piece"]
+
+# Acceptance tolerance of the piece enumeration, relative to 1 + |q|: a piece combination is the
+# solution when its linear system's solution satisfies the piece bounds to within this.  The
+# linear solve itself is accurate to ~ n eps cond; 1e-12 (~4500 eps) leaves room for cond ~ 1e3.
+SOLVER_TOL = 1e-12
+
+
+
+def scaled_piece(piece, h: float):
+    """The piece of the graph of h rho (impulse form)."""
+    if isinstance(piece, Slope):
+        return ("slope", h * piece.a, h * piece.b, piece.z_lo, piece.z_hi)
+    return ("vertical", piece.z0, h * piece.w_lo if piece.w_lo > -np.inf else -np.inf,
+            h * piece.w_hi if piece.w_hi < np.inf else np.inf)
+
+
+class StepSolver:
+    """Solves p in h rho(q - M p) for separable piecewise-linear rho by piece enumeration."""
+
+    def __init__(self, rho: SeparableMap, tol: float = SOLVER_TOL):
+        self.rho = rho
+        self.tol = tol
+        self.last: tuple | None = None
+        self.m = rho.dim
+
+    def solve(self, M: np.ndarray, q: np.ndarray, h: float, unique_by_theory: bool,
+              state_map: np.ndarray | None = None) -> np.ndarray:
+        graphs = self.rho.graphs
+        pieces = [[scaled_piece(p, h) for p in g.pieces] for g in graphs]
+        scale = 1.0 + float(np.max(np.abs(q))) if q.size else 1.0
+        tol = self.tol * scale
+        if self.last is not None and unique_by_theory:
+            p = self._try(M, q, pieces, self.last, tol)
+            if p is not None:
+                return p
+        found = []
+        for combo in itertools.product(*(range(len(ps)) for ps in pieces)):
+            p = self._try(M, q, pieces, combo, tol)
+            if p is None:
+                continue
+            if unique_by_theory:
+                self.last = combo
+                return p
+            found.append((combo, p))
+        if not found:
+            raise StepError(f"the one-step problem has no solution (|q| = {scale - 1:.3g}; "
+                            "is the map maximal monotone and H W G + (H W G)^T > 0?)")
+        sm = state_map if state_map is not None else np.eye(self.m)
+        ref = sm @ found[0][1]
+        for _, p in found[1:]:
+            if np.max(np.abs(sm @ p - ref)) > 1e-7 * (1 + np.max(np.abs(ref))):
+                raise StepError(f"the one-step problem has {len(found)} solutions giving different states "
+                                "(H W G + (H W G)^T is not positive definite and rho does not fix them)")
+        self.last = found[0][0]
+        return found[0][1]
+
+    def zero_solves(self, q: np.ndarray, h: float) -> bool:
+        """Does p = 0 solve p in h rho(q - M p)?  For a jump (h = 0): is the state admissible?"""
+        scale = 1.0 + float(np.max(np.abs(q))) if q.size else 1.0
+        tol = self.tol * scale
+        for qi, g in zip(q, self.rho.graphs):
+            ok = False
+            for pc in (scaled_piece(x, h) for x in g.pieces):
+                if pc[0] == "slope":
+                    ok = pc[3] - tol <= qi <= pc[4] + tol and abs(pc[1] * qi + pc[2]) <= tol
+                else:
+                    ok = abs(qi - pc[1]) <= tol and pc[2] - tol <= 0.0 <= pc[3] + tol
+                if ok:
+                    break
+            if not ok:
+                return False
+        return True
+
+    @staticmethod
+    def _try(M, q, pieces, combo, tol):
+        m = len(combo)
+        S = np.empty((m, m))
+        r = np.empty(m)
+        for i, k in enumerate(combo):
+            pc = pieces[i][k]
+            if pc[0] == "slope":      # p_i = a (q - M p)_i + b
+                S[i] = pc[1] * M[i]
+                S[i, i] += 1.0
+                r[i] = pc[1] * q[i] + pc[2]
+            else:                     # (q - M p)_i = z0
+                S[i] = M[i]
+                r[i] = q[i] - pc[1]
+        try:
+            p = np.linalg.solve(S, r)
+        except np.linalg.LinAlgError:
+            return None
+        z = q - M @ p
+        for i, k in enumerate(combo):
+            pc = pieces[i][k]
+            if pc[0] == "slope":
+                if not (pc[3] - tol <= z[i] <= pc[4] + tol):
+                    return None
+            elif not (pc[2] - tol <= p[i] <= pc[3] + tol):
+                return None
+        return p

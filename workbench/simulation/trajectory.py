@@ -1,0 +1,102 @@
+"""Simulated trajectories: rows in time order with exact times, the logged jumps, and the named
+outcomes of a failed step."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+from fractions import Fraction
+
+import numpy as np
+
+__all__ = ["Jump", "Trajectory", "StepFailure", "Stage"]
+
+
+class StepFailure(IntEnum):
+    """Why a one-step (or jump) problem was not solved (the compiled loop's status code)."""
+
+    NONE = 0
+    NO_SOLUTION = 1
+    DIFFERENT_STATES = 2
+
+    def describe(self) -> str:
+        return {1: "has no solution", 2: "has solutions giving different states"}.get(int(self), "was solved")
+
+
+class Stage(IntEnum):
+    """Which problem of a step failed."""
+
+    PLANT_STEP = 0
+    OBSERVER_STEP = 1
+    PLANT_JUMP = 2
+    OBSERVER_JUMP = 3
+
+    @property
+    def who(self) -> str:
+        return "observer" if self in (Stage.OBSERVER_STEP, Stage.OBSERVER_JUMP) else "plant"
+
+    @property
+    def problem(self) -> str:
+        return "jump" if self in (Stage.PLANT_JUMP, Stage.OBSERVER_JUMP) else "one-step"
+
+
+@dataclass
+class Jump:
+    t: Fraction
+    x_pre: np.ndarray
+    x_post: np.ndarray
+    xhat_pre: np.ndarray | None = None
+    xhat_post: np.ndarray | None = None
+
+    @property
+    def error_pre(self):
+        return None if self.xhat_pre is None else self.x_pre - self.xhat_pre
+
+    @property
+    def error_post(self):
+        return None if self.xhat_post is None else self.x_post - self.xhat_post
+
+
+@dataclass
+class Trajectory:
+    """Rows in time order; a jump time appears twice (pre-, then post-jump row).
+
+    Times are exact: ``t_int[i] / denom`` (integers over one common denominator, so that
+    breakpoints closer than double precision stay distinct); ``t`` gives them as Fractions."""
+
+    t_int: list[int]
+    denom: int
+    u: np.ndarray
+    x: np.ndarray
+    xhat: np.ndarray | None
+    p: np.ndarray                 # plant impulses over the step ending at each row (Lur'e sign)
+    phat: np.ndarray | None
+    post_jump: np.ndarray         # True on the second row of a jump time
+    jumps: list[Jump] = field(default_factory=list)
+    h: float = 0.0
+    theta: float = 1.0
+    residual: float = 0.0         # largest one-step equation residual seen
+    breakpoints_below_double: int = 0
+
+    @property
+    def t(self) -> list[Fraction]:
+        cached = self.__dict__.get("_t")
+        if cached is None:
+            cached = self.__dict__["_t"] = [Fraction(i, self.denom) for i in self.t_int]
+        return cached
+
+    @property
+    def tf(self) -> np.ndarray:
+        cached = self.__dict__.get("_tf")
+        if cached is None:
+            d = self.denom
+            cached = self.__dict__["_tf"] = np.array([i / d for i in self.t_int])
+        return cached
+
+    @property
+    def e(self) -> np.ndarray | None:
+        return None if self.xhat is None else self.x - self.xhat
+
+    def to_csv(self, path) -> None:
+        """Write the trajectory as CSV (:func:`workbench.io.trajectories.write_csv`)."""
+        from ..io.trajectories import write_csv
+        write_csv(self, path)

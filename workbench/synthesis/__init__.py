@@ -1,0 +1,58 @@
+"""Synthesis: gains and witnesses by LMI, rounded to exact rationals and judged by the kernel.
+
+:func:`certify` dispatches on the design through the kernel's registry (:mod:`certificates.designs`):
+one synthesis function per design name, checked at import.  Layers: :mod:`.lmi` (the one module that
+talks to cvxpy), :mod:`.rounding` (floats to rationals), :mod:`.certificate`, :mod:`.observer`,
+:mod:`.feedback`, :mod:`.loop`, :mod:`.infeasibility`.
+"""
+from __future__ import annotations
+
+from certificates import DESIGN_NAMES
+
+from ..errors import InputError
+from ..model.systems import System
+from . import lmi
+from .certificate import Certificate, margins_of, verify
+from .feedback import certify_state_feedback
+from .loop import certify_closed_loop
+from .observer import certify_observer
+
+__all__ = ["certify", "Certificate", "verify", "margins_of", "SYNTHESIS"]
+
+SYNTHESIS = {
+    "observer-basic": certify_observer,
+    "observer-extended": certify_observer,
+    "state-feedback": lambda system, design, **kw: certify_state_feedback(system, **kw),
+    "closed-loop": lambda system, design, **kw: certify_closed_loop(system, **kw),
+}
+assert tuple(SYNTHESIS) == DESIGN_NAMES, "every design of the registry needs exactly one synthesis"
+
+
+def certify(system: System, design: str = "observer-basic", *, solvers=("CLARABEL", "SCS")) -> Certificate:
+    """Synthesize and exactly verify a certificate for one design.
+
+    Parameters
+    ----------
+    system : System
+        The plant (exact data).
+    design : str
+        A design of the registry: ``observer-basic``, ``observer-extended``, ``state-feedback`` or
+        ``closed-loop`` (``certificates.DESIGN_NAMES``).
+    solvers : sequence of str
+        cvxpy solver names, tried in order.
+
+    Returns
+    -------
+    Certificate
+        Judged by the kernel; ``cert.verdict`` carries the proposition it proves.
+
+    Raises
+    ------
+    InputError
+        For an unknown design, a system beyond the synthesis size limit, or a system outside the
+        design's theorem (e.g. D != 0 for state feedback).
+    """
+    if design not in SYNTHESIS:
+        raise InputError(f"design={design!r} must be one of {', '.join(DESIGN_NAMES)}", key="--design")
+    lmi.check_synthesis_size(system.n)
+    return SYNTHESIS[design](system, design, solvers=solvers)

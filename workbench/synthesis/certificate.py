@@ -1,0 +1,183 @@
+"""The certificate as the engine holds it, its file form, and the margins the kernel is asked to prove.
+
+A :class:`Certificate` carries exact witnesses (``DomainMatrix``), exact margins and, once judged, the
+kernel's frozen verdict; its ``status`` is "verified" (or "infeasible") only on that verdict.  The file it
+writes is format ``passivity-workbench/certificate/v1`` (docs/formats.md).  :func:`margins_of` proposes
+rational eigenvalue bounds and the P-norm rate nu with Q - 2 nu P >= 0 (contract v1.1), the largest the
+generalized eigenvalues allow and never below lambda_min(Q) / (2 lambda_max(P)); the kernel proves or
+refutes each.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+from sympy.polys.matrices import DomainMatrix
+
+from certificates import DESIGNS, FORMAT, Verdict, exact, format_rational, verify_certificate
+
+from ..model.numbers import float_view
+from ..model.systems import System
+from .rounding import rational_above, rational_below
+
+__all__ = ["Certificate", "verify", "margins_of"]
+
+
+@dataclass
+class Certificate:
+    """A certificate with exact witness, exact margins and the kernel's verdict."""
+
+    design: str
+    status: str                      # verified | infeasible | infeasible-numerical | unverified | refuted
+    system: System
+    witness: dict[str, DomainMatrix] = field(default_factory=dict)
+    margins: dict[str, Fraction] = field(default_factory=dict)
+    dual: dict | None = None
+    verdict: Verdict | None = None
+    provenance: dict = field(default_factory=dict)
+    constants: dict[str, Fraction] = field(default_factory=dict)   # witness scalars: beta, Theorem 7's constants
+    route: str = ""                  # closed loop: "separation" or "direct"
+
+    @property
+    def verified(self) -> bool:
+        return self.verdict is not None and self.verdict.holds and self.status in ("verified", "infeasible")
+
+    def exact(self, key: str) -> list[list[Fraction]]:
+        """Witness matrix ``key`` as rows of Fractions."""
+        return exact.rows_of(self.witness[key])
+
+    def float(self, key: str) -> np.ndarray:
+        """Witness matrix ``key`` as floats (for simulation and plots)."""
+        return float_view(self.witness[key])
+
+    @property
+    def L(self) -> np.ndarray:
+        return self.float("L")
+
+    @property
+    def K(self) -> np.ndarray:
+        return self.float("K")
+
+    @property
+    def decay_rate(self) -> Fraction | None:
+        return self.margins.get("decay_rate_lower")
+
+    def to_json(self) -> dict:
+        s = self.system
+        system = {"form": s.form, "name": s.name,
+                  **{k: exact.text_rows(getattr(s, k)) for k in ("A", "G", "H", "C", "B", "E", "F")}}
+        if s.D is not None:
+            system["D"] = exact.text_rows(s.D)
+        out: dict = {"format": FORMAT, "design": self.design, "status": self.status, "system": system}
+        if self.witness:
+            wit = {k: exact.text_rows(v) for k, v in self.witness.items()}
+            wit.update({k: format_rational(v) for k, v in self.constants.items()})
+            if self.route:
+                wit["route"] = self.route
+            out["witness"] = wit
+        if self.margins:
+            out["margins"] = {k: format_rational(v) for k, v in self.margins.items()}
+        if self.dual is not None:
+            out["dual"] = {"kind": DESIGNS[self.design].dual_kind,
+                           **{k: exact.text_rows(v) for k, v in self.dual.items() if k != "kind"}}
+        if self.verdict is not None:
+            out["proposition"] = self.verdict.proposition.to_json()
+            out["claims"] = [c.to_json() for c in self.verdict.claims]
+        if self.provenance:
+            out["provenance"] = self.provenance
+        return out
+
+    def judged(self, *, failed_status: str = "unverified") -> "Certificate":
+        """Ask the kernel.  ``status`` becomes the kernel's ("verified" or "infeasible") only on its
+        verdict, else ``failed_status``; an unverified certificate loses its margins and constants."""
+        claimed = self.status
+        if self.status not in ("infeasible",):
+            self.status = "verified"          # what is being claimed; the kernel decides
+        self.verdict = verify(self)
+        if self.verdict.holds:
+            self.status = self.verdict.status
+        else:
+            self.status = failed_status if claimed != "infeasible" else "unverified"
+            self.margins = {}
+            self.constants = {k: v for k, v in self.constants.items() if k == "beta"}
+        return self
+
+    def save(self, path: str | Path) -> None:
+        """Write the certificate file (format ``passivity-workbench/certificate/v1``)."""
+        import json
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(self.to_json(), indent=2) + "\n", encoding="utf-8")
+
+
+def verify(cert: "Certificate | dict | str | Path") -> Verdict:
+    """The kernel's verdict on a certificate object, its JSON data, or a file."""
+    from certificates import parse_json, read_certificate
+    if isinstance(cert, Certificate):
+        import json
+        return verify_certificate(parse_json(json.dumps(cert.to_json())))
+    if isinstance(cert, (str, Path)):
+        return verify_certificate(read_certificate(cert))
+    return verify_certificate(cert)
+
+
+def _bound(mat: DomainMatrix, guess: float, lower: bool) -> Fraction | None:
+    """A short rational bound on an extreme eigenvalue that the kernel's PSD test accepts."""
+    n = mat.shape[0]
+    eye = exact.identity(n)
+    simple = Fraction(guess).limit_denominator(1000)   # exact when the eigenvalue is a simple rational
+    if abs(float(simple) - guess) <= 1e-12 * max(1.0, abs(guess)):
+        shifted = mat - eye * exact.qq(simple) if lower else eye * exact.qq(simple) - mat
+        if exact.is_positive_semidefinite(shifted):
+            return simple
+    slack = 1e-9 * max(1.0, abs(guess))
+    for _ in range(12):
+        if lower:
+            q = rational_below(guess - slack)
+            ok = exact.is_positive_semidefinite(mat - eye * exact.qq(q))
+        else:
+            q = rational_above(guess + slack)
+            ok = exact.is_positive_semidefinite(eye * exact.qq(q) - mat)
+        if ok:
+            return q
+        slack = slack * 100 + 1e-12
+    return None
+
+
+def _rate(p: DomainMatrix, q: DomainMatrix, base: Fraction) -> Fraction:
+    """The P-norm rate: the largest short rational nu with Q - 2 nu P >= 0 (exact), at least ``base``."""
+    from scipy.linalg import eigh
+    pf, qf = float_view(p), float_view(q)
+    try:
+        guess = 0.5 * float(eigh(qf, pf, eigvals_only=True)[0])
+    except (ValueError, np.linalg.LinAlgError):
+        return base
+    for shrink in (1e-9, 1e-6, 1e-3):
+        nu = rational_below(guess * (1 - shrink))
+        if nu <= base:
+            return base
+        if exact.is_positive_semidefinite(q - p * exact.qq(2 * nu)):
+            return nu
+    return base
+
+
+def margins_of(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
+    """Rational margins of the pair (P, Q) for the kernel to prove (module docstring, step 3)."""
+    ev_p = np.linalg.eigvalsh(float_view(p))
+    ev_q = np.linalg.eigvalsh(float_view(q))
+    out: dict[str, Fraction] = {}
+    if ev_p[0] <= 0 or ev_q[0] <= 0 or not exact.is_symmetric(p) or not exact.is_symmetric(q):
+        return out
+    lo_p, hi_p = _bound(p, ev_p[0], True), _bound(p, ev_p[-1], False)
+    lo_q = _bound(q, ev_q[0], True)
+    if lo_p is not None and lo_p > 0:
+        out["lambda_min_P_lower"] = lo_p
+    if hi_p is not None:
+        out["lambda_max_P_upper"] = hi_p
+    if lo_q is not None and lo_q > 0:
+        out["lambda_min_Q_lower"] = lo_q
+    if "lambda_min_Q_lower" in out and "lambda_max_P_upper" in out:
+        out["decay_rate_lower"] = _rate(p, q, out["lambda_min_Q_lower"] / (2 * out["lambda_max_P_upper"]))
+    return out

@@ -1,0 +1,69 @@
+"""State feedback u = M x (Theorem 6), with the loop's own triple (A + BM, G, H + EM).
+
+Solve :func:`workbench.synthesis.lmi.solve_state_feedback_lmi` for X = Px^{-1} and M; round M and project
+it exactly onto {M : (H + E M) G symmetric} (the solvability condition of G^T Px = H + E M), round
+Px = X^{-1} and project it exactly onto {Px = Px^T : G^T Px = H + E M}
+(:func:`workbench.synthesis.rounding.projected_storage`); Qx = -(A+BM)^T Px - Px (A+BM) exactly.
+Without a verified candidate, :func:`workbench.synthesis.infeasibility.state_feedback_infeasibility`
+looks for an exact proof that no M exists.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from certificates import exact
+from certificates.checks import lyapunov_q
+
+from ..errors import InputError
+from ..model.systems import System
+from . import lmi
+from .certificate import Certificate, margins_of
+from .infeasibility import state_feedback_infeasibility
+from .rounding import project_symmetric_product, projected_storage, round_matrix
+
+__all__ = ["certify_state_feedback", "check_theorem6_scope", "DIGITS"]
+
+DIGITS = (4, 6, 8, 10, 12, 14)
+
+
+def check_theorem6_scope(system: System, design: str) -> None:
+    if system.D is not None and not exact.is_zero(system.D):
+        raise InputError(f"design {design}: D != 0 is outside Theorems 6-9, which are for (13) without feedthrough",
+                         file=system.source or None, key="matrices.D")
+    if system.form == "lcs" and not exact.entrywise_nonnegative(system.F):
+        raise InputError(f"design {design}: F has a negative entry, so the origin is not admissible "
+                         "(0 <= w _|_ F >= 0 fails) and no loop can decay to it", file=system.source or None,
+                         key="matrices.F")
+
+
+def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS")) -> Certificate:
+    check_theorem6_scope(system, "state-feedback")
+    a, b, g, h, e = system.A, system.B, system.G, system.H, system.E
+    num = lmi.solve_state_feedback_lmi(system.num("A"), system.num("B"), system.num("G"), system.num("H"),
+                                       system.num("E"), solvers=solvers)
+    prov = {"solver": num.solver, "solver_status": num.status, "homogenized_margin": num.margin}
+    last = None
+    if num.X is not None:
+        px_float = np.linalg.inv(num.X)
+        px_float = (px_float + px_float.T) / 2
+        for d in DIGITS:
+            m = project_symmetric_product(h * g, e, g, round_matrix(num.M, d))
+            if m is None:
+                continue
+            px = projected_storage(g, h + e * m, round_matrix(px_float, d))
+            qx = lyapunov_q(a + b * m, px)
+            cert = Certificate(design="state-feedback", status="verified", system=system,
+                               witness={"Px": px, "M": m, "Qx": qx}, margins=margins_of(px, qx),
+                               provenance={**prov, "digits": d})
+            last = cert.judged()
+            if cert.verdict.holds:
+                return cert
+    infeasible = state_feedback_infeasibility(system, solvers)
+    if infeasible is not None:
+        infeasible.provenance = {**prov, **infeasible.provenance}
+        return infeasible
+    status = "unverified" if last is not None else "infeasible-numerical"
+    cert = last or Certificate(design="state-feedback", status=status, system=system)
+    cert.status = status
+    cert.provenance = {**prov, **cert.provenance}
+    return cert

@@ -1,0 +1,124 @@
+"""The certainty-equivalence loop u = M x_hat (Section 5): the separation route of Theorems 7-9.
+
+Both triples, then beta and the constants of Theorem 7 (certificates/control.py): alpha, delta from the
+triples' margins, gamma >= ||Px B M||_2, beta > gamma^2 / (alpha delta) chosen on a log grid to maximize
+the resulting mu, pi <= lambda_min of the 2 x 2 matrix, c_max, c_min from the eigenvalue bounds,
+sigma >= sqrt(c_max / c_min), mu = pi / (2 c_max); the margins of (W, Q_sep), W = diag(Px, beta Pe),
+Q_sep = [[Qx, Px B M], [(Px B M)^T, beta Qe]], whose P-norm rate is the sharp one (Q_sep - 2 nu W >= 0);
+Pbar of (57) (K = 0) for the lure form; H_cl G_cl for an LCS.
+"""
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+
+from certificates import exact
+from certificates.checks import lyapunov_q
+from certificates.control import closed_loop_matrices
+
+from ..model.loops import system_matrices
+from ..model.numbers import float_view
+from ..model.systems import System
+from .certificate import Certificate, margins_of
+from .feedback import certify_state_feedback, check_theorem6_scope
+from .observer import certify_observer
+from .rounding import rational_above, rational_below
+
+__all__ = ["certify_closed_loop", "closed_loop_constants", "separation_matrices", "pbar_of"]
+
+
+def closed_loop_constants(system: System, px, m, qx, pe, qe) -> dict[str, Fraction]:
+    """Rational beta and constants of Theorem 7 that the kernel's checks accept (module docstring)."""
+    mx, me = margins_of(px, qx), margins_of(pe, qe)
+    alpha, delta = mx["lambda_min_Q_lower"], me["lambda_min_Q_lower"]
+    n = system.n
+    eye = exact.identity(n)
+    pbm = px * system.B * m
+    gamma = rational_above(float(np.linalg.norm(float_view(pbm), 2)) * (1 + 1e-9) + 1e-12)
+    while not exact.is_positive_semidefinite(eye * exact.qq(gamma * gamma) - pbm.transpose() * pbm):
+        gamma = gamma * Fraction(11, 10) + Fraction(1, 10 ** 9)
+    beta = _best_beta(alpha, delta, gamma, mx["lambda_max_P_upper"], me["lambda_max_P_upper"])
+    two = np.array([[float(alpha), -float(gamma)], [-float(gamma), float(beta * delta)]])
+    pi = rational_below(float(np.linalg.eigvalsh(two)[0]) * (1 - 1e-9))
+    while not exact.is_positive_semidefinite(exact.matrix([[alpha - pi, -gamma], [-gamma, beta * delta - pi]])):
+        pi = pi * Fraction(9, 10)
+    c = {"alpha": alpha, "delta": delta, "gamma": gamma, "beta": beta, "pi": pi,
+         "px_lo": mx["lambda_min_P_lower"], "px_hi": mx["lambda_max_P_upper"],
+         "pe_lo": me["lambda_min_P_lower"], "pe_hi": me["lambda_max_P_upper"]}
+    c_max = max(c["px_hi"], beta * c["pe_hi"])
+    c_min = min(c["px_lo"], beta * c["pe_lo"])
+    sigma = rational_above(math.sqrt(float(c_max / c_min)) * (1 + 1e-9))
+    while sigma * sigma < c_max / c_min:
+        sigma = sigma * Fraction(101, 100)
+    c["sigma"] = sigma
+    c["mu"] = pi / (2 * c_max)
+    return c
+
+
+def _best_beta(alpha, delta, gamma, px_hi, pe_hi) -> Fraction:
+    """beta > gamma^2 / (alpha delta) maximizing mu = lambda_min([[a, -g], [-g, b d]]) / (2 max(px_hi, b pe_hi))
+    on a log grid (floats only choose; the kernel checks what is chosen)."""
+    a, d, g = float(alpha), float(delta), float(gamma)
+    b0 = g * g / (a * d) if g > 0 else 0.0
+    best, best_mu = None, -1.0
+    for s in np.linspace(-4, 4, 161):
+        b = b0 * (1 + 10.0 ** s) if b0 > 0 else 10.0 ** s
+        lam = np.linalg.eigvalsh(np.array([[a, -g], [-g, b * d]]))[0]
+        mu = lam / (2 * max(float(px_hi), b * float(pe_hi)))
+        if mu > best_mu:
+            best, best_mu = b, mu
+    beta = Fraction(best).limit_denominator(10 ** 6)
+    return beta if alpha * beta * delta > gamma * gamma else (alpha * alpha + 2 * gamma * gamma) / (alpha * delta)
+
+
+def separation_matrices(system: System, px, m, qx, qe, pe, beta):
+    """(W, Q_sep) of the separation route: V = xi^T W xi, dV/dt <= -xi^T Q_sep xi (theorems/theorem7.py)."""
+    n = system.n
+    pbm = px * system.B * m
+    zero = exact.zeros(n, n)
+    w = exact.blocks([[px, zero], [zero, pe * exact.qq(beta)]])
+    q_sep = exact.blocks([[qx, pbm], [pbm.transpose(), qe * exact.qq(beta)]])
+    return w, q_sep
+
+
+def pbar_of(p):
+    """(57): Pbar = [[2P, -P], [-P, P]] with P G = H^T satisfies Pbar G_cl = H_cl^T when K = 0."""
+    return exact.blocks([[p * exact.qq(2), -p], [-p, p]])
+
+
+def certify_closed_loop(system: System, *, observer: tuple | None = None, observer_P=None,
+                        solvers=("CLARABEL", "SCS")) -> Certificate:
+    """Theorems 7-9 (separation route): state feedback M (synthesized), observer (synthesized, or
+    ``observer=(L, K)`` with ``observer_P``), beta and the exact closed-loop evidence."""
+    check_theorem6_scope(system, "closed-loop")
+    sf = certify_state_feedback(system, solvers=solvers)
+    if sf.status != "verified":
+        return Certificate(design="closed-loop", status="infeasible-numerical" if sf.status != "unverified"
+                           else "unverified", system=system,
+                           provenance={"state_feedback": sf.status, **sf.provenance})
+    if observer is None:
+        ob = certify_observer(system, "observer-basic", solvers=solvers)
+        if ob.status != "verified" and system.form == "lcs":
+            ob = certify_observer(system, "observer-extended", solvers=solvers)
+        if ob.status != "verified":
+            return Certificate(design="closed-loop", status="infeasible-numerical" if ob.status != "unverified"
+                               else "unverified", system=system, provenance={"observer": ob.status})
+        pe, l_gain, k = ob.witness["P"], ob.witness["L"], ob.witness["K"]
+    else:
+        l_gain, k = exact.matrix(observer[0]), exact.matrix(observer[1])
+        pe = exact.matrix(observer_P)
+    px, m, qx = sf.witness["Px"], sf.witness["M"], sf.witness["Qx"]
+    qe = lyapunov_q(system.A - l_gain * system.C, pe)
+    consts = closed_loop_constants(system, px, m, qx, pe, qe)
+    witness = {"Px": px, "M": m, "Qx": qx, "Pe": pe, "L": l_gain, "K": k, "Qe": qe}
+    if exact.is_zero(k):
+        witness["Pbar"] = pbar_of(pe)
+    _, g_cl, h_cl = closed_loop_matrices(system_matrices(system), l_gain, k, m)
+    if system.form == "lcs":
+        witness["H_cl_G_cl"] = h_cl * g_cl
+    w, q_sep = separation_matrices(system, px, m, qx, qe, pe, consts["beta"])
+    cert = Certificate(design="closed-loop", status="verified", system=system, witness=witness,
+                       margins=margins_of(w, q_sep), provenance=sf.provenance, constants=consts, route="separation")
+    return cert.judged()

@@ -1,0 +1,129 @@
+"""Observer synthesis: LMI (30) (Section 4) and Remark 5's quadruple (43) for systems with D.
+
+Pipeline (each a named step; only the kernel's verdict may say ``verified``):
+
+1. :func:`workbench.synthesis.lmi.solve_observer_lmi` - a float candidate (P, L, K) with a margin;
+2. :func:`rounded_candidate` - round to a decimal grid (:mod:`workbench.synthesis.rounding`), then
+   project exactly: K onto {(H - K C) G symmetric} (the solvability condition of G^T P = H - K C for
+   symmetric P when G has full column rank), P onto {G^T P = H - K C}
+   (:func:`workbench.synthesis.rounding.projected_storage`); L is rounded directly (small denominators);
+3. rational margins (:func:`workbench.synthesis.certificate.margins_of`), each proved by the kernel;
+4. :func:`certificates.verify_certificate` - the verdict; on failure a finer grid is tried.
+
+When no candidate verifies, :func:`workbench.synthesis.infeasibility.observer_infeasibility` looks for
+an exact proof that (30) has no solution.  Without one, the status is ``infeasible-numerical`` (never
+``infeasible``), or ``unverified`` if the solver had a candidate that no rounding made exact.
+"""
+from __future__ import annotations
+
+import time
+from fractions import Fraction
+
+from certificates import exact
+from certificates.checks import lyapunov_q
+
+from ..model.systems import System
+from . import lmi
+from .certificate import Certificate, margins_of
+from .infeasibility import observer_infeasibility
+from .rounding import project_symmetric_product, projected_storage, round_matrix
+
+__all__ = ["certify_observer", "rounded_candidate", "DIGITS"]
+
+DIGITS = (4, 6, 8, 10, 12, 14, 16)
+
+
+def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CLARABEL", "SCS")) -> Certificate:
+    """Synthesize and exactly verify an observer certificate (module docstring).
+
+    Parameters
+    ----------
+    system : System
+        The plant; with D != 0 the design is Remark 5's (43).
+    design : {"observer-basic", "observer-extended"}
+        K = 0 (basic observer (17)/(19)) or K free (extended observer (18)/(19)).
+    digits : sequence of int
+        The rounding grids to try, coarsest first.
+    solvers : sequence of str
+        cvxpy solver names, tried in order.
+
+    Returns
+    -------
+    Certificate
+        Judged by the kernel: ``verified``, ``infeasible`` (an exact Farkas certificate of (30)),
+        ``unverified`` or ``infeasible-numerical``.
+
+    References
+    ----------
+    Brogliato & Heemels, LMI (30), Theorems 4 and 5, Remark 5 (43).
+    """
+    extended = design == "observer-extended"
+    if system.D is not None and not exact.is_zero(system.D):
+        return _certify_43(system, design, digits=digits, solvers=solvers)
+    t0 = time.perf_counter()
+    num = lmi.solve_observer_lmi(system.num("A"), system.num("G"), system.num("H"), system.num("C"),
+                                 extended=extended, solvers=solvers)
+    prov = {"solver": num.solver, "solver_status": num.status, "homogenized_margin": num.margin,
+            "solve_seconds": round(time.perf_counter() - t0, 4)}
+    last = None
+    if num.P is not None:
+        for d in digits:
+            cand = rounded_candidate(system, design, num, d)
+            if cand is None:
+                continue
+            cand.provenance = {**prov, "digits": d}
+            last = cand
+            if cand.verdict.holds:
+                return cand
+    infeasible = observer_infeasibility(system, design, solvers=solvers)
+    if infeasible is not None:
+        infeasible.provenance = {**prov, **infeasible.provenance}
+        return infeasible
+    status = "unverified" if last is not None else "infeasible-numerical"
+    cert = last if last is not None else Certificate(design=design, status=status, system=system)
+    cert.status = status
+    cert.provenance = {**prov, **cert.provenance}
+    return cert
+
+
+def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -> Certificate | None:
+    """Round the float solution to ``d`` digits, project exactly, add margins, let the kernel judge."""
+    if design == "observer-extended":
+        k = project_symmetric_product(system.H * system.G, -exact.identity(system.l), system.C * system.G,
+                                      round_matrix(num.K, d))
+        if k is None:
+            return None
+    else:
+        k = exact.zeros(system.l, system.p)
+    p = projected_storage(system.G, system.H - k * system.C, round_matrix(num.P, d))
+    l_gain = round_matrix(num.L, d)
+    q = lyapunov_q(system.A - l_gain * system.C, p)
+    cert = Certificate(design=design, status="verified", system=system, witness={"P": p, "L": l_gain, "K": k, "Q": q},
+                       margins=margins_of(p, q))
+    return cert.judged()
+
+
+def _certify_43(system: System, design: str, *, digits, solvers) -> Certificate:
+    """Remark 5 (systems with D): round (P, L, K, Q) of :func:`workbench.lmi.solve_observer_lmi_43`;
+    Q is shrunk by 1% before rounding (slack for the exact (43) test); no equality to project on."""
+    num = lmi.solve_observer_lmi_43(system.num("A"), system.num("G"), system.num("H"), system.num("C"),
+                                    system.num("D"), extended=design == "observer-extended", solvers=solvers)
+    prov = {"solver": num.solver, "solver_status": num.status, "margin": num.margin, "lmi": "(43)"}
+    last = None
+    if num.P is not None:
+        for d in digits:
+            p = round_matrix(num.P, d)
+            p = (p + p.transpose()) * exact.qq(Fraction(1, 2))
+            k = round_matrix(num.K, d) if design == "observer-extended" else exact.zeros(system.l, system.p)
+            q = round_matrix(num.Q * 0.99, d)
+            q = (q + q.transpose()) * exact.qq(Fraction(1, 2))
+            cert = Certificate(design=design, status="verified", system=system,
+                               witness={"P": p, "L": round_matrix(num.L, d), "K": k, "Q": q}, margins=margins_of(p, q),
+                               provenance={**prov, "digits": d})
+            last = cert.judged()
+            if cert.verdict.holds:
+                return cert
+    cert = last or Certificate(design=design, status="infeasible-numerical", system=system, provenance=prov)
+    if last is None:
+        cert.status = "infeasible-numerical"
+    return cert
