@@ -40,18 +40,37 @@ from sympy.polys.matrices import DomainMatrix
 from . import exact
 from .exact import (equal, identity, is_positive_definite, is_positive_semidefinite, is_symmetric, is_zero, qq,
                     rank, symmetric_part)
-from .verdict import _Ledger
+from .verdict import Ledger
 
 __all__ = ["lyapunov_q", "check_observer", "check_observer_infeasible", "check_margins", "check_triple",
            "full_column_rank", "matrix_43"]
 
 
 def lyapunov_q(a_l: DomainMatrix, p: DomainMatrix) -> DomainMatrix:
-    """Q := -(A_L)^T P - P A_L, the matrix of (5a)/(30)."""
+    """Q := -(A_L)^T P - P A_L, the matrix of (5a)/(30).
+
+    Parameters
+    ----------
+    a_l, p : sympy.polys.matrices.DomainMatrix
+        The closed-loop matrix (A - LC, A + BM, A_cl) and the storage.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     return -(a_l.transpose() * p) - p * a_l
 
 
-def full_column_rank(v: _Ledger, g: DomainMatrix) -> None:
+def full_column_rank(v: Ledger, g: DomainMatrix) -> None:
+    """The claim ``G full column rank`` (the standing hypothesis of Sections 3-5).
+
+    Parameters
+    ----------
+    v : Ledger
+        Where the claims go.
+    g : sympy.polys.matrices.DomainMatrix
+        G.
+    """
     v.add("G full column rank", rank(g) == g.shape[1], f"rank {rank(g)} of {g.shape[1]} columns")
 
 
@@ -60,12 +79,34 @@ def positive_form(m: DomainMatrix) -> bool:
     return is_positive_definite(symmetric_part(m))
 
 
-def check_triple(v: _Ledger, p_name: str, q_name: str, a_closed: DomainMatrix, g: DomainMatrix,
+def check_triple(v: Ledger, p_name: str, q_name: str, a_closed: DomainMatrix, g: DomainMatrix,
                  h_target: DomainMatrix, h_text: str, p: DomainMatrix, q_stored: DomainMatrix | None,
                  a_text: str) -> DomainMatrix:
-    """Strict passivity (5) of (a_closed, G, h_target) with storage p: the claims
-    ``p == p^T``, ``p positive definite``, ``G^T p == h_text``, (stored) ``q == ...``, ``q positive
-    definite``.  Returns q = -(a_closed)^T p - p a_closed."""
+    """The claims of strict passivity (5) of (a_closed, G, h_target) with storage p: ``p == p^T``,
+    ``p positive definite``, ``G^T p == h_text``, (stored) ``q == ...``, ``q positive definite``.
+
+    Parameters
+    ----------
+    v : Ledger
+        Where the claims go.
+    p_name, q_name : str
+        The symbols in the claims' names (P, Px, Pe, ...).
+    a_closed, g, h_target : sympy.polys.matrices.DomainMatrix
+        The triple.
+    h_text : str
+        h_target in the claim's name.
+    p : sympy.polys.matrices.DomainMatrix
+        The storage.
+    q_stored : sympy.polys.matrices.DomainMatrix or None
+        Q as stored in the file, checked against the computed one.
+    a_text : str
+        a_closed in the claim's name.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+        q = -(a_closed)^T p - p a_closed.
+    """
     v.add(f"{p_name} == {p_name}^T", is_symmetric(p))
     v.add(f"{p_name} positive definite", positive_form(p))
     v.add(f"G^T {p_name} == {h_text}", equal(g.transpose() * p, h_target))
@@ -76,9 +117,21 @@ def check_triple(v: _Ledger, p_name: str, q_name: str, a_closed: DomainMatrix, g
     return q
 
 
-def check_margins(v: _Ledger, p: DomainMatrix, q: DomainMatrix, margins: dict, p_name: str = "P",
+def check_margins(v: Ledger, p: DomainMatrix, q: DomainMatrix, margins: dict, p_name: str = "P",
                   q_name: str = "Q") -> None:
-    """Every stored margin of the pair (p, q), proved (module docstring)."""
+    """Every stored margin of the pair (p, q), proved by exact semidefinite tests (module docstring).
+
+    Parameters
+    ----------
+    v : Ledger
+        Where the claims go.
+    p, q : sympy.polys.matrices.DomainMatrix
+        The storage and its dissipation.
+    margins : dict
+        The file's margins (Fractions).
+    p_name, q_name : str
+        The symbols in the claims' names.
+    """
     n = p.shape[0]
     eye = identity(n)
     ps, qs = symmetric_part(p), symmetric_part(q)
@@ -98,13 +151,31 @@ def check_margins(v: _Ledger, p: DomainMatrix, q: DomainMatrix, margins: dict, p
 
 
 def matrix_43(a_l, g, h_kc, d, p, q) -> DomainMatrix:
-    """[[-(A-LC)^T P - P(A-LC) - Q, -P G + (H-KC)^T], [-G^T P + (H-KC), D + D^T]] of (43)."""
+    """The matrix of (43): [[-(A-LC)^T P - P(A-LC) - Q, -P G + (H-KC)^T], [-G^T P + (H-KC), D + D^T]].
+
+    Parameters
+    ----------
+    a_l, g, h_kc, d, p, q : sympy.polys.matrices.DomainMatrix
+        A - LC, G, H - KC, D, P, Q.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     off = -(p * g) + h_kc.transpose()
     return exact.blocks([[lyapunov_q(a_l, p) - q, off], [-(g.transpose() * p) + h_kc, d + d.transpose()]])
 
 
-def check_observer(v: _Ledger, cert: dict) -> None:
-    """Exact check of an observer certificate: LMI (30) when D = 0, Remark 5's (43) when D != 0."""
+def check_observer(v: Ledger, cert: dict) -> None:
+    """The claims of an observer certificate: LMI (30) when D = 0, Remark 5's (43) when D != 0.
+
+    Parameters
+    ----------
+    v : Ledger
+        Where the claims go.
+    cert : dict
+        A certificate as :func:`certificates.parse_certificate` returns it.
+    """
     s, w, design = cert["system"], cert["witness"], cert["design"]
     a, g, h, c = s["A"], s["G"], s["H"], s["C"]
     p, l_gain, k = w["P"], w["L"], w["K"]
@@ -124,8 +195,16 @@ def check_observer(v: _Ledger, cert: dict) -> None:
     check_margins(v, p, q, cert["margins"])
 
 
-def check_observer_infeasible(v: _Ledger, cert: dict) -> None:
-    """Exact check of a Farkas certificate that LMI (30) has no solution (module docstring)."""
+def check_observer_infeasible(v: Ledger, cert: dict) -> None:
+    """The claims of a Farkas certificate that LMI (30) has no solution (module docstring).
+
+    Parameters
+    ----------
+    v : Ledger
+        Where the claims go.
+    cert : dict
+        A certificate as :func:`certificates.parse_certificate` returns it.
+    """
     s, dual, design = cert["system"], cert["dual"], cert["design"]
     a, g, h, c = s["A"], s["G"], s["H"], s["C"]
     w1, w2, y = dual["W1"], dual["W2"], dual["Y"]

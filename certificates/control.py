@@ -44,14 +44,27 @@ from . import exact
 from .checks import check_margins, check_triple, full_column_rank, positive_form
 from .exact import (entrywise_nonnegative, equal, identity, is_p_matrix, is_positive_semidefinite, is_symmetric,
                     is_zero, qq, symmetric_part)
-from .verdict import _Ledger
+from .verdict import Ledger
 
 __all__ = ["closed_loop_matrices", "check_state_feedback", "check_state_feedback_infeasible",
            "check_closed_loop"]
 
 
 def closed_loop_matrices(system: dict, l_gain: DomainMatrix, k: DomainMatrix, m: DomainMatrix):
-    """A_cl, G_cl, H_cl of the loop in (x, e) with the E M terms kept (contract v1.1; (54) when E = 0)."""
+    """A_cl, G_cl, H_cl of the loop in (x, e), with the E M terms kept (contract v1.1; (54) when E = 0).
+
+    Parameters
+    ----------
+    system : dict
+        The exact A, B, C, G, H, E.
+    l_gain, k, m : sympy.polys.matrices.DomainMatrix
+        L, K, M.
+
+    Returns
+    -------
+    tuple of sympy.polys.matrices.DomainMatrix
+        A_cl = [[A+BM, -BM], [0, A-LC]], G_cl = [[G, 0], [G, -G]], H_cl = [[H+EM, -EM], [H+EM, -(H-KC+EM)]].
+    """
     a, b, c, g, h, e = (system[key] for key in ("A", "B", "C", "G", "H", "E"))
     n, l_dim = a.shape[0], g.shape[1]
     z = exact.zeros
@@ -62,7 +75,7 @@ def closed_loop_matrices(system: dict, l_gain: DomainMatrix, k: DomainMatrix, m:
     return a_cl, g_cl, h_cl
 
 
-def _data_hypotheses(v: _Ledger, s: dict, *, need_e_zero: bool) -> None:
+def _data_hypotheses(v: Ledger, s: dict, *, need_e_zero: bool) -> None:
     v.add("D == 0 (Theorems 6-9 are for (13) without feedthrough)", not s["has_d"])
     if need_e_zero:
         v.add("E == 0 (Theorems 7-9 need z = H x; with E != 0 the loop is (58))", is_zero(s["E"]))
@@ -71,8 +84,16 @@ def _data_hypotheses(v: _Ledger, s: dict, *, need_e_zero: bool) -> None:
     full_column_rank(v, s["G"])
 
 
-def check_state_feedback(v: _Ledger, cert: dict) -> None:
-    """Theorem 6 with the triple (A + BM, G, H + EM) (module docstring)."""
+def check_state_feedback(v: Ledger, cert: dict) -> None:
+    """The claims of Theorem 6 with the loop's triple (A + BM, G, H + EM) (module docstring).
+
+    Parameters
+    ----------
+    v : Ledger
+        Where the claims go.
+    cert : dict
+        A certificate as :func:`certificates.parse_certificate` returns it.
+    """
     s, w = cert["system"], cert["witness"]
     _data_hypotheses(v, s, need_e_zero=False)
     px, m = w["Px"], w["M"]
@@ -81,8 +102,16 @@ def check_state_feedback(v: _Ledger, cert: dict) -> None:
     check_margins(v, px, qx, cert["margins"], "Px", "Qx")
 
 
-def check_state_feedback_infeasible(v: _Ledger, cert: dict) -> None:
-    """No M makes (A + BM, G, H + EM) strictly passive: the Farkas certificate of the module docstring."""
+def check_state_feedback_infeasible(v: Ledger, cert: dict) -> None:
+    """The claims of a Farkas certificate that no M makes (A + BM, G, H + EM) strictly passive.
+
+    Parameters
+    ----------
+    v : Ledger
+        Where the claims go.
+    cert : dict
+        A certificate as :func:`certificates.parse_certificate` returns it.
+    """
     s, dual = cert["system"], cert["dual"]
     a, b, g, h, e = s["A"], s["B"], s["G"], s["H"], s["E"]
     w1, w2, y = dual["W1"], dual["W2"], dual["Y"]
@@ -98,7 +127,17 @@ def check_state_feedback_infeasible(v: _Ledger, cert: dict) -> None:
     v.add("<Y, G^T> < 0, or <Y, G^T> <= 0 with (W1, W2) != 0", yg < 0 or (yg <= 0 and nonzero), f"<Y, G^T> = {yg}")
 
 
-def check_closed_loop(v: _Ledger, cert: dict) -> None:
+def check_closed_loop(v: Ledger, cert: dict) -> None:
+    """The claims of a closed-loop certificate: the separation route (Theorems 7-9) or the direct route
+    (Theorem 6 on (55)), by ``cert["route"]`` (module docstring).
+
+    Parameters
+    ----------
+    v : Ledger
+        Where the claims go.
+    cert : dict
+        A certificate as :func:`certificates.parse_certificate` returns it.
+    """
     s, w = cert["system"], cert["witness"]
     if cert["route"] == "direct":
         _check_direct(v, cert)
@@ -134,7 +173,7 @@ def check_closed_loop(v: _Ledger, cert: dict) -> None:
     check_margins(v, weight, q_sep, cert["margins"], "W", "Q_sep")
 
 
-def _check_theorem7_constants(v: _Ledger, k_: dict, beta, px, pe, qx, qe, pbm, n: int) -> None:
+def _check_theorem7_constants(v: Ledger, k_: dict, beta, px, pe, qx, qe, pbm, n: int) -> None:
     eye = identity(n)
     psd = is_positive_semidefinite
     pxs, pes, qxs, qes = (symmetric_part(x) for x in (px, pe, qx, qe))
@@ -155,7 +194,7 @@ def _check_theorem7_constants(v: _Ledger, k_: dict, beta, px, pe, qx, qe, pbm, n
     v.add("mu == pi / (2 c_max)", c_max > 0 and k_["mu"] == pi / (2 * c_max))
 
 
-def _check_direct(v: _Ledger, cert: dict) -> None:
+def _check_direct(v: Ledger, cert: dict) -> None:
     s, w = cert["system"], cert["witness"]
     _data_hypotheses(v, s, need_e_zero=False)
     a_cl, g_cl, h_cl = closed_loop_matrices(s, w["L"], w["K"], w["M"])

@@ -25,6 +25,9 @@ THEOREM7_CONSTANTS = ("alpha", "delta", "gamma", "pi", "px_lo", "px_hi", "pe_lo"
 
 @dataclass(frozen=True)
 class Design:
+    """One design of the registry: its name, a summary, the witness keys each route requires and allows, the
+    kind of its infeasibility certificate (if it has one) and the pair (P, Q) its margins are about.
+    """
     name: str
     summary: str
     witness_required: dict          # route -> keys that must be present
@@ -159,7 +162,25 @@ NO_CLAIM = Proposition("none", "no exact claim",
 
 
 def proposition_for(design: str, kind: str, form: str, has_d: bool, route: str = "") -> Proposition:
-    """The proposition a certificate of ``design`` stands for (``kind``: certificate | infeasibility | none)."""
+    """The proposition a certificate of ``design`` stands for.
+
+    Parameters
+    ----------
+    design : str
+        A design name.
+    kind : {"certificate", "infeasibility", "none"}
+        What the file claims.
+    form : {"lcs", "lure"}
+        The system's form.
+    has_d : bool
+        D != 0.
+    route : str
+        The closed loop's route ("separation", "direct"; "" for the others).
+
+    Returns
+    -------
+    Proposition
+    """
     if kind == "none":
         return NO_CLAIM
     if design in ("observer-basic", "observer-extended"):

@@ -34,13 +34,42 @@ Matrix = DomainMatrix
 
 
 def qq(x) -> object:
-    """A rational (int or Fraction) as an element of sympy's QQ."""
+    """A rational as an element of sympy's QQ.
+
+    Parameters
+    ----------
+    x : int or fractions.Fraction
+        The number.
+
+    Returns
+    -------
+    sympy.polys.domains.PythonMPQ or flint.fmpq
+        The same number in QQ (for scaling matrices).
+    """
     x = Fraction(x)
     return QQ(x.numerator, x.denominator)
 
 
 def matrix(rows: Sequence[Sequence[object]]) -> DomainMatrix:
-    """An exact matrix from a non-empty list of rows of exactly parseable entries."""
+    """An exact matrix from a non-empty list of rows of exactly parseable entries.
+
+    Parameters
+    ----------
+    rows : sequence of sequence
+        Entries as ints, Fractions, Decimals or strings (:func:`certificates.parse_rational`; never floats).
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+        Over QQ, dense.
+
+    Raises
+    ------
+    MatrixShapeError
+        For an empty matrix, a row that is not a list, an empty row or rows of unequal length.
+    RationalParseError
+        For an entry that is not an exact number (the message names the entry).
+    """
     if not isinstance(rows, (list, tuple)) or not rows:
         raise MatrixShapeError("a matrix must be a non-empty list of rows")
     ncols = None
@@ -65,30 +94,94 @@ def matrix(rows: Sequence[Sequence[object]]) -> DomainMatrix:
 
 
 def rows_of(m: DomainMatrix) -> list[list[Fraction]]:
+    """The entries of ``m`` as rows of Fractions.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        An exact matrix.
+
+    Returns
+    -------
+    list of list of fractions.Fraction
+    """
     return [[Fraction(int(x.numerator), int(x.denominator)) for x in row] for row in m.to_list()]
 
 
 def text_rows(m: DomainMatrix) -> list[list[str]]:
-    """The file form of a matrix: a list of rows of strings ``"p/q"``."""
+    """The file form of a matrix: a list of rows of strings ``"p/q"``.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        An exact matrix.
+
+    Returns
+    -------
+    list of list of str
+    """
     return [[format_rational(x) for x in row] for row in rows_of(m)]
 
 
 def scalar(m: DomainMatrix) -> Fraction:
+    """The one entry of a 1 x 1 matrix.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A 1 x 1 exact matrix.
+
+    Returns
+    -------
+    fractions.Fraction
+    """
     (row,) = rows_of(m)
     (x,) = row
     return x
 
 
 def identity(n: int) -> DomainMatrix:
+    """The exact n x n identity.
+
+    Parameters
+    ----------
+    n : int
+        The size.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     return DomainMatrix.eye(n, QQ).to_dense()
 
 
 def zeros(r: int, c: int) -> DomainMatrix:
+    """The exact r x c zero matrix.
+
+    Parameters
+    ----------
+    r, c : int
+        The shape.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     return DomainMatrix.zeros((r, c), QQ).to_dense()
 
 
 def blocks(rows_of_blocks) -> DomainMatrix:
-    """An exact block matrix from a list of rows of DomainMatrix blocks."""
+    """An exact block matrix.
+
+    Parameters
+    ----------
+    rows_of_blocks : sequence of sequence of sympy.polys.matrices.DomainMatrix
+        Block rows; the blocks of one row have the same number of rows.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     out = []
     for brow in rows_of_blocks:
         lists = [b.to_list() for b in brow]
@@ -98,26 +191,82 @@ def blocks(rows_of_blocks) -> DomainMatrix:
 
 
 def equal(a: DomainMatrix, b: DomainMatrix) -> bool:
-    """Exact equality of values (DomainMatrix ``==`` also compares the internal format)."""
+    """Exact equality of values (``DomainMatrix ==`` also compares the internal format).
+
+    Parameters
+    ----------
+    a, b : sympy.polys.matrices.DomainMatrix
+        Exact matrices.
+
+    Returns
+    -------
+    bool
+        Same shape and same entries.
+    """
     return a.shape == b.shape and (a - b).is_zero_matrix
 
 
 def is_zero(m: DomainMatrix) -> bool:
+    """Every entry of ``m`` is 0.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        An exact matrix.
+
+    Returns
+    -------
+    bool
+    """
     return m.is_zero_matrix
 
 
 def entrywise_nonnegative(m: DomainMatrix) -> bool:
+    """Every entry of ``m`` is >= 0 (e.g. F >= 0: the origin of an LCS is admissible).
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        An exact matrix.
+
+    Returns
+    -------
+    bool
+    """
     return all(x >= 0 for row in m.to_list() for x in row)
 
 
 def is_symmetric(m: DomainMatrix) -> bool:
+    """``m`` is square and equal to its transpose.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        An exact matrix.
+
+    Returns
+    -------
+    bool
+    """
     r, c = m.shape
     return r == c and equal(m, m.transpose())
 
 
 def symmetric_part(m: DomainMatrix) -> DomainMatrix:
-    """(M + M^T) / 2: x^T M x = x^T sym(M) x, so M is positive definite in the paper's sense
-    (Section 2.1: x^T M x > 0 for x != 0, M not necessarily symmetric) iff sym(M) is."""
+    """(M + M^T) / 2.
+
+    x^T M x = x^T sym(M) x, so M is positive definite in the paper's sense (Section 2.1: x^T M x > 0 for
+    x != 0, M not necessarily symmetric) iff sym(M) is.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A square exact matrix.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     return (m + m.transpose()) * qq(Fraction(1, 2))
 
 
@@ -128,25 +277,73 @@ def _alternation(m: DomainMatrix) -> list[int]:
 
 
 def is_positive_definite(m: DomainMatrix) -> bool:
-    """True iff m is symmetric and x^T m x > 0 for all x != 0 (exact)."""
+    """``m`` is symmetric and x^T m x > 0 for every x != 0 (exact).
+
+    Decided by the sign alternation of the characteristic polynomial (module docstring).
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A square exact matrix.
+
+    Returns
+    -------
+    bool
+    """
     if not is_symmetric(m):
         return False
     return all(s > 0 for s in _alternation(m))
 
 
 def is_positive_semidefinite(m: DomainMatrix) -> bool:
-    """True iff m is symmetric and x^T m x >= 0 for all x (exact)."""
+    """``m`` is symmetric and x^T m x >= 0 for every x (exact).
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A square exact matrix.
+
+    Returns
+    -------
+    bool
+    """
     if not is_symmetric(m):
         return False
     return all(s >= 0 for s in _alternation(m))
 
 
 def rank(m: DomainMatrix) -> int:
+    """The exact rank of ``m``.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        An exact matrix.
+
+    Returns
+    -------
+    int
+    """
     return m.rank()
 
 
 def inner(a: DomainMatrix, b: DomainMatrix) -> Fraction:
-    """The Frobenius inner product <a, b> = trace(a^T b)."""
+    """The Frobenius inner product <a, b> = trace(a^T b).
+
+    Parameters
+    ----------
+    a, b : sympy.polys.matrices.DomainMatrix
+        Exact matrices of the same shape.
+
+    Returns
+    -------
+    fractions.Fraction
+
+    Raises
+    ------
+    MatrixShapeError
+        For different shapes.
+    """
     if a.shape != b.shape:
         raise MatrixShapeError(f"inner product of {a.shape} and {b.shape} matrices")
     total = Fraction(0)
@@ -219,14 +416,36 @@ def _tsatsomeros_li(a: list[list[Fraction]]) -> bool:
 
 
 def is_p_matrix(m: DomainMatrix, *, max_general: int = MAX_P_MATRIX) -> bool:
-    """Exact P-matrix test (every principal minor > 0).
+    """Exact P-matrix test: every principal minor > 0 (Theorem 9's well-posedness hypothesis).
 
-    A principal submatrix of a block triangular matrix is block triangular with principal
-    submatrices of the diagonal blocks on its diagonal, so M is a P-matrix iff every diagonal
-    block of its strongly-connected-component form is.  A block whose symmetric part is
-    positive definite is a P-matrix (its principal submatrices have positive definite symmetric
-    parts, hence only eigenvalues with positive real part, hence positive determinants).  The
-    remaining blocks go through :func:`_tsatsomeros_li`, refused above ``max_general``."""
+    A principal submatrix of a block triangular matrix is block triangular with principal submatrices of
+    the diagonal blocks on its diagonal, so M is a P-matrix iff every diagonal block of its
+    strongly-connected-component form is.  A block whose symmetric part is positive definite is a
+    P-matrix (its principal submatrices have positive definite symmetric parts, hence eigenvalues with
+    positive real parts, hence positive determinants).  The other blocks go through the Tsatsomeros-Li
+    recursion, which needs 2^k leaves for a k x k block.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A square exact matrix.
+    max_general : int
+        The largest block the exponential recursion may decide (``limits.MAX_P_MATRIX``).
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    LimitError
+        When a block above ``max_general`` is left to the recursion.
+
+    References
+    ----------
+    Cottle, Pang, Stone, The Linear Complementarity Problem, Def. 3.3.1; Tsatsomeros and Li, A recursive
+    test for P-matrices, BIT 40 (2000).
+    """
     r, c = m.shape
     if r != c:
         return False
@@ -251,7 +470,18 @@ def is_p_matrix(m: DomainMatrix, *, max_general: int = MAX_P_MATRIX) -> bool:
 
 
 def principal_minors_positive(m: DomainMatrix) -> bool:
-    """Brute force: every principal minor > 0 (2^n determinants; the reference for is_p_matrix)."""
+    """Every principal minor > 0, by brute force (2^n determinants): the reference for
+    :func:`is_p_matrix` in the tests.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A square exact matrix.
+
+    Returns
+    -------
+    bool
+    """
     from itertools import combinations
 
     n = m.shape[0]

@@ -23,7 +23,7 @@ from .designs import DESIGNS, MARGIN_KEYS, STORED_STATUSES, THEOREM7_CONSTANTS, 
 from .errors import CertificateFormatError, LimitError, MatrixShapeError, RationalParseError
 from .limits import MAX_CHANNELS, MAX_DEPTH, MAX_DIGITS, MAX_FILE_BYTES, MAX_MULTIPLIERS, MAX_STATES
 from .rationals import parse_rational
-from .verdict import Verdict, _Ledger
+from .verdict import Verdict, Ledger
 
 __all__ = ["FORMAT", "read_certificate", "parse_json", "parse_certificate", "verify_certificate", "json_depth"]
 
@@ -56,7 +56,18 @@ def _constant(name: str):
 
 
 def json_depth(obj) -> int:
-    """Nesting depth of arrays and objects (iterative: no recursion limit)."""
+    """The nesting depth of arrays and objects, computed without recursion.
+
+    Parameters
+    ----------
+    obj : object
+        Parsed JSON.
+
+    Returns
+    -------
+    int
+        0 for a scalar; stops counting past ``MAX_DEPTH``.
+    """
     depth, stack = 0, [(obj, 1)]
     while stack:
         x, d = stack.pop()
@@ -69,7 +80,26 @@ def json_depth(obj) -> int:
 
 
 def parse_json(text: str, where: str = "") -> object:
-    """Strict JSON: numbers as Decimal/int within the limits, no NaN, no duplicate keys, bounded depth."""
+    """Strict JSON: numbers as Decimal or int within the limits, no NaN, no duplicate keys, bounded depth.
+
+    Parameters
+    ----------
+    text : str
+        The JSON text.
+    where : str
+        Unused (kept for callers that name the source).
+
+    Returns
+    -------
+    object
+
+    Raises
+    ------
+    CertificateFormatError
+        For malformed JSON, NaN or a duplicate key.
+    LimitError
+        For a number or a nesting beyond the limits.
+    """
     try:
         obj = json.loads(text, parse_float=Decimal, parse_int=_int, parse_constant=_constant,
                          object_pairs_hook=_no_duplicates)
@@ -83,7 +113,24 @@ def parse_json(text: str, where: str = "") -> object:
 
 
 def read_certificate(path: str | Path) -> dict:
-    """Read a certificate file into plain data (numbers as Decimal or int, never float)."""
+    """Read a certificate file into plain data (numbers as Decimal or int, never float).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    CertificateFormatError
+        When the file cannot be read, is not UTF-8, not JSON or not an object.
+    LimitError
+        Beyond ``MAX_FILE_BYTES``, ``MAX_DEPTH`` or a number limit.
+    """
     try:
         with open(path, "rb") as fh:
             raw = fh.read(MAX_FILE_BYTES + 1)
@@ -251,8 +298,25 @@ def _dual(obj: dict, design: str, s: dict) -> dict:
 
 
 def parse_certificate(obj: dict) -> dict:
-    """Validate the structure and return exact data: design, status, kind, route, system, witness,
-    margins, dual (module docstring)."""
+    """Validate a certificate's structure and return its exact data.
+
+    Parameters
+    ----------
+    obj : dict
+        Plain data as read from JSON.
+
+    Returns
+    -------
+    dict
+        ``design``, ``status``, ``kind``, ``route``, ``system``, ``witness``, ``margins``, ``dual``.
+
+    Raises
+    ------
+    CertificateFormatError
+        Naming the key that is unknown, missing or malformed.
+    LimitError
+        Naming the limit exceeded.
+    """
     if not isinstance(obj, dict):
         raise CertificateFormatError("top level must be a JSON object")
     if json_depth(obj) > MAX_DEPTH:
@@ -297,10 +361,25 @@ def parse_certificate(obj: dict) -> dict:
 
 
 def verify_certificate(obj: dict) -> Verdict:
-    """The kernel's verdict on a certificate (plain data as read from JSON)."""
+    """The kernel's verdict on a certificate: every claim recomputed from the system and the witness.
+
+    Parameters
+    ----------
+    obj : dict
+        Plain data as read from JSON (the stored claims and status are never trusted).
+
+    Returns
+    -------
+    Verdict
+
+    Raises
+    ------
+    CertificateFormatError, LimitError
+        For a malformed file (exit 2 on the command line).
+    """
     cert = parse_certificate(obj)
     design, kind, s = cert["design"], cert["kind"], cert["system"]
-    v = _Ledger()
+    v = Ledger()
     if kind == "infeasibility":
         (check_observer_infeasible if design.startswith("observer") else check_state_feedback_infeasible)(v, cert)
     elif kind == "certificate":

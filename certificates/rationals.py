@@ -29,7 +29,24 @@ _DECIMAL = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
 
 
 def parse_rational(value: object) -> Fraction:
-    """Return ``value`` as an exact :class:`Fraction` or raise :class:`RationalParseError`."""
+    """An exact rational, or a refusal (module docstring for what is accepted).
+
+    Parameters
+    ----------
+    value : int, fractions.Fraction, decimal.Decimal or str
+        The number as written.
+
+    Returns
+    -------
+    fractions.Fraction
+
+    Raises
+    ------
+    RationalParseError
+        For anything else, floats included.
+    LimitError
+        Beyond ``MAX_DIGITS`` digits or ``MAX_ENTRY_BITS`` bits (also a RationalParseError).
+    """
     if isinstance(value, bool) or value is None:
         raise RationalParseError(f"{value!r} is not a number")
     if isinstance(value, int):
@@ -83,6 +100,16 @@ def _bounded(q: Fraction) -> Fraction:
 
 
 def format_rational(q: Fraction | int) -> str:
-    """The text form of a rational in files: ``"3"``, ``"-2/7"``."""
+    """The text form of a rational in files: ``"3"``, ``"-2/7"``.
+
+    Parameters
+    ----------
+    q : fractions.Fraction or int
+        The number.
+
+    Returns
+    -------
+    str
+    """
     q = Fraction(q)
     return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"

@@ -4,13 +4,13 @@ A :class:`Claim` is one exact fact, true or false.  A :class:`Verdict` is the ke
 answer on one certificate: the proposition the certificate stands for (the design's
 statement, :mod:`certificates.designs`), every claim checked, and the status that follows
 from them.  Verdicts are frozen and are built only by the kernel (through
-:class:`_Ledger`); constructing one elsewhere raises ``TypeError``.
+:class:`Ledger`); constructing one elsewhere raises ``TypeError``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-__all__ = ["Claim", "Proposition", "Verdict", "STATUSES"]
+__all__ = ["Claim", "Proposition", "Verdict", "STATUSES", "Ledger"]
 
 # status of a verdict: a positive certificate whose claims all hold; an infeasibility
 # certificate whose claims all hold; some claim false; a file that makes no exact claim
@@ -23,11 +23,19 @@ _KERNEL = object()
 
 @dataclass(frozen=True)
 class Claim:
+    """One exact fact about a certificate: its name, whether it holds, and a detail (a value that explains it)."""
     name: str
     holds: bool
     detail: str = ""
 
     def to_json(self) -> dict:
+        """The claim as JSON data.
+
+        Returns
+        -------
+        dict
+            ``name``, ``holds`` and (when there is one) ``detail``.
+        """
         out = {"name": self.name, "holds": self.holds}
         if self.detail:
             out["detail"] = self.detail
@@ -47,6 +55,13 @@ class Proposition:
     assumptions: tuple[str, ...] = ()
 
     def to_json(self) -> dict:
+        """The proposition as JSON data.
+
+        Returns
+        -------
+        dict
+            ``key``, ``title``, ``statement``, ``assumptions``.
+        """
         return {"key": self.key, "title": self.title, "statement": self.statement,
                 "assumptions": list(self.assumptions)}
 
@@ -68,14 +83,19 @@ class Verdict:
 
     @property
     def holds(self) -> bool:
+        """True when every claim holds (and the file made a claim)."""
         return self.kind != "none" and bool(self.claims) and all(c.holds for c in self.claims)
 
     @property
     def failed(self) -> list[Claim]:
+        """The claims that are false."""
         return [c for c in self.claims if not c.holds]
 
     @property
     def status(self) -> str:
+        """``verified`` (a certificate, every claim true), ``infeasible`` (an infeasibility certificate,
+        every claim true), ``refuted`` (some claim false) or ``no claim`` (the file makes none).
+        """
         if self.kind == "none":
             return "no claim"
         if not self.holds:
@@ -90,20 +110,61 @@ class Verdict:
         return f"the file says status {self.stored_status!r}; the kernel's verdict is {self.status!r}"
 
     def to_json(self) -> dict:
+        """The verdict as JSON data (what ``workbench verify --json`` prints).
+
+        Returns
+        -------
+        dict
+            ``status``, ``design``, ``proposition``, ``claims``, ``failed``, ``stored_status``, ``status_mismatch``.
+        """
         return {"status": self.status, "design": self.design, "proposition": self.proposition.to_json(),
                 "claims": [c.to_json() for c in self.claims], "failed": [c.name for c in self.failed],
                 "stored_status": self.stored_status, "status_mismatch": self.status_mismatch}
 
 
-class _Ledger:
-    """The kernel's working list of claims for one certificate (mutable, private)."""
+class Ledger:
+    """The kernel's working list of claims for one certificate; its :meth:`verdict` is the only way to a
+    :class:`Verdict`.  Only the kernel's check modules use it (tests/test_architecture.py)."""
 
     def __init__(self):
         self.claims: list[Claim] = []
 
     def add(self, name: str, holds: bool, detail: str = "") -> bool:
+        """Record a claim.
+
+        Parameters
+        ----------
+        name : str
+            The claim.
+        holds : bool
+            Whether it holds (computed from the data).
+        detail : str
+            A value that explains it.
+
+        Returns
+        -------
+        bool
+            ``holds``.
+        """
         self.claims.append(Claim(name, bool(holds), detail))
         return bool(holds)
 
     def verdict(self, design: str, proposition: Proposition, kind: str, stored_status: str) -> Verdict:
+        """The frozen verdict of the recorded claims.
+
+        Parameters
+        ----------
+        design : str
+            The design.
+        proposition : Proposition
+            What the certificate stands for.
+        kind : {"certificate", "infeasibility", "none"}
+            What the file claims.
+        stored_status : str
+            The status the file says.
+
+        Returns
+        -------
+        Verdict
+        """
         return Verdict(design, proposition, tuple(self.claims), kind, stored_status, _KERNEL)

@@ -29,6 +29,13 @@ def cmd_repro(args) -> int:
 
 
 def register(sub) -> None:
+    """Add the ``repro`` command to the parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommand parsers.
+    """
     r = sub.add_parser("repro", help="reproduce the paper's numerical example")
     r.add_argument("example", choices=["section6"])
     r.add_argument("--out", required=True)

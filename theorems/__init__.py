@@ -12,7 +12,22 @@ RESULTS = ("example1", "lemma1", "lemma2", "lemma3", "theorem4", "lemma6", "theo
 
 
 def module(name: str):
-    """The module of result ``name`` (ImportError for results not implemented yet)."""
+    """The module of result ``name``.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`RESULTS`.
+
+    Returns
+    -------
+    types.ModuleType
+
+    Raises
+    ------
+    KeyError
+        For an unknown name.
+    """
     if name not in RESULTS:
         raise KeyError(name)
     return importlib.import_module(f"theorems.{name}")

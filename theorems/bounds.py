@@ -64,6 +64,7 @@ class DiscreteBound:
 
     @property
     def holds(self) -> bool:
+        """True when no row violates the bound."""
         return not self.violations
 
 

@@ -11,6 +11,7 @@ __all__ = ["Outcome", "CampaignResult", "run_campaign", "campaign_for"]
 
 @dataclass
 class Outcome:
+    """The conclusion on one instance: whether it holds, the worst discrete and continuous ratios, a detail, the hypotheses checked and the number of steps."""
     holds: bool
     discrete_ratio: float = 0.0            # worst ||e_{k+1}||_P / allowed over steps and jumps
     continuous_ratio: float = 0.0          # worst ||e(t)|| / bound (36)/(50)
@@ -22,6 +23,7 @@ class Outcome:
 
 @dataclass
 class CampaignResult:
+    """A campaign's result: examples run, violations found, the worst ratios, the seed, the shrunk counterexample (with its replay files)."""
     theorem: str
     examples: int
     violations: int
@@ -42,6 +44,12 @@ class CampaignResult:
         return (self.violations > 0) if self.negative_control else (self.violations == 0)
 
     def to_json(self) -> dict:
+        """The result as JSON data (what ``workbench theorem --json`` prints).
+
+        Returns
+        -------
+        dict
+        """
         return {"theorem": self.theorem, "examples": self.examples, "violations": self.violations,
                 "worst_ratio": self.worst_ratio, "worst_continuous_ratio": self.worst_continuous_ratio,
                 "worst_continuous_over_allowance": self.worst_continuous_over_allowance,
@@ -57,9 +65,34 @@ class _Violation(AssertionError):
 def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, seed: int = 0,
                  negative_control: bool = False, progress: Callable[[int], None] | None = None,
                  counterexample_dir: str | Path | None = None) -> CampaignResult:
-    """Drive ``check(instance) -> Outcome`` over ``strategy`` with hypothesis: 0 violations expected,
-    or (negative control) a violation that hypothesis must find and shrink.  ``hypothesis.target``
-    pushes toward the worst discrete-bound ratio."""
+    """Drive ``check(instance) -> Outcome`` over ``strategy`` with hypothesis.
+
+    0 violations are expected, or (negative control) a violation that hypothesis must find and shrink;
+    ``hypothesis.target`` pushes toward the worst discrete-bound ratio.
+
+    Parameters
+    ----------
+    name : str
+        The result.
+    strategy : hypothesis.strategies.SearchStrategy
+        The instances.
+    check : callable
+        instance -> theorems.campaigns.Outcome.
+    examples : int
+        How many.
+    seed : int
+        Hypothesis's seed.
+    negative_control : bool
+        A violation must be found.
+    progress : callable, optional
+        Called with the number of examples done.
+    counterexample_dir : path, optional
+        Where a violation's replay files go.
+
+    Returns
+    -------
+    CampaignResult
+    """
     from hypothesis import HealthCheck, Phase, given, settings, target
     from hypothesis import seed as hseed
 
@@ -103,7 +136,23 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
 
 
 def campaign_for(name: str, instances: Callable, check: Callable, *, replayable: bool = True) -> Callable:
-    """The ``campaign(...)`` of a theorem module: ``instances(negative=...)`` drives ``check``."""
+    """The ``campaign(...)`` of a theorem module: ``instances(negative=...)`` drives ``check``.
+
+    Parameters
+    ----------
+    name : str
+        The result.
+    instances : callable
+        The module's ``instances``.
+    check : callable
+        The module's ``check``.
+    replayable : bool
+        Write counterexample files.
+
+    Returns
+    -------
+    callable
+    """
     def campaign(*, examples: int = 100, seed: int = 0, negative_control: bool = False, progress=None,
                  counterexample_dir=None) -> CampaignResult:
         return run_campaign(name, instances(negative=negative_control), check, examples=examples, seed=seed,

@@ -14,7 +14,19 @@ __all__ = ["simulate_or_outcome", "decay_outcome", "decay_conclusion", "jump_out
 
 
 def simulate_or_outcome(inst: ObserverInstance, hyps):
-    """(trajectory, None), or (None, a failed Outcome) when a step has no unique solution."""
+    """(trajectory, None), or (None, a failed Outcome) when a step has no unique solution.
+
+    Parameters
+    ----------
+    inst : theorems.instances.ObserverInstance
+        The instance.
+    hyps : list of certificates.Claim
+        The hypotheses to report with the outcome.
+
+    Returns
+    -------
+    tuple
+    """
     try:
         return inst.simulate(), None
     except StepError as exc:
@@ -22,7 +34,19 @@ def simulate_or_outcome(inst: ObserverInstance, hyps):
 
 
 def decay_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
-    """Simulate, then :func:`decay_conclusion`."""
+    """Simulate, then :func:`decay_conclusion`.
+
+    Parameters
+    ----------
+    inst : theorems.instances.ObserverInstance
+        The instance.
+    hyps : list of certificates.Claim, optional
+        The hypotheses (default: the observer's).
+
+    Returns
+    -------
+    theorems.campaigns.Outcome
+    """
     hyps = hyps if hyps is not None else hypotheses_of_observer(inst)
     traj, fail = simulate_or_outcome(inst, hyps)
     if fail:
@@ -37,7 +61,21 @@ def _constants(inst: ObserverInstance):
 
 
 def decay_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
-    """Discrete analogue of (36)/(50) along a trajectory (steps and jumps), with the certificate's P and rate."""
+    """The discrete analogue of (36)/(50) along ``traj`` (steps and jumps), with the certificate's P and rate.
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        Plant and observer rows.
+    inst : theorems.instances.ObserverInstance
+        The instance.
+    hyps : list of certificates.Claim
+        The hypotheses to report with the outcome.
+
+    Returns
+    -------
+    theorems.campaigns.Outcome
+    """
     start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
     rate, lam_max, kappa, lam_min = _constants(inst)
     bound = observer_bound(traj, inst.certificate.float("P"), rate, lam_max, inst.system.num("H"), start=start)
@@ -50,7 +88,19 @@ def decay_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
 
 
 def jump_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
-    """Simulate, then :func:`jump_conclusion`."""
+    """Simulate, then :func:`jump_conclusion`.
+
+    Parameters
+    ----------
+    inst : theorems.instances.ObserverInstance
+        The instance.
+    hyps : list of certificates.Claim, optional
+        The hypotheses.
+
+    Returns
+    -------
+    theorems.campaigns.Outcome
+    """
     hyps = hyps if hyps is not None else hypotheses_of_observer(inst)
     traj, fail = simulate_or_outcome(inst, hyps)
     if fail:
@@ -59,7 +109,21 @@ def jump_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
 
 
 def jump_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
-    """(47): e^T P e does not increase across any jump of the trajectory."""
+    """(47): e^T P e does not increase across any jump of ``traj``.
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        Plant and observer rows.
+    inst : theorems.instances.ObserverInstance
+        The instance.
+    hyps : list of certificates.Claim
+        The hypotheses to report with the outcome.
+
+    Returns
+    -------
+    theorems.campaigns.Outcome
+    """
     P = inst.certificate.float("P")
     rate, lam, kappa, lam_min = _constants(inst)
     worst, bad = 0.0, []

@@ -33,6 +33,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def paper_claims() -> list[Claim]:
+    """The paper's three statements about Example 1, checked: the extended witness verifies, the basic design
+    comes back with an exact infeasibility certificate, the extended design with a verified certificate.
+
+    Returns
+    -------
+    list of certificates.Claim
+    """
     s = load_system(ROOT / "examples" / "example1.toml")
     basic = certify(s, "observer-basic")
     ext = certify(s, "observer-extended")
@@ -44,6 +51,7 @@ def paper_claims() -> list[Claim]:
 
 @st.composite
 def instances(draw, *, negative: bool = False):
+    """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     if negative:
         return draw(observer_problems(min_dim=2, max_dim=4)).system
     n = draw(st.integers(2, 4))
@@ -56,13 +64,19 @@ def instances(draw, *, negative: bool = False):
 
 
 def hypotheses(system):
+    """The result's hypotheses as claims (the exact ones from the kernel's verdict)."""
     return [Claim("G^T P = H forces P_11 = 0", system.G.to_list()[0][0] == 1 and system.H.to_list()[0][0] == 0)]
 
 
+def conclusion(certificate, system) -> Outcome:
+    """The basic design came back with an exact infeasibility certificate that the kernel verifies."""
+    ok = certificate.status == "infeasible" and certificate.verdict is not None and certificate.verdict.holds
+    return Outcome(ok, 0.0, 0.0, f"basic design status {certificate.status}", hypotheses(system))
+
+
 def check(system) -> Outcome:
-    cert = certify(system, "observer-basic")
-    ok = cert.status == "infeasible" and cert.verdict is not None and cert.verdict.holds
-    return Outcome(ok, 0.0, 0.0, f"basic design status {cert.status}", hypotheses(system))
+    """Certify the basic design (the evidence), then :func:`conclusion`."""
+    return conclusion(certify(system, "observer-basic"), system)
 
 
 campaign = campaign_for(NAME, instances, check, replayable=False)

@@ -44,11 +44,17 @@ class ObserverInstance:
 
     @property
     def used_gains(self) -> tuple:
+        """(L, K) actually run: the certificate's, or a negative control's broken ones."""
         c = self.certificate
         return self.gains if self.gains is not None else (c.exact("L"), c.exact("K"))
 
     def certificate_of_run(self) -> Certificate:
-        """The certificate of the gains actually run (a negative control's broken gains: refuted)."""
+        """The certificate of the gains actually run (a negative control's broken gains: refuted).
+
+        Returns
+        -------
+        workbench.synthesis.Certificate
+        """
         if self.gains is None:
             return self.certificate
         c = self.certificate
@@ -56,13 +62,34 @@ class ObserverInstance:
                                     exact.matrix(self.gains[1]), c.design)
 
     def simulate(self) -> Trajectory:
+        """Simulate plant and observer.
+
+        Returns
+        -------
+        workbench.simulation.Trajectory
+        """
         return simulate(self.system, self.u, self.t_end, self.h, x0=self.x0, xhat0=self.xhat0, rho=self.rho,
                         observer=self.used_gains, observer_rho=self.observer_rho,
                         y_at_jumps=self.y_at_jumps, observer_uses_D=self.observer_uses_D)
 
 
 def observer_certificate(system: System, P, L, K, design: str) -> Certificate:
-    """The exact certificate (P, L, K, Q, margins) of a constructed witness, judged by the kernel."""
+    """The exact certificate (P, L, K, Q, margins) of a constructed witness, judged by the kernel.
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    P, L, K : list or DomainMatrix
+        The witness.
+    design : str
+        observer-basic or observer-extended.
+
+    Returns
+    -------
+    workbench.synthesis.Certificate
+        A refuted one keeps the margins it claims (a negative control's bound).
+    """
     p = P if not isinstance(P, list) else exact.matrix(P)
     l_gain = L if not isinstance(L, list) else exact.matrix(L)
     k = K if not isinstance(K, list) else exact.matrix(K)
@@ -77,8 +104,17 @@ def observer_certificate(system: System, P, L, K, design: str) -> Certificate:
 
 
 def hypotheses_of_observer(inst: ObserverInstance) -> list[Claim]:
-    """The exact verdicts (kernel) and the structural checks shared by Lemmas 2-6, Theorems 4-5.
-    With gains other than the certificate's (a negative control), the kernel judges those gains."""
+    """The kernel's claims on the gains run, and the map's properties (Lemmas 2-6, Theorems 4-5).
+
+    Parameters
+    ----------
+    inst : ObserverInstance
+        The instance.
+
+    Returns
+    -------
+    list of certificates.Claim
+    """
     claims = list(inst.certificate_of_run().verdict.claims)
     claims.append(Claim("rho maximal monotone (declared; sampled)",
                         inst.rho.monotone and all(is_monotone_graph(g) for g in inst.rho.graphs)))
@@ -93,11 +129,33 @@ def _rows(m):
 def observer_instances(draw, *, form: str = "lure", extended: bool = False, jumps: bool = False,
                        maps: str = "monotone", max_dim: int = 4, with_D: bool = False, broken: str = "",
                        accumulating: bool = False, hard: bool = False):
-    """``form``: "lure" (13) with a random maximal monotone rho, or "lcs" (21) with E != 0 (so that
-    input jumps move the admissible set); ``maps``: "monotone", "polyhedral" (N_S for a box /
-    half-lines, Lemma 3), "non-monotone" (negative control); ``jumps``: pAC inputs with jumps (else AC);
-    ``broken``: "" or one of "L" (gain not strictly passive), "K" ((H - K C) G not positive
-    definite), "y(t-)" (observer uses the pre-jump output), "D ignored" (Remark 5)."""
+    """Observer instances valid by construction.
+
+    Parameters
+    ----------
+    form : {"lure", "lcs"}
+        (13) with a random maximal monotone rho, or (21) with E != 0 (input jumps move the admissible set).
+    extended : bool
+        The extended observer.
+    jumps : bool
+        pAC inputs with jumps (else AC).
+    maps : {"monotone", "polyhedral", "non-monotone"}
+        The map.
+    max_dim : int
+        Bound on n.
+    with_D : bool
+        A feedthrough D (Remark 5).
+    broken : str
+        "" or the hypothesis a negative control breaks: "L", "K", "y(t-)", "D ignored".
+    accumulating : bool
+        Breakpoints accumulating like the Section 6 input.
+    hard : bool
+        l up to n, margins down to 1e-6, scaled states.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy of ObserverInstance
+    """
     need_k = broken in ("y(t-)", "K")
     prob = draw(observer_problems(min_dim=1, max_dim=max_dim, extended=extended or need_k,
                                   max_multipliers=max_dim if hard else 2, max_scale_exponent=1 if hard else 0,

@@ -37,6 +37,7 @@ NEGATIVE = "a monotone but not maximal rho (relay without its vertical segment)"
 
 @st.composite
 def instances(draw, *, negative: bool = False):
+    """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     n = draw(st.integers(1, 4))
     l_dim = draw(st.integers(1, n))
     H = np.array([[draw(st.integers(-3, 3)) for _ in range(n)] for _ in range(l_dim)], dtype=float)
@@ -52,12 +53,42 @@ def instances(draw, *, negative: bool = False):
 
 
 def hypotheses(inst):
+    """The result's hypotheses as claims (the exact ones from the kernel's verdict)."""
     H = exact.matrix([[int(v) for v in r] for r in inst["H"]])
     return [Claim("H full row rank", exact.rank(H) == H.shape[0]),
             Claim("rho maximal monotone (declared)", inst["rho"].monotone and all(g.maximal for g in inst["rho"].graphs))]
 
 
+def minty_solutions(inst) -> list:
+    """The evidence: for each b, (b, p) with p solving p in rho(H (b - H^T p) + h), or (b, the StepError).
+
+    Parameters
+    ----------
+    inst : dict
+        The instance (H, h, rho, b).
+
+    Returns
+    -------
+    list of tuple
+    """
+    H, hv, rho = inst["H"], inst["h"], inst["rho"]
+    solver = StepSolver(rho)
+    out = []
+    for b in inst["b"]:
+        try:
+            out.append((b, solver.solve(H @ H.T, H @ b + hv, 1.0, unique_by_theory=False, state_map=H.T)))
+        except StepError as exc:
+            out.append((b, exc))
+    return out
+
+
 def check(inst) -> Outcome:
+    """Solve Minty's inclusions (the evidence), then :func:`conclusion`."""
+    return conclusion(minty_solutions(inst), inst)
+
+
+def conclusion(evidence, inst) -> Outcome:
+    """Monotonicity on sampled graph points and every Minty inclusion solved on the graph."""
     H, hv, rho = inst["H"], inst["h"], inst["rho"]
     hyps = hypotheses(inst)
     pts = [g.samples(4) for g in rho.graphs]
@@ -70,14 +101,9 @@ def check(inst) -> Outcome:
             val = float((H.T @ (w1 - w2)) @ (x1 - x2))
             if val < -SOLVER_TOL * (1 + np.abs(w1 - w2).max()) * (1 + np.abs(x1 - x2).max()):
                 return Outcome(False, detail=f"not monotone: <H^T dw, dx> = {val}", hypotheses=hyps)
-    solver = StepSolver(rho)
-    M = H @ H.T
-    for b in inst["b"]:
-        q = H @ b + hv
-        try:
-            p = solver.solve(M, q, 1.0, unique_by_theory=False, state_map=H.T)
-        except StepError as exc:
-            return Outcome(False, detail=f"Minty fails at b = {b.tolist()}: {exc}", hypotheses=hyps)
+    for b, p in evidence:
+        if isinstance(p, StepError):
+            return Outcome(False, detail=f"Minty fails at b = {b.tolist()}: {p}", hypotheses=hyps)
         x = b - H.T @ p
         z = H @ x + hv
         if not rho.contains(z, p, tol=1e-9):

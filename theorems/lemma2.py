@@ -28,16 +28,32 @@ NEGATIVE = "a non-monotone rho"
 
 
 def instances(*, negative: bool = False):
+    """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return observer_instances(form="lure", extended=False, jumps=False,
                               maps="non-monotone" if negative else "monotone", broken="rho" if negative else "")
 
 
 def hypotheses(inst: ObserverInstance):
+    """The result's hypotheses as claims (the exact ones from the kernel's verdict)."""
     return hypotheses_of_observer(inst)
 
 
 def in_domain(rho, z: np.ndarray, scale: float = 1.0) -> bool:
-    """z in dom rho, to the roundoff of forming z from terms of size ``scale`` (e.g. |H| |x|)."""
+    """z in dom rho, to the roundoff of forming z from terms of size ``scale`` (e.g. |H| |x|).
+
+    Parameters
+    ----------
+    rho : SeparableMap
+        The map.
+    z : numpy.ndarray
+        The point.
+    scale : float
+        The size of the terms z was formed from.
+
+    Returns
+    -------
+    bool
+    """
     from .bounds import EPS
     for zi, g in zip(z, rho.graphs):
         lo, hi = g.domain()
@@ -48,10 +64,15 @@ def in_domain(rho, z: np.ndarray, scale: float = 1.0) -> bool:
 
 
 def check(inst: ObserverInstance) -> Outcome:
+    """Simulate plant and observer (a step without a unique solution fails), then :func:`conclusion`."""
     hyps = hypotheses(inst)
     traj, fail = simulate_or_outcome(inst, hyps)
-    if fail:
-        return fail
+    return fail or conclusion(traj, inst, hyps)
+
+
+def conclusion(traj, inst: ObserverInstance, hyps=None) -> Outcome:
+    """H x_hat in dom rho at every row of ``traj`` (to the roundoff of forming it)."""
+    hyps = hypotheses(inst) if hyps is None else hyps
     H = inst.system.num("H")
     nH = float(np.abs(H).sum(axis=1).max())
     for k, xh in enumerate(traj.xhat):

@@ -28,20 +28,27 @@ NEGATIVE = "K with no P > 0 satisfying G^T P = H - K C"
 
 
 def instances(*, negative: bool = False):
+    """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return observer_instances(form="lure", extended=True, jumps=False, maps="polyhedral",
                               broken="K" if negative else "")
 
 
 def hypotheses(inst: ObserverInstance):
+    """The result's hypotheses as claims (the exact ones from the kernel's verdict)."""
     names = ("P == P^T", "P positive definite", "G^T P == H - K C", "G full column rank")
     return [c for c in hypotheses_of_observer(inst) if c.name in names]
 
 
 def check(inst: ObserverInstance) -> Outcome:
+    """Simulate plant and observer (a step without a unique solution fails), then :func:`conclusion`."""
     hyps = hypotheses(inst)
     traj, fail = simulate_or_outcome(inst, hyps)
-    if fail:
-        return fail
+    return fail or conclusion(traj, inst, hyps)
+
+
+def conclusion(traj, inst: ObserverInstance, hyps=None) -> Outcome:
+    """(H - KC) x_hat + K y + E u + F in S at every row of ``traj``."""
+    hyps = hypotheses(inst) if hyps is None else hyps
     s = inst.system
     L, K = inst.used_gains
     Kf = np.array([[float(v) for v in r] for r in K])

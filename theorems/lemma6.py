@@ -26,14 +26,17 @@ NEGATIVE = "an observer that uses y(t-) instead of y(t+) at jumps"
 
 
 def instances(*, negative: bool = False):
+    """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return observer_instances(form="lcs", extended=True, jumps=True, broken="y(t-)" if negative else "")
 
 
 def hypotheses(inst: ObserverInstance):
+    """The result's hypotheses as claims (the exact ones from the kernel's verdict)."""
     return hypotheses_of_observer(inst)
 
 
 def check(inst: ObserverInstance):
+    """Produce the evidence (simulate, certify, solve), then the conclusion."""
     return jump_outcome(inst)
 
 

@@ -40,6 +40,7 @@ T_END = Fraction(2)
 
 @dataclass
 class ClosedLoopInstance:
+    """A closed loop feasible by construction (module docstring): the plant, the exact witness and constants, the map, the initial state, the step, and a negative control's broken gains."""
     system: object                # the plant (workbench System, exact)
     witness: dict                 # Px, M, Qx, Pe, L, K, Qe (exact)
     constants: dict
@@ -53,10 +54,22 @@ class ClosedLoopInstance:
     rate: float = 0.0             # the certified P-norm rate nu of the unbroken witness (W-norm, or Px-norm)
 
     def used(self, key):
+        """The witness matrix ``key`` actually run (a negative control's broken gain, else the witness's).
+
+        Parameters
+        ----------
+        key : str
+            M, K, ...
+
+        Returns
+        -------
+        sympy.polys.matrices.DomainMatrix
+        """
         return self.gains.get(key, self.witness[key])
 
     @property
     def sysd(self) -> dict:
+        """The plant's exact matrices (A, B, C, G, H, E, F)."""
         return system_matrices(self.system)
 
 
@@ -69,6 +82,27 @@ def _skew(draw, n):
 @st.composite
 def closed_loop_instances(draw, *, form: str = "lure", basic: bool = False, maps: str = "monotone",
                           feedback_only: bool = False, broken: str = "", max_dim: int = 3):
+    """Closed-loop instances feasible by construction (module docstring).
+
+    Parameters
+    ----------
+    form : {"lure", "lcs"}
+        (54) or (59).
+    basic : bool
+        K = 0 (Theorem 8).
+    maps : {"monotone", "polyhedral"}
+        The map (lure form).
+    feedback_only : bool
+        The state-feedback loop (52) alone (Theorem 6).
+    broken : str
+        "" or "M" (strict passivity of (A + BM, G, H) broken) or "not P" (H_cl G_cl not a P-matrix).
+    max_dim : int
+        Bound on n.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy of ClosedLoopInstance
+    """
     n = draw(st.integers(1, max_dim))
     l_dim = draw(st.integers(1, min(n, 2)))
     p = draw(st.integers(1, min(n, 2)))
@@ -144,7 +178,18 @@ def _into_domain(Hm, x, rho, shift=None):
 
 
 def loop_as_system(inst: ClosedLoopInstance):
-    """(52) or (54)/(59) as a plain system for the integrator (state (x, e))."""
+    """(52) or (54)/(59) as a plain system for the integrator (state (x, e)), and its map.
+
+    Parameters
+    ----------
+    inst : ClosedLoopInstance
+        The instance.
+
+    Returns
+    -------
+    tuple
+        (System, SeparableMap).
+    """
     sysd = dict(inst.sysd)
     m, k = inst.used("M"), inst.used("K")
     if inst.feedback_only:
@@ -161,8 +206,18 @@ def loop_as_system(inst: ClosedLoopInstance):
 
 
 def certificate_of(inst: ClosedLoopInstance) -> Certificate:
-    """The certificate of the gains the instance runs (a negative control's broken ones), judged by the kernel:
-    state feedback (Theorem 6) or the closed loop's separation route (Theorems 7-9)."""
+    """The certificate of the gains run, judged by the kernel: state feedback (Theorem 6) or the closed
+    loop's separation route (Theorems 7-9).
+
+    Parameters
+    ----------
+    inst : ClosedLoopInstance
+        The instance.
+
+    Returns
+    -------
+    workbench.synthesis.Certificate
+    """
     w = {**inst.witness, "M": inst.used("M"), "K": inst.used("K")}
     s = inst.system
     if inst.feedback_only:
@@ -188,7 +243,18 @@ WELL_POSEDNESS = ("K == 0 (Theorem 8: the basic observer)", "Pbar given (Theorem
 
 def hypotheses(inst: ClosedLoopInstance, *, existence_assumed: bool = False) -> list[Claim]:
     """The kernel's claims on the certificate of the gains run, plus the map's properties.
-    ``existence_assumed`` (Theorem 7): drop the well-posedness claims of Theorems 8, 9."""
+
+    Parameters
+    ----------
+    inst : ClosedLoopInstance
+        The instance.
+    existence_assumed : bool
+        Drop the well-posedness claims of Theorems 8, 9 (Theorem 7 assumes existence).
+
+    Returns
+    -------
+    list of certificates.Claim
+    """
     claims = [c for c in certificate_of(inst).verdict.claims
               if not (existence_assumed and c.name in WELL_POSEDNESS)]
     claims.append(Claim("0 in rho(0)", inst.rho.zero_in_image_of_zero()))
@@ -196,15 +262,66 @@ def hypotheses(inst: ClosedLoopInstance, *, existence_assumed: bool = False) -> 
     return claims
 
 
-def decay_check(inst: ClosedLoopInstance, *, existence_assumed: bool = False) -> Outcome:
-    """||xi_{k+1}||_W <= ||xi_k||_W / (1 + h nu) on every step (W and the P-norm rate nu of the certificate;
-    derived in theorems/theorem7.py)."""
-    hyps = hypotheses(inst, existence_assumed=existence_assumed)
+def simulate_loop(inst: ClosedLoopInstance):
+    """The loop's trajectory from the instance's initial state.
+
+    Parameters
+    ----------
+    inst : ClosedLoopInstance
+        The instance.
+
+    Returns
+    -------
+    workbench.simulation.Trajectory
+
+    Raises
+    ------
+    StepError
+        When a step has no unique solution.
+    """
     s, rho = loop_as_system(inst)
+    return simulate(s, constant([0]), T_END, inst.h, x0=inst.xi0, rho=rho)
+
+
+def decay_check(inst: ClosedLoopInstance, *, existence_assumed: bool = False) -> Outcome:
+    """Simulate the loop, then :func:`decay_conclusion`.
+
+    Parameters
+    ----------
+    inst : ClosedLoopInstance
+        The instance.
+    existence_assumed : bool
+        As in :func:`hypotheses`.
+
+    Returns
+    -------
+    theorems.campaigns.Outcome
+    """
+    hyps = hypotheses(inst, existence_assumed=existence_assumed)
     try:
-        traj = simulate(s, constant([0]), T_END, inst.h, x0=inst.xi0, rho=rho)
+        traj = simulate_loop(inst)
     except StepError as exc:
         return Outcome(False, float("inf"), float("inf"), f"no unique solution of a step: {exc}", hyps)
+    return decay_conclusion(traj, inst, hyps)
+
+
+def decay_conclusion(traj, inst: ClosedLoopInstance, hyps=()) -> Outcome:
+    """||xi_{k+1}||_W <= ||xi_k||_W / (1 + h nu) on every step along ``traj`` (derived in theorems/theorem7.py).
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The loop's rows.
+    inst : ClosedLoopInstance
+        The instance.
+    hyps : list of certificates.Claim
+        The hypotheses to report.
+
+    Returns
+    -------
+    theorems.campaigns.Outcome
+    """
+    s, _ = loop_as_system(inst)
     c = inst.constants
     px = float_view(inst.witness["Px"])
     mu = inst.rate

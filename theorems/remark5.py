@@ -31,11 +31,13 @@ NEGATIVE = "an observer that ignores D in (42)"
 
 
 def instances(*, negative: bool = False):
+    """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return observer_instances(form="lure", extended=True, jumps=False, maps="monotone", with_D=True,
                               broken="D ignored" if negative else "")
 
 
 def hypotheses(inst: ObserverInstance):
+    """The result's hypotheses as claims (the exact ones from the kernel's verdict)."""
     s = inst.system
     claims = list(inst.certificate.verdict.claims)      # the kernel's verdict on (43) (D != 0)
     claims.append(Claim("rho monotone (declared)", inst.rho.monotone))
@@ -44,6 +46,7 @@ def hypotheses(inst: ObserverInstance):
 
 
 def check(inst: ObserverInstance):
+    """Produce the evidence (simulate, certify, solve), then the conclusion."""
     return decay_outcome(inst, hypotheses(inst))
 
 

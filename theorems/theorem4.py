@@ -45,15 +45,18 @@ NEGATIVE = "an L that does not render (A - LC, G, H) strictly passive"
 
 
 def instances(*, negative: bool = False, extended: bool = False, max_dim: int = 4):
+    """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return observer_instances(form="lure", extended=extended, jumps=False, maps="monotone", max_dim=max_dim,
                               broken="L" if negative else "")
 
 
 def hypotheses(inst: ObserverInstance):
+    """The result's hypotheses as claims (the exact ones from the kernel's verdict)."""
     return hypotheses_of_observer(inst)
 
 
 def check(inst: ObserverInstance):
+    """Produce the evidence (simulate, certify, solve), then the conclusion."""
     return decay_outcome(inst)
 
 

@@ -24,7 +24,8 @@ Negative control: a gain M that breaks strict passivity of (A + BM, G, H).
 """
 from __future__ import annotations
 
-from .loop_instances import closed_loop_instances, decay_check, hypotheses  # noqa: F401
+from . import loop_instances
+from .loop_instances import closed_loop_instances, decay_check, decay_conclusion
 from .campaigns import campaign_for
 
 NAME = "theorem7"
@@ -32,10 +33,22 @@ NEGATIVE = "a gain M that breaks strict passivity of (A + BM, G, H)"
 
 
 def instances(*, negative: bool = False):
+    """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return closed_loop_instances(form="lure", broken="M" if negative else "")
 
 
+def hypotheses(inst):
+    """The kernel's claims on the certificate of the gains run (existence of solutions assumed, as Theorem 7 does)."""
+    return loop_instances.hypotheses(inst, existence_assumed=True)
+
+
+def conclusion(trajectory, instance):
+    """The discrete decay along the loop's trajectory (tolerance: theorems.bounds)."""
+    return decay_conclusion(trajectory, instance, hypotheses(instance))
+
+
 def check(inst):
+    """Simulate the loop and check the conclusion."""
     return decay_check(inst, existence_assumed=True)
 
 

@@ -14,7 +14,8 @@ Negative control: K' = K + c (C G)^T, making (H - K' C) G indefinite, so H_cl G_
 """
 from __future__ import annotations
 
-from .loop_instances import closed_loop_instances, decay_check, hypotheses  # noqa: F401
+from . import loop_instances
+from .loop_instances import closed_loop_instances, decay_check, decay_conclusion
 from .campaigns import campaign_for
 
 NAME = "theorem9"
@@ -22,10 +23,22 @@ NEGATIVE = "K making H_cl G_cl not a P-matrix"
 
 
 def instances(*, negative: bool = False):
+    """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return closed_loop_instances(form="lcs", broken="not P" if negative else "")
 
 
+def hypotheses(inst):
+    """The kernel's claims on the certificate of the gains run."""
+    return loop_instances.hypotheses(inst)
+
+
+def conclusion(trajectory, instance):
+    """The discrete decay along the loop's trajectory (tolerance: theorems.bounds)."""
+    return decay_conclusion(trajectory, instance, hypotheses(instance))
+
+
 def check(inst):
+    """Simulate the loop and check the conclusion."""
     return decay_check(inst)
 
 

@@ -29,10 +29,12 @@ def repro(tmp_path_factory):
 
 
 def _csv(path):
+    """The CSV's numeric columns (all but t_exact, which holds exact times "p/q"), read independently."""
     with open(path) as fh:
         header = fh.readline().strip().split(",")
-    data = np.loadtxt(path, delimiter=",", skiprows=1)
-    return {name: data[:, i] for i, name in enumerate(header)}
+    cols = [i for i, name in enumerate(header) if name != "t_exact"]
+    data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=cols)
+    return {header[i]: data[:, j] for j, i in enumerate(cols)}
 
 
 def test_outputs_exist_and_cli_says_where(repro):

@@ -23,7 +23,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every command."""
+    """The argument parser of every command.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
     from paper_repro import cli as repro
     from . import certify, simulate, theorem, verify
 
@@ -36,7 +41,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        The exit code: 0 success, 1 no certificate or a false claim, 2 bad input.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

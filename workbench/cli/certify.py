@@ -12,6 +12,18 @@ __all__ = ["register", "cmd_certify"]
 
 
 def cmd_certify(args) -> int:
+    """``workbench certify``: synthesize, round, recheck exactly, write the certificate.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        0 verified, 1 otherwise.
+    """
     from certificates import format_rational
     from ..model.systems import load_system
     from ..synthesis import certify
@@ -61,7 +73,13 @@ def cmd_certify(args) -> int:
 
 
 def register(sub) -> None:
-    """Add the ``certify`` command to the parser."""
+    """Add the ``certify`` command to the parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommand parsers.
+    """
     c = sub.add_parser("certify", help="synthesize and exactly verify a certificate")
     c.add_argument("system")
     c.add_argument("--design", required=True, choices=DESIGN_NAMES)

@@ -16,7 +16,22 @@ def console():
 
 
 def free_path(path: Path) -> Path:
-    """``path``, or ``path`` with -1, -2, ... so that no existing file is overwritten."""
+    """``path``, or ``path`` with -1, -2, ... so that no existing file is overwritten.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The wished-for file.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    InputError
+        When 10,000 names are taken.
+    """
     if not path.exists():
         return path
     for i in range(1, 10_000):
@@ -27,7 +42,21 @@ def free_path(path: Path) -> Path:
 
 
 def claims_table(title: str, claims, margins: dict | None = None):
-    """A table of claims (and margins) for the terminal."""
+    """A table of claims (and margins) for the terminal.
+
+    Parameters
+    ----------
+    title : str
+        The table's title (printed as written).
+    claims : sequence of certificates.Claim
+        The claims.
+    margins : dict, optional
+        Margins to list below.
+
+    Returns
+    -------
+    rich.table.Table
+    """
     from rich.table import Table
     from rich.text import Text
     table = Table(title=Text(title), show_lines=False)
@@ -42,7 +71,15 @@ def claims_table(title: str, claims, margins: dict | None = None):
 
 
 def print_proposition(con, verdict) -> None:
-    """Print the proposition a verdict stands for, and what it assumes."""
+    """Print the proposition a verdict stands for, and what it assumes.
+
+    Parameters
+    ----------
+    con : rich.console.Console
+        Where to print.
+    verdict : certificates.Verdict
+        The verdict.
+    """
     from rich.text import Text
     prop = verdict.proposition
     con.print(Text(f"proposition: {prop.title}", style="bold"))

@@ -25,7 +25,25 @@ def _vector(text: str, key: str) -> list[Fraction]:
 
 
 def observer_gains_from_certificate(path: str, system) -> tuple[list, list, object]:
-    """L and K of a certificate file, after checking it is for this system; also the kernel verdict."""
+    """L and K of a certificate file, after checking that it is for this system; and the kernel's verdict.
+
+    Parameters
+    ----------
+    path : str
+        The certificate file.
+    system : System
+        The system being simulated.
+
+    Returns
+    -------
+    tuple
+        (L rows, K rows, verdict).
+
+    Raises
+    ------
+    InputError
+        For a malformed file, a certificate without observer gains, or another system.
+    """
     try:
         data = read_certificate(path)
         cert = parse_certificate(data)
@@ -72,6 +90,13 @@ def cmd_simulate(args) -> int:
 
 
 def register(sub) -> None:
+    """Add the ``simulate`` command to the parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommand parsers.
+    """
     s = sub.add_parser("simulate", help="run the reference Moreau integrator (plant, and observer)")
     s.add_argument("system")
     s.add_argument("--input", required=True, help="section6[:N=K] | zero | step:T0:AMP | square:AMP:PERIOD | FILE")

@@ -48,6 +48,13 @@ def cmd_theorem(args) -> int:
 
 
 def register(sub) -> None:
+    """Add the ``theorem`` command to the parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommand parsers.
+    """
     t = sub.add_parser("theorem", help="property-based campaign for one result of the paper")
     t.add_argument("name")
     t.add_argument("--examples", type=int, default=100)

@@ -12,6 +12,18 @@ __all__ = ["register", "cmd_verify"]
 
 
 def cmd_verify(args) -> int:
+    """``workbench verify``: the kernel's verdict on a certificate file.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        0 every claim holds, 1 some claim is false or the file makes none.
+    """
     from certificates import read_certificate, verify_certificate
 
     try:
@@ -38,7 +50,13 @@ def cmd_verify(args) -> int:
 
 
 def register(sub) -> None:
-    """Add the ``verify`` command to the parser."""
+    """Add the ``verify`` command to the parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommand parsers.
+    """
     v = sub.add_parser("verify", help="recheck a certificate file exactly")
     v.add_argument("certificate")
     v.add_argument("--json", action="store_true")

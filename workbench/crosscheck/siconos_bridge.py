@@ -30,15 +30,44 @@ def _probe() -> str:
 
 
 def available() -> bool:
+    """Siconos is importable by /usr/bin/python3.
+
+    Returns
+    -------
+    bool
+    """
     return _probe() == ""
 
 
 def why_unavailable() -> str:
+    """Why Siconos cannot run here (``available`` when it can).
+
+    Returns
+    -------
+    str
+    """
     return _probe() or "available"
 
 
 def run_lcs(A, B, G, H, E, F, x0, u, *, h, t_end, theta=1.0) -> dict:
-    """Simulate the LCS x' = A x + G w + B u in Siconos; ``u`` a PiecewiseAffine input."""
+    """Simulate the LCS x' = A x + G w + B u(t), 0 <= w _|_ H x + E u(t) + F >= 0 in Siconos 4.4.
+
+    Parameters
+    ----------
+    A, B, G, H, E, F : array_like
+        The LCS.
+    x0 : array_like
+        Initial state (not projected: Siconos's convention).
+    u : PiecewiseAffine
+        The input (evaluated at the right end of each step, Siconos's convention).
+    h, t_end, theta : number
+        Step, horizon, theta of EulerMoreauOSI.
+
+    Returns
+    -------
+    dict
+        ``available``, and ``t``, ``x``, ``seconds``, ``steps`` (or ``why`` it failed).
+    """
     payload = {"A": np.asarray(A, float).tolist(), "B": np.asarray(B, float).tolist(),
                "G": np.asarray(G, float).tolist(), "H": np.asarray(H, float).tolist(),
                "E": np.asarray(E, float).tolist(), "F": np.asarray(F, float).reshape(-1).tolist(),
@@ -66,6 +95,20 @@ def section6_lcs(system, L):
 
 
 def run_section6(h, t_end, theta, N) -> dict:
+    """The Section 6 plant and basic observer (L = (0.1, 0.1)) through Siconos, as one 4-state LCS.
+
+    Parameters
+    ----------
+    h, t_end, theta : number
+        Step, horizon, theta.
+    N : int
+        Pieces of the sawtooth input.
+
+    Returns
+    -------
+    dict
+        As :func:`run_lcs`.
+    """
     from fractions import Fraction
 
     from ..model.signals import section6_input

@@ -1,24 +1,98 @@
-"""Trajectory writers.  CSV: columns ``t,u...,x1..xn`` and, with an observer, ``xh1..xhn,e1..en``, then
-``jump`` (1 on the post-jump row of a jump time, which appears twice)."""
+"""Trajectory files.
+
+CSV columns, in order:
+
+* ``t`` (float) and ``t_exact`` (the exact time as ``p/q``: breakpoints closer than double precision stay
+  distinct);
+* ``u1..um`` - the input at the row (u(t-) on step rows, u(t+) on post-jump rows);
+* ``x1..xn`` and, with an observer, ``xh1..xhn`` and ``e1..en`` (e = x - x_hat);
+* ``p1..pl`` and, with an observer, ``ph1..phl`` - the impulse of the multiplier over the step that ends
+  at the row (p = h w for a step of length h), or the impulse of the jump on a post-jump row, in the
+  Lur'e sign convention w in rho(z) (for an LCS, -p >= 0 is the complementarity impulse);
+* ``jump`` - 1 on the post-jump row of a jump time (which appears twice: pre-, then post-jump row).
+
+:func:`read_csv` reads such a file back (floats, plus exact times).
+"""
 from __future__ import annotations
+
+from fractions import Fraction
+from math import gcd
 
 import numpy as np
 
-__all__ = ["write_csv"]
+__all__ = ["write_csv", "read_csv", "csv_columns"]
+
+
+def csv_columns(traj) -> list[str]:
+    """The column names of :func:`write_csv` for ``traj``.
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The trajectory.
+
+    Returns
+    -------
+    list of str
+    """
+    n, m, l_dim = traj.x.shape[1], traj.u.shape[1], traj.p.shape[1]
+    cols = ["t", "t_exact"] + [f"u{i + 1}" for i in range(m)] + [f"x{i + 1}" for i in range(n)]
+    if traj.xhat is not None:
+        cols += [f"xh{i + 1}" for i in range(n)] + [f"e{i + 1}" for i in range(n)]
+    cols += [f"p{i + 1}" for i in range(l_dim)]
+    if traj.xhat is not None:
+        cols += [f"ph{i + 1}" for i in range(l_dim)]
+    return cols + ["jump"]
 
 
 def write_csv(traj, path) -> None:
-    """Write ``traj`` (a :class:`~workbench.simulation.trajectory.Trajectory`) as CSV to ``path``."""
-    n = traj.x.shape[1]
-    cols = ["t"] + [f"u{i + 1}" for i in range(traj.u.shape[1])] + [f"x{i + 1}" for i in range(n)]
-    data = [traj.tf[:, None], traj.u, traj.x]
+    """Write ``traj`` as CSV (columns in the module docstring).
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The trajectory.
+    path : str or pathlib.Path
+        The file to write.
+    """
+    blocks = [traj.u, traj.x]
     if traj.xhat is not None:
-        cols += [f"xh{i + 1}" for i in range(n)] + [f"e{i + 1}" for i in range(n)]
-        data += [traj.xhat, traj.e]
-    cols.append("jump")
-    data.append(traj.post_jump.astype(float)[:, None])
-    arr = np.hstack(data)
+        blocks += [traj.xhat, traj.e]
+    blocks.append(traj.p)
+    if traj.xhat is not None:
+        blocks.append(traj.phat)
+    arr = np.hstack(blocks)
+    fmt = ",".join(["%.17g"] * arr.shape[1])
+    d = traj.denom
     with open(path, "w", encoding="utf-8") as fh:
-        fh.write(",".join(cols) + "\n")
-        for row, post in zip(arr, traj.post_jump):
-            fh.write(",".join(repr(float(v)) for v in row[:-1]) + f",{int(post)}\n")
+        fh.write(",".join(csv_columns(traj)) + "\n")
+        for ti, tf, row, post in zip(traj.t_int, traj.tf, arr, traj.post_jump):
+            g = gcd(ti, d)
+            exact_t = f"{ti // g}" if d // g == 1 else f"{ti // g}/{d // g}"
+            fh.write(f"{float(tf)!r},{exact_t}," + fmt % tuple(row) + f",{int(post)}\n")
+
+
+def read_csv(path) -> dict:
+    """Read a trajectory CSV.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A file written by :func:`write_csv`.
+
+    Returns
+    -------
+    dict
+        Float arrays by column name, ``jump`` as bool, and ``t_exact`` as a list of Fractions.
+    """
+    with open(path, encoding="utf-8") as fh:
+        header = fh.readline().strip().split(",")
+        rows = [line.rstrip("\n").split(",") for line in fh if line.strip()]
+    k = header.index("t_exact")
+    out = {"t_exact": [Fraction(r[k]) for r in rows]}
+    numeric = [i for i in range(len(header)) if i != k]
+    data = np.array([[float(r[i]) for i in numeric] for r in rows]) if rows else np.zeros((0, len(numeric)))
+    for j, i in enumerate(numeric):
+        out[header[i]] = data[:, j]
+    out["jump"] = out["jump"].astype(bool)
+    return out

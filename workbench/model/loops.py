@@ -31,9 +31,25 @@ def system_matrices(system: System) -> dict:
 
 
 def closed_loop_system(system: System, M, L, K=None) -> System:
-    """The closed loop of the plant (13)/(21) and its observer under u = M x_hat, in (x, e), with the input
-    terms kept (contract v1.1): for an LCS z = H x + E M x_hat + F, z_hat = (H - KC) x_hat + K y + E M x_hat + F.
-    With E = 0 this is (54)/(59); with E != 0 it is the loop (58)."""
+    """The closed loop of the plant and its observer under u = M x_hat, in (x, e), as a plain system.
+
+    For an LCS z = H x + E M x_hat + F, z_hat = (H - KC) x_hat + K y + E M x_hat + F.  With E = 0 this is
+    (54)/(59); with E != 0 it is the loop (58).
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    M, L : array_like or DomainMatrix
+        The feedback and observer gains.
+    K : array_like or DomainMatrix, optional
+        The extended observer's gain (0 by default).
+
+    Returns
+    -------
+    System
+        States (x, e), l' = 2 l multipliers, F = (F, F).
+    """
     m = exact.matrix(M) if isinstance(M, list) else M
     l_gain = exact.matrix(L) if isinstance(L, list) else L
     k = exact.zeros(system.l, system.p) if K is None else (exact.matrix(K) if isinstance(K, list) else K)

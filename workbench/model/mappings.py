@@ -31,6 +31,7 @@ INF = math.inf
 
 @dataclass(frozen=True)
 class Slope:
+    """A non-vertical piece of a scalar graph: w = a z + b for z in [z_lo, z_hi] (bounds may be infinite)."""
     a: float
     b: float
     z_lo: float = -INF
@@ -39,6 +40,7 @@ class Slope:
 
 @dataclass(frozen=True)
 class Vertical:
+    """A vertical piece of a scalar graph: z = z0, w in [w_lo, w_hi] (bounds may be infinite)."""
     z0: float
     w_lo: float = -INF
     w_hi: float = INF
@@ -46,12 +48,26 @@ class Vertical:
 
 @dataclass(frozen=True)
 class ScalarGraph:
+    """The graph of a scalar set-valued map, a finite union of pieces; ``monotone`` and ``maximal`` are as constructed (negative controls say False)."""
     name: str
     pieces: tuple
     monotone: bool = True          # as constructed; negative controls say False
     maximal: bool = True           # as constructed; a graph with a gap is monotone but not maximal
 
     def contains(self, z: float, w: float, tol: float = 1e-9) -> bool:
+        """Is (z, w) on the graph (to ``tol``)?
+
+        Parameters
+        ----------
+        z, w : float
+            The point.
+        tol : float
+            Distance allowed (relative to 1 + |w| for w).
+
+        Returns
+        -------
+        bool
+        """
         for p in self.pieces:
             if isinstance(p, Slope):
                 if p.z_lo - tol <= z <= p.z_hi + tol and abs(w - (p.a * z + p.b)) <= tol * (1 + abs(w)):
@@ -61,12 +77,30 @@ class ScalarGraph:
         return False
 
     def domain(self) -> tuple[float, float]:
+        """(inf dom, sup dom) of the map.
+
+        Returns
+        -------
+        tuple of float
+        """
         los = [p.z_lo if isinstance(p, Slope) else p.z0 for p in self.pieces]
         his = [p.z_hi if isinstance(p, Slope) else p.z0 for p in self.pieces]
         return min(los), max(his)
 
     def samples(self, k: int = 5, span: float = 10.0) -> list[tuple[float, float]]:
-        """Points of the graph (for monotonicity checks and plots)."""
+        """Points of the graph, ``k`` per piece, unbounded pieces cut at +-``span`` (for checks and plots).
+
+        Parameters
+        ----------
+        k : int
+            Points per piece.
+        span : float
+            Where unbounded pieces are cut.
+
+        Returns
+        -------
+        list of tuple of float
+        """
         pts = []
         for p in self.pieces:
             if isinstance(p, Slope):
@@ -82,7 +116,24 @@ class ScalarGraph:
         return pts
 
     def resolvent(self, x: float, gamma: float = 1.0) -> float:
-        """z = (I + gamma rho)^{-1}(x): the unique z with x - z in gamma rho(z) (monotone graphs)."""
+        """z = (I + gamma rho)^{-1}(x): the unique z with x - z in gamma rho(z) (maximal monotone graphs).
+
+        Parameters
+        ----------
+        x : float
+            The point.
+        gamma : float
+            The step (> 0).
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        ValueError
+            When no piece gives a point (the graph is not maximal monotone).
+        """
         for p in self.pieces:
             if isinstance(p, Slope):
                 z = (x - gamma * p.b) / (1 + gamma * p.a)
@@ -96,7 +147,19 @@ class ScalarGraph:
 
 
 def is_monotone_graph(g: ScalarGraph, k: int = 7) -> bool:
-    """(z1 - z2)(w1 - w2) >= 0 on samples of the graph (necessary condition, checked numerically)."""
+    """(z1 - z2)(w1 - w2) >= 0 on samples of the graph: a necessary condition, checked numerically.
+
+    Parameters
+    ----------
+    g : ScalarGraph
+        The graph.
+    k : int
+        Samples per piece.
+
+    Returns
+    -------
+    bool
+    """
     pts = g.samples(k)
     for z1, w1 in pts:
         for z2, w2 in pts:
@@ -113,40 +176,103 @@ class SeparableMap:
 
     @property
     def dim(self) -> int:
+        """The dimension l of z and w."""
         return len(self.graphs)
 
     @property
     def monotone(self) -> bool:
+        """Every component is monotone (as constructed)."""
         return all(g.monotone for g in self.graphs)
 
     def contains(self, z: Sequence[float], w: Sequence[float], tol: float = 1e-9) -> bool:
+        """Is (z, w) on the graph of rho, componentwise (to ``tol``)?
+
+        Parameters
+        ----------
+        z, w : sequence of float
+            The point.
+        tol : float
+            Distance allowed.
+
+        Returns
+        -------
+        bool
+        """
         return all(g.contains(float(zi), float(wi), tol) for g, zi, wi in zip(self.graphs, z, w))
 
     def zero_in_image_of_zero(self) -> bool:
-        """0 in rho(0) (hypothesis of Theorems 6, 7)."""
+        """0 in rho(0): the hypothesis of Theorems 6 and 7.
+
+        Returns
+        -------
+        bool
+        """
         return self.contains([0.0] * self.dim, [0.0] * self.dim)
 
 
 # --- the maps of Figure 2 and Section 3 --------------------------------------------------------
 
 def complementarity() -> ScalarGraph:
-    """N(R_+; z): {w = 0, z >= 0} U {z = 0, w <= 0} (Lur'e multiplier of 0 <= w _|_ z >= 0)."""
+    """N(R_+; z): {w = 0, z >= 0} U {z = 0, w <= 0}, the Lur'e form of 0 <= w _|_ z >= 0.
+
+    Returns
+    -------
+    ScalarGraph
+
+    References
+    ----------
+    Brogliato & Heemels, (21)-(24).
+    """
     return ScalarGraph("complementarity", (Slope(0.0, 0.0, 0.0, INF), Vertical(0.0, -INF, 0.0)))
 
 
 def sign(amplitude: float = 1.0) -> ScalarGraph:
-    """Relay: w = -a for z < 0, w in [-a, a] at z = 0, w = a for z > 0 (Remark 1)."""
+    """The relay: w = -a for z < 0, w in [-a, a] at z = 0, w = a for z > 0.
+
+    Parameters
+    ----------
+    amplitude : float
+        a > 0.
+
+    Returns
+    -------
+    ScalarGraph
+
+    References
+    ----------
+    Brogliato & Heemels, Remark 1.
+    """
     a = float(amplitude)
     return ScalarGraph(f"sign({a:g})", (Slope(0.0, -a, -INF, 0.0), Vertical(0.0, -a, a), Slope(0.0, a, 0.0, INF)))
 
 
 def coulomb(mu: float = 1.0) -> ScalarGraph:
-    """Coulomb friction mu sign(z) (figure 2c)."""
+    """Coulomb friction mu sign(z) (figure 2c).
+
+    Parameters
+    ----------
+    mu : float
+        The friction coefficient.
+
+    Returns
+    -------
+    ScalarGraph
+    """
     return sign(mu)
 
 
 def saturation(slope: float = 1.0, limit: float = 1.0) -> ScalarGraph:
-    """w = sat(slope z) saturating at +-limit (single-valued, monotone)."""
+    """w = sat(slope z), saturating at +-limit (single-valued, monotone).
+
+    Parameters
+    ----------
+    slope, limit : float
+        > 0.
+
+    Returns
+    -------
+    ScalarGraph
+    """
     k, c = float(slope), float(limit)
     zc = c / k
     return ScalarGraph(f"saturation({k:g},{c:g})", (Slope(0.0, -c, -INF, -zc), Slope(k, 0.0, -zc, zc),
@@ -154,20 +280,50 @@ def saturation(slope: float = 1.0, limit: float = 1.0) -> ScalarGraph:
 
 
 def dead_zone(width: float = 1.0, slope: float = 1.0) -> ScalarGraph:
-    """w = 0 on |z| <= width, slope (|z| - width) sign(z) outside."""
+    """w = 0 on |z| <= width, slope (|z| - width) sign(z) outside.
+
+    Parameters
+    ----------
+    width, slope : float
+        >= 0.
+
+    Returns
+    -------
+    ScalarGraph
+    """
     d, k = float(width), float(slope)
     return ScalarGraph(f"dead_zone({d:g},{k:g})", (Slope(k, k * d, -INF, -d), Slope(0.0, 0.0, -d, d),
                                                     Slope(k, -k * d, d, INF)))
 
 
 def normal_cone_interval(lo: float = -1.0, hi: float = 1.0) -> ScalarGraph:
-    """N([lo, hi]; z): dead zone with vertical segments (figure 2d type)."""
+    """N([lo, hi]; z): a dead zone with vertical segments (figure 2d type).
+
+    Parameters
+    ----------
+    lo, hi : float
+        The interval (lo <= hi).
+
+    Returns
+    -------
+    ScalarGraph
+    """
     return ScalarGraph(f"normal_cone[{lo:g},{hi:g}]", (Vertical(lo, -INF, 0.0), Slope(0.0, 0.0, lo, hi),
                                                        Vertical(hi, 0.0, INF)))
 
 
 def relay_with_dead_zone(width: float = 1.0, amplitude: float = 1.0) -> ScalarGraph:
-    """w = 0 on (-width, width), vertical jumps of size amplitude at +-width."""
+    """w = 0 on (-width, width), vertical jumps of size amplitude at +-width.
+
+    Parameters
+    ----------
+    width, amplitude : float
+        > 0.
+
+    Returns
+    -------
+    ScalarGraph
+    """
     d, a = float(width), float(amplitude)
     return ScalarGraph(f"relay_dead_zone({d:g},{a:g})", (
         Slope(0.0, -a, -INF, -d), Vertical(-d, -a, 0.0), Slope(0.0, 0.0, -d, d), Vertical(d, 0.0, a),
@@ -176,8 +332,28 @@ def relay_with_dead_zone(width: float = 1.0, amplitude: float = 1.0) -> ScalarGr
 
 def monotone_piecewise_linear(breaks: Sequence[float], slopes: Sequence[float], jumps: Sequence[float],
                               w0: float = 0.0) -> ScalarGraph:
-    """A maximal monotone graph: slopes[i] >= 0 on the intervals between sorted breaks, a vertical
-    jump jumps[j] >= 0 at breaks[j], value w0 at the first break (from its right... left)."""
+    """A maximal monotone piecewise-linear graph.
+
+    Parameters
+    ----------
+    breaks : sequence of float
+        Strictly increasing break points.
+    slopes : sequence of float
+        len(breaks) + 1 slopes >= 0, one per interval.
+    jumps : sequence of float
+        len(breaks) vertical jumps >= 0, one per break.
+    w0 : float
+        The value at the first break (from the left).
+
+    Returns
+    -------
+    ScalarGraph
+
+    Raises
+    ------
+    ValueError
+        For unsorted breaks, wrong lengths or negative slopes or jumps.
+    """
     bs = [float(b) for b in breaks]
     if sorted(bs) != bs or len(set(bs)) != len(bs):
         raise ValueError("breaks must be strictly increasing")
@@ -207,19 +383,49 @@ def monotone_piecewise_linear(breaks: Sequence[float], slopes: Sequence[float], 
 # --- negative controls: NOT monotone ----------------------------------------------------------
 
 def non_monotone_negative_slope(slope: float = 1.0) -> ScalarGraph:
-    """w = -slope z: decreasing, so not monotone (negative control)."""
+    """w = -slope z: decreasing, so not monotone (a negative control).
+
+    Parameters
+    ----------
+    slope : float
+        > 0.
+
+    Returns
+    -------
+    ScalarGraph
+    """
     return ScalarGraph(f"NON-MONOTONE(-{slope:g} z)", (Slope(-float(slope), 0.0),), monotone=False)
 
 
 def non_monotone_backwards_relay(amplitude: float = 1.0) -> ScalarGraph:
-    """-sign(z): a relay pointing the wrong way (negative control)."""
+    """-sign(z): a relay pointing the wrong way (a negative control).
+
+    Parameters
+    ----------
+    amplitude : float
+        > 0.
+
+    Returns
+    -------
+    ScalarGraph
+    """
     a = float(amplitude)
     return ScalarGraph("NON-MONOTONE(-sign)", (Slope(0.0, a, -INF, 0.0), Vertical(0.0, -a, a),
                                                Slope(0.0, -a, 0.0, INF)), monotone=False)
 
 
 def non_maximal_relay(amplitude: float = 1.0) -> ScalarGraph:
-    """sign(z) WITHOUT its vertical segment at 0: monotone, not maximal (negative control of Lemma 1)."""
+    """sign(z) without its vertical segment at 0: monotone, not maximal (Lemma 1's negative control).
+
+    Parameters
+    ----------
+    amplitude : float
+        > 0.
+
+    Returns
+    -------
+    ScalarGraph
+    """
     a = float(amplitude)
     return ScalarGraph(f"NON-MAXIMAL(sign without [-{a:g},{a:g}] at 0)",
                        (Slope(0.0, -a, -INF, 0.0), Slope(0.0, a, 0.0, INF)), maximal=False)
@@ -238,7 +444,27 @@ _KINDS = {
 
 
 def mapping_from_spec(spec: dict, dim: int, *, source: str = "") -> SeparableMap:
-    """The ``[mapping]`` table of a system file: ``kind`` (one for every component) and its parameters."""
+    """The ``[mapping]`` table of a system file as a separable map: ``kind`` (the same for every component)
+    and its parameters.
+
+    Parameters
+    ----------
+    spec : dict
+        The table.
+    dim : int
+        l.
+    source : str
+        The file (for messages).
+
+    Returns
+    -------
+    SeparableMap
+
+    Raises
+    ------
+    InputError
+        For an unknown kind or bad parameters.
+    """
     from ..errors import InputError
 
     kind = spec.get("kind", "complementarity")

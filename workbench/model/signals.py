@@ -32,11 +32,23 @@ Vec = tuple[Fraction, ...]
 
 @dataclass(frozen=True)
 class Piece:
+    """One affine piece of an input: from the exact time ``start``, u(t) = value + slope (t - start)."""
     start: Fraction
     value: Vec
     slope: Vec
 
     def at(self, t: Fraction) -> Vec:
+        """u(t) on this piece, exactly.
+
+        Parameters
+        ----------
+        t : fractions.Fraction
+            A time.
+
+        Returns
+        -------
+        tuple of fractions.Fraction
+        """
         dt = t - self.start
         return tuple(v + s * dt for v, s in zip(self.value, self.slope))
 
@@ -62,10 +74,12 @@ class PiecewiseAffine:
 
     @property
     def dim(self) -> int:
+        """The number m of input channels."""
         return len(self.pieces[0].value)
 
     @property
     def t0(self) -> Fraction:
+        """The start time of the first piece."""
         return self.starts[0]
 
     def _index(self, t: Fraction) -> int:
@@ -76,14 +90,34 @@ class PiecewiseAffine:
         return i
 
     def right(self, t) -> Vec:
-        """u(t+) = u(t), exactly."""
+        """u(t+) = u(t), exactly (right continuous).
+
+        Parameters
+        ----------
+        t : rational
+            A time >= t0.
+
+        Returns
+        -------
+        tuple of fractions.Fraction
+        """
         t = Fraction(t)
         return self.pieces[self._index(t)].at(t)
 
     __call__ = right
 
     def left(self, t) -> Vec:
-        """u(t-), exactly (for t > t_0)."""
+        """u(t-), exactly (for t > t0; u(t0) at t0).
+
+        Parameters
+        ----------
+        t : rational
+            A time.
+
+        Returns
+        -------
+        tuple of fractions.Fraction
+        """
         t = Fraction(t)
         i = bisect.bisect_left(self.starts, t) - 1
         if i < 0:
@@ -91,32 +125,93 @@ class PiecewiseAffine:
         return self.pieces[i].at(t)
 
     def breakpoints(self, t_end=None) -> list[Fraction]:
-        """Times where u may be discontinuous or change slope (piece starts after t_0), up to t_end."""
+        """Times where u may jump or change slope (piece starts after t0), up to ``t_end``.
+
+        Parameters
+        ----------
+        t_end : rational, optional
+            Last time.
+
+        Returns
+        -------
+        list of fractions.Fraction
+        """
         out = list(self.starts[1:])
         if t_end is not None:
             out = [b for b in out if b <= Fraction(t_end)]
         return out
 
     def jumps(self, t_end=None) -> list[Fraction]:
-        """Breakpoints where u(t-) != u(t+)."""
+        """The breakpoints where u(t-) != u(t+).
+
+        Parameters
+        ----------
+        t_end : rational, optional
+            Last time.
+
+        Returns
+        -------
+        list of fractions.Fraction
+        """
         return [b for b in self.breakpoints(t_end) if self.left(b) != self.right(b)]
 
     def float_left(self, t_exact: Fraction, t_float: float | None = None) -> np.ndarray:
+        """u(t-) as floats (the offset from the piece start is exact, rounded once).
+
+        Parameters
+        ----------
+        t_exact : fractions.Fraction
+            The time.
+        t_float : float, optional
+            Unused.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         i = bisect.bisect_left(self.starts, t_exact) - 1
         i = max(i, 0)
         dt = float(t_exact - self.starts[i])
         return self._vals[i] + self._slopes[i] * dt
 
     def float_right(self, t_exact: Fraction) -> np.ndarray:
+        """u(t+) as floats.
+
+        Parameters
+        ----------
+        t_exact : fractions.Fraction
+            The time.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         i = self._index(t_exact)
         return self._vals[i] + self._slopes[i] * float(t_exact - self.starts[i])
 
     def floats_on_grid(self, ints: Sequence[int], D: int) -> tuple[np.ndarray, np.ndarray]:
         """(u(t+), u(t-)) at the exact sorted times t = ints[i] / D, as float arrays.
 
-        Times are integers over the common denominator D: the piece search is an integer merge
-        and the offsets t - t_i are exact integers that ``int / int`` rounds once, correctly.
-        u(t-) differs from u(t+) only at piece starts, where it is the previous piece's end."""
+        Times are integers over the common denominator D: the piece search is an integer merge, and each offset
+        t - t_i is an exact integer that ``int / int`` rounds once.  u(t-) differs from u(t+) only at piece
+        starts, where it is the previous piece's end.
+
+        Parameters
+        ----------
+        ints : sequence of int
+            Sorted numerators.
+        D : int
+            A common denominator of the grid and of every breakpoint.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+
+        Raises
+        ------
+        ValueError
+            When D is not a common denominator of the breakpoints.
+        """
         starts = [int(s * D) for s in self.starts]
         if any(Fraction(si, D) != s for si, s in zip(starts, self.starts)):
             raise ValueError("D is not a common denominator of the breakpoints")
@@ -138,7 +233,17 @@ class PiecewiseAffine:
         return right, left
 
     def sample(self, ts: Sequence[float]) -> np.ndarray:
-        """Float values u(t) (right-continuous) at float times, for plots."""
+        """Float values u(t) (right continuous) at float times, for plots.
+
+        Parameters
+        ----------
+        ts : sequence of float
+            Times.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         ts = np.asarray(ts, dtype=float)
         idx = np.clip(np.searchsorted(self._fstarts, ts, side="right") - 1, 0, len(self.pieces) - 1)
         return self._vals[idx] + self._slopes[idx] * (ts - self._fstarts[idx])[:, None]
@@ -157,12 +262,35 @@ class PiecewiseAffine:
         return PiecewiseAffine(pieces)
 
     def scale(self, c) -> "PiecewiseAffine":
+        """c u, exactly.
+
+        Parameters
+        ----------
+        c : rational
+            The factor.
+
+        Returns
+        -------
+        PiecewiseAffine
+        """
         c = Fraction(c)
         return PiecewiseAffine(Piece(p.start, tuple(c * v for v in p.value), tuple(c * s for s in p.slope))
                                for p in self.pieces)
 
     def then(self, other: "PiecewiseAffine", at) -> "PiecewiseAffine":
-        """This input on [t_0, at), then ``other`` (shifted so that its t_0 lands on ``at``)."""
+        """This input on [t0, at), then ``other`` shifted so that its t0 lands on ``at``.
+
+        Parameters
+        ----------
+        other : PiecewiseAffine
+            What follows.
+        at : rational
+            When it starts.
+
+        Returns
+        -------
+        PiecewiseAffine
+        """
         at = Fraction(at)
         shift = at - other.t0
         mine = [p for p in self.pieces if p.start < at]
@@ -170,7 +298,24 @@ class PiecewiseAffine:
         return PiecewiseAffine(mine + theirs)
 
     def periodic(self, period, t_end) -> "PiecewiseAffine":
-        """Repeat the pattern on [t_0, t_0 + period) until t_end (materialized, exact)."""
+        """The pattern on [t0, t0 + period) repeated until ``t_end`` (materialized, exact).
+
+        Parameters
+        ----------
+        period : rational
+            > 0.
+        t_end : rational
+            Last time.
+
+        Returns
+        -------
+        PiecewiseAffine
+
+        Raises
+        ------
+        ValueError
+            For period <= 0.
+        """
         period, t_end = Fraction(period), Fraction(t_end)
         if period <= 0:
             raise ValueError("period must be > 0")
@@ -200,12 +345,39 @@ def _vec(x, dim: int | None = None) -> Vec:
 
 
 def constant(value, t0=0) -> PiecewiseAffine:
+    """A constant input.
+
+    Parameters
+    ----------
+    value : number or sequence of numbers
+        u (exact).
+    t0 : rational
+        Start time.
+
+    Returns
+    -------
+    PiecewiseAffine
+    """
     v = _vec(value)
     return PiecewiseAffine([Piece(Fraction(t0), v, tuple(Fraction(0) for _ in v))])
 
 
 def step(t_step, amplitude, t0=0) -> PiecewiseAffine:
-    """0 before t_step, amplitude from t_step on."""
+    """0 before ``t_step``, ``amplitude`` from ``t_step`` on.
+
+    Parameters
+    ----------
+    t_step : rational
+        The step time.
+    amplitude : number or sequence of numbers
+        The value after it.
+    t0 : rational
+        Start time.
+
+    Returns
+    -------
+    PiecewiseAffine
+    """
     t_step = Fraction(t_step)
     a = _vec(amplitude)
     z = tuple(Fraction(0) for _ in a)
@@ -218,7 +390,23 @@ def step(t_step, amplitude, t0=0) -> PiecewiseAffine:
 
 
 def square_wave(amplitude, period, t_end, t0=0) -> PiecewiseAffine:
-    """+amplitude on the first half period, -amplitude on the second, until t_end."""
+    """+amplitude on the first half period, -amplitude on the second, until ``t_end``.
+
+    Parameters
+    ----------
+    amplitude : number or sequence of numbers
+        The amplitude.
+    period : rational
+        The period.
+    t_end : rational
+        Last time.
+    t0 : rational
+        Start time.
+
+    Returns
+    -------
+    PiecewiseAffine
+    """
     a, period = _vec(amplitude), Fraction(period)
     z = tuple(Fraction(0) for _ in a)
     base = PiecewiseAffine([Piece(Fraction(t0), a, z), Piece(Fraction(t0) + period / 2, tuple(-x for x in a), z)])
@@ -226,7 +414,24 @@ def square_wave(amplitude, period, t_end, t0=0) -> PiecewiseAffine:
 
 
 def piecewise_linear(times: Sequence, values: Sequence) -> PiecewiseAffine:
-    """Continuous piecewise-linear interpolation of (times, values), constant after the last time."""
+    """The continuous piecewise-linear interpolation of (times, values), constant after the last time.
+
+    Parameters
+    ----------
+    times : sequence of rational
+        Increasing times.
+    values : sequence of numbers
+        Scalar values at those times.
+
+    Returns
+    -------
+    PiecewiseAffine
+
+    Raises
+    ------
+    ValueError
+        For sequences of different or zero lengths.
+    """
     ts = [Fraction(t) for t in times]
     vs = [parse_rational(v) for v in values]
     if len(ts) != len(vs) or len(ts) < 1:
@@ -241,9 +446,29 @@ def piecewise_linear(times: Sequence, values: Sequence) -> PiecewiseAffine:
 def section6_input(N: int = 100, t_end=15) -> PiecewiseAffine:
     """The input of the paper's Section 6.
 
-    u = 0 on [0, 1);  u(t) = 5 * 2^(n+1) t + 5 (1 - 2^(n+1) (3 - 2^-n)) on [3 - 2^(-n+1), 3 - 2^-n),
-    n = 0..N (a sawtooth from -5 to 5 on each interval);  then f(t): 0 on [3 - 2^-N, 3), 5 on
-    [3 + 2n, 4 + 2n), -5 on [4 + 2n, 5 + 2n), n >= 0.
+    u = 0 on [0, 1); u(t) = 5 * 2^(n+1) t + 5 (1 - 2^(n+1) (3 - 2^-n)) on [3 - 2^(-n+1), 3 - 2^-n),
+    n = 0..N (a sawtooth from -5 to 5 on each interval); then 0 on [3 - 2^-N, 3), 5 on [3 + 2n, 4 + 2n),
+    -5 on [4 + 2n, 5 + 2n), n >= 0.
+
+    Parameters
+    ----------
+    N : int
+        The number of sawtooth pieces (100 in the paper).
+    t_end : rational
+        Last time.
+
+    Returns
+    -------
+    PiecewiseAffine
+
+    Raises
+    ------
+    ValueError
+        For N < 0.
+
+    References
+    ----------
+    Brogliato & Heemels, Section 6.
     """
     if N < 0:
         raise ValueError(f"N={N} must be >= 0")
@@ -264,8 +489,27 @@ def section6_input(N: int = 100, t_end=15) -> PiecewiseAffine:
 
 
 def parse_input_spec(spec: str, *, t_end, dim: int = 1) -> PiecewiseAffine:
-    """The contract's input SPEC: ``section6``, ``section6:N=K``, ``zero``, ``step:T0:AMP``,
-    ``square:AMP:PERIOD``, or a TOML/JSON file of pieces (``[[piece]] start, value, slope``)."""
+    """The command line's input SPEC: ``section6``, ``section6:N=K``, ``zero``, ``step:T0:AMP``,
+    ``square:AMP:PERIOD``, or a TOML/JSON file of ``[[piece]]`` tables (start, value, slope).
+
+    Parameters
+    ----------
+    spec : str
+        The SPEC.
+    t_end : rational
+        Last time.
+    dim : int
+        m, the number of input channels.
+
+    Returns
+    -------
+    PiecewiseAffine
+
+    Raises
+    ------
+    InputError
+        For a malformed SPEC or file (naming the key).
+    """
     from pathlib import Path
 
     def bad(msg):

@@ -58,32 +58,66 @@ class System:
 
     @property
     def n(self) -> int:
+        """The number of states."""
         return self.A.shape[0]
 
     @property
     def l(self) -> int:  # noqa: E743 - the paper's name for the multiplier dimension
+        """The number of multiplier pairs (w, z)."""
         return self.G.shape[1]
 
     @property
     def p(self) -> int:
+        """The number of measured outputs."""
         return self.C.shape[0]
 
     @property
     def m(self) -> int:
+        """The number of inputs."""
         return self.B.shape[1]
 
     def num(self, key: str) -> np.ndarray:
-        """Float view of matrix ``key`` (the exact data stays the reference)."""
+        """Float view of matrix ``key`` (the exact data stays the reference).
+
+        Parameters
+        ----------
+        key : str
+            One of A, B, C, G, H, E, F, D.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         return float_view(getattr(self, key))
 
     def summary(self) -> str:
+        """One line: name, form and dimensions.
+
+        Returns
+        -------
+        str
+        """
         return f"{self.name or 'system'} ({self.form}, n={self.n}, l={self.l}, p={self.p}, m={self.m})"
 
 
 def read_data_file(path: Path) -> object:
     """A TOML file, or JSON by its ``.json`` suffix, read strictly: numbers exact (TOML/JSON floats as the
     decimal written), JSON without duplicate keys, nesting and number sizes within the kernel's limits.
-    Every problem is one :class:`InputError` naming the file."""
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+
+    Returns
+    -------
+    object
+
+    Raises
+    ------
+    InputError
+        One line naming the file and what is wrong.
+    """
     from certificates import KernelError, parse_json
     from certificates.files import json_depth
     from certificates.limits import MAX_DEPTH, MAX_FILE_BYTES
@@ -116,7 +150,22 @@ def read_data_file(path: Path) -> object:
 
 
 def load_system(path: str | Path) -> System:
-    """Read a system file (TOML, or JSON by its ``.json`` suffix) exactly and validate it."""
+    """Read a system file (TOML, or JSON by its ``.json`` suffix) exactly and validate it.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file (schema: docs/formats.md).
+
+    Returns
+    -------
+    System
+
+    Raises
+    ------
+    InputError
+        Naming the file, the key and what is wrong.
+    """
     path = Path(path)
     data = read_data_file(path)
     if not isinstance(data, dict):
@@ -247,7 +296,32 @@ def _rows_from_array(x, key: str) -> list[list[object]]:
 
 def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str = "lcs",
                        name: str = "", x0=None, xhat0=None) -> System:
-    """Build a :class:`System` from array-likes (numpy, lists of numbers/strings/Fractions)."""
+    """A :class:`System` from array-likes (numpy arrays, lists of numbers, strings or Fractions).
+
+    Floats mean the decimal ``repr`` writes (0.1 is 1/10).
+
+    Parameters
+    ----------
+    A, G, H, C : array_like
+        Required matrices.
+    B, E, F, D : array_like, optional
+        Input, feedthrough of u, offset, feedthrough of w.
+    form : {"lcs", "lure"}
+        The sign convention (docs/formats.md).
+    name : str
+        A name.
+    x0, xhat0 : array_like, optional
+        Initial states.
+
+    Returns
+    -------
+    System
+
+    Raises
+    ------
+    InputError
+        For malformed data.
+    """
     mats: dict[str, Any] = {"A": A, "G": G, "H": H, "C": C}
     for k, v in (("B", B), ("E", E), ("F", F), ("D", D)):
         if v is not None:
@@ -268,5 +342,27 @@ def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str 
 
 
 def system_from_statespace(ss, G, H, *, form: str = "lcs", E=None, F=None, name: str = "") -> System:
-    """From a ``control.StateSpace`` (A, B, C) plus the Lur'e data G, H (paper (1), (21))."""
+    """A :class:`System` from a ``control.StateSpace`` (A, B, C) and the Lur'e data G, H.
+
+    Parameters
+    ----------
+    ss : control.StateSpace
+        The linear part.
+    G, H : array_like
+        How the multiplier enters and the constrained output.
+    form : {"lcs", "lure"}
+        The sign convention.
+    E, F : array_like, optional
+        Feedthrough of u into z, offset.
+    name : str
+        A name.
+
+    Returns
+    -------
+    System
+
+    References
+    ----------
+    Brogliato & Heemels, (1), (21).
+    """
     return system_from_arrays(ss.A, G, H, ss.C, B=ss.B, E=E, F=F, form=form, name=name)

@@ -86,12 +86,45 @@ def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction], starts=
 def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, observer=None,
              xhat0=None, rho: SeparableMap | None = None, observer_rho: SeparableMap | None = None,
              y_at_jumps: str = "post", engine: str = "auto", observer_uses_D: bool = True) -> Trajectory:
-    """Simulate the plant (and, with ``observer=(L, K)``, the observer) on the exact grid.
+    """Simulate the plant (and, with ``observer=(L, K)``, the observer) on the exact grid (module docstring).
 
-    ``y_at_jumps="pre"`` makes the observer use y(t-) at jumps: a deliberately wrong observer
-    for the negative controls of Lemma 6 / Theorem 5.  ``engine``: ``reference`` (the Python
-    loop, the specification), ``fast`` (the same loop compiled by numba,
-    :mod:`workbench.fastloop`) or ``auto`` (fast when numba is importable).
+    Parameters
+    ----------
+    system : System
+        The plant.
+    u : PiecewiseAffine
+        The input.
+    t_end, h : rational
+        Horizon and step; the grid is {k h} with every input breakpoint added (exact).
+    theta : rational
+        The theta of the scheme, in [1/2, 1].
+    x0, xhat0 : sequence of numbers, optional
+        Initial states (default: the system file's, else 0).
+    observer : tuple, optional
+        (L, K) of the observer; K may be None (basic observer).
+    rho, observer_rho : SeparableMap, optional
+        The maps (default: the system's).
+    y_at_jumps : {"post", "pre"}
+        Which output the observer uses at a jump ("pre" is a negative control of Lemma 6).
+    engine : {"auto", "fast", "reference"}
+        The compiled loop or the Python reference loop (its specification).
+    observer_uses_D : bool
+        False builds an observer that ignores D (a negative control of Remark 5).
+
+    Returns
+    -------
+    Trajectory
+
+    Raises
+    ------
+    InputError
+        For bad parameters (naming them).
+    StepError
+        When a one-step problem has no solution or solutions giving different states.
+
+    References
+    ----------
+    Brogliato & Heemels, Section 6 (Moreau's time-stepping, [1], [30]).
     """
     t_end, h, theta_f = Fraction(t_end), Fraction(h), float(Fraction(theta))
     if h <= 0 or t_end <= 0:

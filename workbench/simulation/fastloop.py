@@ -28,7 +28,18 @@ Schedule = namedtuple("Schedule", ["step_idx", "hs", "jump_after", "u_plus", "u_
 
 
 def pack_pieces(rho):
-    """Graphs of a SeparableMap as arrays: type, a/z0, b/w_lo, lo/w_hi, hi (per component, per piece)."""
+    """The graphs of a SeparableMap as arrays for the compiled loop.
+
+    Parameters
+    ----------
+    rho : SeparableMap
+        The map.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (piece type per component and piece, a/z0, b/w_lo, lo/w_hi, hi values, number of pieces).
+    """
     l_dim = rho.dim
     P = max(len(g.pieces) for g in rho.graphs)
     ptype = np.zeros((l_dim, P), np.int64)
@@ -206,7 +217,32 @@ def _affine(out, A, x, B, v, c):
 
 @nb.njit(cache=True)
 def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
-    """The Moreau loop over the schedule: plant tables ``pt``, observer tables ``ob`` (ignored unless has_obs)."""
+    """The Moreau loop over the schedule (compiled; the reference loop of :mod:`workbench.simulation.engine` is
+    its specification).
+
+    Parameters
+    ----------
+    x0, xh0 : numpy.ndarray
+        Initial plant and observer states.
+    sched : Schedule
+        Step indices, step lengths, jump flags, input values.
+    pt, ob : PartTables
+        Plant and observer tables (``ob`` ignored unless ``has_obs``).
+    has_obs : bool
+        Whether the observer runs.
+    C : numpy.ndarray
+        The output matrix (y = C x).
+    y_post : bool
+        The observer uses y(t+) at jumps.
+    theta : float
+        The scheme's theta.
+
+    Returns
+    -------
+    tuple
+        States, jump states, impulses per step, jump flags, status (StepFailure, Stage, step) and the
+        largest one-step residual.
+    """
     step_idx, hs, jump_after = sched.step_idx, sched.hs, sched.jump_after
     u_plus, u_minus, u_jump = sched.u_plus, sched.u_minus, sched.u_jump
     K = step_idx.shape[0]

@@ -36,7 +36,22 @@ class LurePart:
 
 
 def mapping_of(system: System) -> SeparableMap:
-    """The separable map rho of a system file's ``[mapping]`` (complementarity for an LCS)."""
+    """The separable map rho of a system file's ``[mapping]`` table (complementarity for an LCS).
+
+    Parameters
+    ----------
+    system : System
+        The system.
+
+    Returns
+    -------
+    SeparableMap
+
+    Raises
+    ------
+    InputError
+        A lure system without a [mapping] table, or a bad one.
+    """
     if system.form == "lcs":
         return SeparableMap(tuple(complementarity() for _ in range(system.l)))
     spec = dict(system.mapping)
@@ -49,7 +64,18 @@ def mapping_of(system: System) -> SeparableMap:
 
 
 def polyhedron_of(system: System):
-    """(M, N, F) of a ``normal-cone`` mapping: rho = N(S(t); .), S(t) = {z : M z + N u + F >= 0} (12)."""
+    """(M, N, F) of a ``normal-cone`` mapping: rho = N(S(t); .), S(t) = {z : M z + N u + F >= 0} (12).
+
+    Parameters
+    ----------
+    system : System
+        A lure system.
+
+    Returns
+    -------
+    tuple of numpy.ndarray or None
+        None when the mapping is not a polyhedral normal cone.
+    """
     spec = dict(system.mapping)
     if spec.get("kind") != "normal-cone" or system.form != "lure":
         return None
@@ -83,8 +109,21 @@ def polyhedron_of(system: System):
 
 def plant_of(system: System, rho: SeparableMap | None = None) -> LurePart:
     """The plant (13)/(21) in internal Lur'e form (for an LCS the sign of w flips, G does not).
-    A polyhedral normal cone rho = N(S(t); .) (12) becomes complementarity on M H x + N u + F with
-    G M^T (Lemma 1: N(S; z) = -M^T {mu >= 0 _|_ M z + N u + F})."""
+
+    A polyhedral normal cone rho = N(S(t); .) (12) becomes complementarity on M H x + N u + F with G M^T
+    (Lemma 1: N(S; z) = -M^T {mu >= 0 _|_ M z + N u + F}).
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    rho : SeparableMap, optional
+        The map (default: the system's).
+
+    Returns
+    -------
+    LurePart
+    """
     poly = polyhedron_of(system) if rho is None else None
     if poly is not None:
         M, N, F = poly
@@ -98,7 +137,22 @@ def plant_of(system: System, rho: SeparableMap | None = None) -> LurePart:
 
 def observer_of(system: System, L, K=None, rho: SeparableMap | None = None, *, use_D: bool = True) -> LurePart:
     """The observer (17) (K = 0), (18)/(19), or (42) when the system has D: inputs v = (u, y).
-    ``use_D=False`` builds an observer that ignores D (a negative control for Remark 5)."""
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    L, K : array_like
+        The gains (K None: 0).
+    rho : SeparableMap, optional
+        The map (default: the system's).
+    use_D : bool
+        False builds an observer that ignores D (a negative control for Remark 5).
+
+    Returns
+    -------
+    LurePart
+    """
     A, B, C = system.num("A"), system.num("B"), system.num("C")
     L = np.asarray(L, dtype=float).reshape(system.n, system.p)
     K = np.zeros((system.l, system.p)) if K is None else np.asarray(K, dtype=float).reshape(system.l, system.p)

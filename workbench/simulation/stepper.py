@@ -25,7 +25,17 @@ class Stepper:
         self.residual = 0.0
 
     def step_tables(self, h_exact: Fraction):
-        """(h, Phi, Gam, W G, M, unique) of the step of exact length ``h_exact`` (cached)."""
+        """(h, Phi, Gam, W G, M, unique) of the step of exact length ``h_exact`` (cached).
+
+        Parameters
+        ----------
+        h_exact : fractions.Fraction
+            The step length.
+
+        Returns
+        -------
+        tuple
+        """
         d = self.cache.get(h_exact)
         if d is None:
             h = float(h_exact)
@@ -44,6 +54,22 @@ class Stepper:
         return d
 
     def step(self, x, v_plus, v_minus, h_exact: Fraction):
+        """One theta-method step: x_{k+1} = x_free - W G p, p in h rho(q - M p).
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            x_k.
+        v_plus, v_minus : numpy.ndarray
+            The input at t_k+ and t_{k+1}-.
+        h_exact : fractions.Fraction
+            The step length.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (x_{k+1}, p).
+        """
         h, Phi, Gam, WG, M, unique = self.step_tables(h_exact)
         v_theta = self.theta * v_minus + (1 - self.theta) * v_plus
         x_free = Phi @ x + Gam @ v_theta
@@ -53,7 +79,20 @@ class Stepper:
         return x_free - WG @ p, p
 
     def jump(self, x_minus, v_plus):
-        """The h = 0 problem: projection onto the admissible set for v(t+)."""
+        """The h = 0 problem: the projection of x(t-) onto the admissible set for v(t+) (10)-(11).
+
+        Parameters
+        ----------
+        x_minus : numpy.ndarray
+            x(t-).
+        v_plus : numpy.ndarray
+            The input after the jump.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (x(t+), the jump's impulse).
+        """
         G, H = self.part.G, self.part.H
         if self.part.D is not None and np.any(self.part.D):
             q = H @ x_minus + self.part.E @ v_plus + self.part.F

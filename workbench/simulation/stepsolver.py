@@ -23,7 +23,19 @@ SOLVER_TOL = 1e-12
 
 
 def scaled_piece(piece, h: float):
-    """The piece of the graph of h rho (impulse form)."""
+    """A piece of the graph of h rho (the impulse form of a step).
+
+    Parameters
+    ----------
+    piece : Slope or Vertical
+        A piece of rho's graph.
+    h : float
+        The step (0 for a jump).
+
+    Returns
+    -------
+    tuple
+    """
     if isinstance(piece, Slope):
         return ("slope", h * piece.a, h * piece.b, piece.z_lo, piece.z_hi)
     return ("vertical", piece.z0, h * piece.w_lo if piece.w_lo > -np.inf else -np.inf,
@@ -41,6 +53,31 @@ class StepSolver:
 
     def solve(self, M: np.ndarray, q: np.ndarray, h: float, unique_by_theory: bool,
               state_map: np.ndarray | None = None) -> np.ndarray:
+        """Solve p in h rho(q - M p) by piece enumeration (warm start first when the solution is unique).
+
+        Parameters
+        ----------
+        M : numpy.ndarray
+            The step matrix H W G (+ D / h).
+        q : numpy.ndarray
+            The free z.
+        h : float
+            The step.
+        unique_by_theory : bool
+            M + M^T > 0 and rho monotone: the first solution found is the solution.
+        state_map : numpy.ndarray, optional
+            The map p -> state change, for deciding whether several solutions give one state.
+
+        Returns
+        -------
+        numpy.ndarray
+            p.
+
+        Raises
+        ------
+        StepError
+            When there is no solution, or solutions giving different states.
+        """
         graphs = self.rho.graphs
         pieces = [[scaled_piece(p, h) for p in g.pieces] for g in graphs]
         scale = 1.0 + float(np.max(np.abs(q))) if q.size else 1.0
@@ -71,7 +108,19 @@ class StepSolver:
         return found[0][1]
 
     def zero_solves(self, q: np.ndarray, h: float) -> bool:
-        """Does p = 0 solve p in h rho(q - M p)?  For a jump (h = 0): is the state admissible?"""
+        """Does p = 0 solve p in h rho(q - M p)?  For a jump (h = 0): is the state admissible?
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            z at p = 0.
+        h : float
+            The step.
+
+        Returns
+        -------
+        bool
+        """
         scale = 1.0 + float(np.max(np.abs(q))) if q.size else 1.0
         tol = self.tol * scale
         for qi, g in zip(q, self.rho.graphs):

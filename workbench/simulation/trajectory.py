@@ -19,6 +19,12 @@ class StepFailure(IntEnum):
     DIFFERENT_STATES = 2
 
     def describe(self) -> str:
+        """The failure in words.
+
+        Returns
+        -------
+        str
+        """
         return {1: "has no solution", 2: "has solutions giving different states"}.get(int(self), "was solved")
 
 
@@ -32,15 +38,18 @@ class Stage(IntEnum):
 
     @property
     def who(self) -> str:
+        """``plant`` or ``observer``."""
         return "observer" if self in (Stage.OBSERVER_STEP, Stage.OBSERVER_JUMP) else "plant"
 
     @property
     def problem(self) -> str:
+        """``one-step`` or ``jump``."""
         return "jump" if self in (Stage.PLANT_JUMP, Stage.OBSERVER_JUMP) else "one-step"
 
 
 @dataclass
 class Jump:
+    """A logged jump at the exact time ``t``: the states before and after (and the observer's)."""
     t: Fraction
     x_pre: np.ndarray
     x_post: np.ndarray
@@ -49,10 +58,12 @@ class Jump:
 
     @property
     def error_pre(self):
+        """e(t-) = x(t-) - x_hat(t-), or None without an observer."""
         return None if self.xhat_pre is None else self.x_pre - self.xhat_pre
 
     @property
     def error_post(self):
+        """e(t+), or None without an observer."""
         return None if self.xhat_post is None else self.x_post - self.xhat_post
 
 
@@ -79,6 +90,7 @@ class Trajectory:
 
     @property
     def t(self) -> list[Fraction]:
+        """The exact row times (Fractions)."""
         cached = self.__dict__.get("_t")
         if cached is None:
             cached = self.__dict__["_t"] = [Fraction(i, self.denom) for i in self.t_int]
@@ -86,6 +98,7 @@ class Trajectory:
 
     @property
     def tf(self) -> np.ndarray:
+        """The row times as floats."""
         cached = self.__dict__.get("_tf")
         if cached is None:
             d = self.denom
@@ -94,9 +107,16 @@ class Trajectory:
 
     @property
     def e(self) -> np.ndarray | None:
+        """e = x - x_hat per row, or None without an observer."""
         return None if self.xhat is None else self.x - self.xhat
 
     def to_csv(self, path) -> None:
-        """Write the trajectory as CSV (:func:`workbench.io.trajectories.write_csv`)."""
+        """Write the trajectory as CSV (:func:`workbench.io.trajectories.write_csv`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file.
+        """
         from ..io.trajectories import write_csv
         write_csv(self, path)

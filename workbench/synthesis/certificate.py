@@ -42,29 +42,59 @@ class Certificate:
 
     @property
     def verified(self) -> bool:
+        """True when the kernel's verdict holds and the status says so."""
         return self.verdict is not None and self.verdict.holds and self.status in ("verified", "infeasible")
 
     def exact(self, key: str) -> list[list[Fraction]]:
-        """Witness matrix ``key`` as rows of Fractions."""
+        """Witness matrix ``key`` as rows of Fractions.
+
+        Parameters
+        ----------
+        key : str
+            A witness key (P, L, K, Px, M, ...).
+
+        Returns
+        -------
+        list of list of fractions.Fraction
+        """
         return exact.rows_of(self.witness[key])
 
     def float(self, key: str) -> np.ndarray:
-        """Witness matrix ``key`` as floats (for simulation and plots)."""
+        """Witness matrix ``key`` as floats (for simulation and plots).
+
+        Parameters
+        ----------
+        key : str
+            A witness key.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         return float_view(self.witness[key])
 
     @property
     def L(self) -> np.ndarray:
+        """The observer gain L as floats."""
         return self.float("L")
 
     @property
     def K(self) -> np.ndarray:
+        """The observer gain K as floats."""
         return self.float("K")
 
     @property
     def decay_rate(self) -> Fraction | None:
+        """The proved P-norm rate nu (``margins.decay_rate_lower``), or None."""
         return self.margins.get("decay_rate_lower")
 
     def to_json(self) -> dict:
+        """The certificate file's data (format ``passivity-workbench/certificate/v1``, docs/formats.md).
+
+        Returns
+        -------
+        dict
+        """
         s = self.system
         system = {"form": s.form, "name": s.name,
                   **{k: exact.text_rows(getattr(s, k)) for k in ("A", "G", "H", "C", "B", "E", "F")}}
@@ -90,8 +120,20 @@ class Certificate:
         return out
 
     def judged(self, *, failed_status: str = "unverified") -> "Certificate":
-        """Ask the kernel.  ``status`` becomes the kernel's ("verified" or "infeasible") only on its
-        verdict, else ``failed_status``; an unverified certificate loses its margins and constants."""
+        """Ask the kernel.  ``status`` becomes the kernel's ("verified" or "infeasible") only on its verdict,
+        else ``failed_status``; an unverified certificate loses its margins and constants (no unproved bound is
+        ever stored or printed).
+
+        Parameters
+        ----------
+        failed_status : str
+            The status of a certificate the kernel refutes.
+
+        Returns
+        -------
+        Certificate
+            ``self``.
+        """
         claimed = self.status
         if self.status not in ("infeasible",):
             self.status = "verified"          # what is being claimed; the kernel decides
@@ -105,7 +147,13 @@ class Certificate:
         return self
 
     def save(self, path: str | Path) -> None:
-        """Write the certificate file (format ``passivity-workbench/certificate/v1``)."""
+        """Write the certificate file.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file (its folder is created).
+        """
         import json
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -113,7 +161,17 @@ class Certificate:
 
 
 def verify(cert: "Certificate | dict | str | Path") -> Verdict:
-    """The kernel's verdict on a certificate object, its JSON data, or a file."""
+    """The kernel's verdict on a certificate object, its JSON data, or a file.
+
+    Parameters
+    ----------
+    cert : Certificate, dict, str or pathlib.Path
+        What to check.
+
+    Returns
+    -------
+    certificates.Verdict
+    """
     from certificates import parse_json, read_certificate
     if isinstance(cert, Certificate):
         import json
@@ -164,7 +222,19 @@ def _rate(p: DomainMatrix, q: DomainMatrix, base: Fraction) -> Fraction:
 
 
 def margins_of(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
-    """Rational margins of the pair (P, Q) for the kernel to prove (module docstring, step 3)."""
+    """Rational margins of the pair (P, Q) for the kernel to prove: eigenvalue bounds and the P-norm rate.
+
+    Parameters
+    ----------
+    p, q : sympy.polys.matrices.DomainMatrix
+        The storage and its dissipation (both symmetric).
+
+    Returns
+    -------
+    dict
+        ``lambda_min_P_lower``, ``lambda_max_P_upper``, ``lambda_min_Q_lower``, ``decay_rate_lower`` (empty when
+        P or Q is not positive definite in floating point).
+    """
     ev_p = np.linalg.eigvalsh(float_view(p))
     ev_q = np.linalg.eigvalsh(float_view(q))
     out: dict[str, Fraction] = {}

@@ -27,6 +27,21 @@ DIGITS = (4, 6, 8, 10, 12, 14)
 
 
 def check_theorem6_scope(system: System, design: str) -> None:
+    """Refuse a system outside Theorems 6-9: D != 0 (they are for (13)), or an LCS whose origin is not
+    admissible (F has a negative entry).
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    design : str
+        The design asked for (for the message).
+
+    Raises
+    ------
+    InputError
+        Naming matrices.D or matrices.F.
+    """
     if system.D is not None and not exact.is_zero(system.D):
         raise InputError(f"design {design}: D != 0 is outside Theorems 6-9, which are for (13) without feedthrough",
                          file=system.source or None, key="matrices.D")
@@ -37,6 +52,29 @@ def check_theorem6_scope(system: System, design: str) -> None:
 
 
 def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS")) -> Certificate:
+    """Synthesize and exactly verify a state feedback (module docstring).
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    solvers : sequence of str
+        cvxpy solver names, tried in order.
+
+    Returns
+    -------
+    workbench.synthesis.Certificate
+        ``verified``, ``infeasible`` (an exact Farkas certificate), ``unverified`` or ``infeasible-numerical``.
+
+    Raises
+    ------
+    InputError
+        For a system outside Theorem 6 (:func:`check_theorem6_scope`).
+
+    References
+    ----------
+    Brogliato & Heemels, Theorem 6, (51)-(53).
+    """
     check_theorem6_scope(system, "state-feedback")
     a, b, g, h, e = system.A, system.B, system.G, system.H, system.E
     num = lmi.solve_state_feedback_lmi(system.num("A"), system.num("B"), system.num("G"), system.num("H"),

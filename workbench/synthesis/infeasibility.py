@@ -25,12 +25,27 @@ __all__ = ["exact_alternative", "null_projector", "observer_infeasibility", "sta
 
 def exact_alternative(gm: DomainMatrix, hm: DomainMatrix, extra: list[list[Fraction]], *, diag: int | None = None,
                       target: int = -1) -> DomainMatrix | None:
-    """An exact Y (r x n) with (gm Y + Y^T gm^T)/2 = W1, the linear conditions ``extra`` (rows over
-    vec(Y), right side 0) and <Y, hm> = target, if one exists; W1 = 0 (``diag`` None) or e_i e_i^T.
+    """An exact Y (r x n) with (gm Y + Y^T gm^T)/2 = W1, the linear conditions ``extra`` and <Y, hm> = target.
 
-    Observers (:mod:`certificates.checks`): gm = G, hm = H, extra = {Y C^T = 0} for the extended
-    design.  State feedback (:mod:`certificates.control`): gm = H^T, hm = G^T, extra = {E^T Y = 0}.
-    W1 = 0: the equality alone has no symmetric solution; W1 = e_i e_i^T: it forces P_ii <= 0."""
+    Observers (:mod:`certificates.checks`): gm = G, hm = H, extra = {Y C^T = 0} for the extended design.
+    State feedback (:mod:`certificates.control`): gm = H^T, hm = G^T, extra = {E^T Y = 0}.  W1 = 0: the
+    equality alone has no symmetric solution; W1 = e_i e_i^T: it forces P_ii <= 0.
+
+    Parameters
+    ----------
+    gm, hm : sympy.polys.matrices.DomainMatrix
+        As above.
+    extra : list of list of fractions.Fraction
+        Rows over vec(Y), each with right side 0.
+    diag : int, optional
+        i for W1 = e_i e_i^T (None: W1 = 0).
+    target : int
+        <Y, hm>.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix or None
+    """
     g, h = exact.rows_of(gm), exact.rows_of(hm)
     n, r = gm.shape
     nv = r * n                          # unknown Y[a][b] at index a*n + b
@@ -72,7 +87,17 @@ def _rows_y_ct(c: DomainMatrix, r: int, n: int) -> list[list[Fraction]]:
 
 
 def null_projector(c: DomainMatrix) -> DomainMatrix:
-    """Exact orthogonal projector onto null(C) (rows of C made independent first)."""
+    """The exact orthogonal projector onto null(C).
+
+    Parameters
+    ----------
+    c : sympy.polys.matrices.DomainMatrix
+        Any matrix (its rows are made independent first).
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     n = c.shape[1]
     _, pivots = c.transpose().rref()
     if not pivots:
@@ -82,7 +107,22 @@ def null_projector(c: DomainMatrix) -> DomainMatrix:
 
 
 def observer_infeasibility(system: System, design: str, *, solvers=("CLARABEL", "SCS")) -> Certificate | None:
-    """An exactly verified proof that (30) has no solution, or None (see module docstring)."""
+    """An exactly verified proof that LMI (30) has no solution, or None (module docstring).
+
+    Parameters
+    ----------
+    system : System
+        The plant (D = 0).
+    design : {"observer-basic", "observer-extended"}
+        K = 0 or K free.
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    workbench.synthesis.Certificate or None
+        Status ``infeasible`` with a ``lmi30-farkas`` dual the kernel verifies.
+    """
     extended = design == "observer-extended"
     n, l_dim = system.n, system.l
     extra = _rows_y_ct(system.C, l_dim, n) if extended else []
@@ -155,7 +195,20 @@ def _sf_infeasible(system: System, dual: dict, how: str) -> Certificate:
 
 
 def state_feedback_infeasibility(system: System, solvers=("CLARABEL", "SCS")) -> Certificate | None:
-    """An exact proof that no M exists (kernel: certificates/control.py), or None."""
+    """An exactly verified proof that no M makes (A + BM, G, H + EM) strictly passive, or None.
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    workbench.synthesis.Certificate or None
+        Status ``infeasible`` with a ``state-feedback-farkas`` dual the kernel verifies.
+    """
     n = system.n
     a, b, g, h, e = system.A, system.B, system.G, system.H, system.E
     extra = _rows_et_y(e, n)

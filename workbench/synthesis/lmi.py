@@ -53,12 +53,24 @@ def check_synthesis_size(n: int) -> None:
 
 
 def map_status(cvxpy_status: str | None) -> str:
-    """cvxpy's status -> our vocabulary; unknown (unbounded, user_limit, None, ...) is ``error``."""
+    """cvxpy's status in the workbench's vocabulary; unknown (unbounded, user_limit, None, ...) is ``error``.
+
+    Parameters
+    ----------
+    cvxpy_status : str or None
+        ``problem.status``.
+
+    Returns
+    -------
+    str
+        ``optimal``, ``optimal-inaccurate``, ``infeasible`` or ``error``.
+    """
     return _STATUS.get(cvxpy_status or "", "error")
 
 
 @dataclass
 class LmiResult:
+    """A float candidate of LMI (30) or (43): the solver's status and margin, and P, L, K (and Q for (43))."""
     status: str          # our vocabulary
     margin: float        # t* of the homogenized problem (> 0 means (30) looks feasible)
     P: np.ndarray | None = None
@@ -69,6 +81,7 @@ class LmiResult:
 
 @dataclass
 class DualResult:
+    """Float multipliers of an alternative (W1, W2, Y) and the value of <Y, H> (or <Y, G^T>)."""
     status: str
     value: float         # <Y, H> at the optimum (<= 0 suggests infeasibility of (30))
     W1: np.ndarray | None = None
@@ -104,9 +117,24 @@ def _solve(problem, solvers: tuple[str, ...]) -> tuple[str, str]:
 
 
 def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS")) -> LmiResult:
-    """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin.  When the first
-    solve is inaccurate or its margin small (badly scaled data), solve again after the Jacobi scaling
-    x = diag(P)^{-1/2} x' of the first P (an exact similarity, like the balancing)."""
+    """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin (module docstring).
+
+    When the first solve is inaccurate or its margin small (badly scaled data), solve again after the
+    Jacobi scaling x = diag(P)^{-1/2} x' of the first P (an exact similarity, like the balancing).
+
+    Parameters
+    ----------
+    A, G, H, C : array_like
+        The plant (floats).
+    extended : bool
+        K free (extended observer) or K = 0.
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    LmiResult
+    """
     best = _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=None)
     for _ in range(3):
         if best.P is None or (best.status == "optimal" and best.margin > 1e-3):
@@ -168,7 +196,21 @@ def _balancing(A: np.ndarray) -> np.ndarray:
 
 
 def solve_observer_dual(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS")) -> DualResult:
-    """The alternative of (30): multipliers proving infeasibility when <Y, H> <= 0 is reached."""
+    """The alternative of (30): multipliers proving infeasibility when <Y, H> <= 0 is reached.
+
+    Parameters
+    ----------
+    A, G, H, C : array_like
+        The plant.
+    extended : bool
+        Y C^T = 0 as well (K free).
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    DualResult
+    """
     import cvxpy as cp
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
@@ -192,6 +234,7 @@ def solve_observer_dual(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS
 
 @dataclass
 class FeedbackResult:
+    """A float candidate of Theorem 6's LMI: status, margin, X = Px^{-1} and M."""
     status: str
     margin: float
     X: np.ndarray | None = None      # X = Px^{-1}
@@ -200,10 +243,24 @@ class FeedbackResult:
 
 
 def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS")) -> FeedbackResult:
-    """Theorem 6 with the loop's triple (A + B M, G, H + E M).  Linear in X = Px^{-1}, Y = M X:
-        A X + X A^T + B Y + Y^T B^T < 0,  H X + E Y = G^T,  X > 0
-    (G^T Px = H + E M times X on the right), homogenized like (30): H X + E Y = s G^T, trace X = 1,
-    maximize t with X >= t I, -(...) >= t I, s >= t."""
+    """Theorem 6 with the loop's triple (A + B M, G, H + E M), linear in X = Px^{-1}, Y = M X.
+
+    A X + X A^T + B Y + Y^T B^T < 0, H X + E Y = G^T, X > 0 (G^T Px = H + E M times X on the right),
+    homogenized like (30): H X + E Y = s G^T, trace X = 1, maximize t with X >= t I, -(...) >= t I, s >= t.
+
+    Parameters
+    ----------
+    A, B, G, H : array_like
+        The plant.
+    E : array_like, optional
+        The feedthrough of u into z (0 by default).
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    FeedbackResult
+    """
     import cvxpy as cp
 
     A, B, G, H = (np.asarray(x, dtype=float) for x in (A, B, G, H))
@@ -227,8 +284,24 @@ def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"))
 
 
 def solve_state_feedback_dual(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS")) -> DualResult:
-    """The alternative of Theorem 6's LMI (certificates/control.py): W1, W2 >= 0, Y (l x n) with
-    W1 = A^T W2 + W2 A + (H^T Y + Y^T H)/2, 2 B^T W2 + E^T Y = 0, trace(W1 + W2) = 1, minimizing <Y, G^T>."""
+    """The alternative of Theorem 6's LMI (certificates/control.py).
+
+    W1, W2 >= 0, Y (l x n) with W1 = A^T W2 + W2 A + (H^T Y + Y^T H)/2, 2 B^T W2 + E^T Y = 0,
+    trace(W1 + W2) = 1, minimizing <Y, G^T>.
+
+    Parameters
+    ----------
+    A, B, G, H : array_like
+        The plant.
+    E : array_like, optional
+        The feedthrough of u into z.
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    DualResult
+    """
     import cvxpy as cp
 
     A, B, G, H = (np.asarray(x, dtype=float) for x in (A, B, G, H))
@@ -248,9 +321,25 @@ def solve_state_feedback_dual(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS")
 
 
 def solve_observer_lmi_43(A, G, H, C, D, *, extended: bool, solvers=("CLARABEL", "SCS")) -> LmiResult:
-    """Remark 5: (A - LC, G, H - KC, D) strictly passive in the sense of (43), in P, Z = P L, K, Q:
-        [[-A^T P - P A + C^T Z^T + Z C - Q, -P G + H^T - C^T K^T], [., D + D^T]] >= t I,  P, Q >= t I.
-    (43) is not homogeneous (H is fixed), so P is bounded by trace P <= 1e4 n instead."""
+    """Remark 5: (A - LC, G, H - KC, D) strictly passive in the sense of (43), in P, Z = P L, K, Q.
+
+    [[-A^T P - P A + C^T Z^T + Z C - Q, -P G + H^T - C^T K^T], [., D + D^T]] >= t I, P, Q >= t I; (43) is not
+    homogeneous (H is fixed), so P is bounded by trace P <= 1e4 n.  A second stage keeps half the margin and
+    takes the smallest gains.
+
+    Parameters
+    ----------
+    A, G, H, C, D : array_like
+        The plant (41).
+    extended : bool
+        K free.
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    LmiResult
+    """
     import cvxpy as cp
 
     A, G, H, C, D = (np.asarray(x, dtype=float) for x in (A, G, H, C, D))

@@ -30,7 +30,20 @@ __all__ = ["certify_closed_loop", "closed_loop_constants", "separation_matrices"
 
 
 def closed_loop_constants(system: System, px, m, qx, pe, qe) -> dict[str, Fraction]:
-    """Rational beta and constants of Theorem 7 that the kernel's checks accept (module docstring)."""
+    """Rational beta and constants of Theorem 7 that the kernel's checks accept (module docstring).
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    px, m, qx, pe, qe : sympy.polys.matrices.DomainMatrix
+        Both triples' witnesses and the feedback.
+
+    Returns
+    -------
+    dict
+        alpha, delta, gamma, beta, pi, px_lo, px_hi, pe_lo, pe_hi, sigma, mu.
+    """
     mx, me = margins_of(px, qx), margins_of(pe, qe)
     alpha, delta = mx["lambda_min_Q_lower"], me["lambda_min_Q_lower"]
     n = system.n
@@ -74,7 +87,21 @@ def _best_beta(alpha, delta, gamma, px_hi, pe_hi) -> Fraction:
 
 
 def separation_matrices(system: System, px, m, qx, qe, pe, beta):
-    """(W, Q_sep) of the separation route: V = xi^T W xi, dV/dt <= -xi^T Q_sep xi (theorems/theorem7.py)."""
+    """(W, Q_sep) of the separation route: V = xi^T W xi, dV/dt <= -xi^T Q_sep xi (theorems/theorem7.py).
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    px, m, qx, qe, pe : sympy.polys.matrices.DomainMatrix
+        The witnesses.
+    beta : fractions.Fraction
+        The weight of the error's storage.
+
+    Returns
+    -------
+    tuple of sympy.polys.matrices.DomainMatrix
+    """
     n = system.n
     pbm = px * system.B * m
     zero = exact.zeros(n, n)
@@ -84,14 +111,49 @@ def separation_matrices(system: System, px, m, qx, qe, pe, beta):
 
 
 def pbar_of(p):
-    """(57): Pbar = [[2P, -P], [-P, P]] with P G = H^T satisfies Pbar G_cl = H_cl^T when K = 0."""
+    """(57): Pbar = [[2P, -P], [-P, P]] with P G = H^T satisfies Pbar G_cl = H_cl^T when K = 0.
+
+    Parameters
+    ----------
+    p : sympy.polys.matrices.DomainMatrix
+        Px or Pe.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     return exact.blocks([[p * exact.qq(2), -p], [-p, p]])
 
 
 def certify_closed_loop(system: System, *, observer: tuple | None = None, observer_P=None,
                         solvers=("CLARABEL", "SCS")) -> Certificate:
-    """Theorems 7-9 (separation route): state feedback M (synthesized), observer (synthesized, or
-    ``observer=(L, K)`` with ``observer_P``), beta and the exact closed-loop evidence."""
+    """Theorems 7-9 (separation route): a state feedback M (synthesized), an observer (synthesized, or
+    ``observer=(L, K)`` with ``observer_P``), beta and the exact closed-loop evidence.
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    observer : tuple, optional
+        (L, K) to use instead of synthesizing.
+    observer_P : array_like, optional
+        The observer's storage Pe for the given gains.
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    workbench.synthesis.Certificate
+
+    Raises
+    ------
+    InputError
+        For a system outside Theorems 6-9.
+
+    References
+    ----------
+    Brogliato & Heemels, Theorems 7-9, (54)-(59).
+    """
     check_theorem6_scope(system, "closed-loop")
     sf = certify_state_feedback(system, solvers=solvers)
     if sf.status != "verified":

@@ -87,7 +87,24 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
 
 
 def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -> Certificate | None:
-    """Round the float solution to ``d`` digits, project exactly, add margins, let the kernel judge."""
+    """Round the float solution to ``d`` digits, project exactly, add margins, let the kernel judge.
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    design : str
+        observer-basic or observer-extended.
+    num : LmiResult
+        The float candidate.
+    d : int
+        Significant digits of the rounding grid.
+
+    Returns
+    -------
+    workbench.synthesis.Certificate or None
+        None when K cannot be projected exactly.
+    """
     if design == "observer-extended":
         k = project_symmetric_product(system.H * system.G, -exact.identity(system.l), system.C * system.G,
                                       round_matrix(num.K, d))

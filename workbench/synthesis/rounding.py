@@ -26,12 +26,39 @@ __all__ = ["round_matrix", "snap_matrix", "rational_below", "rational_above", "t
 
 
 def to_exact(rows) -> DomainMatrix:
-    """Exact matrix from rows of Fractions/ints."""
+    """An exact matrix from rows of Fractions or ints.
+
+    Parameters
+    ----------
+    rows : sequence of sequence
+        The entries.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     return exact.matrix([[Fraction(x) for x in r] for r in rows])
 
 
 def round_matrix(x: np.ndarray, digits: int) -> DomainMatrix:
-    """Round to ``digits`` significant decimal digits of the matrix's largest entry."""
+    """Round to ``digits`` significant decimal digits of the matrix's largest entry (module docstring).
+
+    Parameters
+    ----------
+    x : array_like
+        A float matrix.
+    digits : int
+        Significant digits.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+
+    Raises
+    ------
+    ValueError
+        For a non-finite entry.
+    """
     x = np.atleast_2d(np.asarray(x, dtype=float))
     if not np.all(np.isfinite(x)):
         raise ValueError("cannot round a non-finite matrix")
@@ -49,13 +76,37 @@ def round_matrix(x: np.ndarray, digits: int) -> DomainMatrix:
 
 
 def snap_matrix(x: np.ndarray, max_den: int) -> DomainMatrix:
-    """Nearest rationals with denominators <= max_den (entrywise)."""
+    """Nearest rationals with denominators <= ``max_den``, entrywise.
+
+    Parameters
+    ----------
+    x : array_like
+        A float matrix.
+    max_den : int
+        The largest denominator.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     x = np.atleast_2d(np.asarray(x, dtype=float))
     return to_exact([[Fraction(v).limit_denominator(max_den) for v in r] for r in x])
 
 
 def rational_below(v: float, sig: int = 6) -> Fraction:
-    """A short rational <= v (a candidate lower bound; the kernel decides if it is one)."""
+    """A short rational <= v (a candidate lower bound; the kernel decides if it is one).
+
+    Parameters
+    ----------
+    v : float
+        The value.
+    sig : int
+        Significant digits.
+
+    Returns
+    -------
+    fractions.Fraction
+    """
     if v == 0:
         return Fraction(0)
     e = math.floor(math.log10(abs(v))) + 1 - sig
@@ -64,6 +115,19 @@ def rational_below(v: float, sig: int = 6) -> Fraction:
 
 
 def rational_above(v: float, sig: int = 6) -> Fraction:
+    """A short rational >= v.
+
+    Parameters
+    ----------
+    v : float
+        The value.
+    sig : int
+        Significant digits.
+
+    Returns
+    -------
+    fractions.Fraction
+    """
     return -rational_below(-v, sig)
 
 
@@ -73,7 +137,18 @@ def _independent_rows(m: DomainMatrix) -> list[int]:
 
 
 def project_affine(m: DomainMatrix, b: DomainMatrix, x: DomainMatrix) -> DomainMatrix | None:
-    """Exact orthogonal projection of column x onto {x : m x = b}; None if that set is empty."""
+    """The exact orthogonal projection of a column x onto {x : m x = b}.
+
+    Parameters
+    ----------
+    m, b, x : sympy.polys.matrices.DomainMatrix
+        The constraints and the point.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix or None
+        None when the set is empty.
+    """
     if m.shape[0] == 0:
         return x
     rows = _independent_rows(m)
@@ -87,17 +162,37 @@ def project_affine(m: DomainMatrix, b: DomainMatrix, x: DomainMatrix) -> DomainM
 
 
 def pinv_left(g: DomainMatrix) -> DomainMatrix:
-    """(G^T G)^{-1} G^T, exact, for G of full column rank."""
+    """(G^T G)^{-1} G^T, exact.
+
+    Parameters
+    ----------
+    g : sympy.polys.matrices.DomainMatrix
+        Of full column rank.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     gt = g.transpose()
     return (gt * g).inv() * gt
 
 
 def project_symmetric_product(hg: DomainMatrix, u: DomainMatrix, v: DomainMatrix, x0: DomainMatrix) -> DomainMatrix | None:
-    """The exact point nearest to x0 (Frobenius) with hg + u X v symmetric (hg, u X v square), or None.
+    """The exact point nearest to x0 (Frobenius) with hg + u X v symmetric, or None.
 
     This is the solvability condition of G^T P = T for a symmetric P when G has full column rank
     (T G = G^T P G must be symmetric): T = H - K C gives hg = H G, u = -I, v = C G (the gain K);
-    T = H + E M gives hg = H G, u = E, v = G (the feedback M)."""
+    T = H + E M gives hg = H G, u = E, v = G (the feedback M).
+
+    Parameters
+    ----------
+    hg, u, v, x0 : sympy.polys.matrices.DomainMatrix
+        As above.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix or None
+    """
     r = hg.shape[0]
     rows_u, rows_v = exact.rows_of(u), exact.rows_of(v)
     a_dim, b_dim = x0.shape
@@ -127,9 +222,20 @@ def project_symmetric_product(hg: DomainMatrix, u: DomainMatrix, v: DomainMatrix
 
 
 def projected_storage(g: DomainMatrix, target: DomainMatrix, p_tilde: DomainMatrix) -> DomainMatrix:
-    """The exact projection of symmetric P~ onto {P = P^T : G^T P = T} (T G symmetric, G full column rank):
-        P = P~ + G+^T R + R^T G+ - G+^T (R G) G+,   R = T - G^T P~,   G+ = (G^T G)^{-1} G^T,
-    exact because R G is symmetric: G^T P = G^T P~ + R + G^T R^T G+ - R G G+ = T."""
+    """The exact projection of symmetric P~ onto {P = P^T : G^T P = T} (T G symmetric, G full column rank).
+
+    P = P~ + G+^T R + R^T G+ - G+^T (R G) G+ with R = T - G^T P~, G+ = (G^T G)^{-1} G^T, exact because R G is
+    symmetric: G^T P = G^T P~ + R + G^T R^T G+ - R G G+ = T.
+
+    Parameters
+    ----------
+    g, target, p_tilde : sympy.polys.matrices.DomainMatrix
+        G, T and the rounded P~.
+
+    Returns
+    -------
+    sympy.polys.matrices.DomainMatrix
+    """
     gp = pinv_left(g)
     pt = (p_tilde + p_tilde.transpose()) * exact.qq(Fraction(1, 2))
     r = target - g.transpose() * pt

@@ -1,0 +1,72 @@
+"""Figure 4 of the paper: the input, the plant's states and the observer's states.
+
+    python -m paper_repro.fig4 OUT      (reads OUT/trajectory.csv after the kernel rechecks OUT/certificate.json)
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from .inputs import checked_certificate, trajectory
+
+__all__ = ["figure4", "main"]
+
+
+def figure4(t, u, x, xh):
+    """Figure 4: the input, and each plant state with its estimate.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times.
+    u, x, xh : numpy.ndarray
+        Input, states and estimates, one row per time.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    axes[0].plot(t, u[:, 0], color="k", lw=0.8, label="u")
+    axes[0].set_ylabel("u(t)")
+    axes[0].set_title("Figure 4: input, process and observer states")
+    for i, ax in enumerate(axes[1:]):
+        ax.plot(t, x[:, i], lw=1.0, label=f"x{i + 1}")
+        ax.plot(t, xh[:, i], lw=1.0, ls="--", label=f"xhat{i + 1}")
+        ax.set_ylabel(f"x{i + 1}, xhat{i + 1}")
+        ax.legend(loc="upper left")
+    axes[-1].set_xlabel("t")
+    axes[0].legend(loc="upper left")
+    fig.tight_layout()
+    return fig
+
+
+def main(out, formats=("png",)) -> list[Path]:
+    """Draw Figure 4 from the data in ``out`` (after the kernel rechecks certificate.json).
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        The reproduction's folder.
+    formats : sequence of str
+        File formats (png, pdf, svg).
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    checked_certificate(out)
+    tr = trajectory(out)
+    fig = figure4(tr.tf, tr.u, tr.x, tr.xhat)
+    paths = [Path(out) / f"fig4.{fmt}" for fmt in formats]
+    for p in paths:
+        fig.savefig(p, dpi=110)
+    return paths
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

@@ -1,0 +1,171 @@
+"""The import graph of the project, read from the source: no cycles between modules (module-level and
+function-level imports alike), no private name imported from another module, and each layer importing
+only the layers below it (README, "Layers").  A negative control shows the scanner sees each kind."""
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("certificates", "workbench", "theorems", "paper_repro")
+# workbench's layers: a package may import only these (besides itself and the kernel)
+ALLOWED = {
+    "workbench.errors": set(),
+    "workbench.model": {"workbench.errors"},
+    "workbench.synthesis": {"workbench.errors", "workbench.model"},
+    "workbench.simulation": {"workbench.errors", "workbench.model", "workbench.io"},
+    "workbench.io": {"workbench.errors", "workbench.model"},
+    "workbench.strategies": {"workbench.errors", "workbench.model"},
+    "workbench.crosscheck": {"workbench.errors", "workbench.model"},
+}
+
+
+def _modules():
+    out = {}
+    for pkg in PACKAGES:
+        for f in (ROOT / pkg).rglob("*.py"):
+            parts = list(f.relative_to(ROOT).with_suffix("").parts)
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            out[".".join(parts)] = f
+    return out
+
+
+MODULES = _modules()
+
+
+def _imports(name: str, path: Path):
+    """(imported module, imported names, line) for every import of ``name``."""
+    tree = ast.parse(path.read_text())
+    is_pkg = path.name == "__init__.py"
+    base = name.split(".") if is_pkg else name.split(".")[:-1]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name, [], node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                anchor = base[:len(base) - node.level + 1]
+                mod = ".".join(anchor + ([node.module] if node.module else []))
+            else:
+                mod = node.module
+            names = [a.name for a in node.names]
+            yield mod, names, node.lineno
+
+
+def _edges():
+    edges = {m: set() for m in MODULES}
+    for name, path in MODULES.items():
+        for mod, names, _ in _imports(name, path):
+            targets = [f"{mod}.{n}" for n in names if f"{mod}.{n}" in MODULES] or [mod]
+            for t in targets:
+                while t and t not in MODULES:
+                    t = t.rpartition(".")[0]
+                if t and t != name:
+                    edges[name].add(t)
+    return edges
+
+
+def _cycles(edges):
+    """Strongly connected components with more than one module (Tarjan, recursive: the graph is small)."""
+    index, low, stack, on, out, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in edges.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def _is_package_of(pkg: str, mod: str) -> bool:
+    return mod == pkg or mod.startswith(pkg + ".")
+
+
+def test_no_import_cycles():
+    edges = {m: {t for t in ts if not _is_package_of(m, t)} for m, ts in _edges().items()}   # a package may import its own submodules
+    assert _cycles(edges) == []
+
+
+def test_no_private_names_across_modules():
+    bad = []
+    for name, path in MODULES.items():
+        for mod, names, line in _imports(name, path):
+            if mod is None or not any(mod == p or mod.startswith(p + ".") for p in PACKAGES):
+                continue
+            private = [n for n in names if n.startswith("_") and n != "__version__"]
+            parts = mod.split(".")
+            first = next((i for i, part in enumerate(parts) if part.startswith("_") and part != "__main__"), None)
+            # a private module is private to its package: its package's own modules may import it
+            private_module = first is not None and not name.startswith(".".join(parts[:first]) + ".") \
+                and name != ".".join(parts[:first])
+            if (private or private_module) and mod != name:
+                bad.append(f"{path.relative_to(ROOT)}:{line} from {mod} import {', '.join(names)}")
+    assert bad == []
+
+
+def test_layers_import_only_what_is_below_them():
+    bad = []
+    for name, targets in _edges().items():
+        layer = next((lay for lay in ALLOWED if _is_package_of(lay, name)), None)
+        for t in targets:
+            if t.startswith("certificates") or t.split(".")[0] not in PACKAGES:
+                continue
+            if name.startswith("certificates"):
+                bad.append(f"{name} -> {t} (the kernel imports nothing of the project)")
+            elif layer is not None and not _is_package_of(layer, t) and not any(_is_package_of(a, t) for a in ALLOWED[layer]):
+                bad.append(f"{name} -> {t}")
+            elif name.startswith("workbench") and not name.startswith("workbench.cli") and \
+                    t.split(".")[0] in ("theorems", "paper_repro"):
+                bad.append(f"{name} -> {t} (only the command line sits above theorems and paper_repro)")
+            elif name.split(".")[0] in ("theorems", "paper_repro") and t.startswith("workbench.cli"):
+                bad.append(f"{name} -> {t}")
+    assert bad == []
+
+
+def test_only_the_kernel_builds_verdicts():
+    """The Ledger (the one builder of verdicts) and the kernel key are used inside certificates/ only."""
+    bad = []
+    for name, path in MODULES.items():
+        if name.startswith("certificates"):
+            continue
+        for mod, names, line in _imports(name, path):
+            if mod and mod.startswith("certificates") and ({"Ledger", "_KERNEL"} & set(names)):
+                bad.append(f"{path.relative_to(ROOT)}:{line}")
+        if "Ledger(" in path.read_text() or "Verdict(" in path.read_text():
+            bad.append(f"{path.relative_to(ROOT)}: builds a verdict")
+    assert bad == []
+
+
+def test_the_scanner_has_teeth(tmp_path, monkeypatch):
+    """Negative control: a two-module cycle and a private import are found."""
+    pkg = tmp_path / "workbench" / "model"
+    pkg.mkdir(parents=True)
+    (pkg / "a.py").write_text("from .b import _hidden\n")
+    (pkg / "b.py").write_text("from . import a\nfrom workbench.synthesis import certify\n")
+    names = {"workbench.model.a": pkg / "a.py", "workbench.model.b": pkg / "b.py"}
+    found = {n: list(_imports(n, p)) for n, p in names.items()}
+    assert ("workbench.model.b", ["_hidden"], 1) in found["workbench.model.a"]
+    monkeypatch.setattr(__import__(__name__), "MODULES", names)
+    edges = _edges()
+    assert _cycles(edges) == [["workbench.model.a", "workbench.model.b"]]
