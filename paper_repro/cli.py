@@ -1,4 +1,8 @@
-"""``workbench repro section6 --out DIR [--h H] [--t-end T] [--theta TH]`` (contract)."""
+"""``workbench repro EXAMPLE --out DIR [--h H] [--t-end T] [--theta TH]`` (contract).
+
+``section6`` reproduces the paper's Figures 4 and 5; ``section6-loop`` goes where the paper stops:
+the same plant under u = M x_hat, certified by the direct route (:mod:`paper_repro.section6_loop`).
+"""
 from __future__ import annotations
 
 
@@ -6,25 +10,37 @@ from certificates.rationals import RationalParseError, parse_rational
 
 __all__ = ["register"]
 
+DEFAULT_T_END = {"section6": "15", "section6-loop": "30"}
+
 
 def cmd_repro(args) -> int:
     from workbench.errors import InputError
 
-    from . import section6
+    from . import section6, section6_loop
 
+    t_end_text = args.t_end if args.t_end is not None else DEFAULT_T_END[args.example]
     try:
-        h, t_end, theta = (parse_rational(v) for v in (args.h, args.t_end, args.theta))
+        h, t_end, theta = (parse_rational(v) for v in (args.h, t_end_text, args.theta))
     except RationalParseError as exc:
         raise InputError(str(exc), key="--h/--t-end/--theta") from None
     from rich.console import Console
     con = Console(stderr=True, highlight=False)
-    with con.status("reproducing Section 6") as status:
-        report = section6.run(args.out, h=h, t_end=t_end, theta=theta,
-                              progress=lambda msg: status.update(msg))
+    with con.status(f"reproducing {args.example}") as status:
+        if args.example == "section6":
+            report = section6.run(args.out, h=h, t_end=t_end, theta=theta,
+                                  progress=lambda msg: status.update(msg))
+            files = ["fig4.png", "fig5.png"]
+        else:
+            report = section6_loop.run(args.out, h=h, t_end=t_end, progress=lambda msg: status.update(msg))
+            files = ["fig_loop.png", "certificate.json"]
     for c in report["claims"]:
         mark = "holds" if c["holds"] else "FAILS"
         print(f"[{mark}] {c['claim']}: {c['reproduced']}")
-    print(f"figures: {args.out}/fig4.png {args.out}/fig5.png; report: {args.out}/report.md, {args.out}/report.json")
+    if "rates" in report:
+        for what, value in report["rates"].items():
+            print(f"  rate, {what}: {value}")
+    shown = " ".join(f"{args.out}/{f}" for f in files)
+    print(f"figures: {shown}; report: {args.out}/report.md, {args.out}/report.json")
     return 0 if report["all_claims_hold"] else 1
 
 
@@ -37,9 +53,9 @@ def register(sub) -> None:
         The subcommand parsers.
     """
     r = sub.add_parser("repro", help="reproduce the paper's numerical example")
-    r.add_argument("example", choices=["section6"])
+    r.add_argument("example", choices=["section6", "section6-loop"])
     r.add_argument("--out", required=True)
     r.add_argument("--h", default="1/1000")
-    r.add_argument("--t-end", default="15")
+    r.add_argument("--t-end", default=None, help="horizon (default 15 for section6, 30 for section6-loop)")
     r.add_argument("--theta", default="1")
     r.set_defaults(func=cmd_repro)

@@ -13,7 +13,7 @@ from certificates import exact, read_certificate, verify_certificate
 from workbench import load_system, system_from_arrays
 from workbench.model.loops import closed_loop_system
 from workbench.synthesis.feedback import certify_state_feedback
-from workbench.synthesis.loop import certify_closed_loop
+from workbench.synthesis.loop import certify_closed_loop, certify_separation
 from workbench.simulation import simulate
 from workbench.model.signals import constant
 
@@ -31,15 +31,14 @@ def test_section6_state_feedback_is_certified_and_verifies(tmp_path):
 
 
 @pytest.mark.theorem9
-def test_section6_closed_loop_is_outside_theorem9_because_E_is_1(tmp_path):
-    """u = M x_hat with E = 1 makes z = H x + E M x_hat: the loop (58), which the paper leaves open."""
-    out = tmp_path / "cl.json"
-    r = subprocess.run([sys.executable, "-m", "workbench.cli", "certify", str(EXAMPLES / "section6.toml"),
-                        "--design", "closed-loop", "-o", str(out), "--json"], capture_output=True, text=True)
-    assert r.returncode == 1
-    failed = [c["name"] for c in json.loads(r.stdout)["claims"] if not c["holds"]]
-    # the separation route needs E = 0; (57) fails with it, because H_cl carries the E M terms
-    assert failed == ["E == 0 (Theorems 7-9 need z = H x; with E != 0 the loop is (58))", "Pbar G_cl == H_cl^T (57)"]
+def test_section6_loop_is_outside_the_separation_route_because_E_is_1():
+    """u = M x_hat with E = 1 makes z = H x + E M x_hat: the loop (58), which the paper leaves open.  The
+    separation route refuses it and says why (E == 0, and (57) which the E M terms break)."""
+    from workbench.synthesis.loop import certify_separation
+    cert = certify_separation(load_system(EXAMPLES / "section6.toml"))
+    assert cert.status == "unverified" and cert.route == "separation"
+    assert [c.name for c in cert.verdict.failed] == ["E == 0 (Theorems 7-9 need z = H x; with E != 0 the loop is (58))",
+                                                     "Pbar G_cl == H_cl^T (57)"]
 
 
 @pytest.mark.theorem9
@@ -47,7 +46,7 @@ def test_section6_plant_with_E0_closed_loop_certified_simulated_decaying():
     s6 = load_system(EXAMPLES / "section6.toml")
     s0 = system_from_arrays(exact.rows_of(s6.A), exact.rows_of(s6.G), exact.rows_of(s6.H), exact.rows_of(s6.C),
                             B=exact.rows_of(s6.B), form="lcs", name="Section 6, E = 0")
-    cert = certify_closed_loop(s0, observer=(L_PAPER, [[0]]), observer_P=[[1, 0], [0, 1]])
+    cert = certify_separation(s0, observer=(L_PAPER, [[0]]), observer_P=[[1, 0], [0, 1]], sharp=False)
     assert cert.status == "verified", [c.name for c in cert.verdict.failed]
     c = cert.constants
     tr = simulate(closed_loop_system(s0, cert.exact("M"), L_PAPER), constant([0]), 20, "1/1000", x0=[10, 0, 10, 0])
@@ -81,7 +80,7 @@ def test_closed_loop_constants_boundary_pair():
     s6 = load_system(EXAMPLES / "section6.toml")
     s0 = system_from_arrays(exact.rows_of(s6.A), exact.rows_of(s6.G), exact.rows_of(s6.H), exact.rows_of(s6.C),
                             B=exact.rows_of(s6.B), form="lcs")
-    cert = certify_closed_loop(s0, observer=(L_PAPER, [[0]]), observer_P=[[1, 0], [0, 1]])
+    cert = certify_separation(s0, observer=(L_PAPER, [[0]]), observer_P=[[1, 0], [0, 1]], sharp=False)
     data = json.loads(json.dumps(cert.to_json()))
     assert verify_certificate(data).holds
     data["witness"]["mu"] = str(F(data["witness"]["mu"]) + F(1, 10 ** 30))

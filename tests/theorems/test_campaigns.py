@@ -11,7 +11,7 @@ from hypothesis import settings
 from theorems import module
 
 OBSERVER_RESULTS = ["example1", "lemma1", "lemma2", "lemma3", "theorem4", "lemma6", "theorem5", "remark5",
-                    "theorem6", "theorem7", "theorem8", "theorem9"]
+                    "theorem6", "theorem7", "theorem8", "theorem9", "direct_loop"]
 
 
 def _examples() -> int:

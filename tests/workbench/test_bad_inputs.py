@@ -123,11 +123,11 @@ def test_verify_prints_the_proposition_and_a_status_mismatch(tmp_path, capsys):
 
 
 def test_no_bound_is_printed_without_the_kernels_verdict(tmp_path, capsys):
-    """Closed loop of Section 6 by the separation route: unverified (E != 0), and no Theorem 7 bound printed."""
+    """Closed loop of Section 6 by the separation route: unverified (E != 0), and no Theorem 7 bound stored."""
     import workbench.synthesis as wc
     from workbench.synthesis.loop import certify_closed_loop
     from workbench import load_system
-    cert = certify_closed_loop(load_system(EXAMPLES / "section6.toml"))
+    cert = certify_closed_loop(load_system(EXAMPLES / "section6.toml"), route="separation")
     assert cert.status != "verified" and not cert.margins
     assert all(k == "beta" for k in cert.constants)
     data = cert.to_json()

@@ -29,7 +29,8 @@ def cmd_certify(args) -> int:
     from ..synthesis import certify
 
     system = load_system(args.system)
-    cert = certify(system, args.design)
+    cert = certify(system, args.design, maximize_rate=args.maximize_rate,
+                   route=None if args.route == "auto" else args.route)
     out = Path(args.output) if args.output else free_path(Path(f"{Path(args.system).stem}.{args.design}.cert.json"))
     cert.save(out)
     ok = cert.verified
@@ -63,6 +64,10 @@ def cmd_certify(args) -> int:
             c = cert.constants
             con.print(f"closed loop (Theorem 7): |(x, e)(t)| <= {c['sigma']} |(x, e)(0)| exp(-{c['mu']} t)  "
                       f"(sigma ~{float(c['sigma']):.4g}, mu ~{float(c['mu']):.4g}), beta = {c['beta']}")
+        for name, r in cert.provenance.get("routes", {}).items():
+            what = r.get("why") or (f"rate nu = {r['decay_rate_lower']} (~{r['decay_rate_float']:.4g})"
+                                    if r.get("decay_rate_lower") else "no certificate")
+            con.print(f"route {name}: {r['status']}: {what}")
         nu = cert.margins.get("decay_rate_lower")
         if ok and nu is not None:
             norm = {"state-feedback": "||x(t)||_Px", "closed-loop": "||xi(t)||_W" if cert.route != "direct"
@@ -85,4 +90,8 @@ def register(sub) -> None:
     c.add_argument("--design", required=True, choices=DESIGN_NAMES)
     c.add_argument("-o", "--output")
     c.add_argument("--json", action="store_true")
+    c.add_argument("--maximize-rate", action="store_true",
+                   help="certify the largest P-norm rate nu (Q - 2 nu P >= 0) rather than the largest margin")
+    c.add_argument("--route", choices=("auto", "separation", "direct"), default="auto",
+                   help="closed-loop only: Theorems 7-9 (separation), Theorem 6 on the loop (direct), or both (auto)")
     c.set_defaults(func=cmd_certify)

@@ -10,7 +10,7 @@ from certificates.rationals import RationalParseError, parse_rational
 
 from ..errors import InputError
 
-__all__ = ["register", "observer_gains_from_certificate"]
+__all__ = ["register", "observer_gains_from_certificate", "controller_from_certificate"]
 
 
 def _rational(text: str, key: str) -> Fraction:
@@ -62,6 +62,41 @@ def observer_gains_from_certificate(path: str, system) -> tuple[list, list, obje
     return exact.rows_of(w["L"]), exact.rows_of(w["K"]), verdict
 
 
+def controller_from_certificate(path: str, system) -> tuple:
+    """M, L and K of a closed-loop certificate file for this system, and the kernel's verdict.
+
+    Parameters
+    ----------
+    path : str
+        The certificate file (design closed-loop).
+    system : System
+        The plant being simulated.
+
+    Returns
+    -------
+    tuple
+        (M, L, K, verdict), the gains exact.
+
+    Raises
+    ------
+    InputError
+        For a malformed file, another design, or another system.
+    """
+    try:
+        data = read_certificate(path)
+        cert = parse_certificate(data)
+    except CertificateFormatError as exc:
+        raise InputError(str(exc), file=path) from None
+    if cert["design"] != "closed-loop" or cert["witness"] is None:
+        raise InputError(f"design {cert['design']!r} (status {cert['status']!r}) carries no controller; give a "
+                         "closed-loop certificate with a witness (M, L, K)", file=path, key="design")
+    for key in ("A", "B", "G", "H", "C", "E"):
+        if not exact.equal(cert["system"][key], getattr(system, key)):
+            raise InputError(f"differs from the system file's {key}", file=path, key=f"system.{key}")
+    w = cert["witness"]
+    return w["M"], w["L"], w["K"], verify_certificate(data)
+
+
 def cmd_simulate(args) -> int:
     from ..model.signals import parse_input_spec
     from ..model.systems import load_system
@@ -71,9 +106,26 @@ def cmd_simulate(args) -> int:
     t_end = _rational(args.t_end, "--t-end")
     h = _rational(args.h, "--h")
     theta = _rational(args.theta, "--theta")
-    u = parse_input_spec(args.input, t_end=t_end, dim=system.m)
     x0 = _vector(args.x0, "--x0") if args.x0 else None
     xhat0 = _vector(args.xhat0, "--xhat0") if args.xhat0 else None
+    if args.controller:
+        if args.observer or (args.input not in (None, "zero")):
+            raise InputError("the loop u = M x_hat has no exogenous input and its own observer: give --controller "
+                             "without --input and --observer", key="--controller")
+        from ..simulation import simulate_loop
+        M, L, K, verdict = controller_from_certificate(args.controller, system)
+        if not verdict.holds:
+            print(f"workbench simulate: warning: {args.controller} does not verify "
+                  f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
+        traj = simulate_loop(system, M, L, K, t_end, h, theta=theta, x0=x0, xhat0=xhat0)
+        out = Path(args.output)
+        traj.to_csv(out)
+        print(f"{len(traj.t)} rows, {len(traj.jumps)} jumps (loop u = M x_hat), largest one-step residual "
+              f"{traj.residual:.2e}; wrote {out}")
+        return 0
+    if args.input is None:
+        raise InputError("--input is required (without --controller)", key="--input")
+    u = parse_input_spec(args.input, t_end=t_end, dim=system.m)
     observer = None
     if args.observer:
         L, K, verdict = observer_gains_from_certificate(args.observer, system)
@@ -99,10 +151,11 @@ def register(sub) -> None:
     """
     s = sub.add_parser("simulate", help="run the reference Moreau integrator (plant, and observer)")
     s.add_argument("system")
-    s.add_argument("--input", required=True, help="section6[:N=K] | zero | step:T0:AMP | square:AMP:PERIOD | FILE")
+    s.add_argument("--input", help="section6[:N=K] | zero | step:T0:AMP | square:AMP:PERIOD | FILE")
     s.add_argument("--t-end", required=True)
     s.add_argument("--h", required=True)
     s.add_argument("--observer", help="certificate file holding L (and K)")
+    s.add_argument("--controller", help="closed-loop certificate: simulate the loop u = M x_hat with its observer")
     s.add_argument("--theta", default="1")
     s.add_argument("--x0")
     s.add_argument("--xhat0")

@@ -46,7 +46,7 @@ from .parts import observer_of, plant_of
 from .stepper import Stepper
 from .trajectory import Jump, Stage, StepFailure, Trajectory
 
-__all__ = ["simulate"]
+__all__ = ["simulate", "simulate_loop"]
 
 
 class _Rows:
@@ -279,3 +279,59 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
     flags[post_pos] = True
     record.bulk(t_rows, merged(u_minus, u_jump), merged(X, XJ), merged(XH, XHJ) if has_obs else None,
                 merged(P, PJ), merged(PH, np.zeros_like(PH)) if has_obs else None, flags)
+
+
+def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=None,
+                  rho: SeparableMap | None = None, engine: str = "auto") -> Trajectory:
+    """Simulate the certainty-equivalence loop u = M x_hat: the plant and its observer (gains L, K) coupled
+    through the feedback, as one system in xi = (x, e) (:func:`workbench.model.loops.closed_loop_system`, the
+    E M terms kept).  The implicit step then uses u_{k+1} = M x_hat_{k+1}: the scheme of the discrete bound
+    of theorems/direct_loop.py and theorems/theorem7.py.
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    M, L, K : array_like or DomainMatrix
+        Feedback and observer gains (K None: 0).
+    t_end, h : rational
+        Horizon and step.
+    theta : rational
+        The scheme's theta.
+    x0, xhat0 : sequence of numbers, optional
+        Initial states (default: the system file's, else 0).
+    rho : SeparableMap, optional
+        The plant's map (default: the system's); the loop runs it on w and on w_hat.
+    engine : {"auto", "fast", "reference"}
+        As in :func:`simulate`.
+
+    Returns
+    -------
+    Trajectory
+        Rows of x, x_hat = x - e, u = M x_hat, and the impulses of w (p) and of w_hat (p_hat).
+    """
+    from certificates import exact
+    from ..model.loops import closed_loop_system
+    from ..model.numbers import float_view
+    from ..model.signals import constant
+    from .parts import mapping_of
+
+    m = exact.matrix(M) if isinstance(M, list) else M
+    loop = closed_loop_system(system, M, L, K)
+    base = rho or mapping_of(system)
+    x0 = [float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))]
+    xh0 = [float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))]
+    if len(x0) != system.n or len(xh0) != system.n:
+        raise InputError(f"x0 and xhat0 need n = {system.n} entries", key="--x0")
+    xi0 = x0 + [a - b for a, b in zip(x0, xh0)]
+    tr = simulate(loop, constant([0]), t_end, h, theta=theta, x0=xi0, rho=SeparableMap(base.graphs + base.graphs),
+                  engine=engine)
+    n, l_dim = system.n, system.l
+    x, e = tr.x[:, :n], tr.x[:, n:]
+    xh = x - e
+    u = xh @ float_view(m).T
+    jumps = [Jump(j.t, j.x_pre[:n], j.x_post[:n], j.x_pre[:n] - j.x_pre[n:], j.x_post[:n] - j.x_post[n:])
+             for j in tr.jumps]
+    return Trajectory(t_int=tr.t_int, denom=tr.denom, u=u, x=x, xhat=xh, p=tr.p[:, :l_dim], phat=tr.p[:, l_dim:],
+                      post_jump=tr.post_jump, jumps=jumps, h=tr.h, theta=tr.theta, residual=tr.residual,
+                      breakpoints_below_double=0)

@@ -23,12 +23,13 @@ SYNTHESIS = {
     "observer-basic": certify_observer,
     "observer-extended": certify_observer,
     "state-feedback": lambda system, design, **kw: certify_state_feedback(system, **kw),
-    "closed-loop": lambda system, design, **kw: certify_closed_loop(system, **kw),
+    "closed-loop": lambda system, design, route=None, **kw: certify_closed_loop(system, route=route, **kw),
 }
 assert tuple(SYNTHESIS) == DESIGN_NAMES, "every design of the registry needs exactly one synthesis"
 
 
-def certify(system: System, design: str = "observer-basic", *, solvers=("CLARABEL", "SCS")) -> Certificate:
+def certify(system: System, design: str = "observer-basic", *, solvers=("CLARABEL", "SCS"), maximize_rate: bool = False,
+            route: str | None = None) -> Certificate:
     """Synthesize and exactly verify a certificate for one design.
 
     Parameters
@@ -40,6 +41,11 @@ def certify(system: System, design: str = "observer-basic", *, solvers=("CLARABE
         ``closed-loop`` (``certificates.DESIGN_NAMES``).
     solvers : sequence of str
         cvxpy solver names, tried in order.
+    maximize_rate : bool
+        The largest certified P-norm rate nu (bisection or, for the loop, a longer search) instead of the
+        largest margin.
+    route : {None, "separation", "direct"}
+        For ``closed-loop`` only: one route (None: both where they apply, the sharper one kept).
 
     Returns
     -------
@@ -55,4 +61,7 @@ def certify(system: System, design: str = "observer-basic", *, solvers=("CLARABE
     if design not in SYNTHESIS:
         raise InputError(f"design={design!r} must be one of {', '.join(DESIGN_NAMES)}", key="--design")
     lmi.check_synthesis_size(system.n)
-    return SYNTHESIS[design](system, design, solvers=solvers)
+    extra = {"route": route} if design == "closed-loop" else {}
+    if route is not None and design != "closed-loop":
+        raise InputError(f"route={route!r} applies to the closed-loop design only", key="--route")
+    return SYNTHESIS[design](system, design, solvers=solvers, maximize_rate=maximize_rate, **extra)

@@ -205,15 +205,21 @@ def _bound(mat: DomainMatrix, guess: float, lower: bool) -> Fraction | None:
 
 
 def _rate(p: DomainMatrix, q: DomainMatrix, base: Fraction) -> Fraction:
-    """The P-norm rate: the largest short rational nu with Q - 2 nu P >= 0 (exact), at least ``base``."""
+    """The P-norm rate: the largest short rational nu with Q - 2 nu P >= 0 (exact), at least ``base``.
+
+    The sharp value is half the smallest generalized eigenvalue of (Q, P); it is tried as a simple rational
+    first (exact when it is one, as for Section 6's witness: 1/10), then rounded down to 12 significant digits
+    after shrinking the float guess by 1e-12, 1e-9, 1e-6, 1e-3 in turn (the first the exact test accepts)."""
     from scipy.linalg import eigh
     pf, qf = float_view(p), float_view(q)
     try:
         guess = 0.5 * float(eigh(qf, pf, eigvals_only=True)[0])
     except (ValueError, np.linalg.LinAlgError):
         return base
-    for shrink in (1e-9, 1e-6, 1e-3):
-        nu = rational_below(guess * (1 - shrink))
+    simple = Fraction(guess).limit_denominator(1000)
+    candidates = [simple] if abs(float(simple) - guess) <= 1e-12 * abs(guess) else []
+    candidates += [rational_below(guess * (1 - shrink), sig=12) for shrink in (1e-12, 1e-9, 1e-6, 1e-3)]
+    for nu in candidates:
         if nu <= base:
             return base
         if exact.is_positive_semidefinite(q - p * exact.qq(2 * nu)):

@@ -51,7 +51,7 @@ def check_theorem6_scope(system: System, design: str) -> None:
                          key="matrices.F")
 
 
-def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS")) -> Certificate:
+def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maximize_rate: bool = False) -> Certificate:
     """Synthesize and exactly verify a state feedback (module docstring).
 
     Parameters
@@ -60,6 +60,8 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS")) -> Ce
         The plant.
     solvers : sequence of str
         cvxpy solver names, tried in order.
+    maximize_rate : bool
+        Find the largest rate nu with Qx - 2 nu Px >= 0 (bisection) and certify at 95% of it.
 
     Returns
     -------
@@ -77,9 +79,14 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS")) -> Ce
     """
     check_theorem6_scope(system, "state-feedback")
     a, b, g, h, e = system.A, system.B, system.G, system.H, system.E
-    num = lmi.solve_state_feedback_lmi(system.num("A"), system.num("B"), system.num("G"), system.num("H"),
-                                       system.num("E"), solvers=solvers)
+    data = (system.num("A"), system.num("B"), system.num("G"), system.num("H"), system.num("E"))
+    rate = 0.0
+    if maximize_rate:
+        rate = 0.95 * lmi.maximize_rate(lambda nu: lmi.solve_state_feedback_lmi(*data, solvers=solvers, rate=nu))
+    num = lmi.solve_state_feedback_lmi(*data, solvers=solvers, rate=rate)
     prov = {"solver": num.solver, "solver_status": num.status, "homogenized_margin": num.margin}
+    if maximize_rate:
+        prov["rate_asked"] = rate
     last = None
     if num.X is not None:
         px_float = np.linalg.inv(num.X)

@@ -14,6 +14,8 @@ normalization such as trace(P) <= n can cut off every solution.  We solve instea
     Q = -A^T P - P A + C^T Z^T + Z C,
 
 which is scale free: (30) is feasible iff the optimum t* > 0, and then (P, Z, K)/s solves (30).
+For the basic observer (K = 0) the equality is eliminated: P = s P0 + V X V^T with G^T P0 = H and V a
+basis of null(G^T) (:func:`_equality_basis`), so the interior-point solver sees no equality at all.
 Data are first scaled to unit spectral norm (A, G, H, C separately), an exact change of variables.
 
 Dual (theorem of alternatives, see :mod:`certificates.checks`): W1, W2 >= 0, Y with
@@ -28,7 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["LmiResult", "DualResult", "FeedbackResult", "solve_observer_lmi", "solve_observer_dual", "map_status",
-           "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43"]
+           "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43", "LoopStep",
+           "loop_storage_step", "loop_gain_step", "maximize_rate"]
 
 _STATUS = {
     "optimal": "optimal",
@@ -116,7 +119,7 @@ def _solve(problem, solvers: tuple[str, ...]) -> tuple[str, str]:
     return last, solvers[-1]
 
 
-def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS")) -> LmiResult:
+def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"), rate: float = 0.0) -> LmiResult:
     """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin (module docstring).
 
     When the first solve is inaccurate or its margin small (badly scaled data), solve again after the
@@ -135,19 +138,19 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
     -------
     LmiResult
     """
-    best = _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=None)
+    best = _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=None, rate=rate)
     for _ in range(3):
         if best.P is None or (best.status == "optimal" and best.margin > 1e-3):
             break
         d2 = 1.0 / np.sqrt(np.clip(np.diag(best.P), 1e-300, None))
-        nxt = _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d2)
+        nxt = _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d2, rate=rate)
         if nxt.P is None or nxt.margin <= best.margin * (1 + 1e-6):
             break
         best = nxt
     return best
 
 
-def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None) -> LmiResult:
+def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: float = 0.0) -> LmiResult:
     import cvxpy as cp
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
@@ -157,15 +160,24 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None) -> LmiRe
     A, G, H, C = A * (1 / d)[:, None] * d[None, :], G / d[:, None], H * d[None, :], C * d[None, :]
     na, ng, nh, nc = _norm(A), _norm(G), _norm(H), _norm(C)
     As, Gs, Hs, Cs = A / na, G / ng, H / nh, C / nc
-    P = cp.Variable((n, n), symmetric=True)
     Z = cp.Variable((n, p))
     t = cp.Variable()
     s = cp.Variable()
     K = cp.Variable((l_dim, p)) if extended else None
+    basis = None if extended else _equality_basis(Gs, Hs)
+    if basis is None:
+        P = cp.Variable((n, n), symmetric=True)
+        eqs = [Gs.T @ P + (K @ Cs if extended else 0) == s * Hs]
+    else:                                     # G^T P = s H solved exactly: P = s P0 + V X V^T
+        p0, v = basis
+        X = cp.Variable((v.shape[1], v.shape[1]), symmetric=True) if v.shape[1] else None
+        P = s * p0 + (v @ X @ v.T if X is not None else 0)
+        eqs = []
     Qx = -(As.T @ P + P @ As) + Cs.T @ Z.T + Z @ Cs
     Q = (Qx + Qx.T) / 2
-    eq = Gs.T @ P + (K @ Cs if extended else 0) == s * Hs
-    cons = [P - t * np.eye(n) >> 0, Q - t * np.eye(n) >> 0, eq, cp.trace(P) == 1, s >= t, t <= 1]
+    Ps = (P + P.T) / 2
+    cons = [Ps - t * np.eye(n) >> 0, Q - 2 * (rate / na) * Ps - t * np.eye(n) >> 0, *eqs, cp.trace(P) == 1,
+            s >= t, t <= 1]
     prob = cp.Problem(cp.Maximize(t), cons)
     status, solver = _solve(prob, solvers)
     if status not in ("optimal", "optimal-inaccurate") or t.value is None:
@@ -175,14 +187,46 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None) -> LmiRe
         return LmiResult(status=status, margin=tv, solver=solver)
     # undo the homogenization (divide by s) and the scaling of the data
     scale = sv * ng / nh                      # G^T P + K C = H in the original data
-    Pv = P.value / scale
-    Zv = Z.value * (na / nc) / scale
-    Kv = (K.value * ng / nc / scale) if extended else np.zeros((l_dim, p))
+    with np.errstate(all="ignore"):
+        Pv = np.asarray(P.value, dtype=float) / scale
+        Zv = Z.value * (na / nc) / scale
+        Kv = (K.value * ng / nc / scale) if extended else np.zeros((l_dim, p))
     Pv = (Pv + Pv.T) / 2
-    Lv = np.linalg.solve(Pv, Zv)
+    if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(Zv)) and np.all(np.isfinite(Kv))):
+        return LmiResult(status=status, margin=tv, solver=solver)     # s ~ 0: the margin is roundoff, not a P
+    try:
+        with np.errstate(all="ignore"):
+            Lv = np.linalg.solve(Pv, Zv)
+    except np.linalg.LinAlgError:
+        return LmiResult(status=status, margin=tv, solver=solver)
+    if not np.all(np.isfinite(Lv)):
+        return LmiResult(status=status, margin=tv, solver=solver)
     Pv = Pv / d[:, None] / d[None, :]        # back to the original coordinates
     Lv = Lv * d[:, None]
     return LmiResult(status=status, margin=tv, P=(Pv + Pv.T) / 2, L=Lv, K=Kv, solver=solver)
+
+
+def _equality_basis(G: np.ndarray, H: np.ndarray):
+    """The symmetric solutions of G^T P = H as P0 + V X V^T (X symmetric, V an orthonormal basis of null(G^T)),
+    or None when G lacks full column rank or H G is not symmetric (then no symmetric P solves it, or the
+    general equality constraint is kept).
+
+    With G^+ = (G^T G)^-1 G^T, P0 = G^+T H + H^T G^+ - G^+T (H G) G^+ is symmetric and G^T P0 = H exactly when
+    H G is symmetric; G^T P = 0 with P symmetric puts range(P) in null(G^T), so P = V X V^T.  Eliminating the
+    equality leaves the interior-point solver a strictly feasible problem in fewer variables (for l = n, P is
+    fixed up to scale), where keeping it made Clarabel stop "optimal-inaccurate" on margins near 1e-6.
+    """
+    from scipy.linalg import null_space
+
+    gram = G.T @ G
+    if np.linalg.matrix_rank(G) < G.shape[1]:
+        return None
+    hg = H @ G
+    if np.linalg.norm(hg - hg.T) > 1e-12 * max(1.0, np.linalg.norm(hg)):
+        return None
+    pinv = np.linalg.solve(gram, G.T)
+    p0 = pinv.T @ H + H.T @ pinv - pinv.T @ ((hg + hg.T) / 2) @ pinv
+    return (p0 + p0.T) / 2, null_space(G.T)
 
 
 def _balancing(A: np.ndarray) -> np.ndarray:
@@ -242,7 +286,7 @@ class FeedbackResult:
     solver: str = ""
 
 
-def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS")) -> FeedbackResult:
+def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"), rate: float = 0.0) -> FeedbackResult:
     """Theorem 6 with the loop's triple (A + B M, G, H + E M), linear in X = Px^{-1}, Y = M X.
 
     A X + X A^T + B Y + Y^T B^T < 0, H X + E Y = G^T, X > 0 (G^T Px = H + E M times X on the right),
@@ -269,7 +313,7 @@ def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"))
     X = cp.Variable((n, n), symmetric=True)
     Y = cp.Variable((m, n))
     t, s = cp.Variable(), cp.Variable()
-    Lx = A @ X + X @ A.T + B @ Y + Y.T @ B.T
+    Lx = A @ X + X @ A.T + B @ Y + Y.T @ B.T + 2 * rate * X
     Lx = (Lx + Lx.T) / 2
     eq = (H @ X + E @ Y == s * G.T) if np.any(E) else (H @ X == s * G.T)
     cons = [X - t * np.eye(n) >> 0, -Lx - t * np.eye(n) >> 0, eq, cp.trace(X) == 1, s >= t, t <= 1]
@@ -372,3 +416,154 @@ def solve_observer_lmi_43(A, G, H, C, D, *, extended: bool, solvers=("CLARABEL",
                     K=K.value if extended else np.zeros((l_dim, p)), solver=solver)
     res.Q = (Q.value + Q.value.T) / 2
     return res
+
+
+@dataclass
+class LoopStep:
+    """One convex step of the direct route's alternation: the margin t of Qcl - 2 nu Pcl >= t I (and
+    Pcl >= t I), the rate nu, and the float Pcl, M, L, K."""
+
+    status: str
+    t: float
+    nu: float
+    Pcl: np.ndarray | None = None
+    M: np.ndarray | None = None
+    L: np.ndarray | None = None
+    K: np.ndarray | None = None
+
+
+def _loop_blocks(A, B, C, G, H, E, M, L, K, zeros=np.zeros):
+    n, l_dim = A.shape[0], G.shape[1]
+    import cvxpy as cp
+    bm = cp.bmat if any(isinstance(x, cp.Expression) for x in (M, L, K)) else np.block
+    a_cl = bm([[A + B @ M, -(B @ M)], [zeros((n, n)), A - L @ C]])
+    g_cl = np.block([[G, np.zeros((n, l_dim))], [G, -G]])
+    h_cl = bm([[H + E @ M, -(E @ M)], [H + E @ M, -(H - K @ C + E @ M)]])
+    return a_cl, g_cl, h_cl
+
+
+def loop_storage_step(A, B, C, G, H, E, M, L, nu, *, solvers=("CLARABEL", "SCS")) -> LoopStep:
+    """The direct route, gains M, L fixed: maximize t over (Pcl, K) with Pcl >= t I, Qcl - 2 nu Pcl >= t I and
+    G_cl^T Pcl = H_cl(M, K), homogenized like (30) (G_cl^T Pcl = s H_cl(M, 0) + [[0, 0], [0, K~ C]], trace Pcl = 1,
+    K = K~ / s), so that the scale of Pcl is free.  Convex: K enters the equality only, linearly.
+
+    Parameters
+    ----------
+    A, B, C, G, H, E : array_like
+        The plant (floats).
+    M, L : numpy.ndarray
+        The feedback and observer gains.
+    nu : float
+        The rate asked for.
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    LoopStep
+        Pcl and K rescaled so that G_cl^T Pcl = H_cl(M, K) holds.
+    """
+    import cvxpy as cp
+
+    A, B, C, G, H, E = (np.asarray(x, dtype=float) for x in (A, B, C, G, H, E))
+    n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
+    P = cp.Variable((2 * n, 2 * n), symmetric=True)
+    Kt = cp.Variable((l_dim, p))
+    s, t = cp.Variable(), cp.Variable()
+    a_cl, g_cl, _ = _loop_blocks(A, B, C, G, H, E, M, L, np.zeros((l_dim, p)))
+    Q = -(a_cl.T @ P + P @ a_cl)
+    Q = (Q + Q.T) / 2
+    h0 = np.block([[H + E @ M, -(E @ M)], [H + E @ M, -(H + E @ M)]])
+    z = np.zeros((l_dim, n))
+    eq = g_cl.T @ P == s * h0 + cp.bmat([[z, z], [z, Kt @ C]])
+    cons = [P - t * np.eye(2 * n) >> 0, Q - 2 * nu * P - t * np.eye(2 * n) >> 0, eq, cp.trace(P) == 1, s >= 1e-9, t <= 1]
+    status, _ = _solve(cp.Problem(cp.Maximize(t), cons), solvers)
+    if status not in ("optimal", "optimal-inaccurate") or t.value is None or s.value is None or s.value <= 0:
+        return LoopStep(status, float("nan"), nu)
+    sv = float(s.value)
+    Pv = P.value / sv
+    return LoopStep(status, float(t.value) / sv, nu, (Pv + Pv.T) / 2, np.asarray(M, float), np.asarray(L, float),
+                    Kt.value / sv)
+
+
+def loop_gain_step(A, B, C, G, H, E, P, *, nu=None, margin=0.0, bound=1e3, solvers=("CLARABEL", "SCS")) -> LoopStep:
+    """The direct route, storage Pcl fixed: over (M, L, K), maximize nu with Qcl - 2 nu Pcl >= margin I
+    (``nu`` None), or maximize t with Qcl - 2 nu Pcl >= t I (``nu`` given); G_cl^T Pcl = H_cl(M, K).
+    Convex: Pcl A_cl is linear in (M, L) once Pcl is fixed.
+
+    Parameters
+    ----------
+    A, B, C, G, H, E : array_like
+        The plant.
+    P : numpy.ndarray
+        Pcl.
+    nu : float, optional
+        The rate (None: maximize it).
+    margin : float
+        The margin kept when maximizing nu.
+    bound : float
+        A bound on ||M||, ||L||, ||K|| (keeps the problem bounded).
+    solvers : sequence of str
+        cvxpy solver names.
+
+    Returns
+    -------
+    LoopStep
+    """
+    import cvxpy as cp
+
+    A, B, C, G, H, E, P = (np.asarray(x, dtype=float) for x in (A, B, C, G, H, E, P))
+    n, l_dim, p, m = A.shape[0], G.shape[1], C.shape[0], B.shape[1]
+    M, L, K = cp.Variable((m, n)), cp.Variable((n, p)), cp.Variable((l_dim, p))
+    a_cl, g_cl, h_cl = _loop_blocks(A, B, C, G, H, E, M, L, K)
+    Q = -(a_cl.T @ P + P @ a_cl)
+    Q = (Q + Q.T) / 2
+    box = [cp.norm(M, "fro") <= bound, cp.norm(L, "fro") <= bound, cp.norm(K, "fro") <= bound]
+    if nu is None:
+        nuv = cp.Variable()
+        prob = cp.Problem(cp.Maximize(nuv), [Q - 2 * nuv * P - margin * np.eye(2 * n) >> 0, g_cl.T @ P == h_cl] + box)
+    else:
+        t = cp.Variable()
+        prob = cp.Problem(cp.Maximize(t), [Q - 2 * nu * P - t * np.eye(2 * n) >> 0, g_cl.T @ P == h_cl, t <= 1] + box)
+    status, _ = _solve(prob, solvers)
+    if status not in ("optimal", "optimal-inaccurate") or M.value is None:
+        return LoopStep(status, float("nan"), float("nan") if nu is None else nu)
+    return LoopStep(status, margin if nu is None else float(t.value), float(nuv.value) if nu is None else nu, P,
+                    M.value, L.value, K.value)
+
+
+# A homogenized problem (trace P = 1, t <= 1) reports margins relative to its normalization: below this the
+# solvers' answers are numerical zeros (measured: +-1e-10 with gains ~1e6 past the supremum of the rate).
+FEASIBLE_MARGIN = 1e-6
+
+
+def maximize_rate(solve_at, *, hi: float = 1.0, iterations: int = 24) -> float:
+    """The largest rate nu at which ``solve_at(nu).margin > FEASIBLE_MARGIN``, by doubling then bisection (the
+    problem is quasi-convex: feasible rates form an interval [0, nu*)).
+
+    Parameters
+    ----------
+    solve_at : callable
+        nu -> a result with a ``margin`` (> 0: feasible at nu).
+    hi : float
+        A first guess of an infeasible rate (doubled until infeasible).
+    iterations : int
+        Bisection steps.
+
+    Returns
+    -------
+    float
+        A feasible rate (0 when even nu = 0 is not).
+    """
+    def ok(nu):
+        r = solve_at(nu)
+        return r is not None and np.isfinite(r.margin) and r.margin > FEASIBLE_MARGIN
+    if not ok(0.0):
+        return 0.0
+    lo = 0.0
+    while ok(hi) and hi < 1e6:
+        lo, hi = hi, 2 * hi
+    for _ in range(iterations):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return lo

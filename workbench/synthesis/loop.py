@@ -29,7 +29,7 @@ from .rounding import rational_above, rational_below
 __all__ = ["certify_closed_loop", "closed_loop_constants", "separation_matrices", "pbar_of"]
 
 
-def closed_loop_constants(system: System, px, m, qx, pe, qe) -> dict[str, Fraction]:
+def closed_loop_constants(system: System, px, m, qx, pe, qe, beta: Fraction | None = None) -> dict[str, Fraction]:
     """Rational beta and constants of Theorem 7 that the kernel's checks accept (module docstring).
 
     Parameters
@@ -38,11 +38,14 @@ def closed_loop_constants(system: System, px, m, qx, pe, qe) -> dict[str, Fracti
         The plant.
     px, m, qx, pe, qe : sympy.polys.matrices.DomainMatrix
         Both triples' witnesses and the feedback.
+    beta : fractions.Fraction, optional
+        The weight to use (default: the one that maximizes Theorem 7's mu).
 
     Returns
     -------
     dict
-        alpha, delta, gamma, beta, pi, px_lo, px_hi, pe_lo, pe_hi, sigma, mu.
+        alpha, delta, gamma, beta, pi, px_lo, px_hi, pe_lo, pe_hi, sigma, mu; only beta when
+        alpha beta delta > gamma^2 fails at the given beta.
     """
     mx, me = margins_of(px, qx), margins_of(pe, qe)
     alpha, delta = mx["lambda_min_Q_lower"], me["lambda_min_Q_lower"]
@@ -52,7 +55,10 @@ def closed_loop_constants(system: System, px, m, qx, pe, qe) -> dict[str, Fracti
     gamma = rational_above(float(np.linalg.norm(float_view(pbm), 2)) * (1 + 1e-9) + 1e-12)
     while not exact.is_positive_semidefinite(eye * exact.qq(gamma * gamma) - pbm.transpose() * pbm):
         gamma = gamma * Fraction(11, 10) + Fraction(1, 10 ** 9)
-    beta = _best_beta(alpha, delta, gamma, mx["lambda_max_P_upper"], me["lambda_max_P_upper"])
+    if beta is None:
+        beta = _best_beta(alpha, delta, gamma, mx["lambda_max_P_upper"], me["lambda_max_P_upper"])
+    elif not alpha * beta * delta > gamma * gamma:
+        return {"beta": beta}
     two = np.array([[float(alpha), -float(gamma)], [-float(gamma), float(beta * delta)]])
     pi = rational_below(float(np.linalg.eigvalsh(two)[0]) * (1 - 1e-9))
     while not exact.is_positive_semidefinite(exact.matrix([[alpha - pi, -gamma], [-gamma, beta * delta - pi]])):
@@ -125,48 +131,85 @@ def pbar_of(p):
     return exact.blocks([[p * exact.qq(2), -p], [-p, p]])
 
 
-def certify_closed_loop(system: System, *, observer: tuple | None = None, observer_P=None,
-                        solvers=("CLARABEL", "SCS")) -> Certificate:
-    """Theorems 7-9 (separation route): a state feedback M (synthesized), an observer (synthesized, or
-    ``observer=(L, K)`` with ``observer_P``), beta and the exact closed-loop evidence.
+def sharp_beta(system: System, px, m, qx, qe, pe, beta0: Fraction) -> Fraction:
+    """The weight beta that maximizes the separation route's P-norm rate, the smallest generalized eigenvalue
+    of (Q_sep(beta), W(beta)) over 2, on a log grid above the smallest beta with Q_sep > 0 (floats choose; the
+    kernel proves what is chosen).
 
     Parameters
     ----------
     system : System
         The plant.
+    px, m, qx, qe, pe : DomainMatrix
+        Both triples' witnesses and the feedback.
+    beta0 : fractions.Fraction
+        Theorem 7's beta (kept when nothing on the grid is better).
+
+    Returns
+    -------
+    fractions.Fraction
+    """
+    from scipy.linalg import eigh
+    pxf, qxf, qef, pef = (float_view(x) for x in (px, qx, qe, pe))
+    pbm = float_view(px * system.B * m)
+    n = system.n
+
+    def rate(beta):
+        w = np.block([[pxf, np.zeros((n, n))], [np.zeros((n, n)), beta * pef]])
+        q = np.block([[qxf, pbm], [pbm.T, beta * qef]])
+        try:
+            return 0.5 * float(eigh((q + q.T) / 2, (w + w.T) / 2, eigvals_only=True)[0])
+        except (np.linalg.LinAlgError, ValueError):
+            return -np.inf
+    lo = float(np.max(np.linalg.eigvalsh(np.linalg.solve(qef, pbm.T @ np.linalg.solve(qxf, pbm))))) if pbm.any() else 1e-6
+    grid = [lo * 10 ** s for s in np.linspace(0.001, 4, 200)] + [float(beta0)]
+    best = max(grid, key=rate)
+    return Fraction(best).limit_denominator(10 ** 6) if rate(best) > rate(float(beta0)) else beta0
+
+
+def certify_separation(system: System, *, observer: tuple | None = None, observer_P=None, sharp: bool = True,
+                       solvers=("CLARABEL", "SCS"), maximize_rate: bool = False) -> Certificate:
+    """The separation route (Theorems 7-9): a state feedback M (synthesized), an observer (synthesized, or
+    ``observer=(L, K)`` with ``observer_P``), beta chosen for the sharpest rate, Theorem 7's constants when they
+    hold at that beta, and the exact well-posedness evidence.
+
+    Parameters
+    ----------
+    system : System
+        The plant (E = 0 for the route to apply).
     observer : tuple, optional
         (L, K) to use instead of synthesizing.
     observer_P : array_like, optional
         The observer's storage Pe for the given gains.
+    sharp : bool
+        Choose beta for the sharpest rate of (Q_sep, W) (else Theorem 7's beta, which maximizes its mu).
     solvers : sequence of str
         cvxpy solver names.
+    maximize_rate : bool
+        Synthesize both triples rate-optimal (``--maximize-rate``).
 
     Returns
     -------
-    workbench.synthesis.Certificate
-
-    Raises
-    ------
-    InputError
-        For a system outside Theorems 6-9.
+    Certificate
+        Route ``separation``.
 
     References
     ----------
     Brogliato & Heemels, Theorems 7-9, (54)-(59).
     """
     check_theorem6_scope(system, "closed-loop")
-    sf = certify_state_feedback(system, solvers=solvers)
+    sf = certify_state_feedback(system, solvers=solvers, maximize_rate=maximize_rate)
     if sf.status != "verified":
         return Certificate(design="closed-loop", status="infeasible-numerical" if sf.status != "unverified"
-                           else "unverified", system=system,
+                           else "unverified", system=system, route="separation",
                            provenance={"state_feedback": sf.status, **sf.provenance})
     if observer is None:
-        ob = certify_observer(system, "observer-basic", solvers=solvers)
+        ob = certify_observer(system, "observer-basic", solvers=solvers, maximize_rate=maximize_rate)
         if ob.status != "verified" and system.form == "lcs":
-            ob = certify_observer(system, "observer-extended", solvers=solvers)
+            ob = certify_observer(system, "observer-extended", solvers=solvers, maximize_rate=maximize_rate)
         if ob.status != "verified":
             return Certificate(design="closed-loop", status="infeasible-numerical" if ob.status != "unverified"
-                               else "unverified", system=system, provenance={"observer": ob.status})
+                               else "unverified", system=system, route="separation", provenance={"observer": ob.status})
         pe, l_gain, k = ob.witness["P"], ob.witness["L"], ob.witness["K"]
     else:
         l_gain, k = exact.matrix(observer[0]), exact.matrix(observer[1])
@@ -174,6 +217,9 @@ def certify_closed_loop(system: System, *, observer: tuple | None = None, observ
     px, m, qx = sf.witness["Px"], sf.witness["M"], sf.witness["Qx"]
     qe = lyapunov_q(system.A - l_gain * system.C, pe)
     consts = closed_loop_constants(system, px, m, qx, pe, qe)
+    beta = sharp_beta(system, px, m, qx, qe, pe, consts["beta"]) if sharp else consts["beta"]
+    if beta != consts["beta"]:     # Theorem 7's constants at the sharper beta (only beta if they do not hold there)
+        consts = closed_loop_constants(system, px, m, qx, pe, qe, beta=beta)
     witness = {"Px": px, "M": m, "Qx": qx, "Pe": pe, "L": l_gain, "K": k, "Qe": qe}
     if exact.is_zero(k):
         witness["Pbar"] = pbar_of(pe)
@@ -182,5 +228,67 @@ def certify_closed_loop(system: System, *, observer: tuple | None = None, observ
         witness["H_cl_G_cl"] = h_cl * g_cl
     w, q_sep = separation_matrices(system, px, m, qx, qe, pe, consts["beta"])
     cert = Certificate(design="closed-loop", status="verified", system=system, witness=witness,
-                       margins=margins_of(w, q_sep), provenance=sf.provenance, constants=consts, route="separation")
+                       margins=margins_of(w, q_sep), provenance=dict(sf.provenance), constants=consts,
+                       route="separation")
     return cert.judged()
+
+
+def certify_closed_loop(system: System, *, observer: tuple | None = None, observer_P=None, route: str | None = None,
+                        solvers=("CLARABEL", "SCS"), maximize_rate: bool = False) -> Certificate:
+    """The certainty-equivalence loop u = M x_hat: the separation route (Theorems 7-9) where it applies (E = 0)
+    and the direct route (Theorem 6 on (55), :mod:`workbench.synthesis.direct`); the verified certificate with
+    the larger proved rate is returned, and its provenance says what each route proved.
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    observer, observer_P : optional
+        Observer gains (L, K) and storage for the separation route (instead of synthesizing them).
+    route : {None, "separation", "direct"}
+        Only this route (None: both where they apply).
+    solvers : sequence of str
+        cvxpy solver names.
+    maximize_rate : bool
+        Rate-optimal parts for the separation route, a longer search for the direct route.
+
+    Returns
+    -------
+    Certificate
+
+    Raises
+    ------
+    InputError
+        For a system outside Theorems 6-9 (D != 0, F not admissible) or an unknown route.
+    """
+    from ..errors import InputError
+    from .direct import certify_direct
+
+    check_theorem6_scope(system, "closed-loop")
+    if route not in (None, "separation", "direct"):
+        raise InputError(f"route={route!r} must be separation or direct", key="--route")
+    results = {}
+    if route in (None, "separation"):
+        if exact.is_zero(system.E):
+            results["separation"] = certify_separation(system, observer=observer, observer_P=observer_P, solvers=solvers,
+                                                       maximize_rate=maximize_rate)
+        elif route == "separation":
+            results["separation"] = certify_separation(system, observer=observer, observer_P=observer_P, solvers=solvers,
+                                                       maximize_rate=maximize_rate)
+    if route in (None, "direct"):
+        results["direct"] = certify_direct(system, solvers=solvers, iterations=120 if maximize_rate else 40)
+    summary = {}
+    for name, cert in results.items():
+        rate = cert.margins.get("decay_rate_lower") if cert.verified else None
+        summary[name] = {"status": cert.status, "decay_rate_lower": None if rate is None else str(rate),
+                         "decay_rate_float": None if rate is None else float(rate)}
+    if "separation" not in results:
+        summary["separation"] = {"status": "not applicable",
+                                 "why": "E != 0: u = M x_hat makes z = H x + E M x_hat, the loop (58) of the paper"}
+    verified = [c for c in results.values() if c.verified]
+    if verified:
+        best = max(verified, key=lambda c: c.margins.get("decay_rate_lower", Fraction(0)))
+    else:
+        best = results.get("direct") or results["separation"]
+    best.provenance = {**best.provenance, "routes": summary}
+    return best

@@ -33,7 +33,8 @@ __all__ = ["certify_observer", "rounded_candidate", "DIGITS"]
 DIGITS = (4, 6, 8, 10, 12, 14, 16)
 
 
-def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CLARABEL", "SCS")) -> Certificate:
+def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CLARABEL", "SCS"),
+                     maximize_rate: bool = False) -> Certificate:
     """Synthesize and exactly verify an observer certificate (module docstring).
 
     Parameters
@@ -46,6 +47,8 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
         The rounding grids to try, coarsest first.
     solvers : sequence of str
         cvxpy solver names, tried in order.
+    maximize_rate : bool
+        Find the largest rate nu of (30) with Q - 2 nu P >= 0 (bisection), and certify at 95% of it.
 
     Returns
     -------
@@ -61,10 +64,16 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
     if system.D is not None and not exact.is_zero(system.D):
         return _certify_43(system, design, digits=digits, solvers=solvers)
     t0 = time.perf_counter()
-    num = lmi.solve_observer_lmi(system.num("A"), system.num("G"), system.num("H"), system.num("C"),
-                                 extended=extended, solvers=solvers)
+    data = (system.num("A"), system.num("G"), system.num("H"), system.num("C"))
+    rate = 0.0
+    if maximize_rate:
+        best = lmi.maximize_rate(lambda nu: lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=nu))
+        rate = 0.95 * best
+    num = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate)
     prov = {"solver": num.solver, "solver_status": num.status, "homogenized_margin": num.margin,
             "solve_seconds": round(time.perf_counter() - t0, 4)}
+    if maximize_rate:
+        prov["rate_asked"] = rate
     last = None
     if num.P is not None:
         for d in digits:

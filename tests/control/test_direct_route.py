@@ -1,0 +1,131 @@
+"""The direct route (Theorem 6 on the loop (55), E M terms kept): Section 6's loop, which Theorems 7-9 do not
+cover (E = 1), certified, rechecked independently of the kernel, and simulated within its bound."""
+import json
+import subprocess
+import sys
+from fractions import Fraction as F
+from pathlib import Path
+
+import pytest
+import sympy
+
+from certificates import read_certificate, verify_certificate
+
+pytestmark = pytest.mark.direct_loop
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "examples"
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "workbench", *map(str, args)], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def section6_loop(tmp_path_factory):
+    out = tmp_path_factory.mktemp("loop") / "cl.json"
+    r = _cli("certify", EXAMPLES / "section6.toml", "--design", "closed-loop", "-o", out, "--json")
+    return r, out
+
+
+def test_section6_loop_is_certified_by_the_direct_route(section6_loop):
+    r, out = section6_loop
+    assert r.returncode == 0, r.stdout + r.stderr
+    obj = json.loads(r.stdout)
+    assert obj["route"] == "direct" and obj["status"] == "verified"
+    routes = obj["provenance"]["routes"]
+    assert routes["separation"]["status"] == "not applicable" and routes["direct"]["status"] == "verified"
+    assert F(obj["margins"]["decay_rate_lower"]) >= F(1, 25)
+
+
+def _m(rows):
+    return sympy.Matrix([[sympy.Rational(str(x)) for x in r] for r in rows])
+
+
+def test_an_independent_exact_recheck_of_the_contracts_claims(section6_loop):
+    """The contract's claims rebuilt with sympy.Matrix from the file alone (not through the kernel): Pcl = Pcl^T > 0,
+    Qcl := -(A_cl^T Pcl + Pcl A_cl) > 0, G_cl^T Pcl = H_cl, G of full column rank, F >= 0, Qcl - 2 nu Pcl >= 0."""
+    _, out = section6_loop
+    d = json.loads(out.read_text())
+    s, w = d["system"], d["witness"]
+    A, B, C, G, H, E, Fv = (_m(s[k]) for k in ("A", "B", "C", "G", "H", "E", "F"))
+    M, L, K, P = (_m(w[k]) for k in ("M", "L", "K", "Pcl"))
+    n, l = A.shape[0], G.shape[1]
+    Z = sympy.zeros
+    Acl = sympy.BlockMatrix([[A + B * M, -B * M], [Z(n, n), A - L * C]]).as_explicit()
+    Gcl = sympy.BlockMatrix([[G, Z(n, l)], [G, -G]]).as_explicit()
+    Hcl = sympy.BlockMatrix([[H + E * M, -E * M], [H + E * M, -(H - K * C + E * M)]]).as_explicit()
+    Q = -(Acl.T * P + P * Acl)
+    nu = sympy.Rational(d["margins"]["decay_rate_lower"])
+    assert P == P.T and P.is_positive_definite
+    assert Q.is_positive_definite and (Q - 2 * nu * P).is_positive_semidefinite
+    assert Gcl.T * P == Hcl and G.rank() == l and all(x >= 0 for x in Fv)
+
+
+def test_verify_accepts_a_direct_certificate_written_by_someone_else(tmp_path):
+    """A direct certificate written by hand (tests/certificates/corpus.py: direct_lcs) verifies through the
+    command line; changing one entry of Pcl names the false claim."""
+    sys.path.insert(0, str(ROOT / "tests" / "certificates"))
+    from corpus import direct_lcs
+    f = tmp_path / "direct.json"
+    f.write_text(json.dumps(direct_lcs()))
+    r = _cli("verify", f, "--json")
+    assert r.returncode == 0 and json.loads(r.stdout)["proposition"]["key"] == "closed-loop/direct"
+    bad = direct_lcs()
+    bad["witness"]["Pcl"][1][1] = "2"
+    f.write_text(json.dumps(bad))
+    r = _cli("verify", f, "--json")
+    assert r.returncode == 1
+    failed = json.loads(r.stdout)["failed"]
+    assert "G_cl^T Pcl == H_cl" in failed
+
+
+def test_the_section6_loop_stays_within_its_certified_bound(section6_loop, tmp_path):
+    """simulate --controller: plant and observer coupled through u = M x_hat from the paper's initial state; the
+    discrete analogue ||xi_{k+1}||_Pcl <= ||xi_k||_Pcl / (1 + h nu) holds on every step and at the initial jump,
+    read back from the CSV the command wrote."""
+    import numpy as np
+    from types import SimpleNamespace
+
+    from certificates import exact
+    from theorems.direct_loop import DirectLoopInstance, conclusion
+    from workbench import load_system
+    from workbench.io.trajectories import read_csv
+    from workbench.model.mappings import SeparableMap, complementarity
+    from workbench.synthesis.certificate import Certificate
+
+    _, cert_file = section6_loop
+    traj_file = tmp_path / "loop.csv"
+    r = _cli("simulate", EXAMPLES / "section6.toml", "--controller", cert_file, "--t-end", "30", "--h", "1/1000",
+             "-o", traj_file)
+    assert r.returncode == 0, r.stderr
+    c = read_csv(traj_file)
+
+    def stack(prefix, k):
+        return np.stack([c[f"{prefix}{i + 1}"] for i in range(k)], 1)
+
+    tr = SimpleNamespace(x=stack("x", 2), xhat=stack("xh", 2), p=stack("p", 1), phat=stack("ph", 1), tf=c["t"],
+                         post_jump=c["jump"])
+    system = load_system(EXAMPLES / "section6.toml")
+    data = read_certificate(cert_file)
+    cert = Certificate(design="closed-loop", status="verified", system=system, route="direct",
+                       witness={k: exact.matrix(data["witness"][k]) for k in ("M", "L", "K", "Pcl")},
+                       margins={k: F(v) for k, v in data["margins"].items()})
+    assert cert.judged().verdict.holds
+    inst = DirectLoopInstance(cert, system, SeparableMap((complementarity(),)), [10, 0], [0, 0], F(1, 1000))
+    out = conclusion(tr, inst)
+    assert out.holds and out.discrete_ratio <= 1.0, out.detail
+    assert c["jump"][1] and np.linalg.norm(tr.x[-1]) < 1e-3 * np.linalg.norm(tr.x[0])
+
+
+def test_direct_loop_campaign_at_300_examples():
+    """The issue's acceptance size: 300 random loops with E != 0, direct certificate by construction, simulated
+    through u = M x_hat; 0 violations of the discrete P-norm bound (the negative control is in test_campaigns)."""
+    from theorems import module
+    res = module("direct_loop").campaign(examples=300, seed=3)
+    assert res.examples == 300 and res.hypothesis_failures == 0 and res.violations == 0, res.to_json()
+
+
+def test_controller_needs_a_closed_loop_certificate(tmp_path):
+    r = _cli("simulate", EXAMPLES / "section6.toml", "--controller", EXAMPLES / "section6.paper-witness.cert.json",
+             "--t-end", "1", "--h", "1/10", "-o", tmp_path / "t.csv")
+    assert r.returncode == 2 and "closed-loop" in r.stderr and r.stderr.count("\n") == 1

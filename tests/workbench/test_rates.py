@@ -1,0 +1,80 @@
+"""Sharp rates (issue 10.3): the P-norm rate nu a certificate states is proved exactly (Q - 2 nu P >= 0, the kernel's
+claim), is never below lambda_min(Q) / (2 lambda_max(P)), and is within 1e-3 of the sharp value
+lambda_min(P^-1 Q) / 2 (the generalized eigenvalue; the proposer shrinks its float guess by at most 1e-3 before the
+exact check)."""
+from fractions import Fraction
+
+import numpy as np
+import pytest
+import scipy.linalg
+from hypothesis import given, strategies as st
+
+from certificates import exact
+from workbench.synthesis import certify, margins_of
+from workbench import load_system
+from pathlib import Path
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def _spd(draw, n):
+    m = np.array([[draw(st.integers(-5, 5)) for _ in range(n)] for _ in range(n)])
+    return m @ m.T + draw(st.integers(1, 4)) * np.eye(n, dtype=int)
+
+
+@st.composite
+def pairs(draw):
+    n = draw(st.integers(1, 4))
+    p, q = _spd(draw, n), _spd(draw, n)
+    scale = draw(st.sampled_from([1, 10, 100]))          # badly scaled P: the crude bound is far from sharp
+    d = np.diag([scale] + [1] * (n - 1))
+    return d @ p @ d, q
+
+
+def _sharp(p, q) -> float:
+    return 0.5 * float(scipy.linalg.eigh(q.astype(float), p.astype(float), eigvals_only=True)[0])
+
+
+def _crude(p, q) -> float:
+    return float(np.linalg.eigvalsh(q.astype(float))[0] / (2 * np.linalg.eigvalsh(p.astype(float))[-1]))
+
+
+def _check_rate(nu: Fraction, p, q) -> None:
+    P, Q = exact.matrix(p.tolist()), exact.matrix(q.tolist())
+    assert exact.is_positive_semidefinite(Q - P * exact.qq(2 * nu))          # what the kernel proves
+    assert float(nu) >= _crude(p, q) * (1 - 1e-9)
+    assert float(nu) >= _sharp(p, q) * (1 - 1e-3)
+
+
+@given(pairs())
+def test_margins_state_a_sharp_exact_rate(pq):
+    p, q = pq
+    nu = margins_of(exact.matrix(p.tolist()), exact.matrix(q.tolist()))["decay_rate_lower"]
+    _check_rate(nu, p, q)
+
+
+def test_negative_control_the_crude_rate_is_not_sharp():
+    """Teeth: with P = diag(100, 1), Q = diag(200, 2) the sharp rate is 1 and the crude one 1/100; a proposer that
+    stopped at the crude bound fails the check above."""
+    p, q = np.diag([100, 1]), np.diag([200, 2])
+    with pytest.raises(AssertionError):
+        _check_rate(Fraction(1, 100), p, q)
+    _check_rate(margins_of(exact.matrix(p.tolist()), exact.matrix(q.tolist()))["decay_rate_lower"], p, q)
+
+
+@pytest.mark.parametrize("design, storage, dissipation", [
+    ("observer-basic", "P", "Q"), ("observer-extended", "P", "Q"), ("state-feedback", "Px", "Qx"),
+    ("closed-loop", "Pcl", "Qcl")])
+def test_every_design_states_a_sharp_rate_on_section6(design, storage, dissipation):
+    cert = certify(load_system(EXAMPLES / "section6.toml"), design)
+    assert cert.verified, cert.status
+    p, q = (np.array([[Fraction(x) for x in row] for row in exact.rows_of(cert.witness[k])]) for k in
+            (storage, dissipation))
+    _check_rate(cert.margins["decay_rate_lower"], p, q)
+
+
+@pytest.mark.parametrize("design", ["observer-basic", "state-feedback", "closed-loop"])
+def test_maximize_rate_is_at_least_the_default(design):
+    system = load_system(EXAMPLES / "section6.toml")
+    default, best = certify(system, design), certify(system, design, maximize_rate=True)
+    assert best.verified and best.margins["decay_rate_lower"] >= default.margins["decay_rate_lower"] * Fraction(99, 100)
