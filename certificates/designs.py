@@ -18,7 +18,7 @@ from .verdict import Proposition
 
 __all__ = ["Design", "DESIGNS", "DESIGN_NAMES", "STORED_STATUSES", "proposition_for"]
 
-STORED_STATUSES = ("verified", "infeasible", "infeasible-numerical", "unverified", "refuted")
+STORED_STATUSES = ("verified", "infeasible", "infeasible-numerical", "not-applicable", "unverified", "refuted")
 MARGIN_KEYS = ("lambda_min_P_lower", "lambda_max_P_upper", "lambda_min_Q_lower", "decay_rate_lower")
 THEOREM7_CONSTANTS = ("alpha", "delta", "gamma", "pi", "px_lo", "px_hi", "pe_lo", "pe_hi", "sigma", "mu")
 
@@ -157,8 +157,8 @@ def _closed_loop(form: str, route: str) -> Proposition:
 
 
 NO_CLAIM = Proposition("none", "no exact claim",
-                       "The file's status is infeasible-numerical: the solver found no certificate of either kind, and "
-                       "nothing is proved.", ())
+                       "The file's status is infeasible-numerical (the solver found no certificate of either kind) or "
+                       "not-applicable (the system is outside the design's theorem): nothing is proved.", ())
 
 
 def proposition_for(design: str, kind: str, form: str, has_d: bool, route: str = "") -> Proposition:

@@ -346,10 +346,10 @@ def parse_certificate(obj: dict) -> dict:
         out["kind"] = "infeasibility"
         out["dual"] = _dual(obj, design, s)
         return out
-    if status == "infeasible-numerical":
+    if status in ("infeasible-numerical", "not-applicable"):
         for key in ("witness", "margins", "dual"):
             if key in obj:
-                raise CertificateFormatError(f"{key}: a certificate with status infeasible-numerical carries none")
+                raise CertificateFormatError(f"{key}: a certificate with status {status} carries none")
         out["kind"] = "none"
         return out
     if "dual" in obj:

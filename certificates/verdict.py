@@ -17,7 +17,7 @@ __all__ = ["Claim", "Proposition", "Verdict", "STATUSES", "Ledger"]
 STATUSES = ("verified", "infeasible", "refuted", "no claim")
 # (status in the file, kernel's status) pairs that agree
 _AGREE = {("verified", "verified"), ("infeasible", "infeasible"), ("unverified", "refuted"), ("refuted", "refuted"),
-          ("infeasible-numerical", "no claim")}
+          ("infeasible-numerical", "no claim"), ("not-applicable", "no claim")}
 _KERNEL = object()
 
 
@@ -120,6 +120,14 @@ class Verdict:
         return {"status": self.status, "design": self.design, "proposition": self.proposition.to_json(),
                 "claims": [c.to_json() for c in self.claims], "failed": [c.name for c in self.failed],
                 "stored_status": self.stored_status, "status_mismatch": self.status_mismatch}
+
+    def _repr_html_(self) -> str:
+        def escape(text: str) -> str:
+            return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+        rows = "".join(f"<tr><td>{escape(c.name)}</td><td>{'yes' if c.holds else '<b>NO</b>'}</td></tr>"
+                       for c in self.claims)
+        return (f"<b>Verdict</b> {escape(self.design)}: <b>{escape(self.status)}</b><br>"
+                f"<i>{escape(self.proposition.title)}</i><table>{rows}</table>")
 
 
 class Ledger:

@@ -19,6 +19,10 @@ def cmd_repro(args) -> int:
     from . import section6, section6_loop
 
     t_end_text = args.t_end if args.t_end is not None else DEFAULT_T_END[args.example]
+    formats = [f.strip().lower() for f in args.format.split(",") if f.strip()]
+    bad = [f for f in formats if f not in ("png", "pdf", "svg")]
+    if bad or not formats:
+        raise InputError(f"{args.format!r}: formats are png, pdf, svg (comma-separated)", key="--format")
     try:
         h, t_end, theta = (parse_rational(v) for v in (args.h, t_end_text, args.theta))
     except RationalParseError as exc:
@@ -28,11 +32,12 @@ def cmd_repro(args) -> int:
     with con.status(f"reproducing {args.example}") as status:
         if args.example == "section6":
             report = section6.run(args.out, h=h, t_end=t_end, theta=theta,
-                                  progress=lambda msg: status.update(msg))
-            files = ["fig4.png", "fig5.png"]
+                                  progress=lambda msg: status.update(msg), formats=formats)
+            files = [f"fig{k}.{f}" for k in (4, 5) for f in formats]
         else:
-            report = section6_loop.run(args.out, h=h, t_end=t_end, progress=lambda msg: status.update(msg))
-            files = ["fig_loop.png", "certificate.json"]
+            report = section6_loop.run(args.out, h=h, t_end=t_end, progress=lambda msg: status.update(msg),
+                                       formats=formats)
+            files = [f"fig_loop.{f}" for f in formats] + ["certificate.json"]
     for c in report["claims"]:
         mark = "holds" if c["holds"] else "FAILS"
         print(f"[{mark}] {c['claim']}: {c['reproduced']}")
@@ -52,10 +57,15 @@ def register(sub) -> None:
     sub : argparse._SubParsersAction
         The subcommand parsers.
     """
-    r = sub.add_parser("repro", help="reproduce the paper's numerical example")
-    r.add_argument("example", choices=["section6", "section6-loop"])
-    r.add_argument("--out", required=True)
-    r.add_argument("--h", default="1/1000")
+    r = sub.add_parser("repro", help="reproduce the paper's numerical example",
+                       description="section6: the paper's Section 6 (Figures 4 and 5, data, exact certificate, "
+                                   "claims report).  section6-loop: the same plant under u = M x_hat, which the "
+                                   "paper leaves open, certified by the direct route.  Exit 0: every checked claim "
+                                   "holds; 1: a claim failed; 2: bad input.")
+    r.add_argument("example", choices=["section6", "section6-loop"], help="section6 or section6-loop")
+    r.add_argument("--out", required=True, metavar="DIR", help="output folder (created; its files are replaced)")
+    r.add_argument("--h", default="1/1000", help="step (exact; default 1/1000)")
     r.add_argument("--t-end", default=None, help="horizon (default 15 for section6, 30 for section6-loop)")
-    r.add_argument("--theta", default="1")
+    r.add_argument("--theta", default="1", help="theta of the scheme (section6 only; default 1)")
+    r.add_argument("--format", default="png", help="figure formats, comma-separated: png, pdf, svg (default png)")
     r.set_defaults(func=cmd_repro)

@@ -15,12 +15,12 @@ from pathlib import Path
 import numpy as np
 
 from certificates import read_certificate, verify_certificate
+from workbench.shipped import example_path
 
 __all__ = ["make", "SYSTEM_FILE", "PAPER_CERTIFICATE", "siconos_crosscheck"]
 
-ROOT = Path(__file__).resolve().parents[1]
-SYSTEM_FILE = ROOT / "examples" / "section6.toml"
-PAPER_CERTIFICATE = ROOT / "examples" / "section6.paper-witness.cert.json"
+SYSTEM_FILE = example_path("section6.toml")
+PAPER_CERTIFICATE = example_path("section6.paper-witness.cert.json")
 
 
 def make(out, *, h="1/1000", t_end=15, theta=1, N=100, compare=True, progress=None) -> dict:

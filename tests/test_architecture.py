@@ -16,7 +16,8 @@ ALLOWED = {
     "workbench.simulation": {"workbench.errors", "workbench.model", "workbench.io"},
     "workbench.io": {"workbench.errors", "workbench.model"},
     "workbench.strategies": {"workbench.errors", "workbench.model"},
-    "workbench.crosscheck": {"workbench.errors", "workbench.model"},
+    "workbench.crosscheck": {"workbench.errors", "workbench.model", "workbench.shipped"},
+    "workbench.shipped": set(),
 }
 
 

@@ -61,6 +61,7 @@ class DiscreteBound:
     violations: tuple
     norms: np.ndarray
     tolerances: np.ndarray
+    ratios: np.ndarray | None = None      # per row (0 before ``start``)
 
     @property
     def holds(self) -> bool:
@@ -92,14 +93,22 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
     -------
     DiscreteBound
     """
-    worst, bad = 0.0, []
-    for k in range(start + 1, len(t)):
-        dt = 0.0 if post_jump[k] else t[k] - t[k - 1]
+    t, norms, tolerances = (np.asarray(a, dtype=float) for a in (t, norms, tolerances))
+    post = np.asarray(post_jump, dtype=bool)
+    ratios = np.zeros(len(t))
+    if len(t) > start + 1:
+        k = np.arange(start + 1, len(t))
+        dt = np.where(post[k], 0.0, t[k] - t[k - 1])
         allowed = norms[k - 1] / (1.0 + dt * rate)
-        worst = max(worst, float(norms[k] / (allowed + tolerances[k])))
-        if norms[k] > allowed + tolerances[k]:
-            bad.append(float(t[k]))
-    return DiscreteBound(worst, tuple(bad), norms, tolerances)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = norms[k] / (allowed + tolerances[k])
+        r = np.where(np.isnan(r), 0.0, r)
+        ratios[k] = r
+        bad = tuple(float(x) for x in t[k][norms[k] > allowed + tolerances[k]])
+    else:
+        bad = ()
+    worst = float(np.max(ratios)) if len(ratios) else 0.0
+    return DiscreteBound(worst, bad, norms, tolerances, ratios)
 
 
 def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarray, *, start: int = 0) -> DiscreteBound:

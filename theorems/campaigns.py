@@ -11,37 +11,57 @@ __all__ = ["Outcome", "CampaignResult", "run_campaign", "campaign_for"]
 
 @dataclass
 class Outcome:
-    """The conclusion on one instance: whether it holds, the worst discrete and continuous ratios, a detail, the hypotheses checked and the number of steps."""
+    """The conclusion on one instance: whether it holds, the worst ratios over their allowances (None where the
+    result has no bound), a detail, the hypotheses checked, the steps and jumps checked, and whether the
+    instance exercised what the result speaks about (``vacuous``: e.g. no jump for Lemma 6)."""
     holds: bool
-    discrete_ratio: float = 0.0            # worst ||e_{k+1}||_P / allowed over steps and jumps
-    continuous_ratio: float = 0.0          # worst ||e(t)|| / bound (36)/(50)
+    discrete_ratio: float | None = None     # worst ||e_{k+1}||_P / allowed over steps and jumps (<= 1 holds)
+    continuous_ratio: float | None = None   # worst ||e(t)|| / bound (36)/(50) on the discrete trajectory
     detail: str = ""
     hypotheses: list = field(default_factory=list)
     steps: int = 0
-    continuous_over_allowance: float = 0.0  # the same over the scheme's allowance (<= 1 + roundoff)
+    continuous_over_allowance: float | None = None  # the same over the scheme's allowance (<= 1 + roundoff)
+    jumps: int = 0                           # jumps at t > 0 checked
+    vacuous: bool = False
+    accuracy: float | None = None            # error against the exact reference over its tolerance (<= 1)
+    row_ratios: object = None                # per-row ratio over allowance (kept for a failing instance)
 
 
 @dataclass
 class CampaignResult:
-    """A campaign's result: examples run, violations found, the worst ratios, the seed, the shrunk counterexample (with its replay files)."""
+    """A campaign's result: examples asked and run (``shrink_calls`` are the re-runs of a failure while it is
+    shrunk, not examples), violations, the worst ratios over allowance (None: the result has no bound), the
+    per-example ratios, jumps checked, vacuous examples, the seed, the shrunk counterexample."""
     theorem: str
     examples: int
     violations: int
-    worst_ratio: float
-    worst_continuous_ratio: float
+    worst_ratio: float | None
+    worst_continuous_ratio: float | None
     seed: int
     negative_control: bool
     counterexample: dict | None = None
     hypothesis_failures: int = 0
     notes: list = field(default_factory=list)
-    worst_continuous_over_allowance: float = 0.0
+    worst_continuous_over_allowance: float | None = None
+    asked: int = 0
+    shrink_calls: int = 0
+    ratios: list = field(default_factory=list)
+    jumps_checked: int = 0
+    vacuous: int = 0
+    max_vacuous_share: float = 1.0
+    worst_accuracy: float | None = None
+
+    @property
+    def too_vacuous(self) -> bool:
+        """More examples than the result's stated share exercised nothing it speaks about."""
+        return self.examples > 0 and self.vacuous > self.max_vacuous_share * self.examples
 
     @property
     def passed(self) -> bool:
-        """No violation (positive campaign), or a violation found (negative control)."""
-        if self.hypothesis_failures and not self.negative_control:
-            return False
-        return (self.violations > 0) if self.negative_control else (self.violations == 0)
+        """No violation and not too vacuous (positive campaign), or a violation found (negative control)."""
+        if self.negative_control:
+            return self.violations > 0
+        return self.violations == 0 and not self.hypothesis_failures and not self.too_vacuous
 
     def to_json(self) -> dict:
         """The result as JSON data (what ``workbench theorem --json`` prints).
@@ -50,12 +70,22 @@ class CampaignResult:
         -------
         dict
         """
-        return {"theorem": self.theorem, "examples": self.examples, "violations": self.violations,
+        return {"theorem": self.theorem, "examples": self.examples, "asked": self.asked,
+                "shrink_calls": self.shrink_calls, "violations": self.violations,
                 "worst_ratio": self.worst_ratio, "worst_continuous_ratio": self.worst_continuous_ratio,
                 "worst_continuous_over_allowance": self.worst_continuous_over_allowance,
+                "worst_accuracy": self.worst_accuracy,
+                "jumps_checked": self.jumps_checked, "vacuous": self.vacuous,
+                "max_vacuous_share": self.max_vacuous_share,
                 "seed": self.seed, "negative_control": self.negative_control, "passed": self.passed,
                 "hypothesis_failures": self.hypothesis_failures, "counterexample": self.counterexample,
                 "notes": self.notes}
+
+
+def _worst(a, b):
+    if b is None:
+        return a
+    return b if a is None else max(a, b)
 
 
 class _Violation(AssertionError):
@@ -64,7 +94,7 @@ class _Violation(AssertionError):
 
 def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, seed: int = 0,
                  negative_control: bool = False, progress: Callable[[int], None] | None = None,
-                 counterexample_dir: str | Path | None = None) -> CampaignResult:
+                 counterexample_dir: str | Path | None = None, max_vacuous_share: float = 1.0) -> CampaignResult:
     """Drive ``check(instance) -> Outcome`` over ``strategy`` with hypothesis.
 
     0 violations are expected, or (negative control) a violation that hypothesis must find and shrink;
@@ -88,6 +118,8 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
         Called with the number of examples done.
     counterexample_dir : path, optional
         Where a violation's replay files go.
+    max_vacuous_share : float
+        The share of vacuous examples above which a positive campaign fails.
 
     Returns
     -------
@@ -96,7 +128,8 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
     from hypothesis import HealthCheck, Phase, given, settings, target
     from hypothesis import seed as hseed
 
-    res = CampaignResult(name, 0, 0, 0.0, 0.0, seed, negative_control)
+    res = CampaignResult(name, 0, 0, None, None, seed, negative_control, asked=examples,
+                         max_vacuous_share=max_vacuous_share)
     state = {"last_fail": None}
 
     @settings(max_examples=examples, deadline=None, database=None, derandomize=False,
@@ -106,15 +139,26 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
     @given(strategy)
     def prop(inst):
         out = check(inst)
+        if state["last_fail"] is not None:        # hypothesis is shrinking a failure: not a new example
+            res.shrink_calls += 1
+            if not out.holds:
+                state["last_fail"] = (inst, out)
+                raise _Violation(out.detail)
+            return
         res.examples += 1
         if progress:
             progress(res.examples)
         if not negative_control and not all(c.holds for c in out.hypotheses):
             res.hypothesis_failures += 1
-        res.worst_ratio = max(res.worst_ratio, out.discrete_ratio)
-        res.worst_continuous_ratio = max(res.worst_continuous_ratio, out.continuous_ratio)
-        res.worst_continuous_over_allowance = max(res.worst_continuous_over_allowance, out.continuous_over_allowance)
-        target(float(min(out.discrete_ratio, 1e6)), label="discrete bound ratio")
+        res.worst_ratio = _worst(res.worst_ratio, out.discrete_ratio)
+        res.worst_continuous_ratio = _worst(res.worst_continuous_ratio, out.continuous_ratio)
+        res.worst_continuous_over_allowance = _worst(res.worst_continuous_over_allowance, out.continuous_over_allowance)
+        res.worst_accuracy = _worst(res.worst_accuracy, out.accuracy)
+        res.jumps_checked += out.jumps
+        res.vacuous += bool(out.vacuous)
+        if out.discrete_ratio is not None:
+            res.ratios.append(float(out.discrete_ratio))
+        target(float(min(out.discrete_ratio or 0.0, 1e6)), label="discrete bound ratio")
         if not out.holds:
             state["last_fail"] = (inst, out)
             raise _Violation(out.detail)
@@ -129,13 +173,18 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
         inst, out = state["last_fail"]
         res.violations = 1
         res.counterexample = {"detail": out.detail, "broken": getattr(inst, "broken", "")}
+        if out.row_ratios is not None:
+            rr = [float(v) for v in out.row_ratios]
+            stride = max(1, len(rr) // 2000)
+            res.counterexample["ratios"] = rr[::stride]
         if counterexample_dir is not None and hasattr(inst, "certificate") and hasattr(inst, "u"):
             from workbench.io.counterexamples import write_counterexample
             res.counterexample["files"] = write_counterexample(inst, Path(counterexample_dir))
     return res
 
 
-def campaign_for(name: str, instances: Callable, check: Callable, *, replayable: bool = True) -> Callable:
+def campaign_for(name: str, instances: Callable, check: Callable, *, replayable: bool = True,
+                 max_vacuous_share: float = 1.0) -> Callable:
     """The ``campaign(...)`` of a theorem module: ``instances(negative=...)`` drives ``check``.
 
     Parameters
@@ -148,6 +197,8 @@ def campaign_for(name: str, instances: Callable, check: Callable, *, replayable:
         The module's ``check``.
     replayable : bool
         Write counterexample files.
+    max_vacuous_share : float
+        The share of vacuous examples above which the campaign fails (1: no limit).
 
     Returns
     -------
@@ -157,6 +208,7 @@ def campaign_for(name: str, instances: Callable, check: Callable, *, replayable:
                  counterexample_dir=None) -> CampaignResult:
         return run_campaign(name, instances(negative=negative_control), check, examples=examples, seed=seed,
                             negative_control=negative_control, progress=progress,
-                            counterexample_dir=counterexample_dir if replayable else None)
+                            counterexample_dir=counterexample_dir if replayable else None,
+                            max_vacuous_share=max_vacuous_share)
     campaign.__doc__ = f"Property-based campaign for {name} (see the module docstring)."
     return campaign

@@ -84,7 +84,7 @@ def decay_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
     bad = bound.violations
     detail = f"{len(bad)} rows violate the discrete bound (first at t = {bad[0]})" if bad else "bound holds"
     return Outcome(bound.holds, bound.worst, cr, detail, hyps, steps=int(np.sum(~traj.post_jump)),
-                   continuous_over_allowance=cra)
+                   continuous_over_allowance=cra, row_ratios=None if bound.holds else bound.ratios)
 
 
 def jump_outcome(inst: ObserverInstance, hyps=None) -> Outcome:

@@ -215,7 +215,7 @@ def conclusion(trajectory, instance) -> Outcome:
     jumps = int(np.sum(trajectory.post_jump))
     detail = (f"{len(bound.violations)} rows violate the loop's discrete bound (first at t = {bound.violations[0]})"
               if bound.violations else f"bound holds on every step and at {jumps} jump(s)")
-    return Outcome(bound.holds, bound.worst, 0.0, detail, hypotheses(instance), steps=int(np.sum(~trajectory.post_jump)))
+    return Outcome(bound.holds, bound.worst, None, detail, hypotheses(instance), steps=int(np.sum(~trajectory.post_jump)))
 
 
 def check(inst: DirectLoopInstance) -> Outcome:

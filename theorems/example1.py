@@ -15,11 +15,11 @@ G^T P = H forces P_11 = 0, so the basic design must come back with an exact Fark
 """
 from __future__ import annotations
 
-from pathlib import Path
 
 from hypothesis import strategies as st
 
 from certificates import read_certificate, verify_certificate
+from workbench.shipped import example_path
 from certificates import Claim
 from workbench.synthesis import certify
 from workbench.strategies import observer_problems
@@ -29,7 +29,6 @@ from .campaigns import Outcome, campaign_for
 
 NAME = "example1"
 NEGATIVE = "problems that do have a basic observer"
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def paper_claims() -> list[Claim]:
@@ -40,10 +39,10 @@ def paper_claims() -> list[Claim]:
     -------
     list of certificates.Claim
     """
-    s = load_system(ROOT / "examples" / "example1.toml")
+    s = load_system(example_path("example1.toml"))
     basic = certify(s, "observer-basic")
     ext = certify(s, "observer-extended")
-    witness = verify_certificate(read_certificate(ROOT / "examples" / "example1.paper-witness.cert.json"))
+    witness = verify_certificate(read_certificate(example_path("example1.paper-witness.cert.json")))
     return [Claim("the paper's extended witness verifies", witness.holds),
             Claim("basic design: exact infeasibility certificate", basic.status == "infeasible" and basic.verdict.holds),
             Claim("extended design: verified certificate", ext.status == "verified")]
@@ -71,7 +70,7 @@ def hypotheses(system):
 def conclusion(certificate, system) -> Outcome:
     """The basic design came back with an exact infeasibility certificate that the kernel verifies."""
     ok = certificate.status == "infeasible" and certificate.verdict is not None and certificate.verdict.holds
-    return Outcome(ok, 0.0, 0.0, f"basic design status {certificate.status}", hypotheses(system))
+    return Outcome(ok, None, None, f"basic design status {certificate.status}", hypotheses(system))
 
 
 def check(system) -> Outcome:

@@ -92,7 +92,6 @@ def conclusion(evidence, inst) -> Outcome:
     H, hv, rho = inst["H"], inst["h"], inst["rho"]
     hyps = hypotheses(inst)
     pts = [g.samples(4) for g in rho.graphs]
-    worst = 0.0
     for i in range(len(pts[0])):
         for j in range(len(pts[0])):
             z1 = np.array([p[min(i, len(p) - 1)][0] for p in pts]); w1 = np.array([p[min(i, len(p) - 1)][1] for p in pts])
@@ -108,7 +107,7 @@ def conclusion(evidence, inst) -> Outcome:
         z = H @ x + hv
         if not rho.contains(z, p, tol=1e-9):
             return Outcome(False, detail=f"Minty solution off the graph at b = {b.tolist()}", hypotheses=hyps)
-    return Outcome(True, worst, 0.0, "monotone, and I + H^T rho(H . + h) onto on the samples", hyps)
+    return Outcome(True, None, None, "monotone, and I + H^T rho(H . + h) onto on the samples", hyps)
 
 
 campaign = campaign_for(NAME, instances, check, replayable=False)

@@ -78,7 +78,7 @@ def conclusion(traj, inst: ObserverInstance, hyps=None) -> Outcome:
     for k, xh in enumerate(traj.xhat):
         if not in_domain(inst.rho, H @ xh, nH * float(np.abs(xh).max())):
             return Outcome(False, detail=f"H x_hat leaves dom rho at t = {traj.tf[k]}", hypotheses=hyps)
-    return Outcome(True, 0.0, 0.0, "every observer step uniquely solvable, H x_hat in dom rho", hyps)
+    return Outcome(True, None, None, "every observer step uniquely solvable, H x_hat in dom rho", hyps)
 
 
 campaign = campaign_for(NAME, instances, check)

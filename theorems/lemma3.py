@@ -60,7 +60,7 @@ def conclusion(traj, inst: ObserverInstance, hyps=None) -> Outcome:
         scale = nHK * float(np.abs(traj.xhat[k]).max()) + nKC * float(np.abs(traj.x[k]).max())
         if not in_domain(inst.rho, zhat, scale):
             return Outcome(False, detail=f"(H - KC) x_hat + K y leaves S at t = {traj.tf[k]}", hypotheses=hyps)
-    return Outcome(True, 0.0, 0.0, "extended observer well posed, stays in S", hyps)
+    return Outcome(True, None, None, "extended observer well posed, stays in S", hyps)
 
 
 campaign = campaign_for(NAME, instances, check)

@@ -346,4 +346,4 @@ def decay_conclusion(traj, inst: ClosedLoopInstance, hyps=()) -> Outcome:
     bound = discrete_bound(traj.tf, nW, traj.post_jump, mu, tols, start=start)
     worst, bad = bound.worst, bound.violations
     detail = f"{len(bad)} rows violate the closed-loop decay (first at t = {bad[0]})" if bad else "decay holds"
-    return Outcome(not bad, worst, 0.0, detail, hyps, steps=int(np.sum(~traj.post_jump)))
+    return Outcome(not bad, worst, None, detail, hyps, steps=int(np.sum(~traj.post_jump)))

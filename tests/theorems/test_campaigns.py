@@ -27,7 +27,8 @@ def test_campaign_finds_no_violation(name):
     res = module(name).campaign(examples=_examples(), seed=1)
     assert res.hypothesis_failures == 0, res.to_json()
     assert res.violations == 0, res.to_json()
-    assert res.worst_ratio <= 1.0 and res.worst_continuous_over_allowance <= 1.0, res.to_json()
+    for ratio in (res.worst_ratio, res.worst_continuous_over_allowance):      # None: the result has no bound
+        assert ratio is None or ratio <= 1.0, res.to_json()
     assert res.passed
 
 

@@ -78,13 +78,24 @@ def test_certify_bad_system_is_exit_2_and_writes_nothing(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
 
 
-def test_default_output_never_overwrites(tmp_path):
+def test_without_output_nothing_is_written(tmp_path):
+    """certify without -o writes no file anywhere (it says how to keep the certificate)."""
     existing = tmp_path / "section6.observer-basic.cert.json"
     existing.write_text("mine")
     r = _cli("certify", EXAMPLES / "section6.toml", "--design", "observer-basic", cwd=tmp_path)
-    assert r.returncode == 0
+    assert r.returncode == 0 and "nothing written" in r.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["section6.observer-basic.cert.json"]
     assert existing.read_text() == "mine"
-    assert (tmp_path / "section6.observer-basic.cert-1.json").exists()
+
+
+def test_output_dash_is_stdout_and_o_names_the_file(tmp_path):
+    r = _cli("certify", EXAMPLES / "section6.toml", "--design", "observer-basic", "-o", "-", cwd=tmp_path)
+    assert r.returncode == 0 and json.loads(r.stdout)["status"] == "verified" and "verified" in r.stderr
+    assert not list(tmp_path.iterdir())
+    out = tmp_path / "c.json"
+    out.write_text("old")
+    assert _cli("certify", EXAMPLES / "section6.toml", "--design", "observer-basic", "-o", out).returncode == 0
+    assert json.loads(out.read_text())["status"] == "verified"        # -o names it: replaced, as the contract says
 
 
 @settings(suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

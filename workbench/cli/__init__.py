@@ -14,7 +14,7 @@ from certificates import KernelError
 
 from ..errors import InputError, WorkbenchError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "version"]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -30,14 +30,32 @@ def build_parser() -> argparse.ArgumentParser:
     argparse.ArgumentParser
     """
     from paper_repro import cli as repro
-    from . import certify, simulate, theorem, verify
+    from . import certify, examples, simulate, theorem, verify
 
     p = _Parser(prog="workbench", description="Observers and certainty-equivalence control for "
-                "set-valued Lur'e systems (Brogliato & Heemels), with exact certificates.")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for mod in (certify, verify, simulate, theorem, repro):
+                "set-valued Lur'e systems (Brogliato & Heemels), with exact certificates.",
+                epilog="Exit codes: 0 success; 1 no certificate, a false claim or a violation; 2 bad input.  "
+                       "Documentation: docs/ (python -m sphinx docs out/docs).")
+    p.add_argument("--version", action="version", version=f"workbench {version()}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
+    for mod in (certify, verify, simulate, theorem, repro, examples):
         mod.register(sub)
     return p
+
+
+def version() -> str:
+    """The installed package's version (``passivity-workbench``).
+
+    Returns
+    -------
+    str
+    """
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as _v
+    try:
+        return _v("passivity-workbench")
+    except PackageNotFoundError:        # run from a checkout that was never installed
+        return "unknown (not installed)"
 
 
 def main(argv: list[str] | None = None) -> int:

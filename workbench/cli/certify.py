@@ -1,18 +1,62 @@
-"""``workbench certify SYSTEM --design D [-o CERT.json] [--json]``: synthesize, round, recheck exactly."""
+"""``workbench certify SYSTEM --design D [-o CERT.json|-] [--json]``: synthesize, round, recheck exactly.
+
+Nothing is written without ``-o`` (``-o -`` writes the certificate to standard output, and the report then
+goes to standard error).  Exit 0: verified; 1: no certificate (infeasible with an exact proof,
+infeasible-numerical, or not-applicable: the system is outside the design's theorem); 2: bad input.
+"""
 from __future__ import annotations
 
 import json
-from pathlib import Path
+from fractions import Fraction
 
 from certificates import DESIGN_NAMES
 
-from .common import claims_table, console, free_path, print_proposition
+from ..errors import InputError
+from .common import Verbosity, claims_table, common_flags, console, decimal, input_path, print_proposition, \
+    write_output
 
-__all__ = ["register", "cmd_certify"]
+__all__ = ["register", "cmd_certify", "parse_solver_options"]
+
+
+def parse_solver_options(items: list[str] | None) -> dict:
+    """``--solver-opt KEY=VALUE`` items as keyword arguments (integers, floats, true/false, else text).
+
+    Parameters
+    ----------
+    items : list of str or None
+        The items.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    InputError
+        For an item without ``=``.
+    """
+    out = {}
+    for item in items or ():
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise InputError(f"{item!r}: expected KEY=VALUE", key="--solver-opt")
+        low = text.lower()
+        if low in ("true", "false"):
+            value = low == "true"
+        else:
+            try:
+                value = int(text)
+            except ValueError:
+                try:
+                    value = float(text)
+                except ValueError:
+                    value = text
+        out[key] = value
+    return out
 
 
 def cmd_certify(args) -> int:
-    """``workbench certify``: synthesize, round, recheck exactly, write the certificate.
+    """``workbench certify``: synthesize, round, recheck exactly, write the certificate where asked.
 
     Parameters
     ----------
@@ -28,14 +72,20 @@ def cmd_certify(args) -> int:
     from ..model.systems import load_system
     from ..synthesis import certify
 
-    system = load_system(args.system)
-    cert = certify(system, args.design, maximize_rate=args.maximize_rate,
+    if args.output == "-" and args.json:
+        raise InputError("-o - and --json would both write to standard output; choose one", key="-o")
+    system = load_system(input_path(args.system))
+    cert = certify(system, args.design, maximize_rate=args.maximize_rate, solvers=args.solver,
+                   solver_options=parse_solver_options(args.solver_opt),
                    route=None if args.route == "auto" else args.route)
-    out = Path(args.output) if args.output else free_path(Path(f"{Path(args.system).stem}.{args.design}.cert.json"))
-    cert.save(out)
-    ok = cert.verified
+    where = None
+    if args.output:
+        where = write_output(args.output, lambda f: cert.save(f) if not hasattr(f, "write")
+                             else f.write(json.dumps(cert.to_json(), indent=2) + "\n"))
+    ok = cert.verified and cert.status == "verified"
+    level = Verbosity.of(args)
     if args.json:
-        obj = {"status": cert.status, "design": cert.design, "system": str(args.system), "certificate": str(out),
+        obj = {"status": cert.status, "design": cert.design, "system": str(args.system), "certificate": where,
                "claims": [c.to_json() for c in (cert.verdict.claims if cert.verdict else [])],
                "margins": {k: format_rational(v) for k, v in cert.margins.items()},
                "margins_float": {k: float(v) for k, v in cert.margins.items()},
@@ -50,31 +100,44 @@ def cmd_certify(args) -> int:
         if cert.constants and ok:
             obj["constants"] = {k: format_rational(v) for k, v in cert.constants.items()}
         print(json.dumps(obj))
-    else:
-        con = console()
+        return 0 if ok else 1
+    con = console(stderr=args.output == "-")
+    if level >= Verbosity.NORMAL:
         con.print(f"{system.summary()}  design={cert.design}")
         if cert.verdict is not None:
             print_proposition(con, cert.verdict)
             con.print(claims_table(f"kernel verdict: {cert.status}", cert.verdict.claims, cert.margins))
+        elif cert.status == "not-applicable":
+            con.print(f"status: not-applicable: {cert.provenance.get('why')}")
         else:
             con.print(f"status: {cert.status} (no exact certificate of either kind was found)")
         if cert.witness:
-            con.print("   ".join(f"{k} = {cert.float(k).tolist()}" for k in ("L", "K", "M") if k in cert.witness))
+            con.print("   ".join(f"{k} = {cert.float(k).round(6).tolist()}" for k in ("L", "K", "M")
+                                 if k in cert.witness))
         if ok and cert.constants.get("mu") is not None:
             c = cert.constants
-            con.print(f"closed loop (Theorem 7): |(x, e)(t)| <= {c['sigma']} |(x, e)(0)| exp(-{c['mu']} t)  "
-                      f"(sigma ~{float(c['sigma']):.4g}, mu ~{float(c['mu']):.4g}), beta = {c['beta']}")
+            con.print(f"closed loop (Theorem 7): |(x, e)(t)| <= {decimal(c['sigma'])} |(x, e)(0)| "
+                      f"exp(-{decimal(c['mu'])} t), beta = {decimal(c['beta'])}")
         for name, r in cert.provenance.get("routes", {}).items():
-            what = r.get("why") or (f"rate nu = {r['decay_rate_lower']} (~{r['decay_rate_float']:.4g})"
-                                    if r.get("decay_rate_lower") else "no certificate")
+            what = r.get("why") or (f"rate nu = {decimal(Fraction(r['decay_rate_lower']), rounding='down')}"
+                                    if r.get("decay_rate_lower")
+                                    else "no certificate")
             con.print(f"route {name}: {r['status']}: {what}")
-        nu = cert.margins.get("decay_rate_lower")
-        if ok and nu is not None:
-            norm = {"state-feedback": "||x(t)||_Px", "closed-loop": "||xi(t)||_W" if cert.route != "direct"
-                    else "||xi(t)||_Pcl"}.get(cert.design, "||e(t)||_P")
-            con.print(f"proved: {norm} <= exp(-nu t) {norm.replace('(t)', '(0)')} with nu = {nu} (~{float(nu):.6g})")
-        con.print(f"wrote {out}")
-    return 0 if (ok and cert.status == "verified") else 1
+    if level >= Verbosity.VERBOSE:
+        sol = cert.provenance.get("solvers", {})
+        con.print(f"solvers: {json.dumps(sol)}")
+        con.print("provenance: " + json.dumps({k: v for k, v in cert.provenance.items()
+                                                if k not in ("solvers", "routes")}, default=str))
+    nu = cert.margins.get("decay_rate_lower")
+    if ok and nu is not None:
+        norm = {"state-feedback": "||x(t)||_Px", "closed-loop": "||xi(t)||_W" if cert.route != "direct"
+                else "||xi(t)||_Pcl"}.get(cert.design, "||e(t)||_P")
+        final = f"verified: {norm} <= exp(-nu t) {norm.replace('(t)', '(0)')} with nu = {decimal(nu, rounding='down')}"
+    else:
+        final = f"{cert.status}: no certificate proves {cert.design} for this system"
+    con.print(final + (f"; wrote {where}" if where and where != "<stdout>" else
+                       "" if where else " (nothing written: give -o FILE to keep the certificate)"))
+    return 0 if ok else 1
 
 
 def register(sub) -> None:
@@ -85,13 +148,24 @@ def register(sub) -> None:
     sub : argparse._SubParsersAction
         The subcommand parsers.
     """
-    c = sub.add_parser("certify", help="synthesize and exactly verify a certificate")
-    c.add_argument("system")
-    c.add_argument("--design", required=True, choices=DESIGN_NAMES)
-    c.add_argument("-o", "--output")
-    c.add_argument("--json", action="store_true")
+    c = sub.add_parser("certify", parents=[common_flags()], help="synthesize and exactly verify a certificate",
+                       description="Synthesize gains and a certificate for one design by LMI, round them to exact "
+                                   "rationals and recheck them with the exact kernel.  Exit 0: verified; 1: no "
+                                   "certificate (the status says which kind); 2: bad input.")
+    c.add_argument("system", help="system file (TOML, or JSON by its .json suffix; - reads standard input)")
+    c.add_argument("--design", required=True, choices=DESIGN_NAMES,
+                   help="observer-basic (30) with K = 0; observer-extended (30); state-feedback (Theorem 6); "
+                        "closed-loop (Theorems 7-9, or Theorem 6 on the loop)")
+    c.add_argument("-o", "--output", metavar="CERT.json",
+                   help="write the certificate here (- for standard output); without -o nothing is written")
+    c.add_argument("--json", action="store_true", help="print the result as one JSON object on standard output")
     c.add_argument("--maximize-rate", action="store_true",
                    help="certify the largest P-norm rate nu (Q - 2 nu P >= 0) rather than the largest margin")
     c.add_argument("--route", choices=("auto", "separation", "direct"), default="auto",
                    help="closed-loop only: Theorems 7-9 (separation), Theorem 6 on the loop (direct), or both (auto)")
+    c.add_argument("--solver", action="append", metavar="NAME",
+                   help="cvxpy SDP solver to use (CLARABEL, SCS, MOSEK, ...; repeat to try several in order; "
+                        "default CLARABEL then SCS)")
+    c.add_argument("--solver-opt", action="append", metavar="KEY=VALUE",
+                   help="a solver option, cvxpy's name (e.g. max_iter=500, tol_gap_abs=1e-10); repeatable")
     c.set_defaults(func=cmd_certify)

@@ -9,6 +9,7 @@ from certificates import CertificateFormatError, exact, parse_certificate, read_
 from certificates.rationals import RationalParseError, parse_rational
 
 from ..errors import InputError
+from .common import Verbosity, common_flags, input_path, write_output
 
 __all__ = ["register", "observer_gains_from_certificate", "controller_from_certificate"]
 
@@ -97,12 +98,33 @@ def controller_from_certificate(path: str, system) -> tuple:
     return w["M"], w["L"], w["K"], verify_certificate(data)
 
 
+def _write(traj, args, what: str, bound=None) -> int:
+    """Write the trajectory (``-o -``: CSV on standard output), the plot if asked, and the summary line."""
+    from ..io.trajectories import write_csv, write_trajectory
+
+    where = write_output(args.output, lambda f: write_trajectory(traj, f) if not hasattr(f, "write")
+                         else write_csv(traj, f))
+    msg = (f"{len(traj.t_int)} rows, {len(traj.jumps)} jumps{what}, largest one-step residual {traj.residual:.2e}; "
+           f"wrote {where}")
+    if args.plot:
+        from ..io.plots import save_figure
+        stem = Path(args.plot)
+        formats = [stem.suffix.lstrip(".").lower() or "png"]
+        if formats[0] not in ("png", "pdf", "svg"):
+            raise InputError(f"{args.plot!r}: the plot's suffix must be .png, .pdf or .svg", key="--plot")
+        files = save_figure(traj.plot(bound=bound, title=what.strip(" ()") or "simulation"), stem, formats)
+        msg += f"; plot {files[0]}"
+    if Verbosity.of(args) >= Verbosity.QUIET:
+        print(msg, file=sys.stderr if args.output == "-" else sys.stdout)
+    return 0
+
+
 def cmd_simulate(args) -> int:
     from ..model.signals import parse_input_spec
     from ..model.systems import load_system
     from ..simulation import simulate
 
-    system = load_system(args.system)
+    system = load_system(input_path(args.system))
     t_end = _rational(args.t_end, "--t-end")
     h = _rational(args.h, "--h")
     theta = _rational(args.theta, "--theta")
@@ -118,27 +140,30 @@ def cmd_simulate(args) -> int:
             print(f"workbench simulate: warning: {args.controller} does not verify "
                   f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
         traj = simulate_loop(system, M, L, K, t_end, h, theta=theta, x0=x0, xhat0=xhat0)
-        out = Path(args.output)
-        traj.to_csv(out)
-        print(f"{len(traj.t)} rows, {len(traj.jumps)} jumps (loop u = M x_hat), largest one-step residual "
-              f"{traj.residual:.2e}; wrote {out}")
-        return 0
+        return _write(traj, args, " (loop u = M x_hat)")
     if args.input is None:
         raise InputError("--input is required (without --controller)", key="--input")
     u = parse_input_spec(args.input, t_end=t_end, dim=system.m)
-    observer = None
+    observer, bound = None, None
     if args.observer:
         L, K, verdict = observer_gains_from_certificate(args.observer, system)
         if not verdict.holds:
             print(f"workbench simulate: warning: {args.observer} does not verify "
                   f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
         observer = (L, K)
+        bound = _observer_bound(args.observer) if verdict.holds else None
     traj = simulate(system, u, t_end, h, theta=theta, x0=x0, observer=observer, xhat0=xhat0)
-    out = Path(args.output)
-    traj.to_csv(out)
-    print(f"{len(traj.t)} rows, {len(traj.jumps)} jumps, largest one-step residual {traj.residual:.2e}; "
-          f"wrote {out}")
-    return 0
+    return _write(traj, args, " (plant and observer)" if observer else " (plant)", bound)
+
+
+def _observer_bound(path):
+    """(P, nu) of a verified observer certificate, for the plot."""
+    data = read_certificate(path)
+    nu = data.get("margins", {}).get("decay_rate_lower")
+    P = data.get("witness", {}).get("P")
+    if nu is None or P is None:
+        return None
+    return [[float(Fraction(x)) for x in row] for row in P], float(Fraction(nu))
 
 
 def register(sub) -> None:
@@ -149,15 +174,25 @@ def register(sub) -> None:
     sub : argparse._SubParsersAction
         The subcommand parsers.
     """
-    s = sub.add_parser("simulate", help="run the reference Moreau integrator (plant, and observer)")
-    s.add_argument("system")
-    s.add_argument("--input", help="section6[:N=K] | zero | step:T0:AMP | square:AMP:PERIOD | FILE")
-    s.add_argument("--t-end", required=True)
-    s.add_argument("--h", required=True)
-    s.add_argument("--observer", help="certificate file holding L (and K)")
-    s.add_argument("--controller", help="closed-loop certificate: simulate the loop u = M x_hat with its observer")
-    s.add_argument("--theta", default="1")
-    s.add_argument("--x0")
-    s.add_argument("--xhat0")
-    s.add_argument("-o", "--output", required=True)
+    s = sub.add_parser("simulate", parents=[common_flags()],
+                       help="run the reference Moreau integrator (plant, observer, or the loop)",
+                       description="Simulate the plant (and an observer, or the certainty-equivalence loop) with "
+                                   "the theta-method Moreau scheme on an exact time grid.  The output's suffix picks "
+                                   "its format: .csv (default), .npz, .parquet.  Exit 0: ok; 2: bad input.")
+    s.add_argument("system", help="system file (TOML or JSON; - reads standard input)")
+    s.add_argument("--input", help="section6[:N=K] | zero | step:T0:AMP | square:AMP:PERIOD | FILE of [[piece]] "
+                                   "tables (required without --controller)")
+    s.add_argument("--t-end", required=True, help="horizon T (exact: 15, 1/2, 0.25)")
+    s.add_argument("--h", required=True, help="step h (exact: 1/1000, 1e-3 means 1/1000)")
+    s.add_argument("--observer", metavar="CERT.json", help="certificate holding L (and K): simulate the observer too")
+    s.add_argument("--controller", metavar="CERT.json",
+                   help="closed-loop certificate: simulate the loop u = M x_hat with its observer")
+    s.add_argument("--theta", default="1", help="theta of the scheme, in [1/2, 1] (default 1, implicit Euler)")
+    s.add_argument("--x0", help="initial plant state, comma-separated (default: the file's [initial] x0)")
+    s.add_argument("--xhat0", help="initial observer state, comma-separated (default: [initial] xhat0)")
+    s.add_argument("-o", "--output", required=True, metavar="TRAJ.csv",
+                   help="trajectory file (.csv, .npz, .parquet; - writes CSV to standard output)")
+    s.add_argument("--plot", metavar="FILE.png",
+                   help="also draw the trajectory (.png, .pdf or .svg): states, input, and ||e|| against the "
+                        "certified bound when the observer's certificate verifies")
     s.set_defaults(func=cmd_simulate)

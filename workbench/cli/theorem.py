@@ -1,4 +1,9 @@
-"""``workbench theorem NAME [--examples N] [--seed S] [--negative-control] [--json]`` (contract)."""
+"""``workbench theorem NAME [--examples N] [--seed S] [--negative-control] [--json] [--plot FILE]`` (contract).
+
+Prints the examples run (asked, and the re-runs spent shrinking a failure, which are not examples), the worst
+ratio over allowance (<= 1: the bound held on every step; "n/a" for results without a bound), the jumps
+checked, and PASS/FAIL.
+"""
 from __future__ import annotations
 
 import json
@@ -6,44 +11,98 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
+from .common import Verbosity, common_flags
 
-__all__ = ["register"]
+__all__ = ["register", "results_help"]
+
+
+def results_help() -> str:
+    """One line per result: its name and the first line of its module docstring.
+
+    Returns
+    -------
+    str
+    """
+    from theorems import RESULTS, module
+    lines = []
+    for name in RESULTS:
+        doc = (module(name).__doc__ or "").strip().splitlines()
+        lines.append(f"  {name:<12} {doc[0] if doc else ''}")
+    return "results:\n" + "\n".join(lines)
+
+
+def _ratio(v) -> str:
+    return "n/a" if v is None else f"{v:.9g}"
+
+
+def _hypothesis_home() -> None:
+    """Keep hypothesis's files (its cache of source constants) out of the user's folder: a per-user cache
+    directory ($XDG_CACHE_HOME or ~/.cache), unless HYPOTHESIS_STORAGE_DIRECTORY says otherwise."""
+    import os
+
+    if os.environ.get("HYPOTHESIS_STORAGE_DIRECTORY"):
+        return
+    from hypothesis.configuration import set_hypothesis_home_dir
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    set_hypothesis_home_dir(str(base / "passivity-workbench" / "hypothesis"))
 
 
 def cmd_theorem(args) -> int:
     from theorems import RESULTS, module
 
+    _hypothesis_home()
     if args.name not in RESULTS:
         raise InputError(f"{args.name!r} is not one of {', '.join(RESULTS)}", key="NAME")
-    try:
-        mod = module(args.name)
-    except ImportError:
-        raise InputError(f"{args.name} is not implemented yet", key="NAME") from None
+    mod = module(args.name)
     if args.examples < 1:
         raise InputError(f"--examples={args.examples} must be >= 1", key="--examples")
-    out_dir = Path(args.counterexample_dir or f"counterexample-{args.name}-seed{args.seed}"
-                   f"{'-negative' if args.negative_control else ''}")
+    if args.counterexample_dir:
+        out_dir = Path(args.counterexample_dir)
+    else:       # the default folder in the working directory: never into an existing one
+        base = Path(f"counterexample-{args.name}-seed{args.seed}{'-negative' if args.negative_control else ''}")
+        out_dir = base
+        k = 1
+        while out_dir.exists():
+            out_dir, k = base.with_name(f"{base.name}-{k}"), k + 1
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     label = f"{args.name}{' (negative control: ' + mod.NEGATIVE + ')' if args.negative_control else ''}"
+    quiet = args.json or Verbosity.of(args) == Verbosity.QUIET
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  transient=True, disable=args.json or not sys.stderr.isatty()) as progress:
+                  transient=True, disable=quiet or not sys.stderr.isatty()) as progress:
         task = progress.add_task(label, total=args.examples)
         res = mod.campaign(examples=args.examples, seed=args.seed, negative_control=args.negative_control,
                            progress=lambda k: progress.update(task, completed=min(k, args.examples)),
                            counterexample_dir=out_dir)
+    if args.plot:
+        from ..io.plots import plot_campaign, save_figure
+        suffix = Path(args.plot).suffix.lstrip(".").lower() or "png"
+        if suffix not in ("png", "pdf", "svg"):
+            raise InputError(f"{args.plot!r}: the plot's suffix must be .png, .pdf or .svg", key="--plot")
+        save_figure(plot_campaign(res.ratios, title=label, counterexample=(res.counterexample or {}).get("ratios")),
+                    args.plot, [suffix])
     if args.json:
         print(json.dumps(res.to_json()))
-    else:
-        print(f"{label}: {res.examples} examples, {res.violations} violation(s), worst discrete-bound ratio "
-              f"{res.worst_ratio:.6g}, worst continuous-bound ratio {res.worst_continuous_ratio:.6g}, seed {res.seed}")
+        return 0 if res.passed else 1
+    if Verbosity.of(args) >= Verbosity.NORMAL:
+        shrink = f" (+{res.shrink_calls} re-runs shrinking the counterexample)" if res.shrink_calls else ""
+        asked = "" if res.examples == res.asked else f" of {res.asked} asked"
+        print(f"{label}: {res.examples} examples{asked}{shrink}, {res.violations} violation(s), seed {res.seed}")
+        print(f"  worst ratio over allowance: discrete bound {_ratio(res.worst_ratio)}, continuous bound "
+              f"{_ratio(res.worst_continuous_over_allowance)} (<= 1 means the bound held)")
+        if res.worst_accuracy is not None:
+            print(f"  worst error against the exact reference, over its tolerance: {_ratio(res.worst_accuracy)}")
+        print(f"  jumps checked: {res.jumps_checked}; vacuous examples: {res.vacuous}"
+              + (f" (limit {res.max_vacuous_share:.0%}: TOO MANY)" if res.too_vacuous else ""))
         if res.hypothesis_failures:
             print(f"  {res.hypothesis_failures} generated instance(s) failed a hypothesis (a generator bug)")
         if res.counterexample:
             print(f"  shrunk counterexample: {res.counterexample['detail']}")
             for k, v in res.counterexample.get("files", {}).items():
                 print(f"  {k}: {v}")
-        print("PASS" if res.passed else "FAIL")
+        if args.plot:
+            print(f"  plot: {args.plot}")
+    print("PASS" if res.passed else "FAIL")
     return 0 if res.passed else 1
 
 
@@ -55,11 +114,23 @@ def register(sub) -> None:
     sub : argparse._SubParsersAction
         The subcommand parsers.
     """
-    t = sub.add_parser("theorem", help="property-based campaign for one result of the paper")
-    t.add_argument("name")
-    t.add_argument("--examples", type=int, default=100)
-    t.add_argument("--seed", type=int, default=0)
-    t.add_argument("--negative-control", action="store_true")
-    t.add_argument("--json", action="store_true")
-    t.add_argument("--counterexample-dir", help="where a violation's files go (default ./counterexample-NAME-seedS)")
+    import argparse
+
+    from theorems import RESULTS
+    t = sub.add_parser("theorem", parents=[common_flags()], help="property-based campaign for one result of the paper",
+                       description="Run one result of the paper as a property-based campaign: random instances "
+                                   "that meet its hypotheses (checked exactly), its conclusion checked numerically "
+                                   "along simulated trajectories.  Exit 0: no violation (or, with "
+                                   "--negative-control, a violation found, as it must be); 1 otherwise; 2 bad input.",
+                       epilog=results_help(), formatter_class=argparse.RawDescriptionHelpFormatter)
+    t.add_argument("name", metavar="NAME", help=f"the result: {', '.join(RESULTS)}")
+    t.add_argument("--examples", type=int, default=100, help="random instances to check (default 100)")
+    t.add_argument("--seed", type=int, default=0, help="hypothesis seed (the same seed gives the same campaign)")
+    t.add_argument("--negative-control", action="store_true",
+                   help="break one hypothesis: the campaign must then find (and shrink) a violation")
+    t.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    t.add_argument("--counterexample-dir", help="where a violation's files go (default ./counterexample-NAME-seedS, "
+                                                 "or -1, -2, ... when that exists; nothing is written without a violation)")
+    t.add_argument("--plot", metavar="FILE.png", help="draw the distribution of the ratio over allowance (.png, "
+                                                      ".pdf or .svg)")
     t.set_defaults(func=cmd_theorem)

@@ -6,7 +6,7 @@ import json
 from certificates import KernelError
 
 from ..errors import InputError
-from .common import claims_table, console, print_proposition
+from .common import Verbosity, claims_table, common_flags, console, input_path, print_proposition
 
 __all__ = ["register", "cmd_verify"]
 
@@ -27,7 +27,7 @@ def cmd_verify(args) -> int:
     from certificates import read_certificate, verify_certificate
 
     try:
-        data = read_certificate(args.certificate)
+        data = read_certificate(input_path(args.certificate, ".json"))
         verdict = verify_certificate(data)
     except KernelError as exc:
         raise InputError(str(exc), file=args.certificate) from None
@@ -35,15 +35,16 @@ def cmd_verify(args) -> int:
         print(json.dumps({**verdict.to_json(), "certificate": str(args.certificate)}))
     else:
         con = console()
-        print_proposition(con, verdict)
-        con.print(claims_table(f"{args.certificate}: {verdict.design}, kernel verdict {verdict.status}",
-                                verdict.claims))
-        if verdict.status_mismatch:
-            con.print(f"note: {verdict.status_mismatch}")
+        if Verbosity.of(args) >= Verbosity.NORMAL:
+            print_proposition(con, verdict)
+            con.print(claims_table(f"{args.certificate}: {verdict.design}, kernel verdict {verdict.status}",
+                                   verdict.claims))
+            if verdict.status_mismatch:
+                con.print(f"note: {verdict.status_mismatch}")
         if verdict.holds:
-            con.print("every claim holds exactly")
+            con.print(f"{verdict.status}: every claim holds exactly")
         elif verdict.kind == "none":
-            con.print("no exact claim: the file records that no certificate was found")
+            con.print("no claim: the file records that no certificate was found (or that the design does not apply)")
         else:
             con.print("FALSE: " + "; ".join(c.name for c in verdict.failed))
     return 0 if verdict.holds else 1
@@ -57,7 +58,10 @@ def register(sub) -> None:
     sub : argparse._SubParsersAction
         The subcommand parsers.
     """
-    v = sub.add_parser("verify", help="recheck a certificate file exactly")
-    v.add_argument("certificate")
-    v.add_argument("--json", action="store_true")
+    v = sub.add_parser("verify", parents=[common_flags()], help="recheck a certificate file exactly",
+                       description="Recheck a certificate file with the exact kernel (rational arithmetic only), "
+                                   "whoever wrote it.  Exit 0: every claim holds; 1: a claim is false (named) or the "
+                                   "file makes none; 2: unreadable or malformed.")
+    v.add_argument("certificate", help="certificate file (JSON; - reads standard input)")
+    v.add_argument("--json", action="store_true", help="print the verdict as one JSON object")
     v.set_defaults(func=cmd_verify)

@@ -114,8 +114,9 @@ def run_section6(h, t_end, theta, N) -> dict:
     from ..model.signals import section6_input
     from ..model.systems import load_system
 
-    root = Path(__file__).resolve().parents[2]
-    system = load_system(root / "examples" / "section6.toml")
+    from ..shipped import example_path
+
+    system = load_system(example_path("section6.toml"))
     Ab, Bb, Gb, Hb, Eb, Fb = section6_lcs(system, [[0.1], [0.1]])
     x0 = [float(v) for v in system.x0] + [float(v) for v in system.xhat0]
     return run_lcs(Ab, Bb, Gb, Hb, Eb, Fb, x0, section6_input(N, t_end=t_end), h=Fraction(h), t_end=t_end, theta=theta)

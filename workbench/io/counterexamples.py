@@ -6,7 +6,39 @@ from pathlib import Path
 
 from certificates import exact
 
-__all__ = ["write_counterexample"]
+from ..model.mappings import spec_of
+
+__all__ = ["write_counterexample", "mapping_toml"]
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, str):
+        return f'"{v}"'
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return repr(float(v))
+
+
+def mapping_toml(spec: dict) -> list[str]:
+    """TOML lines of a ``[mapping]`` table (:func:`workbench.model.mappings.spec_of`); floats as their repr,
+    which the system reader takes as that exact decimal.
+
+    Parameters
+    ----------
+    spec : dict
+        The table.
+
+    Returns
+    -------
+    list of str
+    """
+    if "component" in spec:
+        out = []
+        for comp in spec["component"]:
+            out.append("[[mapping.component]]")
+            out += [f"{k} = {_toml_value(v)}" for k, v in comp.items()]
+        return out
+    return ["[mapping]"] + [f"{k} = {_toml_value(v)}" for k, v in spec.items()]
 
 
 def _toml_matrix(m) -> str:
@@ -41,14 +73,13 @@ def write_counterexample(inst, out: Path) -> dict:
         lines.append(f"D = {_toml_matrix(s.D)}")
     lines += ["", "[initial]", "x0 = [" + ", ".join(repr(float(v)) for v in inst.x0) + "]",
               "xhat0 = [" + ", ".join(repr(float(v)) for v in inst.xhat0) + "]"]
-    kinds = {g.name for g in inst.rho.graphs}
     lines += ["", "# the map of the campaign (per component): " + ", ".join(g.name for g in inst.rho.graphs)]
-    if s.form == "lure" and len(kinds) == 1:
-        base = next(iter(kinds)).split("(")[0].split("[")[0]
-        known = {"sign": "sign", "complementarity": "complementarity", "saturation": "saturation",
-                 "dead_zone": "dead-zone", "normal_cone": "normal-cone-interval"}
-        if base in known:
-            lines += ["[mapping]", f'kind = "{known[base]}"']
+    if s.form == "lure":
+        spec = spec_of(inst.rho)
+        if spec is None:
+            lines.append("# (a negative control's map: not expressible as a [mapping] table)")
+        else:
+            lines += mapping_toml(spec)
     (out / "system.toml").write_text("\n".join(lines) + "\n")
     pieces = []
     for p in inst.u.pieces:

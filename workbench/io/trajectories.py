@@ -20,7 +20,8 @@ from math import gcd
 
 import numpy as np
 
-__all__ = ["write_csv", "read_csv", "csv_columns"]
+__all__ = ["write_csv", "read_csv", "csv_columns", "trajectory_table", "write_npz", "write_parquet", "write_trajectory",
+           "read_trajectory", "WRITERS"]
 
 
 def csv_columns(traj) -> list[str]:
@@ -52,8 +53,8 @@ def write_csv(traj, path) -> None:
     ----------
     traj : workbench.simulation.Trajectory
         The trajectory.
-    path : str or pathlib.Path
-        The file to write.
+    path : str, pathlib.Path or text stream
+        The file to write (or an open text stream, e.g. sys.stdout).
     """
     blocks = [traj.u, traj.x]
     if traj.xhat is not None:
@@ -64,12 +65,19 @@ def write_csv(traj, path) -> None:
     arr = np.hstack(blocks)
     fmt = ",".join(["%.17g"] * arr.shape[1])
     d = traj.denom
-    with open(path, "w", encoding="utf-8") as fh:
+
+    def emit(fh):
         fh.write(",".join(csv_columns(traj)) + "\n")
         for ti, tf, row, post in zip(traj.t_int, traj.tf, arr, traj.post_jump):
             g = gcd(ti, d)
             exact_t = f"{ti // g}" if d // g == 1 else f"{ti // g}/{d // g}"
             fh.write(f"{float(tf)!r},{exact_t}," + fmt % tuple(row) + f",{int(post)}\n")
+
+    if hasattr(path, "write"):
+        emit(path)
+        return
+    with open(path, "w", encoding="utf-8") as fh:
+        emit(fh)
 
 
 def read_csv(path) -> dict:
@@ -95,4 +103,124 @@ def read_csv(path) -> dict:
     for j, i in enumerate(numeric):
         out[header[i]] = data[:, j]
     out["jump"] = out["jump"].astype(bool)
+    return out
+
+
+def trajectory_table(traj) -> dict:
+    """The trajectory's columns (the CSV's, same order): float arrays, ``t_exact`` as ``p/q`` strings and
+    ``jump`` as int8.
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The trajectory.
+
+    Returns
+    -------
+    dict
+        Column name -> numpy array.
+    """
+    cols = csv_columns(traj)
+    blocks = [traj.u, traj.x]
+    if traj.xhat is not None:
+        blocks += [traj.xhat, traj.e]
+    blocks.append(traj.p)
+    if traj.xhat is not None:
+        blocks.append(traj.phat)
+    arr = np.hstack(blocks)
+    d = traj.denom
+    exact = []
+    for ti in traj.t_int:
+        g = gcd(ti, d)
+        exact.append(f"{ti // g}" if d // g == 1 else f"{ti // g}/{d // g}")
+    out = {"t": np.asarray(traj.tf, dtype=float), "t_exact": np.array(exact, dtype=object)}
+    for j, name in enumerate(cols[2:-1]):
+        out[name] = arr[:, j]
+    out["jump"] = np.asarray(traj.post_jump, dtype=np.int8)
+    return out
+
+
+def write_npz(traj, path) -> None:
+    """Write ``traj`` as a compressed NumPy archive: one array per CSV column (``t_exact`` as unicode).
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The trajectory.
+    path : str or pathlib.Path
+        The file (``.npz``).
+    """
+    table = trajectory_table(traj)
+    table["t_exact"] = table["t_exact"].astype(str)
+    with open(path, "wb") as fh:
+        np.savez_compressed(fh, **table)
+
+
+def write_parquet(traj, path) -> None:
+    """Write ``traj`` as Parquet (pyarrow, the ``data`` extra): the CSV's columns, ``t_exact`` as strings.
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The trajectory.
+    path : str or pathlib.Path
+        The file (``.parquet``).
+
+    Raises
+    ------
+    ImportError
+        Without pyarrow (``pip install 'passivity-workbench[data]'``).
+    """
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise ImportError("Parquet output needs pyarrow: pip install 'passivity-workbench[data]'") from None
+    table = trajectory_table(traj)
+    pq.write_table(pa.table({k: (v.tolist() if k == "t_exact" else v) for k, v in table.items()}), str(path))
+
+
+WRITERS = {".csv": write_csv, ".npz": write_npz, ".parquet": write_parquet}
+
+
+def write_trajectory(traj, path) -> None:
+    """Write ``traj`` in the format its file name asks for: ``.csv``, ``.npz`` or ``.parquet``.
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The trajectory.
+    path : str or pathlib.Path
+        The file; its suffix picks the format (CSV for an unknown suffix).
+    """
+    from pathlib import Path
+    WRITERS.get(Path(str(path)).suffix.lower(), write_csv)(traj, path)
+
+
+def read_trajectory(path) -> dict:
+    """Read a trajectory file written by :func:`write_trajectory` (CSV, NPZ or Parquet).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+
+    Returns
+    -------
+    dict
+        Float arrays by column name, ``jump`` as bool, ``t_exact`` as a list of Fractions.
+    """
+    from pathlib import Path
+    suffix = Path(str(path)).suffix.lower()
+    if suffix == ".npz":
+        with np.load(path, allow_pickle=False) as z:
+            out = {k: z[k] for k in z.files}
+    elif suffix == ".parquet":
+        import pyarrow.parquet as pq
+        t = pq.read_table(str(path))
+        out = {k: t.column(k).to_numpy(zero_copy_only=False) for k in t.column_names}
+    else:
+        return read_csv(path)
+    out["t_exact"] = [Fraction(str(v)) for v in out["t_exact"]]
+    out["jump"] = np.asarray(out["jump"]).astype(bool)
     return out

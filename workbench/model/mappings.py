@@ -15,8 +15,8 @@ Conventions (Lur'e form (13)): w in rho(z).  The complementarity of an LCS (21),
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Sequence
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -24,7 +24,8 @@ __all__ = ["Slope", "Vertical", "ScalarGraph", "SeparableMap", "complementarity"
            "saturation", "dead_zone", "normal_cone_interval", "relay_with_dead_zone",
            "monotone_piecewise_linear", "non_monotone_negative_slope", "non_monotone_backwards_relay",
            "non_maximal_relay",
-           "is_monotone_graph", "mapping_from_spec"]
+           "is_monotone_graph", "mapping_from_spec", "mapping_parameters", "MAPPING_KINDS", "Param", "Kind",
+           "POLYHEDRAL_KIND", "POLYHEDRAL_KEYS", "component_specs", "spec_of"]
 
 INF = math.inf
 
@@ -53,6 +54,7 @@ class ScalarGraph:
     pieces: tuple
     monotone: bool = True          # as constructed; negative controls say False
     maximal: bool = True           # as constructed; a graph with a gap is monotone but not maximal
+    spec: dict | None = field(default=None, compare=False)   # the [mapping] table that builds it, if any
 
     def contains(self, z: float, w: float, tol: float = 1e-9) -> bool:
         """Is (z, w) on the graph (to ``tol``)?
@@ -223,7 +225,8 @@ def complementarity() -> ScalarGraph:
     ----------
     Brogliato & Heemels, (21)-(24).
     """
-    return ScalarGraph("complementarity", (Slope(0.0, 0.0, 0.0, INF), Vertical(0.0, -INF, 0.0)))
+    return ScalarGraph("complementarity", (Slope(0.0, 0.0, 0.0, INF), Vertical(0.0, -INF, 0.0)),
+                       spec={"kind": "complementarity"})
 
 
 def sign(amplitude: float = 1.0) -> ScalarGraph:
@@ -243,7 +246,8 @@ def sign(amplitude: float = 1.0) -> ScalarGraph:
     Brogliato & Heemels, Remark 1.
     """
     a = float(amplitude)
-    return ScalarGraph(f"sign({a:g})", (Slope(0.0, -a, -INF, 0.0), Vertical(0.0, -a, a), Slope(0.0, a, 0.0, INF)))
+    return ScalarGraph(f"sign({a:g})", (Slope(0.0, -a, -INF, 0.0), Vertical(0.0, -a, a), Slope(0.0, a, 0.0, INF)),
+                       spec={"kind": "sign", "amplitude": a})
 
 
 def coulomb(mu: float = 1.0) -> ScalarGraph:
@@ -258,7 +262,8 @@ def coulomb(mu: float = 1.0) -> ScalarGraph:
     -------
     ScalarGraph
     """
-    return sign(mu)
+    g = sign(mu)
+    return ScalarGraph(f"coulomb({float(mu):g})", g.pieces, spec={"kind": "coulomb", "mu": float(mu)})
 
 
 def saturation(slope: float = 1.0, limit: float = 1.0) -> ScalarGraph:
@@ -276,7 +281,8 @@ def saturation(slope: float = 1.0, limit: float = 1.0) -> ScalarGraph:
     k, c = float(slope), float(limit)
     zc = c / k
     return ScalarGraph(f"saturation({k:g},{c:g})", (Slope(0.0, -c, -INF, -zc), Slope(k, 0.0, -zc, zc),
-                                                     Slope(0.0, c, zc, INF)))
+                                                     Slope(0.0, c, zc, INF)),
+                       spec={"kind": "saturation", "slope": k, "limit": c})
 
 
 def dead_zone(width: float = 1.0, slope: float = 1.0) -> ScalarGraph:
@@ -293,7 +299,8 @@ def dead_zone(width: float = 1.0, slope: float = 1.0) -> ScalarGraph:
     """
     d, k = float(width), float(slope)
     return ScalarGraph(f"dead_zone({d:g},{k:g})", (Slope(k, k * d, -INF, -d), Slope(0.0, 0.0, -d, d),
-                                                    Slope(k, -k * d, d, INF)))
+                                                    Slope(k, -k * d, d, INF)),
+                       spec={"kind": "dead-zone", "width": d, "slope": k})
 
 
 def normal_cone_interval(lo: float = -1.0, hi: float = 1.0) -> ScalarGraph:
@@ -309,7 +316,8 @@ def normal_cone_interval(lo: float = -1.0, hi: float = 1.0) -> ScalarGraph:
     ScalarGraph
     """
     return ScalarGraph(f"normal_cone[{lo:g},{hi:g}]", (Vertical(lo, -INF, 0.0), Slope(0.0, 0.0, lo, hi),
-                                                       Vertical(hi, 0.0, INF)))
+                                                       Vertical(hi, 0.0, INF)),
+                       spec={"kind": "normal-cone-interval", "lo": float(lo), "hi": float(hi)})
 
 
 def relay_with_dead_zone(width: float = 1.0, amplitude: float = 1.0) -> ScalarGraph:
@@ -327,7 +335,8 @@ def relay_with_dead_zone(width: float = 1.0, amplitude: float = 1.0) -> ScalarGr
     d, a = float(width), float(amplitude)
     return ScalarGraph(f"relay_dead_zone({d:g},{a:g})", (
         Slope(0.0, -a, -INF, -d), Vertical(-d, -a, 0.0), Slope(0.0, 0.0, -d, d), Vertical(d, 0.0, a),
-        Slope(0.0, a, d, INF)))
+        Slope(0.0, a, d, INF)),
+        spec={"kind": "relay-dead-zone", "width": d, "amplitude": a})
 
 
 def monotone_piecewise_linear(breaks: Sequence[float], slopes: Sequence[float], jumps: Sequence[float],
@@ -377,7 +386,9 @@ def monotone_piecewise_linear(breaks: Sequence[float], slopes: Sequence[float], 
                 w_left = w_right + float(slopes[j + 1]) * (nxt - b)
     else:
         pieces.append(Slope(float(slopes[0]), w_left, -INF, INF))
-    return ScalarGraph("monotone_pwl", tuple(pieces))
+    return ScalarGraph("monotone_pwl", tuple(pieces),
+                       spec={"kind": "piecewise-linear", "breaks": bs, "slopes": [float(v) for v in slopes],
+                             "jumps": [float(v) for v in jumps], "w0": float(w0)})
 
 
 # --- negative controls: NOT monotone ----------------------------------------------------------
@@ -431,21 +442,195 @@ def non_maximal_relay(amplitude: float = 1.0) -> ScalarGraph:
                        (Slope(0.0, -a, -INF, 0.0), Slope(0.0, a, 0.0, INF)), maximal=False)
 
 
-_KINDS = {
-    "complementarity": lambda spec: complementarity(),
-    "sign": lambda spec: sign(float(spec.get("amplitude", 1))),
-    "relay": lambda spec: sign(float(spec.get("amplitude", 1))),
-    "coulomb": lambda spec: coulomb(float(spec.get("mu", 1))),
-    "saturation": lambda spec: saturation(float(spec.get("slope", 1)), float(spec.get("limit", 1))),
-    "dead-zone": lambda spec: dead_zone(float(spec.get("width", 1)), float(spec.get("slope", 1))),
-    "normal-cone-interval": lambda spec: normal_cone_interval(float(spec.get("lo", -1)), float(spec.get("hi", 1))),
-    "relay-dead-zone": lambda spec: relay_with_dead_zone(float(spec.get("width", 1)), float(spec.get("amplitude", 1))),
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a ``[mapping]`` kind: its default and the condition it must meet (docs/systems.md);
+    ``is_list`` for a list of numbers."""
+    default: object
+    condition: str            # "> 0", ">= 0" or "" (any real); for lists, of every entry
+    meaning: str
+    is_list: bool = False
+
+    def check(self, value: float) -> str | None:
+        """What is wrong with ``value``, or None.
+
+        Parameters
+        ----------
+        value : float
+            The parameter's value.
+
+        Returns
+        -------
+        str or None
+        """
+        if self.condition == "> 0" and not value > 0:
+            return f"must be > 0, got {value:g}"
+        if self.condition == ">= 0" and not value >= 0:
+            return f"must be >= 0, got {value:g}"
+        return None
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A ``[mapping]`` kind: what it is (the graph of rho, componentwise), its parameters and its builder."""
+    graph: str
+    params: dict
+    build: Callable = field(repr=False)
+
+
+MAPPING_KINDS: dict[str, Kind] = {
+    "complementarity": Kind("N(R_+; z): {w = 0, z >= 0} U {z = 0, w <= 0} (the lure form of 0 <= w _|_ z >= 0)", {},
+                            lambda p: complementarity()),
+    "sign": Kind("w = amplitude sign(z), w in [-amplitude, amplitude] at z = 0 (a relay)",
+                 {"amplitude": Param(1.0, "> 0", "a")}, lambda p: sign(p["amplitude"])),
+    "relay": Kind("the same as sign", {"amplitude": Param(1.0, "> 0", "a")}, lambda p: sign(p["amplitude"])),
+    "coulomb": Kind("w = mu sign(z), w in [-mu, mu] at z = 0 (Coulomb friction, z the sliding velocity)",
+                    {"mu": Param(1.0, "> 0", "friction coefficient")}, lambda p: coulomb(p["mu"])),
+    "saturation": Kind("w = slope z clipped to [-limit, limit]",
+                       {"slope": Param(1.0, "> 0", "slope at 0"), "limit": Param(1.0, "> 0", "the clip level")},
+                       lambda p: saturation(p["slope"], p["limit"])),
+    "dead-zone": Kind("w = 0 on |z| <= width, slope (|z| - width) sign(z) outside",
+                      {"width": Param(1.0, ">= 0", "half-width of the dead zone"),
+                       "slope": Param(1.0, "> 0", "slope outside it")},
+                      lambda p: dead_zone(p["width"], p["slope"])),
+    "normal-cone-interval": Kind("N([lo, hi]; z): w = 0 inside, w <= 0 at lo, w >= 0 at hi",
+                                 {"lo": Param(-1.0, "", "lower end"), "hi": Param(1.0, "", "upper end (>= lo)")},
+                                 lambda p: normal_cone_interval(p["lo"], p["hi"])),
+    "relay-dead-zone": Kind("w = 0 on (-width, width), w = amplitude sign(z) beyond, vertical segments at +-width",
+                            {"width": Param(1.0, "> 0", "half-width"), "amplitude": Param(1.0, "> 0", "a")},
+                            lambda p: relay_with_dead_zone(p["width"], p["amplitude"])),
+    "piecewise-linear": Kind("any maximal monotone piecewise-linear graph: slopes[i] on the i-th interval between "
+                             "the breaks, a vertical jump jumps[j] >= 0 at breaks[j], w = w0 just left of breaks[0]",
+                             {"breaks": Param([], "", "strictly increasing break points", True),
+                              "slopes": Param([0.0], ">= 0", "len(breaks) + 1 slopes", True),
+                              "jumps": Param([], ">= 0", "len(breaks) jumps", True),
+                              "w0": Param(0.0, "", "w at the first break, from the left")},
+                             lambda p: monotone_piecewise_linear(p["breaks"], p["slopes"], p["jumps"], p["w0"])),
 }
+# rho = N(S(t); .) with S(t) = {z : M z + N u(t) + F >= 0} (paper (12)): matrices, not scalars (lure form only)
+POLYHEDRAL_KIND = "normal-cone"
+POLYHEDRAL_KEYS = ("M", "N", "F")
+
+
+def _number(raw, key: str, source: str) -> float:
+    from ..errors import InputError
+    from .numbers import exact_number
+    from certificates.rationals import RationalParseError, parse_rational
+
+    if isinstance(raw, bool) or isinstance(raw, (list, dict)):
+        raise InputError("must be a number", file=source, key=key)
+    try:
+        return float(parse_rational(exact_number(raw)))
+    except (RationalParseError, TypeError, ValueError) as exc:
+        raise InputError(str(exc), file=source, key=key) from None
+
+
+def mapping_parameters(spec: Mapping, *, source: str = "", prefix: str = "mapping") -> tuple[str, dict]:
+    """The kind and parameters of one scalar ``[mapping]`` table, checked strictly: unknown kinds, unknown
+    parameters and out-of-range values are errors naming the key and listing what is allowed.
+
+    Parameters
+    ----------
+    spec : mapping
+        The table (``kind`` and the kind's parameters).
+    source : str
+        The file (for messages).
+    prefix : str
+        The table's key in the file (for messages: ``mapping`` or ``mapping.component[1]``).
+
+    Returns
+    -------
+    tuple
+        (kind, {parameter: value}) with every default filled in.
+
+    Raises
+    ------
+    InputError
+        Naming ``mapping.kind`` or ``mapping.PARAM``.
+    """
+    from ..errors import InputError
+
+    kind = spec.get("kind", "complementarity")
+    known = sorted([*MAPPING_KINDS, POLYHEDRAL_KIND])
+    if not isinstance(kind, str) or kind not in MAPPING_KINDS:
+        raise InputError(f"{kind!r} is not one of {', '.join(known)}", file=source, key=f"{prefix}.kind")
+    allowed = MAPPING_KINDS[kind].params
+    for key in spec:
+        if key != "kind" and key not in allowed:
+            what = f"{kind} takes {', '.join(allowed)}" if allowed else f"{kind} takes no parameters"
+            raise InputError(f"unknown parameter ({what})", file=source, key=f"{prefix}.{key}")
+    values: dict = {}
+    for name, par in allowed.items():
+        raw = spec.get(name, par.default)
+        key = f"{prefix}.{name}"
+        if par.is_list:
+            if not isinstance(raw, list):
+                raise InputError("must be a list of numbers", file=source, key=key)
+            vals = [_number(v, f"{key}[{i}]", source) for i, v in enumerate(raw)]
+            for i, v in enumerate(vals):
+                bad = par.check(v)
+                if bad:
+                    raise InputError(bad, file=source, key=f"{key}[{i}]")
+            values[name] = vals
+            continue
+        v = _number(raw, key, source)
+        bad = par.check(v)
+        if bad:
+            raise InputError(bad, file=source, key=key)
+        values[name] = v
+    if kind == "normal-cone-interval" and values["lo"] > values["hi"]:
+        raise InputError(f"lo = {values['lo']:g} > hi = {values['hi']:g}: the interval is empty", file=source,
+                         key=f"{prefix}.lo")
+    if kind == "piecewise-linear":
+        try:
+            monotone_piecewise_linear(values["breaks"], values["slopes"], values["jumps"], values["w0"])
+        except ValueError as exc:
+            raise InputError(str(exc), file=source, key=f"{prefix}.breaks") from None
+    return kind, values
+
+
+def component_specs(spec: Mapping, dim: int, *, source: str = "") -> list[Mapping]:
+    """The per-component tables of a ``[mapping]``: ``[[mapping.component]]`` (one table per multiplier, for
+    maps that differ by component), or the one table itself repeated ``dim`` times.
+
+    Parameters
+    ----------
+    spec : mapping
+        The ``[mapping]`` table.
+    dim : int
+        l.
+    source : str
+        The file (for messages).
+
+    Returns
+    -------
+    list of mapping
+
+    Raises
+    ------
+    InputError
+        When ``component`` is mixed with other keys or has the wrong length.
+    """
+    from ..errors import InputError
+
+    if "component" not in spec:
+        return [spec] * dim
+    comps = spec["component"]
+    if set(spec) - {"component"}:
+        raise InputError("give either kind (one map for every component) or [[mapping.component]] tables, not "
+                         "both", file=source, key=f"mapping.{sorted(set(spec) - {'component'})[0]}")
+    if not isinstance(comps, list) or not all(isinstance(c, dict) for c in comps):
+        raise InputError("must be a list of tables (one [[mapping.component]] per multiplier)", file=source,
+                         key="mapping.component")
+    if len(comps) != dim:
+        raise InputError(f"has {len(comps)} tables, expected l = {dim} (one per multiplier)", file=source,
+                         key="mapping.component")
+    return comps
 
 
 def mapping_from_spec(spec: dict, dim: int, *, source: str = "") -> SeparableMap:
     """The ``[mapping]`` table of a system file as a separable map: ``kind`` (the same for every component)
-    and its parameters.
+    and its parameters (:data:`MAPPING_KINDS`).
 
     Parameters
     ----------
@@ -463,15 +648,32 @@ def mapping_from_spec(spec: dict, dim: int, *, source: str = "") -> SeparableMap
     Raises
     ------
     InputError
-        For an unknown kind or bad parameters.
+        For an unknown kind, an unknown parameter or a bad value.
     """
-    from ..errors import InputError
+    graphs = []
+    for i, comp in enumerate(component_specs(spec, dim, source=source)):
+        prefix = "mapping" if "component" not in spec else f"mapping.component[{i}]"
+        kind, values = mapping_parameters(comp, source=source, prefix=prefix)
+        graphs.append(MAPPING_KINDS[kind].build(values))
+    return SeparableMap(tuple(graphs))
 
-    kind = spec.get("kind", "complementarity")
-    if kind not in _KINDS:
-        raise InputError(f"{kind!r} is not one of {', '.join(sorted(_KINDS))}", file=source, key="mapping.kind")
-    try:
-        g = _KINDS[kind](spec)
-    except (TypeError, ValueError, ZeroDivisionError) as exc:
-        raise InputError(f"bad parameters: {exc}", file=source, key="mapping") from None
-    return SeparableMap(tuple(g for _ in range(dim)))
+
+def spec_of(rho: SeparableMap) -> dict | None:
+    """The ``[mapping]`` table that rebuilds ``rho``: one kind for every component, or ``component`` tables; None
+    when some component was not built from a table (a negative control's graph).
+
+    Parameters
+    ----------
+    rho : SeparableMap
+        The map.
+
+    Returns
+    -------
+    dict or None
+    """
+    specs = [g.spec for g in rho.graphs]
+    if any(sp is None for sp in specs):
+        return None
+    if all(sp == specs[0] for sp in specs):
+        return dict(specs[0])
+    return {"component": [dict(sp) for sp in specs]}

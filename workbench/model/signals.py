@@ -554,7 +554,12 @@ def _input_from_file(path, dim: int) -> PiecewiseAffine:
 
     src = str(path)
     data = read_data_file(path)
-    pieces = data.get("piece") if isinstance(data, dict) else None
+    if not isinstance(data, dict):
+        raise InputError("top level must be a table/object", file=src)
+    unknown = sorted(set(data) - {"piece", "name", "description"})
+    if unknown:
+        raise InputError("unknown key (known: piece, name, description)", file=src, key=unknown[0])
+    pieces = data.get("piece")
     if not isinstance(pieces, list) or not pieces:
         raise InputError("needs a non-empty list of pieces", file=src, key="piece")
     out = []
@@ -562,6 +567,9 @@ def _input_from_file(path, dim: int) -> PiecewiseAffine:
         key = f"piece[{i}]"
         if not isinstance(p, dict) or "start" not in p or "value" not in p:
             raise InputError("needs start and value (slope optional)", file=src, key=key)
+        extra = sorted(set(p) - {"start", "value", "slope"})
+        if extra:
+            raise InputError("unknown key (known: start, value, slope)", file=src, key=f"{key}.{extra[0]}")
         try:
             start = parse_rational(p["start"])
             value = _vec(p["value"])

@@ -28,7 +28,8 @@ from certificates.rationals import parse_rational
 from ..errors import InputError
 from .numbers import exact_number, float_view
 
-__all__ = ["System", "load_system", "system_from_arrays", "system_from_statespace", "FORMS", "read_data_file"]
+__all__ = ["System", "NumericSystem", "load_system", "system_from_arrays", "system_from_statespace", "FORMS",
+           "read_data_file", "FORM_TEXT"]
 
 FORMS = ("lcs", "lure")
 MATRIX_KEYS = ("A", "B", "C", "G", "H", "E", "F", "D")
@@ -36,7 +37,7 @@ VECTOR_KEYS = ("F",)
 TOP_KEYS = ("name", "form", "description", "matrices", "initial", "mapping")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class System:
     """A Lur'e system or LCS with exact data.  Matrices are exact ``DomainMatrix`` over QQ;
     :meth:`num` gives the float view used by the untrusted numerics."""
@@ -98,6 +99,49 @@ class System:
         str
         """
         return f"{self.name or 'system'} ({self.form}, n={self.n}, l={self.l}, p={self.p}, m={self.m})"
+
+    @property
+    def numeric(self) -> "NumericSystem":
+        """The matrices as numpy float arrays (``system.numeric.A``); the exact data stays the reference."""
+        return NumericSystem(**{k: (None if getattr(self, k) is None else self.num(k)) for k in MATRIX_KEYS})
+
+    def to_statespace(self):
+        """The linear part (A, B, C, 0) as a ``control.StateSpace`` (floats; the multiplier channel G w is
+        not part of it).
+
+        Returns
+        -------
+        control.StateSpace
+        """
+        import control
+        return control.ss(self.num("A"), self.num("B"), self.num("C"), np.zeros((self.p, self.m)))
+
+    def _repr_html_(self) -> str:
+        from html import escape
+        rows = "".join(f"<tr><td><b>{k}</b></td><td><code>{escape(str(exact.text_rows(getattr(self, k))))}"
+                       f"</code></td></tr>" for k in MATRIX_KEYS if getattr(self, k) is not None)
+        return (f"<b>{escape(self.summary())}</b><br><i>{escape(FORM_TEXT[self.form])}</i>"
+                f"<table>{rows}</table>")
+
+    def __repr__(self) -> str:
+        return f"System({self.summary()}{', source=' + repr(self.source) if self.source else ''})"
+
+
+@dataclass(frozen=True)
+class NumericSystem:
+    """Float views of a system's matrices (:attr:`System.numeric`); D is None without feedthrough."""
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    G: np.ndarray
+    H: np.ndarray
+    E: np.ndarray
+    F: np.ndarray
+    D: np.ndarray | None = None
+
+
+FORM_TEXT = {"lcs": "x' = A x + G w + B u, z = H x + E u + F, 0 <= w _|_ z >= 0 (paper (21))",
+             "lure": "x' = A x - G w + B u, w in rho(H x - D w + E u) (paper (13), (41))"}
 
 
 def read_data_file(path: Path) -> object:
@@ -272,16 +316,52 @@ def _system_from_mapping(data: Mapping[str, Any], source: str = "") -> System:
     init = data.get("initial", {})
     if not isinstance(init, dict):
         raise InputError("must be a table", file=src, key="initial")
+    unknown_init = sorted(set(init) - {"x0", "xhat0"})
+    if unknown_init:
+        raise InputError("unknown key (known: x0, xhat0)", file=src, key=f"initial.{unknown_init[0]}")
     x0 = _vector(init["x0"], "initial.x0", src, n) if "x0" in init else None
     xh0 = _vector(init["xhat0"], "initial.xhat0", src, n) if "xhat0" in init else None
     mapping = data.get("mapping", {"kind": "complementarity"} if form == "lcs" else {})
     if not isinstance(mapping, dict):
         raise InputError("must be a table", file=src, key="mapping")
+    _check_mapping(mapping, form, l_dim, mu, src)
     name = data.get("name", "")
     if not isinstance(name, str):
         raise InputError("must be a string", file=src, key="name")
     return System(form=form, A=m["A"], G=m["G"], H=m["H"], C=m["C"], B=b, E=e, F=f, D=d,
                   name=name, x0=x0, xhat0=xh0, mapping=mapping, source=source)
+
+
+def _check_mapping(spec: Mapping[str, Any], form: str, l_dim: int, m_dim: int, src: str) -> None:
+    """The ``[mapping]`` table checked strictly (docs/systems.md): its kind, its parameters and their values;
+    for ``normal-cone`` the matrices M (r x l), N (r x m) and F (r) of S(t) = {z : M z + N u + F >= 0} (12)."""
+    from .mappings import POLYHEDRAL_KEYS, POLYHEDRAL_KIND, component_specs, mapping_parameters
+
+    kind = spec.get("kind", "complementarity")
+    if form == "lcs":
+        if kind != "complementarity" or set(spec) - {"kind"}:
+            raise InputError(f"the lcs form (21) is complementarity: 0 <= w _|_ z >= 0; for kind {kind!r} use "
+                             "form = \"lure\" (13)", file=src, key="mapping.kind")
+        return
+    if kind != POLYHEDRAL_KIND or "component" in spec:
+        for i, comp in enumerate(component_specs(spec, l_dim, source=src)):
+            mapping_parameters(comp, source=src, prefix="mapping" if "component" not in spec else
+                               f"mapping.component[{i}]")
+        return
+    unknown = sorted(set(spec) - {"kind", *POLYHEDRAL_KEYS})
+    if unknown:
+        raise InputError(f"unknown key ({POLYHEDRAL_KIND} takes {', '.join(POLYHEDRAL_KEYS)})", file=src,
+                         key=f"mapping.{unknown[0]}")
+    if "M" not in spec:
+        raise InputError(f"missing ({POLYHEDRAL_KIND} needs M, and optionally N and F)", file=src, key="mapping.M")
+    mm = _matrix(spec["M"], "mapping.M", src)
+    r = mm.shape[0]
+    if mm.shape[1] != l_dim:
+        raise InputError(f"has {mm.shape[1]} columns, expected l = {l_dim}", file=src, key="mapping.M")
+    if "N" in spec and _matrix(spec["N"], "mapping.N", src).shape != (r, m_dim):
+        raise InputError(f"shape must be {r}x{m_dim} (rows of M x inputs)", file=src, key="mapping.N")
+    if "F" in spec and _matrix(spec["F"], "mapping.F", src, vector=True).shape != (r, 1):
+        raise InputError(f"must have {r} entries (the rows of M)", file=src, key="mapping.F")
 
 
 def _rows_from_array(x, key: str) -> list[list[object]]:
@@ -341,19 +421,25 @@ def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str 
     return _system_from_mapping(data, source=name or "<arrays>")
 
 
-def system_from_statespace(ss, G, H, *, form: str = "lcs", E=None, F=None, name: str = "") -> System:
+def system_from_statespace(ss, G, H, *, form: str = "lcs", E=None, F=None, D=None, name: str = "") -> System:
     """A :class:`System` from a ``control.StateSpace`` (A, B, C) and the Lur'e data G, H.
+
+    A transfer function is converted with ``control.ss`` (a minimal realization's coordinates: G and H must be
+    written in them, so a note is printed).  Discrete-time systems are refused (the paper is continuous-time),
+    and so is a nonzero feedthrough ``ss.D`` from u to y, which the observers (19)/(33) do not model.
 
     Parameters
     ----------
-    ss : control.StateSpace
-        The linear part.
+    ss : control.StateSpace or control.TransferFunction
+        The linear part (continuous time).
     G, H : array_like
         How the multiplier enters and the constrained output.
     form : {"lcs", "lure"}
         The sign convention.
     E, F : array_like, optional
         Feedthrough of u into z, offset.
+    D : array_like, optional
+        The multiplier's feedthrough w in rho(H x - D w + E u) (41) (lure form, Remark 5).
     name : str
         A name.
 
@@ -361,8 +447,31 @@ def system_from_statespace(ss, G, H, *, form: str = "lcs", E=None, F=None, name:
     -------
     System
 
+    Raises
+    ------
+    InputError
+        For a discrete-time system, an object that is not a python-control LTI system, or D_ss != 0.
+
     References
     ----------
-    Brogliato & Heemels, (1), (21).
+    Brogliato & Heemels, (1), (21), (41).
     """
-    return system_from_arrays(ss.A, G, H, ss.C, B=ss.B, E=E, F=F, form=form, name=name)
+    import warnings
+
+    try:
+        import control
+    except ImportError:
+        raise InputError("python-control is not installed", key="ss") from None
+    if isinstance(ss, control.TransferFunction):
+        warnings.warn("system_from_statespace: converting a transfer function with control.ss; G and H must be "
+                      "written in the coordinates of that realization (control.ss(tf).A)", stacklevel=2)
+        ss = control.ss(ss)
+    if not isinstance(ss, control.StateSpace):
+        raise InputError(f"expected a control.StateSpace or TransferFunction, got {type(ss).__name__}", key="ss")
+    if ss.dt not in (0, None):
+        raise InputError(f"discrete-time system (dt = {ss.dt}): the paper's observers are for continuous time; "
+                         "use control.d2c or build the continuous-time model", key="ss.dt")
+    if np.any(np.asarray(ss.D) != 0):
+        raise InputError("ss.D != 0: a direct feedthrough from u to y is not modelled (y = C x in (19)/(33)); "
+                         "the multiplier's feedthrough goes in D=... (41)", key="ss.D")
+    return system_from_arrays(ss.A, G, H, ss.C, B=ss.B, E=E, F=F, D=D, form=form, name=name)

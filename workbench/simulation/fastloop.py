@@ -21,6 +21,7 @@ __all__ = ["run_loop", "pack_pieces", "PartTables", "Schedule"]
 
 SLOPE, VERTICAL = 0, 1
 SOLVER_TOL = 1e-12   # = workbench.simulation.stepsolver.SOLVER_TOL (numba needs a global constant)
+PIVOT_TOL = 1e-12    # = workbench.simulation.stepsolver.PIVOT_TOL
 
 PartTables = namedtuple("PartTables", ["Phi", "Gam", "WG", "M", "uniq", "H", "E", "F", "G", "M0", "uniq0",
                                        "ptype", "pv", "npieces"])
@@ -60,8 +61,15 @@ def pack_pieces(rho):
 
 @nb.njit(cache=True)
 def _gauss(A, b, out):
-    """Solve A out = b by partial pivoting, in place (A, b are overwritten); False if singular."""
+    """Solve A out = b by partial pivoting, in place (A, b are overwritten); False if singular, i.e. a pivot
+    below PIVOT_TOL times the largest entry (a rank-deficient piece combination: roundoff would make its
+    "solution" ~1e16 and it could pass the bound checks)."""
     m = A.shape[0]
+    big = 0.0
+    for i in range(m):
+        for j in range(m):
+            if abs(A[i, j]) > big:
+                big = abs(A[i, j])
     for c in range(m):
         piv = c
         best = abs(A[c, c])
@@ -69,7 +77,7 @@ def _gauss(A, b, out):
             if abs(A[i, c]) > best:
                 best = abs(A[i, c])
                 piv = i
-        if best == 0.0:
+        if best <= PIVOT_TOL * big:
             return False
         if piv != c:
             for j in range(m):

@@ -13,13 +13,17 @@ import numpy as np
 from ..errors import StepError
 from ..model.mappings import SeparableMap, Slope
 
-__all__ = ["StepSolver", "SOLVER_TOL", "scaled_piece"]
+__all__ = ["StepSolver", "SOLVER_TOL", "PIVOT_TOL", "scaled_piece"]
 
 # Acceptance tolerance of the piece enumeration, relative to 1 + |q|: a piece combination is the
 # solution when its linear system's solution satisfies the piece bounds to within this.  The
 # linear solve itself is accurate to ~ n eps cond; 1e-12 (~4500 eps) leaves room for cond ~ 1e3.
 SOLVER_TOL = 1e-12
-
+# A piece combination whose linear system has a pivot below PIVOT_TOL times its largest entry is singular
+# (dependent active constraints of a polyhedral S, for example) and is skipped: the subsets of its active
+# set that are regular reach the same state, while roundoff would turn the singular system's "solution"
+# into entries of order 1e16 that can pass the bound checks.
+PIVOT_TOL = 1e-12
 
 
 def scaled_piece(piece, h: float):
@@ -150,10 +154,12 @@ class StepSolver:
             else:                     # (q - M p)_i = z0
                 S[i] = M[i]
                 r[i] = q[i] - pc[1]
-        try:
-            p = np.linalg.solve(S, r)
-        except np.linalg.LinAlgError:
+        import scipy.linalg
+
+        lu, piv = scipy.linalg.lu_factor(S, check_finite=False)
+        if m and np.min(np.abs(np.diag(lu))) <= PIVOT_TOL * np.max(np.abs(S)):
             return None
+        p = scipy.linalg.lu_solve((lu, piv), r, check_finite=False)
         z = q - M @ p
         for i, k in enumerate(combo):
             pc = pieces[i][k]

@@ -110,6 +110,63 @@ class Trajectory:
         """e = x - x_hat per row, or None without an observer."""
         return None if self.xhat is None else self.x - self.xhat
 
+    def to_file(self, path) -> None:
+        """Write the trajectory in the format the suffix names: ``.csv``, ``.npz`` or ``.parquet``
+        (:func:`workbench.io.trajectories.write_trajectory`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file.
+        """
+        from ..io.trajectories import write_trajectory
+        write_trajectory(self, path)
+
+    def to_dataframe(self):
+        """The trajectory as a pandas DataFrame with the CSV's columns (``t_exact`` as Fractions).
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        ImportError
+            Without pandas (``pip install 'passivity-workbench[data]'``).
+        """
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("to_dataframe needs pandas: pip install 'passivity-workbench[data]'") from None
+        from ..io.trajectories import trajectory_table
+        table = trajectory_table(self)
+        table["t_exact"] = list(self.t)
+        table["jump"] = table["jump"].astype(bool)
+        return pd.DataFrame(table)
+
+    def plot(self, *, bound=None, title: str = ""):
+        """States, estimates, input and ||e(t)|| (:func:`workbench.io.plots.plot_trajectory`).
+
+        Parameters
+        ----------
+        bound : tuple, optional
+            (P, nu) of a certificate: draw ||e(t)||_P against exp(-nu t) ||e(0+)||_P.
+        title : str
+            The title.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..io.plots import plot_trajectory
+        return plot_trajectory(self, bound=bound, title=title)
+
+    def _repr_html_(self) -> str:
+        obs = "with observer" if self.xhat is not None else "plant only"
+        t_end = float(self.tf[-1]) if len(self.t_int) else 0.0
+        return (f"<b>Trajectory</b> ({obs}): {len(self.t_int)} rows, t in [0, {t_end:g}], h = {self.h:g}, "
+                f"theta = {self.theta:g}, {len(self.jumps)} jump(s), largest one-step residual {self.residual:.2e}")
+
     def to_csv(self, path) -> None:
         """Write the trajectory as CSV (:func:`workbench.io.trajectories.write_csv`).
 

@@ -16,8 +16,9 @@ from .certificate import Certificate, margins_of, verify
 from .feedback import certify_state_feedback
 from .loop import certify_closed_loop
 from .observer import certify_observer
+from .solvers import SolverChoice, solver_choice
 
-__all__ = ["certify", "Certificate", "verify", "margins_of", "SYNTHESIS"]
+__all__ = ["certify", "Certificate", "verify", "margins_of", "SYNTHESIS", "SolverChoice", "solver_choice"]
 
 SYNTHESIS = {
     "observer-basic": certify_observer,
@@ -28,8 +29,8 @@ SYNTHESIS = {
 assert tuple(SYNTHESIS) == DESIGN_NAMES, "every design of the registry needs exactly one synthesis"
 
 
-def certify(system: System, design: str = "observer-basic", *, solvers=("CLARABEL", "SCS"), maximize_rate: bool = False,
-            route: str | None = None) -> Certificate:
+def certify(system: System, design: str = "observer-basic", *, solvers=None, solver_options: dict | None = None,
+            maximize_rate: bool = False, route: str | None = None) -> Certificate:
     """Synthesize and exactly verify a certificate for one design.
 
     Parameters
@@ -39,8 +40,11 @@ def certify(system: System, design: str = "observer-basic", *, solvers=("CLARABE
     design : str
         A design of the registry: ``observer-basic``, ``observer-extended``, ``state-feedback`` or
         ``closed-loop`` (``certificates.DESIGN_NAMES``).
-    solvers : sequence of str
-        cvxpy solver names, tried in order.
+    solvers : sequence of str, optional
+        cvxpy solver names (any case), tried in order; default CLARABEL then SCS.  Each must be installed.
+    solver_options : dict, optional
+        Keyword arguments for the solver (cvxpy's names: ``{"max_iter": 500}``), or ``{NAME: {...}}`` per
+        solver.  The certificate's ``provenance.solvers`` records them, the versions and every solve's status.
     maximize_rate : bool
         The largest certified P-norm rate nu (bisection or, for the loop, a longer search) instead of the
         largest margin.
@@ -55,8 +59,9 @@ def certify(system: System, design: str = "observer-basic", *, solvers=("CLARABE
     Raises
     ------
     InputError
-        For an unknown design, a system beyond the synthesis size limit, or a system outside the
-        design's theorem (e.g. D != 0 for state feedback).
+        For an unknown design, a system beyond the synthesis size limit, a solver that is not installed or an
+        option it rejects.  A system outside the design's theorem (e.g. D != 0 for state feedback) is not an
+        error: its certificate has status ``not-applicable`` and says why.
     """
     if design not in SYNTHESIS:
         raise InputError(f"design={design!r} must be one of {', '.join(DESIGN_NAMES)}", key="--design")
@@ -64,4 +69,7 @@ def certify(system: System, design: str = "observer-basic", *, solvers=("CLARABE
     extra = {"route": route} if design == "closed-loop" else {}
     if route is not None and design != "closed-loop":
         raise InputError(f"route={route!r} applies to the closed-loop design only", key="--route")
-    return SYNTHESIS[design](system, design, solvers=solvers, maximize_rate=maximize_rate, **extra)
+    choice = solver_choice(solvers, solver_options)
+    cert = SYNTHESIS[design](system, design, solvers=choice, maximize_rate=maximize_rate, **extra)
+    cert.provenance = {**cert.provenance, "solvers": choice.summary()}
+    return cert

@@ -83,6 +83,69 @@ class Certificate:
         """The observer gain K as floats."""
         return self.float("K")
 
+    def observer_statespace(self):
+        """The observer's linear part as a ``control.StateSpace``: x_hat' = (A - LC) x_hat + [B, L] (u, y)
+        (+ the multiplier channel, which is not linear), output x_hat.
+
+        Returns
+        -------
+        control.StateSpace
+
+        Raises
+        ------
+        KeyError
+            When the certificate holds no observer gain L.
+        """
+        import control
+        s = self.system
+        L = self.float("L")
+        A, B, C = s.num("A"), s.num("B"), s.num("C")
+        return control.ss(A - L @ C, np.hstack([B, L]), np.eye(s.n), np.zeros((s.n, s.m + s.p)))
+
+    def loop_statespace(self):
+        """The certainty-equivalence loop's linear part in xi = (x, e) as a ``control.StateSpace`` with A_cl
+        (state feedback: A + BM), output xi (the multiplier channels G_cl w are not linear).
+
+        Returns
+        -------
+        control.StateSpace
+
+        Raises
+        ------
+        KeyError
+            When the certificate holds no feedback M.
+        """
+        import control
+        s = self.system
+        A, B, C, M = s.num("A"), s.num("B"), s.num("C"), self.float("M")
+        if "L" not in self.witness:
+            return control.ss(A + B @ M, np.zeros((s.n, 1)), np.eye(s.n), np.zeros((s.n, 1)))
+        L = self.float("L")
+        n = s.n
+        a_cl = np.block([[A + B @ M, -B @ M], [np.zeros((n, n)), A - L @ C]])
+        return control.ss(a_cl, np.zeros((2 * n, 1)), np.eye(2 * n), np.zeros((2 * n, 1)))
+
+    def _repr_html_(self) -> str:
+        from html import escape
+        head = f"<b>Certificate</b> {escape(self.design)}: <b>{escape(self.status)}</b>"
+        if self.route:
+            head += f" (route {escape(self.route)})"
+        body = f"<br>{escape(self.system.summary())}"
+        if self.verdict is not None:
+            body += f"<br><i>{escape(self.verdict.proposition.title)}</i>"
+            bad = [c.name for c in self.verdict.failed]
+            body += f"<br>{len(self.verdict.claims)} claims, " + (f"failed: {escape('; '.join(bad))}" if bad
+                                                                   else "every one holds exactly")
+        if self.margins:
+            body += "<table>" + "".join(f"<tr><td>{escape(k)}</td><td>{float(v):.6g}</td><td><code>{v}</code></td>"
+                                        f"</tr>" for k, v in self.margins.items()) + "</table>"
+        gains = [k for k in ("L", "K", "M") if k in self.witness]
+        if gains:
+            body += "<br>" + ", ".join(f"{k} = {np.array2string(self.float(k), precision=4)}" for k in gains)
+        if self.status == "not-applicable":
+            body += f"<br>{escape(str(self.provenance.get('why')))}"
+        return head + body
+
     @property
     def decay_rate(self) -> Fraction | None:
         """The proved P-norm rate nu (``margins.decay_rate_lower``), or None."""

@@ -21,13 +21,13 @@ from .certificate import Certificate, margins_of
 from .infeasibility import state_feedback_infeasibility
 from .rounding import project_symmetric_product, projected_storage, round_matrix
 
-__all__ = ["certify_state_feedback", "check_theorem6_scope", "DIGITS"]
+__all__ = ["certify_state_feedback", "theorem6_scope", "not_applicable", "DIGITS"]
 
 DIGITS = (4, 6, 8, 10, 12, 14)
 
 
-def check_theorem6_scope(system: System, design: str) -> None:
-    """Refuse a system outside Theorems 6-9: D != 0 (they are for (13)), or an LCS whose origin is not
+def theorem6_scope(system: System, design: str) -> str | None:
+    """Why a system is outside Theorems 6-9, or None: D != 0 (they are for (13)), or an LCS whose origin is not
     admissible (F has a negative entry).
 
     Parameters
@@ -37,18 +37,39 @@ def check_theorem6_scope(system: System, design: str) -> None:
     design : str
         The design asked for (for the message).
 
-    Raises
-    ------
-    InputError
-        Naming matrices.D or matrices.F.
+    Returns
+    -------
+    str or None
+        The reason, naming matrices.D or matrices.F.
     """
     if system.D is not None and not exact.is_zero(system.D):
-        raise InputError(f"design {design}: D != 0 is outside Theorems 6-9, which are for (13) without feedthrough",
-                         file=system.source or None, key="matrices.D")
+        return (f"design {design}: matrices.D != 0 is outside Theorems 6-9, which are for (13) without feedthrough "
+                "(observers with D: observer-basic / observer-extended use (43), Remark 5)")
     if system.form == "lcs" and not exact.entrywise_nonnegative(system.F):
-        raise InputError(f"design {design}: F has a negative entry, so the origin is not admissible "
-                         "(0 <= w _|_ F >= 0 fails) and no loop can decay to it", file=system.source or None,
-                         key="matrices.F")
+        return (f"design {design}: matrices.F has a negative entry, so the origin is not admissible "
+                "(0 <= w _|_ F >= 0 fails) and no loop can decay to it")
+    return None
+
+
+def not_applicable(system: System, design: str, why: str, route: str = "") -> Certificate:
+    """The answer for a system outside the design's theorem: status ``not-applicable``, the reason in provenance.
+
+    Parameters
+    ----------
+    system : System
+        The plant.
+    design : str
+        The design.
+    why : str
+        The reason (:func:`theorem6_scope`).
+    route : str
+        The closed-loop route, if any.
+
+    Returns
+    -------
+    Certificate
+    """
+    return Certificate(design=design, status="not-applicable", system=system, route=route, provenance={"why": why})
 
 
 def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maximize_rate: bool = False) -> Certificate:
@@ -71,13 +92,15 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maxim
     Raises
     ------
     InputError
-        For a system outside Theorem 6 (:func:`check_theorem6_scope`).
+        For a system outside Theorem 6 (:func:`theorem6_scope`), status ``not-applicable``.
 
     References
     ----------
     Brogliato & Heemels, Theorem 6, (51)-(53).
     """
-    check_theorem6_scope(system, "state-feedback")
+    why = theorem6_scope(system, "state-feedback")
+    if why:
+        return not_applicable(system, "state-feedback", why)
     a, b, g, h, e = system.A, system.B, system.G, system.H, system.E
     data = (system.num("A"), system.num("B"), system.num("G"), system.num("H"), system.num("E"))
     rate = 0.0

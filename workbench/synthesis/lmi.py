@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
+
 __all__ = ["LmiResult", "DualResult", "FeedbackResult", "solve_observer_lmi", "solve_observer_dual", "map_status",
            "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43", "LoopStep",
            "loop_storage_step", "loop_gain_step", "maximize_rate"]
@@ -98,25 +100,38 @@ def _norm(x: np.ndarray) -> float:
     return v if v > 0 else 1.0
 
 
-def _solve(problem, solvers: tuple[str, ...]) -> tuple[str, str]:
+def _solve(problem, solvers) -> tuple[str, str]:
+    """Solve with each solver in turn until one gives a status other than ``error``; log every solve.
+
+    A solver failure (cvxpy's SolverError: a numerical breakdown) is not evidence of anything and the next
+    solver is tried; an option the solver rejects (TypeError / ValueError) is the user's error."""
+    import time
+
     import cvxpy as cp
 
+    from .solvers import solver_choice
+
+    choice = solver_choice(solvers)
     last = "error"
-    for name in solvers:
+    for name in choice.names:
+        t0 = time.perf_counter()
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                if name == "SCS":
-                    problem.solve(solver=cp.SCS, eps=1e-9, max_iters=200_000)
-                else:
-                    problem.solve(solver=getattr(cp, name))
-        except Exception:  # a solver crash is not evidence of anything
-            last = "error"
+                problem.solve(solver=name, **choice.options_for(name))
+        except (TypeError, ValueError) as exc:
+            if "setting" in str(exc) or "keyword" in str(exc) or "option" in str(exc):
+                raise InputError(f"{name}: {exc}", key="--solver-opt") from None
+            choice.log.append((name, "error", time.perf_counter() - t0))
+            continue
+        except cp.error.SolverError:
+            choice.log.append((name, "error", time.perf_counter() - t0))
             continue
         last = map_status(problem.status)
+        choice.log.append((name, last, time.perf_counter() - t0))
         if last != "error":          # an inaccurate Clarabel point is still better than SCS's (MEASUREMENTS.md)
             return last, name
-    return last, solvers[-1]
+    return last, choice.names[-1]
 
 
 def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"), rate: float = 0.0) -> LmiResult:

@@ -22,7 +22,7 @@ from ..model.loops import system_matrices
 from ..model.numbers import float_view
 from ..model.systems import System
 from .certificate import Certificate, margins_of
-from .feedback import certify_state_feedback, check_theorem6_scope
+from .feedback import certify_state_feedback, not_applicable, theorem6_scope
 from .observer import certify_observer
 from .rounding import rational_above, rational_below
 
@@ -197,7 +197,9 @@ def certify_separation(system: System, *, observer: tuple | None = None, observe
     ----------
     Brogliato & Heemels, Theorems 7-9, (54)-(59).
     """
-    check_theorem6_scope(system, "closed-loop")
+    why = theorem6_scope(system, "closed-loop")
+    if why:
+        return not_applicable(system, "closed-loop", why, "separation")
     sf = certify_state_feedback(system, solvers=solvers, maximize_rate=maximize_rate)
     if sf.status != "verified":
         return Certificate(design="closed-loop", status="infeasible-numerical" if sf.status != "unverified"
@@ -259,14 +261,16 @@ def certify_closed_loop(system: System, *, observer: tuple | None = None, observ
     Raises
     ------
     InputError
-        For a system outside Theorems 6-9 (D != 0, F not admissible) or an unknown route.
+        For an unknown route (a system outside Theorems 6-9 gets status ``not-applicable``).
     """
     from ..errors import InputError
     from .direct import certify_direct
 
-    check_theorem6_scope(system, "closed-loop")
     if route not in (None, "separation", "direct"):
         raise InputError(f"route={route!r} must be separation or direct", key="--route")
+    why = theorem6_scope(system, "closed-loop")
+    if why:
+        return not_applicable(system, "closed-loop", why, route or "")
     results = {}
     if route in (None, "separation"):
         if exact.is_zero(system.E):

@@ -1,0 +1,103 @@
+"""The package as a user installs it (issue 11.1, 11.9): a wheel built from this checkout, installed without
+-e into a fresh virtual environment, run from an empty folder.  Every shipped example gets a real answer
+(exit 0 or 1) for every design, every verified observer simulates, and the Section 6 job runs.
+
+The venv sees the already installed dependencies (--system-site-packages) but not this checkout: the test
+checks that ``workbench`` is imported from the venv's site-packages."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.installed
+
+MATRIX = r'''
+import contextlib, io, json, sys
+from pathlib import Path
+import workbench
+from workbench.cli import main
+from workbench.shipped import example_names, example_path
+from certificates import DESIGN_NAMES
+assert "site-packages" in workbench.__file__, workbench.__file__
+rows = []
+for name in example_names():
+    if name.endswith(".cert.json"):
+        continue
+    for design in DESIGN_NAMES:
+        out = Path(f"{name}.{design}.json")
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
+            code = main(["certify", str(example_path(name)), "--design", design, "-o", str(out), "-q"])
+        status = json.loads(out.read_text())["status"] if out.exists() else None
+        sim = None
+        if status == "verified" and design.startswith("observer"):
+            buf2 = io.StringIO()
+            with contextlib.redirect_stdout(buf2), contextlib.redirect_stderr(buf2):
+                sim = main(["simulate", str(example_path(name)), "--input", "zero", "--t-end", "2", "--h", "1/100",
+                            "--observer", str(out), "-o", f"{name}.{design}.csv", "-q"])
+            if sim != 0:
+                sim = (sim, buf2.getvalue()[-300:])
+        rows.append({"example": name, "design": design, "exit": code, "status": status, "simulate": sim,
+                     "said": buf.getvalue()[-300:]})
+print(json.dumps(rows))
+'''
+
+
+@pytest.fixture(scope="module")
+def venv(tmp_path_factory):
+    base = tmp_path_factory.mktemp("installed")
+    wheels = base / "wheels"
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", str(ROOT), "-w", str(wheels)],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    env_dir = base / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(env_dir)], check=True, timeout=300)
+    py = env_dir / "bin" / "python"
+    wheel = next(wheels.glob("passivity_workbench-*.whl"))
+    r = subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", str(wheel)], capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    empty = base / "empty"
+    empty.mkdir()
+    return env_dir, empty
+
+
+def _run(venv, *args, timeout=600):
+    env_dir, empty = venv
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
+    return subprocess.run([*map(str, args)], capture_output=True, text=True, cwd=empty, timeout=timeout, env=env)
+
+
+def test_version_help_and_examples_from_an_empty_folder(venv):
+    env_dir, _ = venv
+    r = _run(venv, env_dir / "bin" / "workbench", "--version")
+    assert r.returncode == 0 and r.stdout.startswith("workbench ")
+    r = _run(venv, env_dir / "bin" / "python", "-m", "workbench", "--help")
+    assert r.returncode == 0 and "certify" in r.stdout
+    r = _run(venv, env_dir / "bin" / "workbench", "examples")
+    assert r.returncode == 0 and "site-packages" in r.stdout and "section6.toml" in r.stdout
+
+
+def test_every_example_gets_a_real_answer_for_every_design(venv):
+    env_dir, empty = venv
+    r = _run(venv, env_dir / "bin" / "python", "-c", MATRIX)
+    assert r.returncode == 0, r.stderr[-3000:]
+    rows = json.loads(r.stdout)
+    bad = [x for x in rows if x["exit"] not in (0, 1) or x["status"] is None]
+    assert not bad, bad
+    unsimulated = [x for x in rows if x["simulate"] not in (None, 0)]
+    assert not unsimulated, unsimulated
+    verified = {(x["example"], x["design"]) for x in rows if x["status"] == "verified"}
+    assert ("section6.toml", "closed-loop") in verified and ("example1.toml", "observer-extended") in verified
+    assert sum(1 for x in rows if x["simulate"] == 0) >= 8
+
+
+def test_the_main_job_runs_installed(venv):
+    env_dir, empty = venv
+    r = _run(venv, env_dir / "bin" / "workbench", "repro", "section6", "--out", "o", timeout=900)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert (empty / "o" / "fig4.png").exists() and (empty / "o" / "fig5.png").exists()

@@ -1,0 +1,148 @@
+"""Pictures of trajectories and campaigns (matplotlib figures made outside pyplot: files, and notebooks inline).
+
+:func:`plot_trajectory` draws the states (and estimates), the input, and with an observer ||e(t)|| on a log
+scale, with a certified bound when one is given; :func:`plot_campaign` the distribution of a campaign's
+per-example ratio over its allowance (1 is the bound's edge).  Both return the figure; ``save_figure``
+writes it in the formats asked for.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_trajectory", "plot_campaign", "save_figure", "FIGURE_FORMATS"]
+
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+
+def _figure(**kw):
+    """A figure outside pyplot: no global backend state is touched (files, and notebooks display it)."""
+    from matplotlib.figure import Figure
+    return Figure(**kw)
+
+
+def plot_trajectory(traj, *, bound=None, title: str = ""):
+    """States, estimates, input and (with an observer) ||e(t)||, jumps marked.
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The trajectory.
+    bound : tuple, optional
+        (P, nu): draw sqrt(e^T P e) and the certified exp(-nu t) ||e(0+)||_P.
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    has_obs = traj.xhat is not None
+    rows = 3 if has_obs else 2
+    fig = _figure(figsize=(9, 2.6 * rows + 0.6))
+    axes = fig.subplots(rows, 1, sharex=True)
+    t = np.asarray(traj.tf)
+    for i in range(traj.x.shape[1]):
+        line, = axes[0].plot(t, traj.x[:, i], lw=1.0, label=f"x{i + 1}")
+        if has_obs:
+            axes[0].plot(t, traj.xhat[:, i], lw=1.0, ls="--", color=line.get_color(), label=f"xhat{i + 1}")
+    for j in traj.jumps:
+        axes[0].axvline(float(j.t), color="0.6", lw=0.6, ls=":")
+    axes[0].set_ylabel("state")
+    axes[0].legend(loc="upper right", fontsize=8, ncol=2)
+    for i in range(traj.u.shape[1]):
+        axes[1].plot(t, traj.u[:, i], lw=0.9, label=f"u{i + 1}")
+    axes[1].set_ylabel("input u")
+    axes[1].legend(loc="upper right", fontsize=8)
+    if has_obs:
+        e = traj.x - traj.xhat
+        if bound is not None:
+            P, nu = np.asarray(bound[0], dtype=float), float(bound[1])
+            norm = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", e, P, e), 0.0))
+            start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
+            keep = norm > 0
+            axes[2].semilogy(t[keep], norm[keep], lw=1.0, label="||e(t)||_P")
+            axes[2].semilogy(t[start:], norm[start] * np.exp(-nu * (t[start:] - t[start])), color="k",
+                             ls=(0, (5, 3)), lw=1.3, label=f"certified exp(-{nu:.4g} t) ||e(0+)||_P")
+        else:
+            norm = np.linalg.norm(e, axis=1)
+            keep = norm > 0
+            axes[2].semilogy(t[keep], norm[keep], lw=1.0, label="||e(t)||")
+        axes[2].set_ylabel("error (log)")
+        axes[2].legend(loc="lower left", fontsize=8)
+    axes[-1].set_xlabel("t")
+    if title:
+        axes[0].set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_campaign(ratios, *, title: str = "", counterexample=None):
+    """The distribution of a campaign's ratio over allowance (<= 1: the bound holds), and a counterexample's
+    per-row ratio when there is one.
+
+    Parameters
+    ----------
+    ratios : sequence of float
+        One ratio per example.
+    title : str
+        The figure's title.
+    counterexample : sequence of float, optional
+        The shrunk counterexample's per-row ratios.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    cols = 2 if counterexample is not None else 1
+    fig = _figure(figsize=(5.5 * cols, 3.8))
+    axes = fig.subplots(1, cols, squeeze=False)
+    ax = axes[0, 0]
+    r = np.asarray([v for v in ratios if np.isfinite(v)], dtype=float)
+    if r.size:
+        ax.hist(r, bins=min(40, max(5, r.size // 5)), color="C0", alpha=0.8)
+    ax.axvline(1.0, color="r", lw=1.2, label="allowance (ratio 1)")
+    ax.set_xlabel("worst ratio over allowance, per example")
+    ax.set_ylabel("examples")
+    ax.legend(loc="upper left", fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    if counterexample is not None:
+        ax2 = axes[0, 1]
+        ax2.plot(np.asarray(counterexample, dtype=float), lw=1.0)
+        ax2.axhline(1.0, color="r", lw=1.2)
+        ax2.set_xlabel("row of the counterexample's replay")
+        ax2.set_ylabel("ratio over allowance")
+        ax2.set_title("shrunk counterexample", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def save_figure(fig, stem, formats=("png",), dpi: int = 110) -> list[Path]:
+    """Write ``fig`` as ``stem.FORMAT`` for each format.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    stem : str or pathlib.Path
+        The path without suffix (a suffix in FIGURE_FORMATS is replaced).
+    formats : sequence of str
+        Among png, pdf, svg.
+    dpi : int
+        Resolution of raster formats.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    stem = Path(stem)
+    if stem.suffix.lstrip(".").lower() in FIGURE_FORMATS:
+        stem = stem.with_suffix("")
+    out = []
+    for fmt in formats:
+        path = stem.with_name(f"{stem.name}.{fmt}")
+        fig.savefig(path, dpi=dpi)
+        out.append(path)
+    return out
