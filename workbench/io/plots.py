@@ -17,9 +17,31 @@ FIGURE_FORMATS = ("png", "pdf", "svg")
 
 
 def _figure(**kw):
-    """A figure outside pyplot: no global backend state is touched (files, and notebooks display it)."""
+    """A figure outside pyplot: no global backend state is touched.  In IPython/Jupyter the figure's PNG
+    formatter is registered (as the inline backend does once pyplot is imported), so returning it displays it."""
     from matplotlib.figure import Figure
+    _register_notebook_display(Figure)
     return Figure(**kw)
+
+
+def _register_notebook_display(figure_class) -> None:
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return
+    shell = get_ipython()
+    if shell is None or not hasattr(shell, "display_formatter"):
+        return
+    png = shell.display_formatter.formatters.get("image/png")
+    if png is None:
+        return
+    try:
+        png.lookup_by_type(figure_class)
+        return                                   # already registered
+    except KeyError:
+        pass
+    from matplotlib_inline.backend_inline import select_figure_formats
+    select_figure_formats(shell, {"png"})
 
 
 def plot_trajectory(traj, *, bound=None, title: str = ""):

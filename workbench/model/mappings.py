@@ -1,8 +1,10 @@
 """Set-valued maps of the paper's Figure 2 and Section 3, as separable piecewise-linear graphs.
 
 Each scalar graph is a finite union of pieces in the (z, w) plane:
-  * ``Slope(a, b, z_lo, z_hi)``:    w = a z + b  for z in [z_lo, z_hi]  (non-vertical);
-  * ``Vertical(z0, w_lo, w_hi)``:   z = z0,  w in [w_lo, w_hi]           (a vertical segment).
+
+* ``Slope(a, b, z_lo, z_hi)``:    w = a z + b  for z in [z_lo, z_hi]  (non-vertical);
+* ``Vertical(z0, w_lo, w_hi)``:   z = z0,  w in [w_lo, w_hi]           (a vertical segment).
+
 Infinite bounds are allowed.  A maximal monotone scalar graph is a non-decreasing "staircase"
 of such pieces with no gaps (Rockafellar-Wets 12.7); :func:`is_monotone_graph` checks
 monotonicity on samples, and the negative controls of the theorem harness use the clearly
@@ -64,7 +66,7 @@ class ScalarGraph:
         z, w : float
             The point.
         tol : float
-            Distance allowed (relative to 1 + |w| for w).
+            Distance allowed (relative to 1 + abs(w) for w).
 
         Returns
         -------
@@ -286,7 +288,7 @@ def saturation(slope: float = 1.0, limit: float = 1.0) -> ScalarGraph:
 
 
 def dead_zone(width: float = 1.0, slope: float = 1.0) -> ScalarGraph:
-    """w = 0 on |z| <= width, slope (|z| - width) sign(z) outside.
+    """w = 0 on abs(z) <= width, slope (abs(z) - width) sign(z) outside.
 
     Parameters
     ----------
@@ -489,7 +491,7 @@ MAPPING_KINDS: dict[str, Kind] = {
     "saturation": Kind("w = slope z clipped to [-limit, limit]",
                        {"slope": Param(1.0, "> 0", "slope at 0"), "limit": Param(1.0, "> 0", "the clip level")},
                        lambda p: saturation(p["slope"], p["limit"])),
-    "dead-zone": Kind("w = 0 on |z| <= width, slope (|z| - width) sign(z) outside",
+    "dead-zone": Kind("w = 0 on abs(z) <= width, slope (abs(z) - width) sign(z) outside",
                       {"width": Param(1.0, ">= 0", "half-width of the dead zone"),
                        "slope": Param(1.0, "> 0", "slope outside it")},
                       lambda p: dead_zone(p["width"], p["slope"])),

@@ -1,0 +1,66 @@
+"""Every ``workbench`` command line shown in the README runs, from a copy of the examples, with the exit code
+the README says (``# exit 1`` in its comment, else 0).  The set-up block holds exactly two commands."""
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+
+
+def _commands():
+    lines, out = README.splitlines(), []
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        if line.startswith("    workbench "):
+            text = line.strip()
+            while text.endswith("\\"):
+                i += 1
+                text = text[:-1].rstrip() + " " + lines[i].strip()
+            cmd, _, comment = text.partition("#")
+            expect = 1 if re.search(r"exit 1\b", comment) else 0
+            out.append((cmd.strip(), expect))
+        i += 1
+    return out
+
+
+COMMANDS = [c for c in _commands() if " repro " not in c[0]]      # repro: tests/paper_repro
+
+
+def test_the_readme_shows_commands():
+    assert len(COMMANDS) >= 7
+
+
+def test_setup_holds_exactly_two_commands():
+    setup = README.split("## Set-up", 1)[1].split("\n## ", 1)[0]
+    cmds = [line for line in setup.splitlines() if line.startswith("    pip install")]
+    assert len(cmds) == 2 and "repro section6" in cmds[0] and "pytest" in cmds[1]
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("readme")
+    shutil.copytree(ROOT / "examples", d / "examples")
+    return d
+
+
+@pytest.mark.parametrize("cmd, expect", COMMANDS, ids=[c[0][:60] for c in COMMANDS])
+def test_readme_command_runs(cmd, expect, workdir):
+    args = shlex.split(cmd)
+    r = subprocess.run([sys.executable, "-m", "workbench", *args[1:]], cwd=workdir, capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == expect, r.stdout[-1500:] + r.stderr[-1500:]
+
+
+def test_readme_python_snippet_runs(workdir):
+    block = README.split("From Python:", 1)[1].split("\n\n", 2)[1]
+    code = "\n".join(line[4:] for line in block.splitlines() if line.startswith("    "))
+    r = subprocess.run([sys.executable, "-c", code + "\nassert cert.status == 'verified' and verify(cert).holds"],
+                       cwd=workdir, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
