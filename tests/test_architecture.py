@@ -18,6 +18,8 @@ ALLOWED = {
     "workbench.strategies": {"workbench.errors", "workbench.model"},
     "workbench.crosscheck": {"workbench.errors", "workbench.model", "workbench.shipped"},
     "workbench.shipped": set(),
+    # the exact event-driven oracle is independent of the time-stepping code it judges (issue 14)
+    "workbench.oracle": {"workbench.errors", "workbench.model"},
 }
 
 
@@ -170,3 +172,31 @@ def test_the_scanner_has_teeth(tmp_path, monkeypatch):
     monkeypatch.setattr(__import__(__name__), "MODULES", names)
     edges = _edges()
     assert _cycles(edges) == [["workbench.model.a", "workbench.model.b"]]
+
+
+INTEGRATOR_PACKAGES = ("workbench.simulation",)
+
+
+def _integrator_constants(modules):
+    """(module, line, name) for every upper-case constant the theorem harness takes from the integrator."""
+    out = []
+    for name, path in modules.items():
+        if not name.startswith("theorems"):
+            continue
+        for mod, names, line in _imports(name, path):
+            if mod and any(_is_package_of(p, mod) for p in INTEGRATOR_PACKAGES):
+                out += [(name, line, n) for n in names if n.isupper() or (n.upper() == n and "_" in n)]
+    return out
+
+
+def test_the_harness_tolerances_are_its_own():
+    """Issue 14: the campaigns judge the integrator, so no tolerance of theirs may come from it (a looser
+    one-step solver would loosen its own check).  Constants from workbench.simulation are refused."""
+    assert _integrator_constants(MODULES) == []
+
+
+def test_the_tolerance_scanner_has_teeth(tmp_path):
+    """Negative control: a theorem module importing SOLVER_TOL from the integrator is found."""
+    f = tmp_path / "lemma9.py"
+    f.write_text("from workbench.simulation.stepsolver import SOLVER_TOL, StepSolver\n")
+    assert _integrator_constants({"theorems.lemma9": f}) == [("theorems.lemma9", 1, "SOLVER_TOL")]

@@ -23,8 +23,10 @@ class Outcome:
     continuous_over_allowance: float | None = None  # the same over the scheme's allowance (<= 1 + roundoff)
     jumps: int = 0                           # jumps at t > 0 checked
     vacuous: bool = False
-    accuracy: float | None = None            # error against the exact reference over its tolerance (<= 1)
+    accuracy: float | None = None            # e(h/16) / (e(h)/2 + floor) against the exact reference (<= 1)
     row_ratios: object = None                # per-row ratio over allowance (kept for a failing instance)
+    exact_bound: float | None = None         # the continuous bound on the exact trajectory (<= 1)
+    scheme: float | None = None              # the worst scheme residual over the harness's tolerance (<= 1)
 
 
 @dataclass
@@ -50,6 +52,9 @@ class CampaignResult:
     vacuous: int = 0
     max_vacuous_share: float = 1.0
     worst_accuracy: float | None = None
+    worst_exact_bound: float | None = None
+    worst_scheme: float | None = None
+    accuracy_checked: int = 0
 
     @property
     def too_vacuous(self) -> bool:
@@ -74,7 +79,8 @@ class CampaignResult:
                 "shrink_calls": self.shrink_calls, "violations": self.violations,
                 "worst_ratio": self.worst_ratio, "worst_continuous_ratio": self.worst_continuous_ratio,
                 "worst_continuous_over_allowance": self.worst_continuous_over_allowance,
-                "worst_accuracy": self.worst_accuracy,
+                "worst_accuracy": self.worst_accuracy, "accuracy_checked": self.accuracy_checked,
+                "worst_exact_bound": self.worst_exact_bound, "worst_scheme": self.worst_scheme,
                 "jumps_checked": self.jumps_checked, "vacuous": self.vacuous,
                 "max_vacuous_share": self.max_vacuous_share,
                 "seed": self.seed, "negative_control": self.negative_control, "passed": self.passed,
@@ -154,6 +160,9 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
         res.worst_continuous_ratio = _worst(res.worst_continuous_ratio, out.continuous_ratio)
         res.worst_continuous_over_allowance = _worst(res.worst_continuous_over_allowance, out.continuous_over_allowance)
         res.worst_accuracy = _worst(res.worst_accuracy, out.accuracy)
+        res.accuracy_checked += out.accuracy is not None
+        res.worst_exact_bound = _worst(res.worst_exact_bound, out.exact_bound)
+        res.worst_scheme = _worst(res.worst_scheme, out.scheme)
         res.jumps_checked += out.jumps
         res.vacuous += bool(out.vacuous)
         if out.discrete_ratio is not None:

@@ -10,7 +10,8 @@ from .bounds import continuous_ratio, observer_bound, step_allowance
 from .campaigns import Outcome
 from .instances import ObserverInstance, hypotheses_of_observer
 
-__all__ = ["simulate_or_outcome", "decay_outcome", "decay_conclusion", "jump_outcome", "jump_conclusion"]
+__all__ = ["simulate_or_outcome", "decay_outcome", "decay_conclusion", "jump_outcome", "jump_conclusion",
+           "with_integrator_checks"]
 
 
 def simulate_or_outcome(inst: ObserverInstance, hyps):
@@ -33,7 +34,7 @@ def simulate_or_outcome(inst: ObserverInstance, hyps):
         return None, Outcome(False, float("inf"), float("inf"), f"no unique solution of a step: {exc}", hyps)
 
 
-def decay_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
+def decay_outcome(inst: ObserverInstance, hyps=None, *, jumps_expected: bool = False) -> Outcome:
     """Simulate, then :func:`decay_conclusion`.
 
     Parameters
@@ -42,6 +43,8 @@ def decay_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
         The instance.
     hyps : list of certificates.Claim, optional
         The hypotheses (default: the observer's).
+    jumps_expected : bool
+        The result is about jumps (an instance without a jump at t > 0 is vacuous).
 
     Returns
     -------
@@ -51,7 +54,40 @@ def decay_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
     traj, fail = simulate_or_outcome(inst, hyps)
     if fail:
         return fail
-    return decay_conclusion(traj, inst, hyps)
+    return with_integrator_checks(decay_conclusion(traj, inst, hyps), traj, inst, jumps_expected=jumps_expected)
+
+
+def with_integrator_checks(out: Outcome, traj, inst: ObserverInstance, *, jumps_expected: bool = False) -> Outcome:
+    """The theorem's outcome with the harness's checks of the integrator added
+    (:func:`theorems.integrator_checks.observer_integrator_check`): the scheme row by row, the accuracy against the
+    exact reference, the continuous bound on the exact trajectory; and the jumps checked (an instance of a
+    result about jumps with no jump at t > 0 is vacuous).
+
+    Parameters
+    ----------
+    out : theorems.campaigns.Outcome
+        The theorem's conclusion on ``traj``.
+    traj : workbench.simulation.Trajectory
+        The campaign's trajectory.
+    inst : theorems.instances.ObserverInstance
+        The instance.
+    jumps_expected : bool
+        The result is about jumps (Lemma 6, Theorem 5): no jump at t > 0 makes the instance vacuous.
+
+    Returns
+    -------
+    theorems.campaigns.Outcome
+    """
+    from .integrator_checks import observer_integrator_check
+
+    ic = observer_integrator_check(traj, inst)
+    out.jumps = sum(1 for j in traj.jumps if j.t > 0)
+    out.vacuous = jumps_expected and out.jumps == 0
+    out.accuracy, out.exact_bound, out.scheme = ic.accuracy, ic.exact_bound, ic.scheme.worst
+    if not ic.holds:
+        out.holds = False
+        out.detail = f"{out.detail}; {ic.detail()}" if out.detail else ic.detail()
+    return out
 
 
 def _constants(inst: ObserverInstance):
@@ -105,7 +141,7 @@ def jump_outcome(inst: ObserverInstance, hyps=None) -> Outcome:
     traj, fail = simulate_or_outcome(inst, hyps)
     if fail:
         return fail
-    return jump_conclusion(traj, inst, hyps)
+    return with_integrator_checks(jump_conclusion(traj, inst, hyps), traj, inst, jumps_expected=True)
 
 
 def jump_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:

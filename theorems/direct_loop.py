@@ -226,7 +226,18 @@ def check(inst: DirectLoopInstance) -> Outcome:
                            x0=inst.x0, xhat0=inst.xhat0, rho=inst.rho)
     except StepError as exc:
         return Outcome(False, float("inf"), float("inf"), f"no unique solution of a step: {exc}", hypotheses(inst))
-    return conclusion(tr, inst)
+    from workbench.model.signals import constant
+    from workbench.oracle import loop_data
+
+    from .scheme import scheme_check
+
+    out = conclusion(tr, inst)
+    data = loop_data(inst.simulated, c.exact("M"), c.exact("L"), c.exact("K"), inst.rho)
+    sc = scheme_check(tr, data, constant([0]), 1)                    # the integrator, row by row
+    out.scheme = sc.worst
+    if not sc.holds:
+        out.holds, out.detail = False, f"{out.detail}; {sc.detail()}"
+    return out
 
 
 campaign = campaign_for(NAME, instances, check, replayable=False)

@@ -68,7 +68,21 @@ class ObserverInstance:
         -------
         workbench.simulation.Trajectory
         """
-        return simulate(self.system, self.u, self.t_end, self.h, x0=self.x0, xhat0=self.xhat0, rho=self.rho,
+        return self.simulate_with(h=self.h)
+
+    def simulate_with(self, *, h) -> Trajectory:
+        """Simulate plant and observer with another step (the accuracy check's h/2).
+
+        Parameters
+        ----------
+        h : rational
+            The step.
+
+        Returns
+        -------
+        workbench.simulation.Trajectory
+        """
+        return simulate(self.system, self.u, self.t_end, h, x0=self.x0, xhat0=self.xhat0, rho=self.rho,
                         observer=self.used_gains, observer_rho=self.observer_rho,
                         y_at_jumps=self.y_at_jumps, observer_uses_D=self.observer_uses_D)
 
@@ -205,6 +219,8 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     x0 = (np.array(x0) + _null_part(system, draw, n)).tolist()
     xhat0 = _admissible_observer_state(system, rho, u, x0, K, [fr() for _ in range(l_dim)], draw)
     h = draw(step_sizes())
+    if jumps and form == "lcs":
+        u = _with_forced_jump(system, rho, u, x0, h, draw)
     inst = ObserverInstance(system=system, rho=rho, certificate=cert, u=u, x0=x0, xhat0=xhat0, h=h, t_end=T_END,
                             extended=design == "observer-extended", broken=broken)
     if broken == "L":
@@ -222,6 +238,24 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     elif broken == "D ignored":
         inst.observer_uses_D = False
     return inst
+
+
+def _with_forced_jump(system, rho, u, x0, h, draw):
+    """``u`` with one more breakpoint t_j in (0, T) where it drops far enough that z(t_j+) < 0 at x(t_j-): the
+    plant is simulated to t_j to measure z(t_j-), and E > 0 (entries 1 to 3) gives the drop.  Lemma 6 and
+    Theorem 5 are about jumps; without a real jump at t > 0 an instance checks nothing of them."""
+    from workbench.model.signals import Piece
+
+    existing = set(u.starts)
+    free = [T_END * Fraction(j, 64) for j in range(8, 57) if T_END * Fraction(j, 64) not in existing]
+    tj = draw(st.sampled_from(free))
+    traj = simulate(system, u, tj, h, x0=x0, rho=rho)
+    E, H, F = system.num("E").reshape(-1), system.num("H"), system.num("F").reshape(-1)
+    um = np.array([float(v) for v in u.left(tj)])
+    z = H @ traj.x[-1] + E * um[0] + F
+    drop = int(np.ceil(float(np.max((z + 1.0) / E)))) + draw(st.integers(0, 3))
+    before = u.right(tj)
+    return PiecewiseAffine(list(u.pieces) + [Piece(tj, tuple(v - drop for v in before), (Fraction(0),))])
 
 
 def _null_part(system, draw, n):

@@ -7,7 +7,7 @@ Statement.  Let H in R^{l x n} have full row rank l and h in R^l.
 2. For an r-prox-regular D in R^l and C = {x : H x + h in D}: N(C; x) = H^T N(D; H x + h)  (3).
 
 Hypotheses (exact): rank H = l (kernel rank over QQ); rho maximal monotone (by construction).
-Conclusion checked numerically (tolerance: the step solver's SOLVER_TOL relative to the data):
+Conclusion checked numerically (tolerance: the harness's ACCEPTANCE, theorems.bounds, relative to the data):
 * monotonicity: <H^T (w1 - w2), x1 - x2> >= 0 on sampled graph points;
 * maximality by Minty's theorem: for random b the inclusion b in x + H^T rho(H x + h) has a
   solution: it is the one-step problem p in rho(q - M p) with M = H H^T > 0, q = H b + h,
@@ -25,10 +25,11 @@ from hypothesis import strategies as st
 from certificates import exact
 from certificates import Claim
 from workbench.errors import StepError
-from workbench.simulation import SOLVER_TOL, StepSolver
+from workbench.simulation import StepSolver
 from workbench.model.mappings import SeparableMap, non_maximal_relay
 from workbench.strategies import monotone_maps
 
+from .bounds import ACCEPTANCE
 from .campaigns import Outcome, campaign_for
 
 NAME = "lemma1"
@@ -98,7 +99,7 @@ def conclusion(evidence, inst) -> Outcome:
             z2 = np.array([p[min(j, len(p) - 1)][0] for p in pts]); w2 = np.array([p[min(j, len(p) - 1)][1] for p in pts])
             x1 = np.linalg.lstsq(H, z1 - hv, rcond=None)[0]; x2 = np.linalg.lstsq(H, z2 - hv, rcond=None)[0]
             val = float((H.T @ (w1 - w2)) @ (x1 - x2))
-            if val < -SOLVER_TOL * (1 + np.abs(w1 - w2).max()) * (1 + np.abs(x1 - x2).max()):
+            if val < -ACCEPTANCE * (1 + np.abs(w1 - w2).max()) * (1 + np.abs(x1 - x2).max()):
                 return Outcome(False, detail=f"not monotone: <H^T dw, dx> = {val}", hypotheses=hyps)
     for b, p in evidence:
         if isinstance(p, StepError):

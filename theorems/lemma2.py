@@ -9,7 +9,7 @@ monotone inclusion, Theorem 1.)
 Hypotheses (exact): the kernel's verdict on (P, L, K = 0, Q) and rank G; rho maximal monotone.
 Conclusion checked: every one-step problem of the observer has a solution giving a unique state
 (the step solver enumerates all graph pieces when uniqueness is not guaranteed) and H x_hat stays
-in dom rho at every grid point (to SOLVER_TOL).
+in dom rho at every grid point (to the harness's ACCEPTANCE, theorems.bounds).
 Negative control: a non-monotone rho (a relay pointing the wrong way, or w = -c z), for which
 steps lose uniqueness.
 """
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from workbench.simulation import SOLVER_TOL
+from .bounds import ACCEPTANCE
 
 from .campaigns import Outcome, campaign_for
 from .instances import ObserverInstance, hypotheses_of_observer, observer_instances
@@ -57,7 +57,7 @@ def in_domain(rho, z: np.ndarray, scale: float = 1.0) -> bool:
     from .bounds import EPS
     for zi, g in zip(z, rho.graphs):
         lo, hi = g.domain()
-        tol = (SOLVER_TOL + 64 * EPS) * (1 + abs(zi) + scale)
+        tol = (ACCEPTANCE + 64 * EPS) * (1 + abs(zi) + scale)
         if not lo - tol <= zi <= hi + tol:
             return False
     return True

@@ -9,7 +9,7 @@ unique locally AC solution for every x_hat(0) with (H - K C) x_hat(0) + K y(0) i
 Here S is a box / product of intervals (M = [I; -I]), so that rho is separable.
 Hypotheses (exact): P = P^T > 0, G^T P = H - K C, rank G = l (kernel).
 Conclusion checked: every observer step uniquely solvable and (H - KC) x_hat + K y + E u + F in S
-at every grid point (to SOLVER_TOL).
+at every grid point (to the harness's ACCEPTANCE, theorems.bounds).
 Negative control: a gain K' = K + c (C G)^T for which no P > 0 has G^T P = H - K' C
 ((H - K' C) G is no longer positive definite), so the observer's one-step problems lose existence
 or uniqueness.

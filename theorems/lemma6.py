@@ -45,4 +45,5 @@ def conclusion(trajectory, instance):
     return jump_conclusion(trajectory, instance, hypotheses(instance))
 
 
-campaign = campaign_for(NAME, instances, check)
+# at most 10% of the instances may pass without a jump at t > 0 (they would check nothing of the result)
+campaign = campaign_for(NAME, instances, check, max_vacuous_share=0.1)

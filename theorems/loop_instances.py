@@ -297,12 +297,23 @@ def decay_check(inst: ClosedLoopInstance, *, existence_assumed: bool = False) ->
     -------
     theorems.campaigns.Outcome
     """
+    from workbench.model.signals import constant
+    from workbench.oracle import lure_data
+
+    from .scheme import scheme_check
+
     hyps = hypotheses(inst, existence_assumed=existence_assumed)
     try:
         traj = simulate_loop(inst)
     except StepError as exc:
         return Outcome(False, float("inf"), float("inf"), f"no unique solution of a step: {exc}", hyps)
-    return decay_conclusion(traj, inst, hyps)
+    out = decay_conclusion(traj, inst, hyps)
+    s, rho = loop_as_system(inst)
+    sc = scheme_check(traj, lure_data(s, rho), constant([0]), 1)     # the integrator, row by row
+    out.scheme = sc.worst
+    if not sc.holds:
+        out.holds, out.detail = False, f"{out.detail}; {sc.detail()}"
+    return out
 
 
 def decay_conclusion(traj, inst: ClosedLoopInstance, hyps=()) -> Outcome:

@@ -42,7 +42,7 @@ def hypotheses(inst: ObserverInstance):
 
 def check(inst: ObserverInstance):
     """Produce the evidence (simulate, certify, solve), then the conclusion."""
-    return decay_outcome(inst)
+    return decay_outcome(inst, jumps_expected=True)
 
 
 def conclusion(trajectory, instance):
@@ -50,4 +50,5 @@ def conclusion(trajectory, instance):
     return decay_conclusion(trajectory, instance, hypotheses(instance))
 
 
-campaign = campaign_for(NAME, instances, check)
+# at most 10% of the instances may pass without a jump at t > 0 (they would check nothing of the result)
+campaign = campaign_for(NAME, instances, check, max_vacuous_share=0.1)

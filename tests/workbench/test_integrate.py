@@ -3,6 +3,7 @@ from fractions import Fraction as Fr
 from pathlib import Path
 
 import numpy as np
+from certificates import exact
 from hypothesis import given, settings, strategies as st
 
 from workbench.model import mappings as mp
@@ -131,22 +132,38 @@ MAPS = [mp.complementarity, mp.sign, lambda: mp.saturation(2, 1), lambda: mp.dea
 @settings(max_examples=15, deadline=None)
 @given(st.data())
 def test_fast_engine_is_the_reference_loop(data):
-    """The compiled loop (workbench.fastloop) reproduces the reference Python loop to roundoff,
-    plant and observer, on every kind of map, with jumps."""
-    from workbench.strategies import observer_problems
+    """The compiled loop (workbench.fastloop) reproduces the reference Python loop to roundoff, plant and
+    observer, on every kind of map, with jumps, ramps (piecewise-affine inputs with slopes), E != 0,
+    theta in {1/2, 1} and G not parallel to H^T (H = G^T P0 + K0 C with P0 generic: issue 14)."""
+    from workbench.strategies import observer_problems, pac_inputs
     prob = data.draw(observer_problems(min_dim=1, max_dim=4, max_multipliers=2))
     s = prob.system
+    if data.draw(st.booleans()):
+        E = [[data.draw(st.integers(-2, 2))] for _ in range(s.l)]
+        rows = [exact.rows_of(getattr(s, k)) for k in "AGHCB"]
+        s = system_from_arrays(*rows[:4], B=rows[4], E=E, form="lure")
     make = data.draw(st.sampled_from(MAPS))
     rho = SeparableMap(tuple(make() for _ in range(s.l)))
-    u = step(data.draw(st.sampled_from([Fr(1, 3), Fr(1, 2)])), data.draw(st.integers(-2, 2)))
+    u = data.draw(pac_inputs(dim=1, t_end=1, max_pieces=4, jumps=data.draw(st.booleans()), max_amplitude=3))
+    theta = data.draw(st.sampled_from([Fr(1, 2), 1]))
     x0 = [data.draw(st.integers(-2, 2)) for _ in range(s.n)]
-    kw = dict(x0=x0, rho=rho, observer=(prob.L0, None), xhat0=[0] * s.n)
+    kw = dict(x0=x0, rho=rho, observer=(prob.L0, None), xhat0=[0] * s.n, theta=theta)
     ref = simulate(s, u, 1, "1/40", engine="reference", **kw)
     fast = simulate(s, u, 1, "1/40", engine="fast", **kw)
     assert ref.t == fast.t and (ref.post_jump == fast.post_jump).all()
     scale = 1 + np.max(np.abs(ref.x)) + np.max(np.abs(ref.xhat))
     assert np.max(np.abs(ref.x - fast.x)) <= ROUNDOFF * 40 * scale
     assert np.max(np.abs(ref.xhat - fast.xhat)) <= ROUNDOFF * 40 * scale
+
+
+def test_fast_and_reference_comparison_has_teeth():
+    """Negative control: the two loops with theta 1 against 1/2 differ by far more than the allowance."""
+    s = system_from_arrays([[-1, 1], [0, -2]], [[1], [0]], [[1, 0]], [[1, 0]], B=[[1], [1]], form="lure")
+    u = piecewise_linear([0, 1], [0, 3])
+    rho = SeparableMap((mp.complementarity(),))
+    ref = simulate(s, u, 1, "1/40", engine="reference", x0=[1, 1], rho=rho)
+    fast = simulate(s, u, 1, "1/40", engine="fast", x0=[1, 1], theta=Fr(1, 2), rho=rho)
+    assert np.max(np.abs(ref.x - fast.x)) > ROUNDOFF * 40 * (1 + np.max(np.abs(ref.x)))
 
 
 def test_polyhedral_sweeping_process_stays_in_the_moving_set():

@@ -35,16 +35,19 @@ def _ratio(v) -> str:
     return "n/a" if v is None else f"{v:.9g}"
 
 
-def _hypothesis_home() -> None:
+def _hypothesis_home() -> str | None:
     """Keep hypothesis's files (its cache of source constants) out of the user's folder: a per-user cache
-    directory ($XDG_CACHE_HOME or ~/.cache), unless HYPOTHESIS_STORAGE_DIRECTORY says otherwise."""
+    directory ($XDG_CACHE_HOME or ~/.cache), unless HYPOTHESIS_STORAGE_DIRECTORY says otherwise; the folder
+    chosen (None: the environment's) is passed on to the workers."""
     import os
 
     if os.environ.get("HYPOTHESIS_STORAGE_DIRECTORY"):
-        return
+        return None
     from hypothesis.configuration import set_hypothesis_home_dir
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    set_hypothesis_home_dir(str(base / "passivity-workbench" / "hypothesis"))
+    home = str(base / "passivity-workbench" / "hypothesis")
+    set_hypothesis_home_dir(home)
+    return home
 
 
 def cmd_theorem(args) -> int:
@@ -88,10 +91,12 @@ def cmd_theorem(args) -> int:
         shrink = f" (+{res.shrink_calls} re-runs shrinking the counterexample)" if res.shrink_calls else ""
         asked = "" if res.examples == res.asked else f" of {res.asked} asked"
         print(f"{label}: {res.examples} examples{asked}{shrink}, {res.violations} violation(s), seed {res.seed}")
-        print(f"  worst ratio over allowance: discrete bound {_ratio(res.worst_ratio)}, continuous bound "
-              f"{_ratio(res.worst_continuous_over_allowance)} (<= 1 means the bound held)")
-        if res.worst_accuracy is not None:
-            print(f"  worst error against the exact reference, over its tolerance: {_ratio(res.worst_accuracy)}")
+        print(f"  worst ratio over allowance: discrete bound {_ratio(res.worst_ratio)}; continuous bound on the exact "
+              f"trajectory {_ratio(res.worst_exact_bound)} (<= 1 means the bound held)")
+        if res.worst_scheme is not None or res.worst_accuracy is not None:
+            acc = (f"; accuracy e(h/16) / (e(h)/2 + floor) {_ratio(res.worst_accuracy)} on {res.accuracy_checked} "
+                   "examples" if res.worst_accuracy is not None else "")
+            print(f"  integrator: scheme residual {_ratio(res.worst_scheme)} x tolerance{acc} (<= 1 passes)")
         print(f"  jumps checked: {res.jumps_checked}; vacuous examples: {res.vacuous}"
               + (f" (limit {res.max_vacuous_share:.0%}: TOO MANY)" if res.too_vacuous else ""))
         if res.hypothesis_failures:

@@ -8,11 +8,24 @@ process (16) with S(t) = {z : M z + N u + F >= 0} is the LCS with G M^T, M H, N 
 One step on [t_k, t_{k+1}], length h, theta in [1/2, 1], in impulse form p = h w:
 
     x_{k+1} = x_k + h (A x_{k+theta} + B v_{k+theta}) - G p,
-    x_{k+theta} = theta x_{k+1} + (1 - theta) x_k,   v_{k+theta} = theta v(t_{k+1}-) + (1 - theta) v(t_k+),
+    x_{k+theta} = theta x_{k+1} + (1 - theta) x_k,
+    u_{k+theta} = (u(t_k+) + u(t_{k+1}-)) / 2,   y_{k+theta} = theta y_{k+1} + (1 - theta) y_k,
     p in h rho(z_{k+1}),   z_{k+1} = H x_{k+1} + E v(t_{k+1}-) + F,
 
-i.e. with W = (I - h theta A)^{-1}, x_free = W ((I + h (1 - theta) A) x_k + h B v_theta):
-    x_{k+1} = x_free - W G p,   p in h rho(q - M p),   q = H x_free + E v + F,   M = H W G.
+where v = u for the plant and v = (u, y) for the observer.  The exogenous input enters by its exact step
+average: u is affine on every step (the grid contains every breakpoint), so (u(t_k+) + u(t_{k+1}-)) / 2 =
+(1/h) int_{t_k}^{t_{k+1}} u, and h B u_{k+theta} is exactly the input's contribution int B u to the
+increment.  Consistency: for the exact solution, x(t_{k+1}) - x(t_k) = int (A x - G w + B u); the A x term
+is the theta-rule quadrature (error O(h^2) on a step where x is smooth, O(h) on the steps containing an
+event, of which there are finitely many), the B u term is exact, and the G w term is the impulse p of the
+step, so the local error is O(h^2) away from events and the global error O(h) (the orders measured against
+the exact event-driven reference in tests/simulation/test_accuracy.py).  Weighting u like the state
+(theta = 1: u(t_{k+1}-)) would add h^2 B u'/2 per step, a same-sign bias on every tooth of a sawtooth
+input (Section 6), which is why the average is used.  The constraint keeps u(t_{k+1}-): z_{k+1} is the
+right-end value, which the one-step inclusion must hold at.
+
+i.e. with W = (I - h theta A)^{-1}, x_free = W ((I + h (1 - theta) A) x_k + h B v_{k+theta}):
+    x_{k+1} = x_free - W G p,   p in h rho(q - M p),   q = H x_free + E v(t_{k+1}-) + F,   M = H W G.
 The one-step problem is solved exactly to roundoff by enumerating the pieces of the graphs
 (warm-started from the previous step); M + M^T > 0 and monotone rho make the solution
 unique, otherwise every piece combination is tried and a non-unique state raises StepError.
@@ -20,6 +33,8 @@ unique, otherwise every piece combination is tried and a non-unique state raises
 Jumps (h = 0 in the same problem): at an input breakpoint where v jumps, and at t = 0 when
 the initial state is not admissible,
     x(t+) = x(t-) - G p,   p in rho(H x(t+) + E v(t+) + F)  (cones only),
+(a move below JUMP_TOL (1 + |x|), and a z admissible to the roundoff of its terms, 1 + |H||x| + |E||v| + |F|
+per component, are no jump: a state of 2e3 sliding on z = 0 has z ~ 1e-12 from roundoff alone),
 which is the projection (10)-(11) onto {x : H x + E v(t+) + F in dom rho} in the metric T
 with G^T T = H, i.e. (46) in the observer's coordinates.  The grid always contains every
 input breakpoint (exact Fractions), so breakpoints closer than double precision near an
@@ -136,12 +151,12 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     x0 = np.array([float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))], dtype=float)
     if x0.shape != (system.n,):
         raise InputError(f"x0 has {x0.size} entries, expected n = {system.n}", key="--x0")
-    plant = Stepper(plant_of(system, rho), theta_f)
+    plant = Stepper(plant_of(system, rho), theta_f, n_avg=system.m)
     C = system.num("C")
     obs, xh = None, None
     if observer is not None:
         L, K = observer
-        obs = Stepper(observer_of(system, L, K, observer_rho or rho, use_D=observer_uses_D), theta_f)
+        obs = Stepper(observer_of(system, L, K, observer_rho or rho, use_D=observer_uses_D), theta_f, n_avg=system.m)
         xh = np.array([float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))])
         if xh.shape != (system.n,):
             raise InputError(f"xhat0 has {xh.size} entries, expected n = {system.n}", key="--xhat0")
@@ -160,15 +175,15 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     x = x0
     record(0, u0p, x, xh if obs else None, np.zeros(m_l), np.zeros(m_l), False)
     x_new, pj = plant.jump(x, u0p)
-    xh_new = None
+    xh_new, pjh = None, np.zeros(m_l)
     if obs is not None:
-        xh_new, _ = obs.jump(xh, v_obs(u0p, x_new))
+        xh_new, pjh = obs.jump(xh, v_obs(u0p, x_new))
     if np.any(x_new != x) or (obs is not None and np.any(xh_new != xh)):
         jumps.append(Jump(Fraction(0), x, x_new, xh if obs else None, xh_new))
         x = x_new
         if obs is not None:
             xh = xh_new
-        record(0, u0p, x, xh if obs else None, pj, np.zeros(m_l), True)
+        record(0, u0p, x, xh if obs else None, pj, pjh, True)
     if engine not in ("auto", "fast", "reference"):
         raise InputError(f"engine={engine!r} must be auto, fast or reference", key="engine")
     has_d = plant.part.D is not None or (obs is not None and obs.part.D is not None)
@@ -191,16 +206,16 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
             if t_next in jump_times:
                 upl = u.float_right(t_next)
                 x_post, pj = plant.jump(x, upl)
-                xh_post = xh
+                xh_post, pjh = xh, np.zeros(m_l)
                 if obs is not None:
                     y_used = x_post if y_at_jumps == "post" else x
-                    xh_post, _ = obs.jump(xh, v_obs(upl, y_used))
+                    xh_post, pjh = obs.jump(xh, v_obs(upl, y_used))
                 if np.any(x_post != x) or (obs is not None and np.any(xh_post != xh)):
                     jumps.append(Jump(t_next, x, x_post, xh if obs else None, xh_post))
                     x = x_post
                     if obs is not None:
                         xh = xh_post
-                    record(i_next, upl, x, xh if obs else None, pj, np.zeros(m_l), True)
+                    record(i_next, upl, x, xh if obs else None, pj, pjh, True)
     below = sum(1 for a, b in zip(bps, bps[1:]) if float(a) == float(b))
     T, U, X, XH, P, PH, POST = record.arrays()
     return Trajectory(t_int=T, denom=denom, u=U, x=X, xhat=XH, p=P, phat=PH, post_jump=POST, jumps=jumps,
@@ -249,7 +264,7 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
         ob, xh0 = tables(obs, l_dim, u.dim + C.shape[0]), xh
     else:      # a stand-in of the right types (numba compiles one signature); never used
         ob, xh0 = pt._replace(E=np.zeros((l_dim, u.dim + C.shape[0]))), np.zeros(n)
-    X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res = run_loop(
+    X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res = run_loop(
         np.asarray(x, float), np.asarray(xh0, float), Schedule(step_idx, hs, jump_after, u_plus, u_minus, u_jump),
         pt, ob, obs is not None, C, y_post, float(theta))
     if status[0]:
@@ -278,7 +293,7 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
     flags = np.zeros(total, bool)
     flags[post_pos] = True
     record.bulk(t_rows, merged(u_minus, u_jump), merged(X, XJ), merged(XH, XHJ) if has_obs else None,
-                merged(P, PJ), merged(PH, np.zeros_like(PH)) if has_obs else None, flags)
+                merged(P, PJ), merged(PH, PHJ) if has_obs else None, flags)
 
 
 def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=None,

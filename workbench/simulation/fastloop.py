@@ -22,6 +22,7 @@ __all__ = ["run_loop", "pack_pieces", "PartTables", "Schedule"]
 SLOPE, VERTICAL = 0, 1
 SOLVER_TOL = 1e-12   # = workbench.simulation.stepsolver.SOLVER_TOL (numba needs a global constant)
 PIVOT_TOL = 1e-12    # = workbench.simulation.stepsolver.PIVOT_TOL
+JUMP_TOL = 1e-12     # = workbench.simulation.stepper.JUMP_TOL
 
 PartTables = namedtuple("PartTables", ["Phi", "Gam", "WG", "M", "uniq", "H", "E", "F", "G", "M0", "uniq0",
                                        "ptype", "pv", "npieces"])
@@ -138,14 +139,16 @@ def _try(M, q, h, combo, ptype, pv, tol, p, S, r, res):
 
 
 @nb.njit(cache=True)
-def _zero_solves(q, ptype, pv, npieces):
-    """p = 0 solves the h = 0 problem (the state is admissible), to the solver's tolerance."""
-    scale = 1.0
+def _zero_solves(q, ptype, pv, npieces, H, x, E, v, F):
+    """p = 0 solves the h = 0 problem (the state is admissible), to the solver's tolerance scaled per component
+    by the size of z's terms, 1 + |H| |x| + |E| |v| + |F| (as :meth:`Stepper.z_scale`)."""
     for i in range(q.shape[0]):
-        if abs(q[i]) + 1.0 > scale:
-            scale = abs(q[i]) + 1.0
-    tol = SOLVER_TOL * scale
-    for i in range(q.shape[0]):
+        scale = 1.0 + abs(F[i])
+        for j in range(x.shape[0]):
+            scale += abs(H[i, j] * x[j])
+        for j in range(v.shape[0]):
+            scale += abs(E[i, j] * v[j])
+        tol = SOLVER_TOL * scale
         ok = False
         for k in range(npieces[i]):
             if ptype[i, k] == 0:
@@ -248,7 +251,8 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
     Returns
     -------
     tuple
-        States, jump states, impulses per step, jump flags, status (StepFailure, Stage, step) and the
+        States, jump states, impulses per step and per jump (plant and observer), jump flags, status
+        (StepFailure, Stage, step) and the
         largest one-step residual.
     """
     step_idx, hs, jump_after = sched.step_idx, sched.hs, sched.jump_after
@@ -258,7 +262,7 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
     l_dim = pt.H.shape[0]
     mu = u_plus.shape[1]
     X = np.zeros((K, n)); XJ = np.zeros((K, n)); P = np.zeros((K, l_dim)); PJ = np.zeros((K, l_dim))
-    XH = np.zeros((K, n)); XHJ = np.zeros((K, n)); PH = np.zeros((K, l_dim))
+    XH = np.zeros((K, n)); XHJ = np.zeros((K, n)); PH = np.zeros((K, l_dim)); PHJ = np.zeros((K, l_dim))
     jumped = np.zeros(K, np.bool_)
     status = np.zeros(3, np.int64)      # (StepFailure, Stage, step) of the first failure
     res = np.zeros(1)                   # largest distance of an accepted (z, p) from its graph piece
@@ -278,14 +282,14 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
     for k in range(K):
         d = step_idx[k]
         h = hs[d]
-        for i in range(mu):
-            uth[i] = theta * u_minus[k, i] + (1.0 - theta) * u_plus[k, i]
+        for i in range(mu):      # the exact step average of the affine input (engine docstring)
+            uth[i] = 0.5 * (u_minus[k, i] + u_plus[k, i])
         _affine(xf, pt.Phi[d], x, pt.Gam[d], uth, empty)
         _affine(q, pt.H, xf, pt.E, u_minus[k], pt.F)
         code = _solve(pt.M[d], q, h, pt.uniq[d], pt.WG[d], pt.ptype, pt.pv, pt.npieces, last, p, S, r, res)
         if code != 0:
             status[0] = code; status[1] = 0; status[2] = k
-            return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
+            return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
         _affine(xn, pt.WG[d], -p, zero_nv, empty, xf)
         P[k] = p
         if has_obs:
@@ -295,14 +299,16 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                 vp[i] = u_plus[k, i]; vm[i] = u_minus[k, i]
             for i in range(ny):
                 vp[mu + i] = yk[i]; vm[mu + i] = yn[i]
-            for i in range(nv):
+            for i in range(mu):
+                vth[i] = 0.5 * (vm[i] + vp[i])
+            for i in range(mu, nv):
                 vth[i] = theta * vm[i] + (1.0 - theta) * vp[i]
             _affine(xhf, ob.Phi[d], xh, ob.Gam[d], vth, empty)
             _affine(q, ob.H, xhf, ob.E, vm, ob.F)
             code = _solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res)
             if code != 0:
                 status[0] = code; status[1] = 1; status[2] = k
-                return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
+                return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
             _affine(xh, ob.WG[d], -p, zero_nv, empty, xhf)
             PH[k] = p
         x[:] = xn
@@ -310,14 +316,14 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
         XH[k] = xh
         if jump_after[k]:
             _affine(q, pt.H, x, pt.E, u_jump[k], pt.F)
-            if _zero_solves(q, pt.ptype, pt.pv, pt.npieces):
+            if _zero_solves(q, pt.ptype, pt.pv, pt.npieces, pt.H, x, pt.E, u_jump[k], pt.F):
                 code = 0
                 p[:] = 0.0
             else:
                 code = _solve(pt.M0, q, 0.0, pt.uniq0, pt.G, pt.ptype, pt.pv, pt.npieces, last, p, S, r, res)
             if code != 0:
                 status[0] = code; status[1] = 2; status[2] = k
-                return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
+                return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
             _affine(xp, pt.G, -p, zero_nv, empty, x)
             PJ[k] = p
             xhp[:] = xh
@@ -331,23 +337,41 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                 for i in range(ny):
                     vp[mu + i] = yk[i]
                 _affine(q, ob.H, xh, ob.E, vp, ob.F)
-                if _zero_solves(q, ob.ptype, ob.pv, ob.npieces):
+                if _zero_solves(q, ob.ptype, ob.pv, ob.npieces, ob.H, xh, ob.E, vp, ob.F):
                     code = 0
                     p[:] = 0.0
                 else:
                     code = _solve(ob.M0, q, 0.0, ob.uniq0, ob.G, ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res)
                 if code != 0:
                     status[0] = code; status[1] = 3; status[2] = k
-                    return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
+                    return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
                 _affine(xhp, ob.G, -p, zero_nv, empty, xh)
-            changed = False
+                PHJ[k] = p
+            # a move below JUMP_TOL (1 + |x|) is roundoff, not a jump (Stepper.jump), decided per part
+            big = 1.0
+            bigh = 1.0
             for i in range(n):
-                if xp[i] != x[i] or xhp[i] != xh[i]:
-                    changed = True
-            if changed:
+                if abs(x[i]) + 1.0 > big:
+                    big = abs(x[i]) + 1.0
+                if abs(xh[i]) + 1.0 > bigh:
+                    bigh = abs(xh[i]) + 1.0
+            moved = False
+            movedh = False
+            for i in range(n):
+                if abs(xp[i] - x[i]) > JUMP_TOL * big:
+                    moved = True
+                if abs(xhp[i] - xh[i]) > JUMP_TOL * bigh:
+                    movedh = True
+            if not moved:
+                PJ[k] = 0.0
+            if not movedh:
+                PHJ[k] = 0.0
+            if moved or movedh:
                 jumped[k] = True
-                x[:] = xp
-                xh[:] = xhp
+                if moved:
+                    x[:] = xp
+                if movedh:
+                    xh[:] = xhp
         XJ[k] = x
         XHJ[k] = xh
-    return X, XJ, P, PJ, XH, XHJ, PH, jumped, status, res
+    return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res

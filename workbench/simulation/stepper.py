@@ -10,14 +10,20 @@ from ..errors import StepError
 from .parts import LurePart
 from .stepsolver import StepSolver, scaled_piece
 
-__all__ = ["Stepper"]
+__all__ = ["Stepper", "JUMP_TOL"]
+
+# A jump that moves the state by less than JUMP_TOL (relative to 1 + |x|) is roundoff, not a jump.
+JUMP_TOL = 1e-12
 
 
 class Stepper:
     """Step data of one LurePart, cached by exact step length."""
 
-    def __init__(self, part: LurePart, theta: float):
+    def __init__(self, part: LurePart, theta: float, n_avg: int | None = None):
         self.part, self.theta = part, theta
+        # the first n_avg input components are the exogenous input u: its exact step average (u is affine on
+        # every step); the rest (the observer's y = C x) is weighted like the state (theta)
+        self.n_avg = part.B.shape[1] if n_avg is None else n_avg
         self.n = part.A.shape[0]
         self.cache: dict[Fraction, tuple] = {}
         self.solver = StepSolver(part.rho)
@@ -72,6 +78,8 @@ class Stepper:
         """
         h, Phi, Gam, WG, M, unique = self.step_tables(h_exact)
         v_theta = self.theta * v_minus + (1 - self.theta) * v_plus
+        k = self.n_avg
+        v_theta[:k] = 0.5 * (v_minus[:k] + v_plus[:k])
         x_free = Phi @ x + Gam @ v_theta
         q = self.part.H @ x_free + self.part.E @ v_minus + self.part.F
         p = self.solver.solve(M, q, h, unique, state_map=WG)
@@ -96,17 +104,37 @@ class Stepper:
         G, H = self.part.G, self.part.H
         if self.part.D is not None and np.any(self.part.D):
             q = H @ x_minus + self.part.E @ v_plus + self.part.F
-            if self.solver.zero_solves(q, 0.0):
+            if self.solver.zero_solves(q, 0.0, scale=self.z_scale(x_minus, v_plus)):
                 return x_minus, np.zeros(q.shape[0])
             raise StepError("a state jump with D != 0 in (41) is outside the paper's framework (Remark 5)")
         M = H @ G
         q = H @ x_minus + self.part.E @ v_plus + self.part.F
-        if self.solver.zero_solves(q, 0.0):      # admissible already: the state does not move
+        scale = self.z_scale(x_minus, v_plus)
+        if self.solver.zero_solves(q, 0.0, scale=scale):      # admissible already: the state does not move
             return x_minus, np.zeros(q.shape[0])
         pd = bool(np.all(np.linalg.eigvalsh(M + M.T) > 0)) if M.size else True
         p = self.solver.solve(M, q, 0.0, pd and self.monotone, state_map=G)
         self._residual(q - M @ p, p, 0.0)
-        return x_minus - G @ p, p
+        x_plus = x_minus - G @ p
+        if np.max(np.abs(x_plus - x_minus)) <= JUMP_TOL * (1.0 + np.max(np.abs(x_minus))):
+            return x_minus, np.zeros(q.shape[0])              # a roundoff-sized "jump" is none
+        return x_plus, p
+
+    def z_scale(self, x, v) -> np.ndarray:
+        """Per component, the size of the terms of z = H x + E v + F: 1 + |H| |x| + |E| |v| + |F| (the scale of
+        z's roundoff, which a small z cannot show: a state of 2e3 sliding on z = 0 has z ~ 1e-12).
+
+        Parameters
+        ----------
+        x, v : numpy.ndarray
+            State and input.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        P = self.part
+        return 1.0 + np.abs(P.H) @ np.abs(x) + np.abs(P.E) @ np.abs(v) + np.abs(P.F)
 
     def _residual(self, z, p, h):
         """Distance of (z, p) from the graph of h rho, measured per component (roundoff only)."""

@@ -111,7 +111,7 @@ class StepSolver:
         self.last = found[0][0]
         return found[0][1]
 
-    def zero_solves(self, q: np.ndarray, h: float) -> bool:
+    def zero_solves(self, q: np.ndarray, h: float, scale: np.ndarray | None = None) -> bool:
         """Does p = 0 solve p in h rho(q - M p)?  For a jump (h = 0): is the state admissible?
 
         Parameters
@@ -120,14 +120,17 @@ class StepSolver:
             z at p = 0.
         h : float
             The step.
+        scale : numpy.ndarray, optional
+            Per component, the size of z's terms (1 + |H| |x| + |E| |v| + |F|); default 1 + max |q|.
 
         Returns
         -------
         bool
         """
-        scale = 1.0 + float(np.max(np.abs(q))) if q.size else 1.0
-        tol = self.tol * scale
-        for qi, g in zip(q, self.rho.graphs):
+        if scale is None:
+            scale = np.full(q.shape, 1.0 + float(np.max(np.abs(q))) if q.size else 1.0)
+        for qi, g, sc in zip(q, self.rho.graphs, scale):
+            tol = self.tol * sc
             ok = False
             for pc in (scaled_piece(x, h) for x in g.pieces):
                 if pc[0] == "slope":

@@ -1,0 +1,154 @@
+"""What a campaign checks of the integrator beside the theorem's bound: the scheme itself row by row
+(:mod:`theorems.scheme`), the accuracy of the trajectory against the exact event-driven reference
+(:mod:`workbench.oracle`), and the paper's continuous bounds (36)/(47)/(50) on that exact trajectory.
+
+Accuracy, as a convergence check.  The scheme is first order on piecewise-smooth solutions with finitely
+many events, so the error against the exact solution at the rows satisfies e(h/16) / e(h) -> 1/16 as
+h -> 0, while a defect that does not shrink with h (a missing jump, a wrong projection, a constraint read
+at the wrong time) keeps e(h/16) / e(h) near 1.  The campaign runs the instance again at h/16 and requires
+    e(h/16) <= e(h) / 2 + floor,   floor = 1e-9 (1 + max |x|),
+the geometric middle of the two regimes (1/16 and 1, with room for pre-asymptotic behaviour: trajectories
+that graze a kink converge late, measured at e(h/16) / e(h) up to ~0.2 in the campaigns), and the floor the
+oracle's own accuracy (events to 1e-13 in time, expm to roundoff).  The ratio reported is
+e(h/16) / (e(h) / 2 + floor); <= 1 passes.
+
+Continuous bounds on the exact trajectory: ||e(t)||_P <= exp(-nu (t - t0)) ||e(t0+)||_P at every segment end
+and 8 interior points per segment, and ||e(t+)||_P <= ||e(t-)||_P at every jump, each to a relative 1e-10
+(the oracle's accuracy), with t0 the first time the bound applies (after an inadmissible start's jump).
+Where the oracle does not apply (D != 0, singular H_V G_V, Zeno) the accuracy is reported as unchecked.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from workbench.errors import StepError
+from workbench.oracle import OracleError, exact_trajectory, observer_data
+
+from .scheme import SchemeCheck, scheme_check
+
+__all__ = ["IntegratorCheck", "observer_integrator_check", "CONTINUOUS_RTOL", "ACCURACY_FLOOR"]
+
+CONTINUOUS_RTOL = 1e-10
+ACCURACY_FLOOR = 1e-9
+REFINE = 16
+
+
+@dataclass
+class IntegratorCheck:
+    """The scheme check, the accuracy ratio (None: unchecked) and the continuous-bound ratio on the exact
+    trajectory (None: unchecked), with a note when something was not checked."""
+    scheme: SchemeCheck
+    accuracy: float | None = None
+    exact_bound: float | None = None
+    note: str = ""
+
+    @property
+    def holds(self) -> bool:
+        """Scheme residuals within tolerance, accuracy ratio and exact-bound ratio <= 1 where checked."""
+        return (self.scheme.holds and (self.accuracy is None or self.accuracy <= 1.0)
+                and (self.exact_bound is None or self.exact_bound <= 1.0))
+
+    def detail(self) -> str:
+        """One line.
+
+        Returns
+        -------
+        str
+        """
+        parts = []
+        if not self.scheme.holds:
+            parts.append(self.scheme.detail())
+        if self.accuracy is not None and self.accuracy > 1:
+            parts.append(f"integrator: not converging to the exact solution (e(h/2) over e(h)/sqrt(2) + floor: "
+                         f"{self.accuracy:.3g})")
+        if self.exact_bound is not None and self.exact_bound > 1:
+            parts.append(f"the continuous bound fails on the exact trajectory (ratio {self.exact_bound:.6g})")
+        return "; ".join(parts)
+
+
+def _exact_error(ex, traj, keep=None) -> float:
+    """max |x_row - x(t_row)| over the rows (those whose exact time is in ``keep``, when given)."""
+    sim = traj.x if traj.xhat is None else np.hstack([traj.x, traj.xhat])
+    if keep is not None:
+        idx = [k for k, t in enumerate(traj.t) if t in keep]
+        from types import SimpleNamespace
+        traj = SimpleNamespace(t=[traj.t[k] for k in idx], t_int=[traj.t_int[k] for k in idx],
+                               post_jump=np.asarray(traj.post_jump)[idx])
+        sim = sim[idx]
+    rows = ex.on_rows(traj)
+    return float(np.max(np.abs(sim - rows)))
+
+
+def _bound_on_exact(ex, n: int, P: np.ndarray, nu: float) -> float:
+    """Worst ||e(t)||_P / (exp(-nu (t - t0)) ||e(t0)||_P (1 + rtol) + tiny) on the exact trajectory, and the jumps."""
+    ts, xs = ex.sample(8)
+    e = xs[:, :n] - xs[:, n:]
+    norms = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", e, P, e), 0.0))
+    t0 = 0.0
+    start = 0
+    if ex.jumps and ex.jumps[0][0] == 0:
+        start = 0          # the first segment starts at 0+, after the initial jump
+    e0 = norms[start]
+    scale = 1e-14 * (1.0 + float(np.max(np.abs(xs))))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = norms / (np.exp(-nu * (ts - t0)) * e0 * (1 + CONTINUOUS_RTOL) + scale)
+    worst = float(np.max(ratio)) if len(ratio) else 0.0
+    for t, xm, xp in ex.jumps:
+        if t == 0:
+            continue
+        em, ep = xm[:n] - xm[n:], xp[:n] - xp[n:]
+        nm, npost = math.sqrt(max(em @ P @ em, 0.0)), math.sqrt(max(ep @ P @ ep, 0.0))
+        worst = max(worst, npost / (nm * (1 + CONTINUOUS_RTOL) + scale))
+    return worst
+
+
+def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> IntegratorCheck:
+    """The integrator checks of an observer instance (module docstring).
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The campaign's trajectory (plant and observer, step inst.h, theta 1).
+    inst : theorems.instances.ObserverInstance
+        The instance.
+    accuracy : bool
+        Also run the oracle and the h/2 simulation.
+
+    Returns
+    -------
+    IntegratorCheck
+    """
+    L, K = inst.used_gains
+    try:
+        data = observer_data(inst.system, L, K, rho=inst.rho, observer_rho=inst.observer_rho)
+    except OracleError as exc:
+        return IntegratorCheck(SchemeCheck(), note=f"unchecked: {exc}")
+    if inst.y_at_jumps != "post" or not inst.observer_uses_D:
+        # a negative control's observer is not the stacked system's: check the plant's rows only
+        from workbench.oracle import lure_data
+        sc = scheme_check(traj, lure_data(inst.system, inst.rho), inst.u, 1, states=traj.x, impulses=traj.p)
+        return IntegratorCheck(sc, note="observer unchecked (negative control)")
+    sc = scheme_check(traj, data, inst.u, 1)
+    if not accuracy:
+        return IntegratorCheck(sc)
+    x0 = np.concatenate([np.asarray(inst.x0, float), np.asarray(inst.xhat0, float)])
+    try:
+        ex = exact_trajectory(data, inst.u, inst.t_end, x0)
+    except OracleError as exc:
+        return IntegratorCheck(sc, note=f"accuracy unchecked: {exc}")
+    try:
+        fine = inst.simulate_with(h=Fraction(inst.h) / REFINE)
+    except StepError as exc:
+        return IntegratorCheck(sc, note=f"accuracy unchecked: {exc}")
+    e_h, e_f = _exact_error(ex, traj), _exact_error(ex, fine, keep=set(traj.t))     # on the coarse rows' times
+    floor = ACCURACY_FLOOR * (1.0 + float(np.max(np.abs(traj.x))))
+    acc = e_f / (e_h / 2 + floor)
+    cert = inst.certificate
+    exact_bound = None
+    if cert.margins.get("decay_rate_lower") is not None and inst.broken == "":
+        exact_bound = _bound_on_exact(ex, inst.system.n, cert.float("P"), float(cert.margins["decay_rate_lower"]))
+    return IntegratorCheck(sc, acc, exact_bound)

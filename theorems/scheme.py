@@ -1,0 +1,233 @@
+"""The harness's check of the integrator itself: every row of a simulated trajectory is recomputed from the
+documented scheme, with the harness's own data conversion (:mod:`workbench.oracle`) and its own tolerances.
+
+The scheme (the integrator's specification, :mod:`workbench.simulation.engine`): on a step [t_k, t_{k+1}] of
+length h, in the internal Lur'e form x' = A x - G w + B u, w in rho(z),
+
+    x_{k+1} = x_k + h A (theta x_{k+1} + (1 - theta) x_k) + h B ubar_k - G p_k,      ubar_k = (u(t_k+) + u(t_{k+1}-)) / 2,
+    p_k in h rho(z_{k+1}),   z_{k+1} = H x_{k+1} + E u(t_{k+1}-) + F,
+
+(ubar_k is the exact average of the affine input over the step), and at a time t where u jumps, and at
+t = 0: x(t+) = x(t-) - G p with p in N(dom rho; z(t+)), z(t+) = H x(t+) + E u(t+) + F; a jump row appears
+exactly when x(t-) is not admissible for u(t+).  For an observer the plant and observer are stacked
+(:func:`workbench.oracle.observer_data`; y = C x enters through A), for the loop u = M x_hat
+(:func:`workbench.oracle.loop_data`).
+
+Tolerances, derived here and fixed (nothing is imported from the integrator):
+
+* ``ACCEPTANCE`` (theorems.bounds, 1e-12): how far the harness accepts (z, p) from the graph of h rho,
+  relative to the size of z's terms 1 + |H| |x| + |E| |u| + |F| (a small z may carry the roundoff of large
+  terms: a state of 2e3 sliding on z = 0);
+* the dynamics residual of a step is roundoff of O(n) products of size
+  S = 1 + |x_k| + |x_{k+1}| + h |A| |x| + h |B| |ubar| + |G| |p|, and of the solve with (I - h theta A) whose
+  condition number is at most (1 + h theta |A|) / (1 - h theta |A|) for h theta |A| < 1: the harness allows
+  (4 n^2 + 64) eps S kappa;
+* a jump is required when z(t+) at x(t-) leaves dom rho by more than ACCEPTANCE times that scale.
+
+A wrong input time (u(t_k+) for u(t_{k+1}-)), a wrong theta, a looser one-step solver, a Euclidean
+projection at jumps (x+ - x- not in range G), or a jump absorbed into a step each leave a residual far above
+these (tests/workbench/test_bug_zoo.py).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from .bounds import ACCEPTANCE, EPS
+
+__all__ = ["SchemeCheck", "scheme_check", "graph_distance"]
+
+
+@dataclass
+class SchemeCheck:
+    """The worst residuals over their tolerances (<= 1 passes) and the rows that fail."""
+    dynamics: float = 0.0
+    graph: float = 0.0
+    jump: float = 0.0
+    missing_jumps: list = field(default_factory=list)
+    spurious_jumps: list = field(default_factory=list)
+    first_bad: str = ""
+
+    @property
+    def holds(self) -> bool:
+        """Every row satisfies the scheme to the harness's tolerances."""
+        return (self.dynamics <= 1.0 and self.graph <= 1.0 and self.jump <= 1.0 and not self.missing_jumps
+                and not self.spurious_jumps)
+
+    @property
+    def worst(self) -> float:
+        """The worst of the three ratios."""
+        return max(self.dynamics, self.graph, self.jump)
+
+    def detail(self) -> str:
+        """One line for the campaign's report.
+
+        Returns
+        -------
+        str
+        """
+        if self.holds:
+            return f"scheme residuals within tolerance (worst ratio {self.worst:.3g})"
+        parts = []
+        if self.dynamics > 1:
+            parts.append(f"dynamics residual {self.dynamics:.3g} x tolerance")
+        if self.graph > 1:
+            parts.append(f"(z, p) off the graph of h rho by {self.graph:.3g} x tolerance")
+        if self.jump > 1:
+            parts.append(f"jump residual {self.jump:.3g} x tolerance")
+        if self.missing_jumps:
+            parts.append(f"no jump at t = {self.missing_jumps[0]} where x(t-) is not admissible")
+        if self.spurious_jumps:
+            parts.append(f"a jump at t = {self.spurious_jumps[0]} where u does not jump")
+        return "integrator: " + "; ".join(parts) + (f" (first at {self.first_bad})" if self.first_bad else "")
+
+
+def graph_distance(graph, z: float, p: float, h: float) -> float:
+    """Distance of (z, p) from the graph of h rho_i (h = 0: the normal cone of dom rho_i), in the max norm.
+
+    Parameters
+    ----------
+    graph : workbench.model.mappings.ScalarGraph
+        rho_i.
+    z, p : float
+        The pair.
+    h : float
+        The step (0 for a jump).
+
+    Returns
+    -------
+    float
+    """
+    from workbench.model.mappings import Slope
+
+    best = np.inf
+    if h == 0.0:
+        los = [pc.z_lo if isinstance(pc, Slope) else pc.z0 for pc in graph.pieces]
+        his = [pc.z_hi if isinstance(pc, Slope) else pc.z0 for pc in graph.pieces]
+        lo, hi = min(los), max(his)
+        # graph of N([lo, hi]; .): {(z, 0): lo <= z <= hi} U {(lo, p <= 0)} U {(hi, p >= 0)}
+        cands = [max(max(lo - z, z - hi, 0.0), abs(p))]
+        if np.isfinite(lo):
+            cands.append(max(abs(z - lo), max(p, 0.0)))
+        if np.isfinite(hi):
+            cands.append(max(abs(z - hi), max(-p, 0.0)))
+        return min(cands)
+    for pc in graph.pieces:
+        if isinstance(pc, Slope):
+            # nearest point of the segment {(zz, h (a zz + b)) : zz in [z_lo, z_hi]} in the max norm: checked at the
+            # clamp of z and at the clamp of the z that matches p
+            pts = [min(max(z, pc.z_lo), pc.z_hi)]
+            if pc.a != 0:
+                pts.append(min(max((p / h - pc.b) / pc.a, pc.z_lo), pc.z_hi))
+            for zz in pts:
+                best = min(best, max(abs(z - zz), abs(p - h * (pc.a * zz + pc.b))))
+        else:
+            lo = h * pc.w_lo if pc.w_lo > -np.inf else -np.inf
+            hi = h * pc.w_hi if pc.w_hi < np.inf else np.inf
+            best = min(best, max(abs(z - pc.z0), max(lo - p, p - hi, 0.0)))
+    return best
+
+
+def _fl(v) -> np.ndarray:
+    return np.array([float(x) for x in v], dtype=float)
+
+
+def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeCheck:
+    """Recompute every row of ``traj`` from the scheme (module docstring).
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        Rows with exact times and post-jump flags.
+    data : workbench.oracle.LureData
+        The system as the harness reads it (plant, stacked plant and observer, or the loop).
+    u : workbench.model.signals.PiecewiseAffine
+        The input the integrator was given (for the loop: its zero channel).
+    theta : rational
+        The theta that was asked for (not the trajectory's own report).
+    states, impulses : numpy.ndarray, optional
+        The rows' states and impulses in ``data``'s coordinates (default: traj.x, traj.p; with an observer
+        (x, x_hat) and (p, p_hat)).
+
+    Returns
+    -------
+    SchemeCheck
+    """
+    th = float(Fraction(theta))
+    if states is None:
+        states = traj.x if traj.xhat is None else np.hstack([traj.x, traj.xhat])
+    if impulses is None:
+        impulses = traj.p if traj.phat is None else np.hstack([traj.p, traj.phat])
+    X, Pm = np.asarray(states, float), np.asarray(impulses, float)
+    A, B, G, H, E, F = data.A, data.B, data.G, data.H, data.E, data.F
+    n = A.shape[0]
+    aA, aB, aG, aH, aE, aF = (np.abs(m) for m in (A, B, G, H, E, F))
+    lin = (4 * n * n + 64) * EPS
+    normA = float(np.max(np.sum(aA, axis=1))) if n else 0.0
+    out = SchemeCheck()
+    times = traj.t
+    post = np.asarray(traj.post_jump, bool)
+    jump_times = set(u.jumps(times[-1])) | {Fraction(0)}
+
+    def zscale(x, v):
+        return 1.0 + aH @ np.abs(x) + aE @ np.abs(v) + aF
+
+    def note(kind, k):
+        if not out.first_bad:
+            out.first_bad = f"{kind}, row {k}, t = {times[k]}"
+
+    for k in range(1, len(times)):
+        t0, t1 = times[k - 1], times[k]
+        if post[k]:                                   # a jump row: x(t+) = x(t-) - G p, p in N(dom rho; z+)
+            if t1 not in jump_times:
+                out.spurious_jumps.append(t1)
+            up = _fl(u.right(t1))
+            xm, xp, p = X[k - 1], X[k], Pm[k]
+            res = np.max(np.abs(xp - (xm - G @ p))) if n else 0.0
+            tol = lin * (1.0 + np.max(np.abs(xm)) + np.max(np.abs(xp)) + np.max(aG @ np.abs(p)))
+            r = res / tol
+            z = H @ xp + E @ up + F
+            sc = zscale(xp, up)
+            for i, g in enumerate(data.graphs):
+                r = max(r, graph_distance(g, z[i], p[i], 0.0) / (ACCEPTANCE * sc[i] + lin * sc[i]))
+            if r > out.jump:
+                out.jump = r
+            if r > 1:
+                note("jump", k)
+            continue
+        h = float(t1 - t0)
+        um, upl = _fl(u.left(t1)), _fl(u.right(t0))
+        ubar = 0.5 * (um + upl)
+        x0, x1, p = X[k - 1], X[k], Pm[k]
+        xth = th * x1 + (1 - th) * x0
+        res = x1 - x0 - h * (A @ xth) - h * (B @ ubar) + G @ p
+        size = (1.0 + np.max(np.abs(x0)) + np.max(np.abs(x1)) + h * np.max(aA @ np.abs(xth))
+                + h * np.max(aB @ np.abs(ubar)) + np.max(aG @ np.abs(p)))
+        eta = h * th * normA
+        kappa = (1 + eta) / (1 - eta) if eta < 0.5 else 3.0 + 1.0 / max(1e-300, 1 - min(eta, 0.999))
+        r = float(np.max(np.abs(res))) / (lin * size * kappa) if n else 0.0
+        if r > out.dynamics:
+            out.dynamics = r
+        if r > 1:
+            note("step", k)
+        z = H @ x1 + E @ um + F
+        sc = zscale(x1, um)
+        rg = 0.0
+        for i, g in enumerate(data.graphs):
+            rg = max(rg, graph_distance(g, z[i], p[i], h) / ((ACCEPTANCE + lin) * sc[i]))
+        if rg > out.graph:
+            out.graph = rg
+        if rg > 1:
+            note("graph", k)
+        # a jump is due after this row when u jumps at t1 and x(t1-) is not admissible for u(t1+)
+        if t1 in jump_times and (k + 1 >= len(times) or not post[k + 1]):
+            up = _fl(u.right(t1))
+            zp = H @ x1 + E @ up + F
+            scp = zscale(x1, up)
+            for i, g in enumerate(data.graphs):
+                if graph_distance(g, zp[i], 0.0, 0.0) > (ACCEPTANCE + lin) * scp[i] * 10:
+                    out.missing_jumps.append(t1)
+                    break
+    return out

@@ -1,0 +1,666 @@
+"""The exact event-driven reference (the oracle of the integrator's accuracy tests and of the campaigns'
+continuous bounds).  It shares no code with :mod:`workbench.simulation`: a wrong step, a wrong projection
+or a wrong input timing in the integrator cannot reappear here.
+
+System (the internal Lur'e form, written here again from the paper rather than imported):
+
+    x' = A x - G w + B u,   z = H x + E u + F,   w in rho(z),   rho separable, each component a maximal
+    monotone piecewise-linear graph made of Slope pieces (w = a z + b on [z_lo, z_hi]) and Vertical pieces
+    (z = z0, w in [w_lo, w_hi]).
+
+An LCS (21), x' = A x + G lam + B u, 0 <= lam _|_ z >= 0, is this with w = -lam and rho = N(R_+; .);
+a polyhedral normal cone N(S(t); .), S(t) = {z : M z + N u + F >= 0}, is complementarity on M H x + N u + F
+with G M^T (Lemma 1).  u is affine on each piece [t_i, t_{i+1}) of a PiecewiseAffine input.
+
+A mode chooses one piece per component.  With S the slope components and V the vertical ones, the mode's
+dynamics are linear: w_S = a_S z_S + b_S, and z_V = z0_V for all time in the mode, so
+H_V x' + E_V u' = 0 fixes w_V = (H_V G_V)^-1 (H_V (A1 x + c1(u)) + E_V u') with A1 = A - G_S diag(a_S) H_S and
+c1(u) = B u - G_S (diag(a_S)(E_S u + F_S) + b_S); then x' = Pi (A1 x + c1(u)) - G_V (H_V G_V)^-1 E_V u' with
+Pi = I - G_V (H_V G_V)^-1 H_V.  (H_V G_V must be invertible: true when H G is positive definite, as for every
+strictly passive triple, G^T P = H.)  With u = u0 + s tau on the piece, x' = A_m x + f0 + f1 tau, solved exactly:
+X = (x, tau, 1), X(tau) = expm(Aaug tau) X(0).
+
+Events: a slope component's z leaves [z_lo, z_hi], or a vertical component's w leaves [w_lo, w_hi].  Each is an
+affine function of X(tau); its crossings are bracketed on a grid fine enough for the mode's time scale and
+located by Brent's method to 1e-13 in tau.  At an event (and at every piece start) the next mode is decided
+by the one-step problem of a tiny implicit Euler step (h = 1e-9 of the time scale), solved by the oracle's own
+enumeration; a mode must also be valid at once (every constraint satisfied, or on its boundary and moving
+inward).  At an input jump (and at t = 0) the state jumps by the projection x+ = x- - G p with
+p in N(dom rho; z+), z+ = H x+ + E u(t+) + F (paper (10)-(11)), found by enumeration of the active faces of
+dom rho.
+
+Observer and loop: :func:`observer_data` stacks the plant and the observer (18)/(19) into one Lur'e system in
+(x, x_hat) with 2l multipliers (y = C x is internal, so the observer's jump uses y(t+), as Lemma 6 requires);
+:func:`loop_data` the certainty-equivalence loop u = M x_hat.
+
+Limits: few multiplier components (the enumeration is exponential), D = 0, and no accumulation of events
+(a Zeno trajectory raises :class:`OracleError` after ``max_events``).
+"""
+from __future__ import annotations
+
+import bisect
+import itertools
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+import scipy.linalg
+from scipy.optimize import brentq
+
+from ..model.mappings import ScalarGraph, SeparableMap, Slope, Vertical, complementarity
+from ..model.signals import PiecewiseAffine
+
+__all__ = ["LureData", "ExactTrajectory", "OracleError", "exact_trajectory", "lure_data", "observer_data",
+           "loop_data", "EVENT_TOL"]
+
+EVENT_TOL = 1e-13          # events located to this (absolute, in time), and constraint slack
+_FEAS = 1e-10              # relative slack of the mode and jump enumerations
+
+
+class OracleError(RuntimeError):
+    """The oracle cannot integrate this case (singular H_V G_V, no consistent mode, Zeno, too many pairs)."""
+
+
+@dataclass
+class LureData:
+    """x' = A x - G w + B u, z = H x + E u + F, w in rho(z) componentwise (float data)."""
+    A: np.ndarray
+    B: np.ndarray
+    G: np.ndarray
+    H: np.ndarray
+    E: np.ndarray
+    F: np.ndarray
+    graphs: tuple
+
+    @property
+    def n(self) -> int:
+        """States."""
+        return self.A.shape[0]
+
+    @property
+    def l(self) -> int:  # noqa: E743
+        """Multiplier components."""
+        return self.G.shape[1]
+
+
+def _f(m) -> np.ndarray:
+    from certificates import exact
+    return np.array([[float(v) for v in row] for row in exact.rows_of(m)], dtype=float)
+
+
+def _polyhedron(system):
+    spec = dict(system.mapping)
+    if system.form != "lure" or spec.get("kind") != "normal-cone":
+        return None
+    from ..model.numbers import exact_number
+    from certificates import parse_rational
+
+    def mat(key, rows, cols, default):
+        if key not in spec:
+            return default
+        val = spec[key]
+        if key == "F" and val and not isinstance(val[0], list):
+            val = [[v] for v in val]
+        return np.array([[float(parse_rational(exact_number(v))) for v in r] for r in val], dtype=float)
+
+    M = mat("M", None, None, None)
+    r = M.shape[0]
+    N = mat("N", r, system.m, np.zeros((r, system.m)))
+    Fm = mat("F", r, 1, np.zeros((r, 1))).reshape(-1)
+    return M, N, Fm
+
+
+def _graphs_of(system, rho: SeparableMap | None):
+    if rho is not None:
+        return tuple(rho.graphs)
+    if system.form == "lcs":
+        return tuple(complementarity() for _ in range(system.l))
+    from ..model.mappings import mapping_from_spec
+    return tuple(mapping_from_spec(dict(system.mapping), system.l, source=system.source).graphs)
+
+
+def lure_data(system, rho: SeparableMap | None = None) -> LureData:
+    """The plant in the internal Lur'e form (module docstring), from the exact data.
+
+    Parameters
+    ----------
+    system : workbench.System
+        The plant (D = 0).
+    rho : SeparableMap, optional
+        The map (default: the system's).
+
+    Returns
+    -------
+    LureData
+
+    Raises
+    ------
+    OracleError
+        For D != 0.
+    """
+    if system.D is not None and np.any(_f(system.D)):
+        raise OracleError("the oracle does not model D != 0")
+    A, B, G, H, E, F = (_f(getattr(system, k)) for k in ("A", "B", "G", "H", "E", "F"))
+    F = F.reshape(-1)
+    poly = _polyhedron(system) if rho is None else None
+    if poly is not None:
+        M, N, Fm = poly
+        return LureData(A, B, G @ M.T, M @ H, N, Fm, tuple(complementarity() for _ in range(M.shape[0])))
+    return LureData(A, B, G, H, E, F, _graphs_of(system, rho))
+
+
+def observer_data(system, L, K=None, rho: SeparableMap | None = None,
+                  observer_rho: SeparableMap | None = None) -> LureData:
+    """Plant and observer (18)/(19) stacked in (x, x_hat): x_hat' = (A - LC) x_hat - G w_hat + B u + L C x,
+    z_hat = (H - KC) x_hat + K C x + E u + F (and the polyhedral case through M as in :func:`lure_data`).
+
+    Parameters
+    ----------
+    system : workbench.System
+        The plant.
+    L, K : array_like
+        The observer's gains (K None: 0).
+    rho : SeparableMap, optional
+        The map.
+    observer_rho : SeparableMap, optional
+        The observer's map when it differs from the plant's (a negative control's).
+
+    Returns
+    -------
+    LureData
+        2n states, 2l' multipliers (plant's first).
+    """
+    p = lure_data(system, rho)
+    ograph = p.graphs if observer_rho is None else tuple(observer_rho.graphs)
+    n = system.n
+    C = _f(system.C)
+    Lf = np.array([[float(Fraction(v)) for v in row] for row in L], dtype=float).reshape(n, -1)
+    Kf = (np.zeros((system.l, C.shape[0])) if K is None else
+          np.array([[float(Fraction(v)) for v in row] for row in K], dtype=float).reshape(system.l, -1))
+    poly = _polyhedron(system) if rho is None else None
+    H0, G0 = _f(system.H), _f(system.G)
+    if poly is not None:
+        M = poly[0]
+        Ho, KCo = M @ (H0 - Kf @ C), M @ (Kf @ C)
+    else:
+        Ho, KCo = H0 - Kf @ C, Kf @ C
+    Z = np.zeros((n, n))
+    A = np.block([[p.A, Z], [Lf @ C, p.A - Lf @ C]])
+    G = np.block([[p.G, np.zeros_like(p.G)], [np.zeros_like(p.G), p.G]])
+    H = np.block([[p.H, np.zeros_like(p.H)], [KCo, Ho]])
+    return LureData(A, np.vstack([p.B, p.B]), G, H, np.vstack([p.E, p.E]), np.concatenate([p.F, p.F]),
+                    p.graphs + ograph)
+
+
+def loop_data(system, M, L, K=None, rho: SeparableMap | None = None) -> LureData:
+    """The certainty-equivalence loop u = M x_hat in (x, x_hat): the stacked plant and observer with the input
+    fed back (no exogenous input left: B = 0, one zero input column).
+
+    Parameters
+    ----------
+    system : workbench.System
+        The plant.
+    M, L, K : array_like
+        Feedback and observer gains.
+    rho : SeparableMap, optional
+        The map.
+
+    Returns
+    -------
+    LureData
+    """
+    d = observer_data(system, L, K, rho)
+    n = system.n
+    Mf = np.array([[float(Fraction(v)) for v in row] for row in M], dtype=float).reshape(system.m, n)
+    fb = np.hstack([np.zeros((system.m, n)), Mf])             # u = [0, M] (x, x_hat)
+    A = d.A + d.B @ fb
+    H = d.H + d.E @ fb
+    return LureData(A, np.zeros((2 * n, 1)), d.G, H, np.zeros((d.H.shape[0], 1)), d.F, d.graphs)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# modes
+
+def _piece_kind(pc) -> str:
+    return "slope" if isinstance(pc, Slope) else "vertical"
+
+
+@dataclass
+class _Mode:
+    """The linear dynamics of one mode on one input piece, and its constraints as rows c of X = (x, tau, 1)."""
+    combo: tuple
+    Aaug: np.ndarray
+    cons: list            # (row c, lower, upper): lower <= c^T X <= upper
+    wrow: np.ndarray      # rows giving w (l x (n+2)) as functions of X
+
+
+def _mode(d: LureData, combo: tuple, u0: np.ndarray, s: np.ndarray) -> _Mode:
+    n, l_dim = d.n, d.l
+    pcs = [d.graphs[i].pieces[k] for i, k in enumerate(combo)]
+    S = [i for i, pc in enumerate(pcs) if isinstance(pc, Slope)]
+    V = [i for i, pc in enumerate(pcs) if not isinstance(pc, Slope)]
+    a = np.array([pcs[i].a for i in S]); b = np.array([pcs[i].b for i in S])
+    GS, GV, HS, HV = d.G[:, S], d.G[:, V], d.H[S], d.H[V]
+    ES, EV, FS = d.E[S], d.E[V], d.F[S]
+    A1 = d.A - GS @ (a[:, None] * HS)
+    # c1(u) = B u - GS (a (ES u + FS) + b) = C1 u + c10
+    C1 = d.B - GS @ (a[:, None] * ES)
+    c10 = -GS @ (a * FS + b)
+    if V:
+        HG = HV @ GV
+        if abs(np.linalg.det(HG)) < 1e-12 * max(1.0, np.max(np.abs(HG))) ** len(V):
+            raise OracleError(f"H_V G_V is singular for the vertical components {V}")
+        R = np.linalg.solve(HG, np.eye(len(V)))
+        Pi = np.eye(n) - GV @ R @ HV
+    else:
+        R = np.zeros((0, 0)); Pi = np.eye(n)
+    Am = Pi @ A1
+    f0 = Pi @ (C1 @ u0 + c10) - (GV @ R @ (EV @ s) if V else 0.0)
+    f1 = Pi @ (C1 @ s)
+    Aaug = np.zeros((n + 2, n + 2))
+    Aaug[:n, :n] = Am
+    Aaug[:n, n] = f1
+    Aaug[:n, n + 1] = f0
+    Aaug[n, n + 1] = 1.0
+    # z as a row of X: z_i = H_i x + E_i (u0 + s tau) + F_i
+    zrow = np.zeros((l_dim, n + 2))
+    zrow[:, :n] = d.H
+    zrow[:, n] = d.E @ s
+    zrow[:, n + 1] = d.E @ u0 + d.F
+    wrow = np.zeros((l_dim, n + 2))
+    for j, i in enumerate(S):
+        wrow[i] = a[j] * zrow[i]
+        wrow[i, n + 1] += b[j]
+    if V:
+        # w_V = R (H_V (A1 x + C1 u + c10) + E_V s), u = u0 + s tau
+        base = np.zeros((len(V), n + 2))
+        base[:, :n] = HV @ A1
+        base[:, n] = HV @ (C1 @ s)
+        base[:, n + 1] = HV @ (C1 @ u0 + c10) + EV @ s
+        wv = R @ base
+        for j, i in enumerate(V):
+            wrow[i] = wv[j]
+    cons = []
+    for i, pc in enumerate(pcs):
+        if isinstance(pc, Slope):
+            cons.append((zrow[i], pc.z_lo, pc.z_hi))
+        else:     # on a vertical piece z stays at z0 (the mode's dynamics keep it) and w must stay in range
+            cons.append((zrow[i], pc.z0, pc.z0))
+            cons.append((wrow[i], pc.w_lo, pc.w_hi))
+    return _Mode(combo, Aaug, cons, wrow)
+
+
+def _valid(mode: _Mode, X: np.ndarray, scale: float) -> bool:
+    """Every constraint holds at X, and a constraint on its boundary does not leave at once (first derivative,
+    then second when the first vanishes).  Each test's tolerance is _FEAS times the size of the terms that make
+    the value (|c| |X|, |c| |Aaug| |X|, ...), so that a derivative that vanishes by cancellation of large terms
+    is read as zero."""
+    aA, aX = np.abs(mode.Aaug), np.abs(X)
+    dX = mode.Aaug @ X
+    ddX = mode.Aaug @ dX
+    s1, s2 = aA @ aX, aA @ (aA @ aX)
+    for c, lo, hi in mode.cons:
+        ac = np.abs(c)
+        g, dg, ddg = float(c @ X), float(c @ dX), float(c @ ddX)
+        t0, t1, t2 = (_FEAS * (1.0 + float(ac @ v)) for v in (aX, s1, s2))
+        for bound, sign in ((lo, 1.0), (hi, -1.0)):
+            if not np.isfinite(bound):
+                continue
+            slack = sign * (g - bound)
+            if slack < -t0:
+                return False
+            if slack <= t0:
+                rate = sign * dg
+                if rate < -t1:
+                    return False
+                if abs(rate) <= t1 and sign * ddg < -t2:
+                    return False
+    return True
+
+
+def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale: float):
+    """The pieces active in the solution of one implicit Euler step of length h (the oracle's own enumeration):
+    x1 = x + h (A x1 - G w + B u), w in rho(H x1 + E u + F)."""
+    n, l_dim = d.n, d.l
+    best = None
+    for combo in itertools.product(*(range(len(g.pieces)) for g in d.graphs)):
+        Mtx = np.zeros((n + l_dim, n + l_dim))
+        rhs = np.zeros(n + l_dim)
+        Mtx[:n, :n] = np.eye(n) - h * d.A
+        Mtx[:n, n:] = h * d.G
+        rhs[:n] = x + h * d.B @ u
+        for i, k in enumerate(combo):
+            pc = d.graphs[i].pieces[k]
+            if isinstance(pc, Slope):        # w_i - a H_i x1 = a (E_i u + F_i) + b
+                Mtx[n + i, n + i] = 1.0
+                Mtx[n + i, :n] = -pc.a * d.H[i]
+                rhs[n + i] = pc.a * (d.E[i] @ u + d.F[i]) + pc.b
+            else:                            # H_i x1 = z0 - E_i u - F_i
+                Mtx[n + i, :n] = d.H[i]
+                rhs[n + i] = pc.z0 - d.E[i] @ u - d.F[i]
+        try:
+            sol = np.linalg.solve(Mtx, rhs)
+        except np.linalg.LinAlgError:
+            continue
+        if not np.all(np.isfinite(sol)) or np.max(np.abs(sol)) > 1e12 * scale:
+            continue
+        x1, w = sol[:n], sol[n:]
+        z = d.H @ x1 + d.E @ u + d.F
+        worst = 0.0
+        for i, k in enumerate(combo):
+            pc = d.graphs[i].pieces[k]
+            lo, hi, v = (pc.z_lo, pc.z_hi, z[i]) if isinstance(pc, Slope) else (pc.w_lo, pc.w_hi, w[i])
+            worst = max(worst, lo - v if np.isfinite(lo) else 0.0, v - hi if np.isfinite(hi) else 0.0)
+        if worst <= _FEAS * (scale + float(np.max(np.abs(sol)))):
+            if best is None or worst < best[0]:
+                best = (worst, combo, x1)
+    return None if best is None else (best[1], best[2])
+
+
+def _choose_mode(d: LureData, x: np.ndarray, u0: np.ndarray, s: np.ndarray, tscale: float, scale: float) -> _Mode:
+    X = np.concatenate([x, [0.0, 1.0]])
+    h = 1e-9 * tscale
+    guess = _small_step_combo(d, x, u0 + s * h, h, scale)
+    tried = set()
+    if guess is not None:
+        m = _mode(d, guess[0], u0, s)
+        tried.add(guess[0])
+        if _valid(m, X, scale):
+            return m
+    candidates = []
+    for combo in itertools.product(*(range(len(g.pieces)) for g in d.graphs)):
+        if combo in tried:
+            continue
+        try:
+            m = _mode(d, combo, u0, s)
+        except OracleError:
+            continue
+        if _valid(m, X, scale):
+            candidates.append(m)
+    if not candidates:
+        raise OracleError(f"no consistent mode at x = {x.tolist()}")
+    if guess is None or len(candidates) == 1:
+        return candidates[0]
+    v_step = (guess[1] - x) / h
+    return min(candidates, key=lambda m: float(np.linalg.norm(m.Aaug[:d.n] @ X - v_step)))
+
+
+def _jump(d: LureData, x: np.ndarray, u: np.ndarray, scale: float):
+    """x+ = x - G p, p in N(dom rho; z+), z+ = H x+ + E u + F: the projection (10)-(11), by enumeration of the
+    faces of dom rho (each component: interior, its lower end, its upper end)."""
+    z = d.H @ x + d.E @ u + d.F
+    doms = []
+    for g in d.graphs:
+        los = [pc.z_lo if isinstance(pc, Slope) else pc.z0 for pc in g.pieces]
+        his = [pc.z_hi if isinstance(pc, Slope) else pc.z0 for pc in g.pieces]
+        doms.append((min(los), max(his)))
+    tol = _FEAS * (scale + float(np.max(np.abs(z))) if z.size else scale)
+    if all(lo - tol <= zi <= hi + tol for zi, (lo, hi) in zip(z, doms)):
+        return x, np.zeros(d.l)
+    l_dim, n = d.l, d.n
+    for faces in itertools.product(*(("in", "lo", "hi") for _ in range(l_dim))):
+        act = [i for i, f in enumerate(faces) if f != "in"]
+        if any((faces[i] == "lo" and not np.isfinite(doms[i][0])) or (faces[i] == "hi" and not np.isfinite(doms[i][1]))
+               for i in act):
+            continue
+        p = np.zeros(l_dim)
+        if act:
+            Ga, Ha = d.G[:, act], d.H[act]
+            target = np.array([doms[i][0] if faces[i] == "lo" else doms[i][1] for i in act])
+            # H_a (x - G_a p_a) + E_a u + F_a = target
+            try:
+                pa = np.linalg.solve(Ha @ Ga, Ha @ x + d.E[act] @ u + d.F[act] - target)
+            except np.linalg.LinAlgError:
+                continue
+            p[act] = pa
+        xp = x - d.G @ p
+        zp = d.H @ xp + d.E @ u + d.F
+        ok = True
+        for i, f in enumerate(faces):
+            lo, hi = doms[i]
+            if f == "in" and not (lo - tol <= zp[i] <= hi + tol):
+                ok = False
+            if f == "lo" and p[i] > tol:          # N([lo, .]; lo) = (-inf, 0]
+                ok = False
+            if f == "hi" and p[i] < -tol:
+                ok = False
+        if ok:
+            return xp, p
+    raise OracleError(f"no projection found at x = {x.tolist()}")
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the trajectory
+
+@dataclass
+class _Segment:
+    start: Fraction       # exact start of the input piece
+    tau0: float           # offset of the segment in the piece
+    tau1: float
+    Aaug: np.ndarray
+    X0: np.ndarray        # X at tau0
+    combo: tuple
+
+
+@dataclass
+class ExactTrajectory:
+    """The exact solution: segments of constant mode (x(t) = expm(Aaug (tau - tau0)) X0 on each), the jumps
+    (t, x(t-), x(t+)), and the events (t, old mode, new mode)."""
+    data: LureData
+    segments: list
+    jumps: list = field(default_factory=list)
+    events: list = field(default_factory=list)
+    t_end: Fraction = Fraction(0)
+
+    def _segment(self, t: Fraction) -> _Segment:
+        keys = self.__dict__.get("_keys")
+        if keys is None or len(keys) != len(self.segments):
+            keys = self.__dict__["_keys"] = [(s.start, s.tau0) for s in self.segments]
+        i = bisect.bisect_right(keys, (t, float("inf"))) - 1
+        # the last segment of the piece containing t that starts at or before t's offset
+        while i > 0 and float(t - self.segments[i].start) < self.segments[i].tau0 - EVENT_TOL:
+            i -= 1
+        return self.segments[max(i, 0)]
+
+    def state(self, t, side: str = "-") -> np.ndarray:
+        """x(t-) (``side="-"``) or x(t+) at an exact time.
+
+        Parameters
+        ----------
+        t : rational
+            The time.
+        side : {"-", "+"}
+            Before or after a jump at t.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        t = Fraction(t)
+        if side == "+":
+            for tj, _, xp in self.jumps:
+                if tj == t:
+                    return xp.copy()
+        if side == "-":
+            for tj, xm, _ in self.jumps:
+                if tj == t:
+                    return xm.copy()
+        seg = self._segment(t)
+        tau = float(t - seg.start)
+        X = scipy.linalg.expm(seg.Aaug * (tau - seg.tau0)) @ seg.X0
+        return X[:self.data.n]
+
+    def on_rows(self, traj) -> np.ndarray:
+        """The exact states at a simulated trajectory's rows (x(t-) on step rows, x(t+) on post-jump rows).
+
+        Parameters
+        ----------
+        traj : workbench.simulation.Trajectory
+            Rows with exact times and post-jump flags.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        out = np.empty((len(traj.t_int), self.data.n))
+        for k, (t, post) in enumerate(zip(traj.t, traj.post_jump)):
+            out[k] = self.state(t, "+" if post else "-")
+        return out
+
+    def sample(self, per_segment: int = 8):
+        """Times (floats) and states on every segment (its ends and ``per_segment`` interior points).
+
+        Parameters
+        ----------
+        per_segment : int
+            Interior points per segment.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+        """
+        ts, xs = [], []
+        for seg in self.segments:
+            length = seg.tau1 - seg.tau0
+            for f in np.linspace(0.0, 1.0, per_segment + 2):
+                tau = f * length
+                X = scipy.linalg.expm(seg.Aaug * tau) @ seg.X0
+                ts.append(float(seg.start) + seg.tau0 + tau)
+                xs.append(X[:self.data.n])
+        return np.array(ts), np.array(xs)
+
+
+def _crossing(mode: _Mode, X0: np.ndarray, length: float, scale: float):
+    """The first tau in (0, length] where a constraint of the mode is violated, or None."""
+    if length <= 0:
+        return None
+    norm = float(np.linalg.norm(mode.Aaug[:-2, :-2], 2)) if mode.Aaug.shape[0] > 2 else 0.0
+    k = int(min(4096, max(32, math.ceil(8 * norm * length))))
+    dt = length / k
+    E = scipy.linalg.expm(mode.Aaug * dt)
+    X = X0.copy()
+    prev = X0
+    for j in range(1, k + 1):
+        X = E @ prev
+        for c, lo, hi in mode.cons:
+            g = float(c @ X)
+            tol = _FEAS * (scale + abs(g))
+            if (np.isfinite(lo) and g < lo - tol) or (np.isfinite(hi) and g > hi + tol):
+                a, b = (j - 1) * dt, j * dt
+                return _locate(mode, X0, a, b, scale)
+        prev = X
+    return None
+
+
+def _locate(mode: _Mode, X0: np.ndarray, a: float, b: float, scale: float) -> float:
+    """The first crossing in [a, b]: for each constraint violated at b, Brent's method on g + tol (bracketed:
+    g + tol > 0 at a, where the constraint held within tol, and < 0 at b), then on g itself from a point where
+    g > 0 (the crossing to 1e-13 in time); a constraint that only grazes its bound within tol is left at the
+    first root of g + tol."""
+    Xb = scipy.linalg.expm(mode.Aaug * b) @ X0
+    first = b
+    for c, lo, hi in mode.cons:
+        for bound, sign in ((lo, 1.0), (hi, -1.0)):
+            if not np.isfinite(bound):
+                continue
+            tol = _FEAS * (scale + abs(bound))
+            gb = sign * (float(c @ Xb) - bound)
+            if gb >= -tol:
+                continue
+
+            def g(tau, c=c, bound=bound, sign=sign):
+                return sign * (float(c @ (scipy.linalg.expm(mode.Aaug * tau) @ X0)) - bound)
+
+            if g(a) + tol <= 0:          # violated at a already: leave at once
+                first = min(first, a)
+                continue
+            coarse = brentq(lambda tau: g(tau) + tol, a, b, xtol=EVENT_TOL, rtol=4 * np.finfo(float).eps,
+                            maxiter=200)
+            start = a if g(a) > 0 else None
+            if start is None:
+                for tau in np.linspace(a, coarse, 17)[1:-1]:
+                    if g(tau) > 0:
+                        start = tau
+                        break
+            root = coarse
+            if start is not None and g(coarse) < 0:
+                root = brentq(g, start, coarse, xtol=EVENT_TOL, rtol=4 * np.finfo(float).eps, maxiter=200)
+            first = min(first, root)
+    return first
+
+
+def exact_trajectory(data: LureData, u: PiecewiseAffine, t_end, x0, *, max_events: int = 20000) -> ExactTrajectory:
+    """The exact solution of ``data`` with input ``u`` from ``x0`` on [0, t_end] (module docstring).
+
+    Parameters
+    ----------
+    data : LureData
+        The system (:func:`lure_data`, :func:`observer_data`, :func:`loop_data`).
+    u : PiecewiseAffine
+        The input (its dimension must match data.B; the loop's is one zero channel).
+    t_end : rational
+        The horizon.
+    x0 : array_like
+        The initial state (an inadmissible one jumps at t = 0).
+    max_events : int
+        Mode changes allowed before the oracle gives up (Zeno behaviour).
+
+    Returns
+    -------
+    ExactTrajectory
+
+    Raises
+    ------
+    OracleError
+        When a mode or a projection cannot be found, or events accumulate.
+    """
+    t_end = Fraction(t_end)
+    x = np.asarray(x0, dtype=float).reshape(-1).copy()
+    starts = [Fraction(0)] + [b for b in u.breakpoints(t_end) if 0 < b < t_end] + [t_end]
+    segs: list[_Segment] = []
+    out = ExactTrajectory(data, segs, t_end=t_end)
+    scale = 1.0 + float(np.max(np.abs(x))) if x.size else 1.0
+    tscale = float(t_end)
+    nevents = 0
+    for a, b in zip(starts, starts[1:]):
+        ua = np.array([float(v) for v in u.right(a)])
+        piece = u.pieces[bisect.bisect_right(u.starts, a) - 1]
+        s = np.array([float(v) for v in piece.slope])
+        scale = max(scale, 1.0 + float(np.max(np.abs(x))))
+        xp, p = _jump(data, x, ua, scale)
+        if np.any(np.abs(xp - x) > 1e-14 * scale):
+            out.jumps.append((a, x.copy(), xp.copy()))
+            x = xp
+        length = float(b - a)
+        tau = 0.0
+        guard = 0
+        while tau < length:
+            mode = _choose_mode(data, x, ua + s * tau, s, tscale, scale)
+            X0 = np.concatenate([x, [tau, 1.0]])
+            # the mode's constraints are written for u = u0 + s tau with u0 = u(a): re-anchor X's tau
+            mode = _mode(data, mode.combo, ua, s)
+            hit = _crossing(_shifted(mode, tau), np.concatenate([x, [0.0, 1.0]]), length - tau, scale)
+            tau1 = length if hit is None else tau + max(hit, 0.0)
+            segs.append(_Segment(a, tau, tau1, mode.Aaug, X0, mode.combo))
+            x = (scipy.linalg.expm(mode.Aaug * (tau1 - tau)) @ X0)[:data.n]
+            scale = max(scale, 1.0 + float(np.max(np.abs(x))))
+            if hit is not None:
+                nevents += 1
+                guard = guard + 1 if hit <= EVENT_TOL * 10 else 0
+                out.events.append((a + Fraction(tau1), mode.combo))
+                if nevents > max_events or guard > 50:
+                    raise OracleError(f"events accumulate near t = {float(a) + tau1:.6g} (Zeno?)")
+            tau = tau1
+    return out
+
+
+def _shifted(mode: _Mode, tau0: float) -> _Mode:
+    """The mode with time measured from tau0 (X = (x, tau - tau0, 1)): u0 + s tau = (u0 + s tau0) + s (tau - tau0)."""
+    n2 = mode.Aaug.shape[0]
+    T = np.eye(n2)
+    T[n2 - 2, n2 - 1] = tau0                 # X_abs = T X_rel
+    Tinv = np.linalg.inv(T)
+    Aaug = Tinv @ mode.Aaug @ T
+    cons = [(c @ T, lo, hi) for c, lo, hi in mode.cons]
+    return _Mode(mode.combo, Aaug, cons, mode.wrow @ T)
