@@ -1,4 +1,5 @@
-"""``workbench theorem NAME [--examples N] [--seed S] [--negative-control] [--json] [--plot FILE]`` (contract).
+"""``workbench theorem NAME [--examples N] [--seed S] [--negative-control] [--workers N] [--scheduler ADDRESS]
+[--json] [--plot FILE]`` (contract; chunks and workers: :mod:`theorems.parallel`).
 
 Prints the examples run (asked, and the re-runs spent shrinking a failure, which are not examples), the worst
 ratio over allowance (<= 1: the bound held on every step; "n/a" for results without a bound), the jumps
@@ -52,13 +53,21 @@ def _hypothesis_home() -> str | None:
 
 def cmd_theorem(args) -> int:
     from theorems import RESULTS, module
+    from theorems.parallel import run_parallel
 
-    _hypothesis_home()
     if args.name not in RESULTS:
         raise InputError(f"{args.name!r} is not one of {', '.join(RESULTS)}", key="NAME")
     mod = module(args.name)
     if args.examples < 1:
         raise InputError(f"--examples={args.examples} must be >= 1", key="--examples")
+    if args.workers < 1:
+        raise InputError(f"--workers={args.workers} must be >= 1", key="--workers")
+    if args.scheduler is not None:
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            raise InputError("--scheduler needs dask.distributed: pip install 'passivity-workbench[dask]'",
+                             key="--scheduler") from None
     if args.counterexample_dir:
         out_dir = Path(args.counterexample_dir)
     else:       # the default folder in the working directory: never into an existing one
@@ -74,9 +83,10 @@ def cmd_theorem(args) -> int:
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   transient=True, disable=quiet or not sys.stderr.isatty()) as progress:
         task = progress.add_task(label, total=args.examples)
-        res = mod.campaign(examples=args.examples, seed=args.seed, negative_control=args.negative_control,
+        res = run_parallel(args.name, examples=args.examples, seed=args.seed, negative_control=args.negative_control,
+                           workers=args.workers, scheduler=args.scheduler, counterexample_dir=out_dir,
                            progress=lambda k: progress.update(task, completed=min(k, args.examples)),
-                           counterexample_dir=out_dir)
+                           hypothesis_home=_hypothesis_home())
     if args.plot:
         from ..io.plots import plot_campaign, save_figure
         suffix = Path(args.plot).suffix.lstrip(".").lower() or "png"
@@ -133,6 +143,11 @@ def register(sub) -> None:
     t.add_argument("--seed", type=int, default=0, help="hypothesis seed (the same seed gives the same campaign)")
     t.add_argument("--negative-control", action="store_true",
                    help="break one hypothesis: the campaign must then find (and shrink) a violation")
+    t.add_argument("--workers", type=int, default=1, help="local processes; the examples run in chunks of 100 with "
+                                                         "seeds derived from --seed, so the result does not depend "
+                                                         "on the number of workers (default 1)")
+    t.add_argument("--scheduler", metavar="ADDRESS", help="run the chunks on a dask.distributed cluster (e.g. "
+                                                           "tcp://host:8786; the dask extra); overrides --workers")
     t.add_argument("--json", action="store_true", help="print the result as one JSON object")
     t.add_argument("--counterexample-dir", help="where a violation's files go (default ./counterexample-NAME-seedS, "
                                                  "or -1, -2, ... when that exists; nothing is written without a violation)")

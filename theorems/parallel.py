@@ -1,0 +1,257 @@
+"""Campaigns past one process: the examples split into fixed chunks, run on local processes or on a
+dask.distributed cluster, merged into one result that does not depend on where the chunks ran.
+
+A campaign of E examples with seed s is the chunks c = 0, 1, ... of :data:`CHUNK` examples (the last one
+shorter); chunk 0 has seed s itself (so a campaign of at most CHUNK examples is exactly the one-process
+campaign), chunk c > 0 the seed :func:`chunk_seed` (s, c).  Each chunk is an independent hypothesis run;
+the result is the merge of chunks 0..c*, where c* is the first chunk with a violation (or the last chunk):
+sums of the counts, maxima of the worst ratios, the ratios in chunk order, chunk c*'s counterexample.
+Whatever ran first or where, the merge is the same: ``--workers 1`` runs the chunks in order in this process
+and stops after c*, ``--workers N`` and ``--scheduler`` run them concurrently, cancel what lies beyond c*
+once every chunk up to it is in, and merge the same chunks.
+
+A chunk that finds a violation shrinks it where it runs (hypothesis, as in one process) and writes the
+counterexample's files into a scratch folder there; their text comes back with the result and is written
+into the campaign's counterexample folder here, with the scratch folder's name replaced.  Results and files
+come back as plain data (dataclasses of numbers, lists and strings, through the executor's own transport);
+nothing read from a file is unpickled.
+
+A campaign of 10^6 examples on a cluster (docs/theorems.md)::
+
+    dask scheduler                                   # on one machine: prints tcp://HOST:8786
+    dask worker tcp://HOST:8786 --nworkers 2 --nthreads 1   # on each machine (the project installed there)
+    workbench theorem theorem4 --examples 1000000 --seed 1 --scheduler tcp://HOST:8786
+"""
+from __future__ import annotations
+
+import hashlib
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+from typing import Callable
+
+from .campaigns import CampaignResult
+
+__all__ = ["CHUNK", "chunk_seed", "chunk_sizes", "run_chunk", "merge", "run_parallel"]
+
+CHUNK = 100
+
+
+def chunk_seed(seed: int, c: int) -> int:
+    """The seed of chunk ``c`` of a campaign with seed ``seed`` (chunk 0: ``seed`` itself).
+
+    Parameters
+    ----------
+    seed : int
+        The campaign's seed.
+    c : int
+        The chunk's index.
+
+    Returns
+    -------
+    int
+    """
+    if c == 0:
+        return seed
+    return int.from_bytes(hashlib.sha256(f"passivity-workbench:{seed}:{c}".encode()).digest()[:8], "big")
+
+
+def chunk_sizes(examples: int, chunk: int = CHUNK) -> list[int]:
+    """The examples of each chunk.
+
+    Parameters
+    ----------
+    examples : int
+        The campaign's examples (>= 1).
+    chunk : int
+        The chunk size.
+
+    Returns
+    -------
+    list of int
+    """
+    full, rest = divmod(examples, chunk)
+    return [chunk] * full + ([rest] if rest else [])
+
+
+def run_chunk(name: str, examples: int, seed: int, negative_control: bool, hypothesis_home: str | None = None):
+    """Run one chunk of campaign ``name`` where this function is called (a worker).
+
+    Parameters
+    ----------
+    name : str
+        The result (theorems.RESULTS).
+    examples, seed : int
+        The chunk's examples and seed.
+    negative_control : bool
+        Break the result's hypothesis.
+    hypothesis_home : str, optional
+        Hypothesis's storage folder on the worker (default: its own).
+
+    Returns
+    -------
+    tuple
+        (CampaignResult, {file name: text} of the counterexample or None, the scratch folder's name).
+    """
+    from . import module
+
+    if hypothesis_home:
+        from hypothesis.configuration import set_hypothesis_home_dir
+        set_hypothesis_home_dir(hypothesis_home)
+    with tempfile.TemporaryDirectory(prefix="workbench-chunk-") as tmp:
+        where = Path(tmp) / "counterexample"
+        res = module(name).campaign(examples=examples, seed=seed, negative_control=negative_control,
+                                    counterexample_dir=where)
+        files = {f.name: f.read_text() for f in sorted(where.iterdir())} if where.is_dir() else None
+    return res, files, str(where)
+
+
+def merge(parts: list[CampaignResult], seed: int, asked: int) -> CampaignResult:
+    """One result from the chunks 0..c* in order (module docstring).
+
+    Parameters
+    ----------
+    parts : list of CampaignResult
+        The chunks' results, in chunk order, up to the first with a violation.
+    seed : int
+        The campaign's seed.
+    asked : int
+        The campaign's examples.
+
+    Returns
+    -------
+    CampaignResult
+    """
+    first = parts[0]
+    out = replace(first, examples=0, violations=0, worst_ratio=None, worst_continuous_ratio=None, seed=seed,
+                  counterexample=None, hypothesis_failures=0, notes=[], worst_continuous_over_allowance=None,
+                  asked=asked, shrink_calls=0, ratios=[], jumps_checked=0, vacuous=0, worst_accuracy=None,
+                  worst_exact_bound=None, worst_scheme=None, accuracy_checked=0)
+    for p in parts:
+        for key in ("examples", "violations", "hypothesis_failures", "shrink_calls", "jumps_checked", "vacuous",
+                    "accuracy_checked"):
+            setattr(out, key, getattr(out, key) + getattr(p, key))
+        for key in ("worst_ratio", "worst_continuous_ratio", "worst_continuous_over_allowance", "worst_accuracy",
+                    "worst_exact_bound", "worst_scheme"):
+            setattr(out, key, _worst(getattr(out, key), getattr(p, key)))
+        out.ratios.extend(p.ratios)
+        out.notes.extend(n for n in p.notes if n not in out.notes)
+        if p.counterexample is not None and out.counterexample is None:
+            out.counterexample = dict(p.counterexample)
+    return out
+
+
+def _worst(a, b):
+    if b is None:
+        return a
+    return b if a is None else max(a, b)
+
+
+def _write_files(files: dict, scratch: str, out_dir: Path) -> dict:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for fname, text in files.items():
+        (out_dir / fname).write_text(text.replace(scratch, str(out_dir)))
+    return {fname: str(out_dir / fname) for fname in files}
+
+
+def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: bool = False, workers: int = 1,
+                 scheduler: str | None = None, counterexample_dir=None, progress: Callable[[int], None] | None = None,
+                 hypothesis_home: str | None = None, chunk: int = CHUNK) -> CampaignResult:
+    """Run campaign ``name`` in chunks on ``workers`` local processes or on a dask scheduler (module docstring).
+
+    Parameters
+    ----------
+    name : str
+        The result.
+    examples, seed : int
+        The campaign.
+    negative_control : bool
+        Break the result's hypothesis.
+    workers : int
+        Local processes (1: in this process, chunk after chunk).
+    scheduler : str, optional
+        A dask.distributed scheduler's address (the ``dask`` extra); overrides ``workers``.
+    counterexample_dir : path, optional
+        Where a violation's files go.
+    progress : callable, optional
+        Called with the examples done, after each chunk.
+    hypothesis_home : str, optional
+        Hypothesis's storage folder for the workers.
+    chunk : int
+        Examples per chunk.
+
+    Returns
+    -------
+    CampaignResult
+
+    Raises
+    ------
+    ValueError
+        For workers < 1 or examples < 1.
+    """
+    if workers < 1 or examples < 1:
+        raise ValueError(f"workers={workers} and examples={examples} must be >= 1")
+    sizes = chunk_sizes(examples, chunk)
+    jobs = [(name, k, chunk_seed(seed, c), negative_control, hypothesis_home) for c, k in enumerate(sizes)]
+    done: dict[int, tuple] = {}
+    examples_done = [0]
+
+    def record(c, value):
+        done[c] = value
+        examples_done[0] += value[0].examples
+        if progress:
+            progress(examples_done[0])
+
+    def settled() -> int | None:
+        """c* once every chunk up to the first violating one (or all chunks) is in; else None."""
+        for c in range(len(jobs)):
+            if c not in done:
+                return None
+            if done[c][0].violations:
+                return c
+        return len(jobs) - 1
+
+    if scheduler is None and workers == 1:
+        for c, job in enumerate(jobs):
+            record(c, run_chunk(*job))
+            if done[c][0].violations:
+                break
+    elif scheduler is None:
+        import multiprocessing
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = {pool.submit(run_chunk, *job): c for c, job in enumerate(jobs)}
+            pending = set(futures)
+            while pending and settled() is None:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    record(futures[f], f.result())
+            for f in pending:
+                f.cancel()
+    else:
+        from dask.distributed import Client, as_completed
+
+        with Client(scheduler) as client:
+            futures = [client.submit(run_chunk, *job, pure=False, key=f"{name}-{seed}-chunk{c}-{id(jobs)}")
+                       for c, job in enumerate(jobs)]
+            index = {f.key: c for c, f in enumerate(futures)}
+            seq = as_completed(futures)
+            for f in seq:
+                record(index[f.key], f.result())
+                if settled() is not None:
+                    break
+            client.cancel([f for f in futures if index[f.key] not in done])
+    c_star = settled()
+    parts = [done[c] for c in range(c_star + 1)]
+    res = merge([p[0] for p in parts], seed, examples)
+    files, scratch = parts[-1][1], parts[-1][2]
+    if res.counterexample is not None and files and counterexample_dir is not None:
+        out_dir = Path(counterexample_dir)
+        written = _write_files(files, scratch, out_dir)
+        old = res.counterexample.get("files", {})
+        res.counterexample["files"] = {k: (v.replace(scratch, str(out_dir)) if isinstance(v, str) else v)
+                                       for k, v in old.items()} or written
+    elif res.counterexample is not None:
+        res.counterexample.pop("files", None)
+    return res
