@@ -20,7 +20,7 @@ from math import gcd
 
 import numpy as np
 
-__all__ = ["write_csv", "read_csv", "csv_columns", "trajectory_table", "write_npz", "write_parquet", "write_trajectory",
+__all__ = ["write_csv", "read_csv", "exact_time_strings", "csv_columns", "trajectory_table", "write_npz", "write_parquet", "write_trajectory",
            "read_trajectory", "WRITERS"]
 
 
@@ -63,21 +63,54 @@ def write_csv(traj, path) -> None:
     if traj.xhat is not None:
         blocks.append(traj.phat)
     arr = np.hstack(blocks)
-    fmt = ",".join(["%.17g"] * arr.shape[1])
-    d = traj.denom
+    exact = exact_time_strings(traj.t_int, traj.denom)
+    row_fmt = "%r,%s," + ",".join(["%.17g"] * arr.shape[1]) + ",%d\n"
+    tf = traj.tf.tolist()
+    post = traj.post_jump.astype(int).tolist()
+    rows = arr.tolist()
 
     def emit(fh):
         fh.write(",".join(csv_columns(traj)) + "\n")
-        for ti, tf, row, post in zip(traj.t_int, traj.tf, arr, traj.post_jump):
-            g = gcd(ti, d)
-            exact_t = f"{ti // g}" if d // g == 1 else f"{ti // g}/{d // g}"
-            fh.write(f"{float(tf)!r},{exact_t}," + fmt % tuple(row) + f",{int(post)}\n")
+        # one %-format call per chunk of rows: the formatting runs in C, not a Python loop per value
+        for a in range(0, len(rows), CSV_CHUNK):
+            b = min(a + CSV_CHUNK, len(rows))
+            values = []
+            for k in range(a, b):
+                values.append(tf[k]); values.append(exact[k]); values.extend(rows[k]); values.append(post[k])
+            fh.write((row_fmt * (b - a)) % tuple(values))
 
     if hasattr(path, "write"):
         emit(path)
         return
     with open(path, "w", encoding="utf-8") as fh:
         emit(fh)
+
+
+CSV_CHUNK = 4096
+
+
+def exact_time_strings(t_int, denom: int) -> list[str]:
+    """The exact times ``t_int / denom`` in lowest terms as ``p/q`` strings (``p`` when q = 1).
+
+    Parameters
+    ----------
+    t_int : sequence of int
+        Numerators over the common denominator.
+    denom : int
+        The common denominator.
+
+    Returns
+    -------
+    list of str
+    """
+    if denom < 2 ** 62 and (not len(t_int) or max(t_int) < 2 ** 62):   # int64 gcd, vectorized
+        ti = np.asarray(t_int, dtype=np.int64)
+        g = np.gcd(ti, np.int64(denom))
+        num, den = (ti // g).tolist(), (np.int64(denom) // g).tolist()
+    else:                                                           # big integers (accumulating breakpoints)
+        gs = [gcd(i, denom) for i in t_int]
+        num, den = [i // g for i, g in zip(t_int, gs)], [denom // g for g in gs]
+    return [f"{a}" if b == 1 else f"{a}/{b}" for a, b in zip(num, den)]
 
 
 def read_csv(path) -> dict:
@@ -128,11 +161,7 @@ def trajectory_table(traj) -> dict:
     if traj.xhat is not None:
         blocks.append(traj.phat)
     arr = np.hstack(blocks)
-    d = traj.denom
-    exact = []
-    for ti in traj.t_int:
-        g = gcd(ti, d)
-        exact.append(f"{ti // g}" if d // g == 1 else f"{ti // g}/{d // g}")
+    exact = exact_time_strings(traj.t_int, traj.denom)
     out = {"t": np.asarray(traj.tf, dtype=float), "t_exact": np.array(exact, dtype=object)}
     for j, name in enumerate(cols[2:-1]):
         out[name] = arr[:, j]

@@ -102,7 +102,11 @@ class Trajectory:
         cached = self.__dict__.get("_tf")
         if cached is None:
             d = self.denom
-            cached = self.__dict__["_tf"] = np.array([i / d for i in self.t_int])
+            if d < 2 ** 53 and (not self.t_int or max(self.t_int) < 2 ** 53):   # exact in float64: one division
+                cached = np.asarray(self.t_int, dtype=np.float64) / d
+            else:
+                cached = np.array([i / d for i in self.t_int])
+            self.__dict__["_tf"] = cached
         return cached
 
     @property
