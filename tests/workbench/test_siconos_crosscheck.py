@@ -1,7 +1,8 @@
 """Cross-check with Siconos 4.4 (Debian python3-siconos, run by /usr/bin/python3).
 
 On random strictly passive LCS with continuous (AC) inputs from admissible states, Siconos's
-EulerMoreauOSI and our integrator run the same scheme on the same grid (input breakpoints on
+EulerMoreauOSI, given the input's step average in b = B u(t_k + h/2) (our scheme's; Siconos's own
+convention is B u(t_{k+1})), and our integrator run the same scheme on the same grid (input breakpoints on
 multiples of h), so they must agree to roundoff.
 
 On Section 6 they differ at O(h), as they should: Siconos (i) does not project the
@@ -62,7 +63,7 @@ def test_same_scheme_same_trajectory_on_ac_inputs(case):
     h = Fr(1, 100)
     ours = simulate(s, u, 2, h, x0=[0] * s.n)
     res = siconos_bridge.run_lcs(s.num("A"), s.num("B"), s.num("G"), s.num("H"), s.num("E"), s.num("F"),
-                                 [0] * s.n, u, h=h, t_end=2)
+                                 [0] * s.n, u, h=h, t_end=2, input_average=True)
     assert res.get("available"), res
     theirs = np.array(res["x"])
     mine = ours.x[~ours.post_jump]

@@ -49,7 +49,7 @@ def why_unavailable() -> str:
     return _probe() or "available"
 
 
-def run_lcs(A, B, G, H, E, F, x0, u, *, h, t_end, theta=1.0) -> dict:
+def run_lcs(A, B, G, H, E, F, x0, u, *, h, t_end, theta=1.0, input_average=False) -> dict:
     """Simulate the LCS x' = A x + G w + B u(t), 0 <= w _|_ H x + E u(t) + F >= 0 in Siconos 4.4.
 
     Parameters
@@ -62,6 +62,9 @@ def run_lcs(A, B, G, H, E, F, x0, u, *, h, t_end, theta=1.0) -> dict:
         The input (evaluated at the right end of each step, Siconos's convention).
     h, t_end, theta : number
         Step, horizon, theta of EulerMoreauOSI.
+    input_average : bool
+        b = B u(t_k + h/2), the input's step average (the workbench's scheme), instead of Siconos's
+        b = B u(t_{k+1}); the constraint keeps u(t_{k+1}) either way.
 
     Returns
     -------
@@ -72,6 +75,7 @@ def run_lcs(A, B, G, H, E, F, x0, u, *, h, t_end, theta=1.0) -> dict:
                "G": np.asarray(G, float).tolist(), "H": np.asarray(H, float).tolist(),
                "E": np.asarray(E, float).tolist(), "F": np.asarray(F, float).reshape(-1).tolist(),
                "x0": np.asarray(x0, float).tolist(), "h": float(h), "t_end": float(t_end), "theta": float(theta),
+               "input_average": bool(input_average),
                "pieces": [[float(p.start), [float(v) for v in p.value], [float(s) for s in p.slope]]
                           for p in u.pieces]}
     r = subprocess.run([SYSTEM_PYTHON, str(SCRIPT)], input=json.dumps(payload), capture_output=True, text=True)

@@ -4,7 +4,9 @@ Executed by the system interpreter (/usr/bin/python3, Debian's python3-siconos a
 imports nothing from the workbench.  Reads one JSON object on stdin, writes one on stdout.
 Siconos's own conventions are kept on purpose (they are what the cross-check measures):
 EulerMoreauOSI(theta) on the uniform grid k h, u evaluated at the right end of each step
-(b = B u(t_{k+1}), e = E u(t_{k+1}) + F), no projection of an inadmissible initial state.
+(b = B u(t_{k+1}), e = E u(t_{k+1}) + F), no projection of an inadmissible initial state.  With
+``"input_average": true`` the input enters b by its step average, b = B u(t_k + h / 2) (u is affine on every
+step), which is the workbench's scheme: then both run one scheme and must agree to roundoff.
 """
 import bisect
 import json
@@ -47,7 +49,7 @@ def main():
     for k in range(steps):
         t_next = (k + 1) * h
         uk = u(t_next)
-        ds.setbPtr(B @ uk)
+        ds.setbPtr(B @ (u(t_next - h / 2) if d.get("input_average") else uk))
         rel.setePtr(E @ uk + F)
         sim.computeOneStep()
         ts.append(t_next)

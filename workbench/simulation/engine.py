@@ -233,7 +233,7 @@ def _numba_available() -> bool:
 
 def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post, record, jumps):
     """Run the compiled loop over ``grid`` and append its rows through ``record``."""
-    from .fastloop import PartTables, Schedule, pack_pieces, run_loop
+    from .fastloop import PartTables, Schedule, is_lcp, pack_pieces, run_loop
 
     K = len(grid_ints) - 1
     if K == 0:
@@ -250,7 +250,8 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
         ptype, pv, npieces = pack_pieces(st.part.rho)
         return PartTables(np.array([d[1] for d in data]), np.array([d[2] for d in data]),
                           np.array([d[3] for d in data]), np.array([d[4] for d in data]), np.array([d[5] for d in data]),
-                          st.part.H, st.part.E, st.part.F, st.part.G, M0, pd and st.monotone, ptype, pv, npieces)
+                          st.part.H, st.part.E, st.part.F, st.part.G, M0, pd and st.monotone, ptype, pv, npieces,
+                          is_lcp(st.part.rho))
 
     right, left = u.floats_on_grid(grid_ints, D)
     u_plus, u_minus = right[:-1], left[1:]

@@ -17,15 +17,18 @@ from collections import namedtuple
 import numpy as np
 import numba as nb
 
-__all__ = ["run_loop", "pack_pieces", "PartTables", "Schedule"]
+from .lcp import is_lcp, solve_lcp
+
+__all__ = ["run_loop", "pack_pieces", "is_lcp", "PartTables", "Schedule"]
 
 SLOPE, VERTICAL = 0, 1
 SOLVER_TOL = 1e-12   # = workbench.simulation.stepsolver.SOLVER_TOL (numba needs a global constant)
 PIVOT_TOL = 1e-12    # = workbench.simulation.stepsolver.PIVOT_TOL
 JUMP_TOL = 1e-12     # = workbench.simulation.stepper.JUMP_TOL
+ENUMERATION_MAX = 10  # = workbench.simulation.trajectory.ENUMERATION_MAX
 
 PartTables = namedtuple("PartTables", ["Phi", "Gam", "WG", "M", "uniq", "H", "E", "F", "G", "M0", "uniq0",
-                                       "ptype", "pv", "npieces"])
+                                       "ptype", "pv", "npieces", "lcp"])
 Schedule = namedtuple("Schedule", ["step_idx", "hs", "jump_after", "u_plus", "u_minus", "u_jump"])
 
 
@@ -167,14 +170,38 @@ def _zero_solves(q, ptype, pv, npieces, H, x, E, v, F):
 
 
 @nb.njit(cache=True)
-def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res):
-    """0: solved (p filled, last updated); 1: no solution; 2: solutions with different states."""
+def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res, lcp):
+    """0: solved (p filled, last updated); 1: no solution; 2: solutions with different states; 3: too many
+    components to enumerate and no pivoting solver for them."""
     m = M.shape[0]
     scale = 1.0
     for i in range(m):
         if abs(q[i]) + 1.0 > scale:
             scale = abs(q[i]) + 1.0
     tol = SOLVER_TOL * scale
+    if m > ENUMERATION_MAX:
+        if not (lcp and uniq):
+            return 3
+        active = np.zeros(m, np.bool_)
+        for i in range(m):
+            active[i] = last[i] == 1          # the vertical piece (z = 0) of complementarity()
+        lam = np.zeros(m)
+        if solve_lcp(M, q, active, lam, tol) != 0:
+            return 1
+        for i in range(m):
+            p[i] = -lam[i]
+            last[i] = 1 if active[i] else 0
+        worst = 0.0
+        for i in range(m):
+            z = q[i]
+            for j in range(m):
+                z -= M[i, j] * p[j]
+            d = min(abs(z) + max(p[i], 0.0), abs(p[i]) + max(-z, 0.0))
+            if d > worst:
+                worst = d
+        if worst > res[0]:
+            res[0] = worst
+        return 0
     if uniq and last[0] >= 0:
         if _try(M, q, h, last, ptype, pv, tol, p, S, r, res):
             return 0
@@ -286,7 +313,7 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
             uth[i] = 0.5 * (u_minus[k, i] + u_plus[k, i])
         _affine(xf, pt.Phi[d], x, pt.Gam[d], uth, empty)
         _affine(q, pt.H, xf, pt.E, u_minus[k], pt.F)
-        code = _solve(pt.M[d], q, h, pt.uniq[d], pt.WG[d], pt.ptype, pt.pv, pt.npieces, last, p, S, r, res)
+        code = _solve(pt.M[d], q, h, pt.uniq[d], pt.WG[d], pt.ptype, pt.pv, pt.npieces, last, p, S, r, res, pt.lcp)
         if code != 0:
             status[0] = code; status[1] = 0; status[2] = k
             return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
@@ -305,7 +332,7 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                 vth[i] = theta * vm[i] + (1.0 - theta) * vp[i]
             _affine(xhf, ob.Phi[d], xh, ob.Gam[d], vth, empty)
             _affine(q, ob.H, xhf, ob.E, vm, ob.F)
-            code = _solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res)
+            code = _solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res, ob.lcp)
             if code != 0:
                 status[0] = code; status[1] = 1; status[2] = k
                 return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
@@ -320,7 +347,7 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                 code = 0
                 p[:] = 0.0
             else:
-                code = _solve(pt.M0, q, 0.0, pt.uniq0, pt.G, pt.ptype, pt.pv, pt.npieces, last, p, S, r, res)
+                code = _solve(pt.M0, q, 0.0, pt.uniq0, pt.G, pt.ptype, pt.pv, pt.npieces, last, p, S, r, res, pt.lcp)
             if code != 0:
                 status[0] = code; status[1] = 2; status[2] = k
                 return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
@@ -341,7 +368,7 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                     code = 0
                     p[:] = 0.0
                 else:
-                    code = _solve(ob.M0, q, 0.0, ob.uniq0, ob.G, ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res)
+                    code = _solve(ob.M0, q, 0.0, ob.uniq0, ob.G, ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res, ob.lcp)
                 if code != 0:
                     status[0] = code; status[1] = 3; status[2] = k
                     return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res

@@ -1,5 +1,7 @@
 """The one-step problem of a Moreau step, p in h rho(q - M p), for separable piecewise-linear rho,
-solved exactly to roundoff by enumerating the pieces of the graphs (warm-started from the previous step).
+solved exactly to roundoff by enumerating the pieces of the graphs (warm-started from the previous step);
+above ENUMERATION_MAX components, complementarity maps go to the pivoting LCP solver
+(:mod:`workbench.simulation.lcp`).
 
 M + M^T > 0 and monotone rho make the solution unique; otherwise every piece combination is tried and a
 non-unique state raises :class:`~workbench.errors.StepError`.
@@ -12,6 +14,7 @@ import numpy as np
 
 from ..errors import StepError
 from ..model.mappings import SeparableMap, Slope
+from .trajectory import ENUMERATION_MAX
 
 __all__ = ["StepSolver", "SOLVER_TOL", "PIVOT_TOL", "scaled_piece"]
 
@@ -83,9 +86,11 @@ class StepSolver:
             When there is no solution, or solutions giving different states.
         """
         graphs = self.rho.graphs
-        pieces = [[scaled_piece(p, h) for p in g.pieces] for g in graphs]
         scale = 1.0 + float(np.max(np.abs(q))) if q.size else 1.0
         tol = self.tol * scale
+        if self.m > ENUMERATION_MAX:
+            return self._pivot(M, q, unique_by_theory, tol)
+        pieces = [[scaled_piece(p, h) for p in g.pieces] for g in graphs]
         if self.last is not None and unique_by_theory:
             p = self._try(M, q, pieces, self.last, tol)
             if p is not None:
@@ -110,6 +115,21 @@ class StepSolver:
                                 "(H W G + (H W G)^T is not positive definite and rho does not fix them)")
         self.last = found[0][0]
         return found[0][1]
+
+    def _pivot(self, M, q, unique_by_theory, tol):
+        """The pivoting LCP solver (workbench.simulation.lcp) for many complementarity components."""
+        from .lcp import is_lcp, solve_lcp
+        from .trajectory import StepFailure
+
+        if not (unique_by_theory and is_lcp(self.rho)):
+            raise StepError(f"the one-step problem {StepFailure.TOO_MANY_PIECES.describe()}")
+        active = np.array([k == 1 for k in self.last], bool) if self.last is not None else np.zeros(self.m, bool)
+        lam = np.zeros(self.m)
+        if solve_lcp(np.ascontiguousarray(M, float), np.ascontiguousarray(q, float), active, lam, tol) != 0:
+            raise StepError(f"the one-step problem has no solution (|q| = {float(np.max(np.abs(q))):.3g}; "
+                            "pivoting LCP solver)")
+        self.last = tuple(1 if a else 0 for a in active)
+        return -lam
 
     def zero_solves(self, q: np.ndarray, h: float, scale: np.ndarray | None = None) -> bool:
         """Does p = 0 solve p in h rho(q - M p)?  For a jump (h = 0): is the state admissible?

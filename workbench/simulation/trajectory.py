@@ -17,6 +17,7 @@ class StepFailure(IntEnum):
     NONE = 0
     NO_SOLUTION = 1
     DIFFERENT_STATES = 2
+    TOO_MANY_PIECES = 3
 
     def describe(self) -> str:
         """The failure in words.
@@ -25,7 +26,15 @@ class StepFailure(IntEnum):
         -------
         str
         """
-        return {1: "has no solution", 2: "has solutions giving different states"}.get(int(self), "was solved")
+        return {1: "has no solution", 2: "has solutions giving different states",
+                3: f"has more than {ENUMERATION_MAX} components and no pivoting solver applies (the pivoting LCP "
+                   "solver needs every component complementarity and H W G + (H W G)^T > 0; the piece "
+                   "enumeration would try every combination)"}.get(int(self), "was solved")
+
+
+# Above this many components the one-step problem is not solved by enumerating piece combinations (2^l and
+# more): complementarity maps go to the pivoting LCP solver (workbench.simulation.lcp).
+ENUMERATION_MAX = 10
 
 
 class Stage(IntEnum):

@@ -24,7 +24,7 @@ from ..model.systems import System, system_from_arrays
 
 __all__ = ["integer_rows", "full_column_rank_rows", "positive_definite_matrix", "ObserverProblem", "observer_problems", "infeasible_observer_problems", "strictly_passive_triples",
            "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs", "step_sizes",
-           "grid_observer_problem", "admissible_state", "domain_points"]
+           "grid_observer_problem", "many_contact_lcs", "admissible_state", "domain_points"]
 
 
 @dataclass(frozen=True)
@@ -278,6 +278,54 @@ def grid_observer_problem(n: int, *, l_dim: int = 1, p: int = 1, seed: int = 0, 
 
 
 # --- maps, inputs, states, steps (issue 4) -----------------------------------------------------
+
+def many_contact_lcs(n: int = 64, l_dim: int = 48, *, seed: int = 0, digits: int = 6):
+    """A strictly passive LCS with many complementarity pairs, with decimal data as users' files have it: the
+    size of a small mechanical or power-electronic model (64 states, 48 contacts).
+
+    A = S - Q / 2 with S skew and Q = 0.2 I + X X^T / n, G random, H = G^T (so P = I certifies (A, G, H)
+    strictly passive and H W G + (H W G)^T > 0 for every step), B and E random, one input u = 1, all
+    rounded to ``digits`` decimals (A + A^T < 0 survives the rounding: Q's smallest eigenvalue 0.2 is far
+    above the rounding's 10^-digits n); x0 random and F chosen so that z(0) = H x0 + E + F has entries in
+    [0.05, 0.15] (admissible: no jump at t = 0, Siconos's convention).
+
+    Parameters
+    ----------
+    n, l_dim : int
+        States and complementarity pairs.
+    seed : int
+        The generator's seed.
+    digits : int
+        Decimals kept.
+
+    Returns
+    -------
+    tuple
+        (System, x0 as a list of Fractions, the input u = 1 as a PiecewiseAffine).
+    """
+    import numpy as np
+
+    from ..model.signals import constant
+
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(n, n))
+    Q = 0.2 * np.eye(n) + X @ X.T / n
+    S = rng.normal(size=(n, n))
+    S = S - S.T
+    A = S - Q / 2
+    G = rng.normal(size=(n, l_dim)) / np.sqrt(n)
+    B = rng.normal(size=(n, 1))
+    E = rng.normal(size=(l_dim, 1))
+    x0 = rng.normal(size=n)
+    F = 0.05 + 0.1 * rng.random(l_dim) - (G.T @ x0 + E[:, 0])
+    dec = lambda M: [[f"{v:.{digits}f}" for v in row] for row in np.atleast_2d(M)]
+    Gd = dec(G)
+    Hd = [[Gd[i][j] for i in range(n)] for j in range(l_dim)]
+    system = system_from_arrays(dec(A), Gd, Hd, [["1"] + ["0"] * (n - 1)], B=dec(B), E=dec(E),
+                                F=[[f"{v:.{digits}f}"] for v in F], form="lcs",
+                                name=f"many-contact LCS n={n} l={l_dim} (seed {seed})")
+    return system, [Fraction(f"{v:.{digits}f}") for v in x0], constant([1])
+
 
 @st.composite
 def monotone_graphs(draw, *, kinds: tuple[str, ...] = ("complementarity", "sign", "saturation", "dead_zone",
