@@ -24,7 +24,7 @@ from certificates.rationals import RationalParseError, parse_rational
 
 from ..errors import InputError
 
-__all__ = ["Piece", "PiecewiseAffine", "constant", "step", "square_wave", "section6_input",
+__all__ = ["Piece", "PiecewiseAffine", "SineInput", "constant", "step", "square_wave", "section6_input",
            "piecewise_linear", "parse_input_spec"]
 
 Vec = tuple[Fraction, ...]
@@ -327,6 +327,147 @@ class PiecewiseAffine:
         return PiecewiseAffine(pieces)
 
 
+class SineInput:
+    """Smooth inputs u_i(t) = amplitude_i sin(omega_i t + phase_i) (contract v1.1, ``[[channel]]`` tables).
+
+    Not piecewise affine: it has no breakpoints and no jumps, and its values are floats (sin of a rational is
+    irrational).  The integrator reads it through the same interface as :class:`PiecewiseAffine`; its step
+    average enters by the trapezoid rule (u(t_k) + u(t_{k+1})) / 2, whose error h^2 max |u''| / 12 per step is
+    of the order of the scheme's own local error (the scheme stays first order; engine docstring).  The exact
+    event-driven reference and the theorem campaigns take piecewise-affine inputs only.
+
+    Parameters
+    ----------
+    channels : sequence of (amplitude, omega, phase)
+        One triple of rationals per input channel.
+    """
+
+    def __init__(self, channels):
+        self.channels = tuple((Fraction(a), Fraction(w), Fraction(ph)) for a, w, ph in channels)
+        if not self.channels:
+            raise ValueError("a sine input needs at least one channel")
+        self._a = np.array([float(c[0]) for c in self.channels])
+        self._w = np.array([float(c[1]) for c in self.channels])
+        self._ph = np.array([float(c[2]) for c in self.channels])
+        self.starts: list[Fraction] = [Fraction(0)]
+
+    @property
+    def dim(self) -> int:
+        """m, the number of channels."""
+        return len(self.channels)
+
+    @property
+    def t0(self) -> Fraction:
+        """The start time (0)."""
+        return Fraction(0)
+
+    def breakpoints(self, t_end=None) -> list[Fraction]:
+        """None: the input is smooth.
+
+        Parameters
+        ----------
+        t_end : rational, optional
+            Unused.
+
+        Returns
+        -------
+        list
+        """
+        return []
+
+    def jumps(self, t_end=None) -> list[Fraction]:
+        """None: the input is continuous.
+
+        Parameters
+        ----------
+        t_end : rational, optional
+            Unused.
+
+        Returns
+        -------
+        list
+        """
+        return []
+
+    def sample(self, ts) -> np.ndarray:
+        """u at float times.
+
+        Parameters
+        ----------
+        ts : sequence of float
+            Times.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        ts = np.asarray(ts, dtype=float)
+        return self._a * np.sin(np.outer(ts, self._w) + self._ph)
+
+    def float_right(self, t_exact) -> np.ndarray:
+        """u(t) (continuous: u(t+) = u(t-)).
+
+        Parameters
+        ----------
+        t_exact : fractions.Fraction
+            The time.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        return self.sample([float(t_exact)])[0]
+
+    def float_left(self, t_exact, t_float: float | None = None) -> np.ndarray:
+        """u(t) (continuous).
+
+        Parameters
+        ----------
+        t_exact : fractions.Fraction
+            The time.
+        t_float : float, optional
+            Unused.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        return self.float_right(t_exact)
+
+    def right(self, t):
+        """u(t) as floats (no exact value exists).
+
+        Parameters
+        ----------
+        t : rational
+            The time.
+
+        Returns
+        -------
+        tuple of float
+        """
+        return tuple(self.float_right(Fraction(t)))
+
+    left = right
+
+    def floats_on_grid(self, ints, D: int) -> tuple[np.ndarray, np.ndarray]:
+        """(u(t+), u(t-)) at the times ints[i] / D (equal: the input is continuous).
+
+        Parameters
+        ----------
+        ints : sequence of int
+            Numerators.
+        D : int
+            Common denominator.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+        """
+        v = self.sample(np.asarray(ints, dtype=np.float64) / D if D < 2 ** 53 else [i / D for i in ints])
+        return v, v.copy()
+
+
 def _merge_continuations(ps: list[Piece]) -> list[Piece]:
     """Drop piece starts where nothing changes (same affine function continues)."""
     out = [ps[0]]
@@ -490,7 +631,8 @@ def section6_input(N: int = 100, t_end=15) -> PiecewiseAffine:
 
 def parse_input_spec(spec: str, *, t_end, dim: int = 1) -> PiecewiseAffine:
     """The command line's input SPEC: ``section6``, ``section6:N=K``, ``zero``, ``step:T0:AMP``,
-    ``square:AMP:PERIOD``, or a TOML/JSON file of ``[[piece]]`` tables (start, value, slope).
+    ``square:AMP:PERIOD``, or a TOML/JSON file of ``[[piece]]`` tables (start, value, slope) or of ``[[channel]]``
+    tables (``kind = "sine"``, amplitude, omega, phase: a :class:`SineInput`).
 
     Parameters
     ----------
@@ -556,9 +698,14 @@ def _input_from_file(path, dim: int) -> PiecewiseAffine:
     data = read_data_file(path)
     if not isinstance(data, dict):
         raise InputError("top level must be a table/object", file=src)
-    unknown = sorted(set(data) - {"piece", "name", "description"})
+    unknown = sorted(set(data) - {"piece", "channel", "name", "description"})
     if unknown:
-        raise InputError("unknown key (known: piece, name, description)", file=src, key=unknown[0])
+        raise InputError("unknown key (known: piece, channel, name, description)", file=src, key=unknown[0])
+    if "channel" in data:
+        if "piece" in data:
+            raise InputError("an input file holds [[piece]] tables or [[channel]] tables, not both", file=src,
+                             key="channel")
+        return _channels_from(data["channel"], dim, src)
     pieces = data.get("piece")
     if not isinstance(pieces, list) or not pieces:
         raise InputError("needs a non-empty list of pieces", file=src, key="piece")
@@ -583,3 +730,40 @@ def _input_from_file(path, dim: int) -> PiecewiseAffine:
         return PiecewiseAffine(out)
     except ValueError as exc:
         raise InputError(str(exc), file=src, key="piece") from None
+
+
+CHANNEL_KINDS = {"sine": ("amplitude", "omega", "phase")}
+
+
+def _channels_from(channels, dim: int, src: str) -> SineInput:
+    """``[[channel]]`` tables (contract v1.1): one per input, in order, ``kind = "sine"`` with ``amplitude``,
+    ``omega`` and ``phase`` (rationals: decimals, integers or "p/q" strings)."""
+    if not isinstance(channels, list) or not channels:
+        raise InputError("needs a non-empty list of channels", file=src, key="channel")
+    if len(channels) != dim:
+        raise InputError(f"has {len(channels)} channel(s), expected one per input (m = {dim})", file=src,
+                         key="channel")
+    out = []
+    for i, c in enumerate(channels):
+        key = f"channel[{i}]"
+        if not isinstance(c, dict):
+            raise InputError("must be a table", file=src, key=key)
+        kind = c.get("kind")
+        if kind not in CHANNEL_KINDS:
+            raise InputError(f"kind must be one of {', '.join(sorted(CHANNEL_KINDS))} (got {kind!r})", file=src,
+                             key=f"{key}.kind")
+        names = CHANNEL_KINDS[kind]
+        extra = sorted(set(c) - {"kind", *names})
+        if extra:
+            raise InputError(f"unknown key (known: kind, {', '.join(names)})", file=src, key=f"{key}.{extra[0]}")
+        missing = [n for n in names if n not in c]
+        if missing:
+            raise InputError(f"{kind} needs {', '.join(names)}", file=src, key=f"{key}.{missing[0]}")
+        vals = []
+        for n in names:
+            try:
+                vals.append(parse_rational(c[n]))
+            except RationalParseError as exc:
+                raise InputError(str(exc), file=src, key=f"{key}.{n}") from None
+        out.append(tuple(vals))
+    return SineInput(out)
