@@ -220,7 +220,7 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("forkserver")) as pool:
             futures = {pool.submit(run_chunk, *job): c for c, job in enumerate(jobs)}
             pending = set(futures)
             while pending and settled() is None:

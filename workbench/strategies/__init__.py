@@ -10,6 +10,6 @@ negative control that breaks one hypothesis.
 * draw helpers for composites: :func:`integer_rows`, :func:`full_column_rank_rows`,
   :func:`positive_definite_matrix`, :func:`domain_points`, :func:`admissible_state`.
 """
-from ._internal import (integer_rows, full_column_rank_rows, positive_definite_matrix, ObserverProblem, observer_problems, infeasible_observer_problems, strictly_passive_triples, monotone_graphs, monotone_maps, non_monotone_maps, pac_inputs, step_sizes, grid_observer_problem, many_contact_lcs, admissible_state, domain_points)
+from ._internal import (integer_rows, full_column_rank_rows, positive_definite_matrix, ObserverProblem, observer_problems, infeasible_observer_problems, strictly_passive_triples, monotone_graphs, monotone_maps, non_monotone_maps, pac_inputs, step_sizes, grid_observer_problem, decimal_observer_problem, many_contact_lcs, admissible_state, domain_points)
 
-__all__ = ["integer_rows", "full_column_rank_rows", "positive_definite_matrix", "ObserverProblem", "observer_problems", "infeasible_observer_problems", "strictly_passive_triples", "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs", "step_sizes", "grid_observer_problem", "many_contact_lcs", "admissible_state", "domain_points"]
+__all__ = ["integer_rows", "full_column_rank_rows", "positive_definite_matrix", "ObserverProblem", "observer_problems", "infeasible_observer_problems", "strictly_passive_triples", "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs", "step_sizes", "grid_observer_problem", "decimal_observer_problem", "many_contact_lcs", "admissible_state", "domain_points"]

@@ -24,7 +24,7 @@ from ..model.systems import System, system_from_arrays
 
 __all__ = ["integer_rows", "full_column_rank_rows", "positive_definite_matrix", "ObserverProblem", "observer_problems", "infeasible_observer_problems", "strictly_passive_triples",
            "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs", "step_sizes",
-           "grid_observer_problem", "many_contact_lcs", "admissible_state", "domain_points"]
+           "grid_observer_problem", "decimal_observer_problem", "many_contact_lcs", "admissible_state", "domain_points"]
 
 
 @dataclass(frozen=True)
@@ -278,6 +278,38 @@ def grid_observer_problem(n: int, *, l_dim: int = 1, p: int = 1, seed: int = 0, 
 
 
 # --- maps, inputs, states, steps (issue 4) -----------------------------------------------------
+
+def decimal_observer_problem(n: int, *, extended: bool, l_dim: int = 2, p: int = 2, seed: int = 0, digits: int = 6):
+    """An observer problem as users' files have it: :func:`grid_observer_problem`'s plant with A written to
+    ``digits`` decimals (and, for the extended observer, H too), so that the constructed P0, L0 no longer
+    solve (30) exactly and the synthesis must find its own (the benchmarks' "users' data" cases).
+
+    For the basic observer H stays G^T P0: rounding it would make H G non-symmetric, and then no symmetric P
+    has G^T P = H (the kernel proves that infeasibility exactly).
+
+    Parameters
+    ----------
+    n : int
+        States.
+    extended : bool
+        Round H as well (K absorbs the change).
+    l_dim, p : int
+        Multipliers and outputs.
+    seed : int
+        numpy's seed.
+    digits : int
+        Decimals kept.
+
+    Returns
+    -------
+    System
+    """
+    system, _, _ = grid_observer_problem(n, l_dim=l_dim, p=p, seed=seed)
+    dec = lambda m: [[f"{float(x):.{digits}f}" for x in row] for row in exact.rows_of(m)]
+    rows = exact.rows_of
+    return system_from_arrays(dec(system.A), rows(system.G), dec(system.H) if extended else rows(system.H),
+                              rows(system.C), form="lure", name=f"decimal n={n} seed={seed}")
+
 
 def many_contact_lcs(n: int = 64, l_dim: int = 48, *, seed: int = 0, digits: int = 6):
     """A strictly passive LCS with many complementarity pairs, with decimal data as users' files have it: the

@@ -14,8 +14,9 @@ normalization such as trace(P) <= n can cut off every solution.  We solve instea
     Q = -A^T P - P A + C^T Z^T + Z C,
 
 which is scale free: (30) is feasible iff the optimum t* > 0, and then (P, Z, K)/s solves (30).
-For the basic observer (K = 0) the equality is eliminated: P = s P0 + V X V^T with G^T P0 = H and V a
-basis of null(G^T) (:func:`_equality_basis`), so the interior-point solver sees no equality at all.
+For the basic observer (K = 0) the equality is eliminated in orthogonal coordinates T (G = T [R; 0]): there
+G^T P = s H fixes the first l rows of T^T P T and leaves its trailing block free (:func:`_equality_basis`), so
+the interior-point solver sees no equality at all and the LMI stays sparse.
 Data are first scaled to unit spectral norm (A, G, H, C separately), an exact change of variables.
 
 Dual (theorem of alternatives, see :mod:`certificates.checks`): W1, W2 >= 0, Y with
@@ -180,13 +181,19 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     s = cp.Variable()
     K = cp.Variable((l_dim, p)) if extended else None
     basis = None if extended else _equality_basis(Gs, Hs)
+    T = None
     if basis is None:
         P = cp.Variable((n, n), symmetric=True)
         eqs = [Gs.T @ P + (K @ Cs if extended else 0) == s * Hs]
-    else:                                     # G^T P = s H solved exactly: P = s P0 + V X V^T
-        p0, v = basis
-        X = cp.Variable((v.shape[1], v.shape[1]), symmetric=True) if v.shape[1] else None
-        P = s * p0 + (v @ X @ v.T if X is not None else 0)
+    else:                                     # G^T P = s H solved exactly, in orthogonal coordinates (below)
+        T, fixed = basis
+        As, Cs = T.T @ As @ T, Cs @ T
+        free = n - l_dim
+        X = cp.Variable((free, free), symmetric=True) if free else None
+        if X is None:
+            P = s * fixed[:, :n]
+        else:
+            P = cp.bmat([[s * fixed[:, :l_dim], s * fixed[:, l_dim:]], [s * fixed[:, l_dim:].T, X]])
         eqs = []
     Qx = -(As.T @ P + P @ As) + Cs.T @ Z.T + Z @ Cs
     Q = (Qx + Qx.T) / 2
@@ -205,6 +212,8 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     with np.errstate(all="ignore"):
         Pv = np.asarray(P.value, dtype=float) / scale
         Zv = Z.value * (na / nc) / scale
+        if T is not None:                     # back from the orthogonal coordinates: P = T P' T^T, Z = T Z'
+            Pv, Zv = T @ Pv @ T.T, T @ Zv
         Kv = (K.value * ng / nc / scale) if extended else np.zeros((l_dim, p))
     Pv = (Pv + Pv.T) / 2
     if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(Zv)) and np.all(np.isfinite(Kv))):
@@ -222,26 +231,36 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
 
 
 def _equality_basis(G: np.ndarray, H: np.ndarray):
-    """The symmetric solutions of G^T P = H as P0 + V X V^T (X symmetric, V an orthonormal basis of null(G^T)),
-    or None when G lacks full column rank or H G is not symmetric (then no symmetric P solves it, or the
-    general equality constraint is kept).
+    """Orthogonal coordinates in which G^T P = H fixes the first l rows of P, or None when G lacks full column
+    rank or H G is not symmetric (then no symmetric P solves it, or the general equality constraint is kept).
 
-    With G^+ = (G^T G)^-1 G^T, P0 = G^+T H + H^T G^+ - G^+T (H G) G^+ is symmetric and G^T P0 = H exactly when
-    H G is symmetric; G^T P = 0 with P symmetric puts range(P) in null(G^T), so P = V X V^T.  Eliminating the
-    equality leaves the interior-point solver a strictly feasible problem in fewer variables (for l = n, P is
-    fixed up to scale), where keeping it made Clarabel stop "optimal-inaccurate" on margins near 1e-6.
+    With the complete QR factorization G = T [R; 0] (T orthogonal, R l x l invertible), P' = T^T P T and
+    H' = H T, the equality reads R^T P'[:l, :] = H', i.e. P'[:l, :] = R^-T H' (returned as ``fixed``, l x n),
+    whose l x l block R^-T H T[:, :l] = R^-T (H G) R^-1 is symmetric exactly when H G is; the rest of P',
+    the (n - l) x (n - l) block X, is free.  T being orthogonal, P' - t I >= 0 and T^T Q T - t I >= 0 are
+    P - t I >= 0 and Q - t I >= 0, trace P' = trace P, and (30) in the primed data A' = T^T A T, C' = C T,
+    Z' = T^T Z is (30) itself.  Eliminating the equality leaves the interior-point solver a strictly feasible
+    problem in fewer variables (for l = n, P is fixed up to scale), where keeping it made Clarabel stop
+    "optimal-inaccurate" on margins near 1e-6; and in these coordinates every entry of the LMI still depends
+    on O(n) variables (a dense null-space basis V in P = P0 + V X V^T made every entry depend on all of X:
+    at n = 50 one Clarabel solve took 101 s instead of a few).
+
+    Returns
+    -------
+    tuple of numpy.ndarray or None
+        (T, fixed).
     """
-    from scipy.linalg import null_space
-
-    gram = G.T @ G
-    if np.linalg.matrix_rank(G) < G.shape[1]:
+    l_dim = G.shape[1]
+    if np.linalg.matrix_rank(G) < l_dim:
         return None
     hg = H @ G
     if np.linalg.norm(hg - hg.T) > 1e-12 * max(1.0, np.linalg.norm(hg)):
         return None
-    pinv = np.linalg.solve(gram, G.T)
-    p0 = pinv.T @ H + H.T @ pinv - pinv.T @ ((hg + hg.T) / 2) @ pinv
-    return (p0 + p0.T) / 2, null_space(G.T)
+    T, R = np.linalg.qr(G, mode="complete")
+    fixed = np.linalg.solve(R[:l_dim, :].T, H @ T)
+    corner = fixed[:, :l_dim]
+    fixed[:, :l_dim] = (corner + corner.T) / 2
+    return T, fixed
 
 
 def _balancing(A: np.ndarray) -> np.ndarray:
