@@ -332,7 +332,7 @@ class SineInput:
 
     Not piecewise affine: it has no breakpoints and no jumps, and its values are floats (sin of a rational is
     irrational).  The integrator reads it through the same interface as :class:`PiecewiseAffine`; its step
-    average enters by the trapezoid rule (u(t_k) + u(t_{k+1})) / 2, whose error h^2 max |u''| / 12 per step is
+    average enters by the trapezoid rule (u(t_k) + u(t_{k+1})) / 2, whose error ``h^2 max |u''| / 12`` per step is
     of the order of the scheme's own local error (the scheme stays first order; engine docstring).  The exact
     event-driven reference and the theorem campaigns take piecewise-affine inputs only.
 
