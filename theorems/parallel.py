@@ -220,7 +220,10 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("forkserver")) as pool:
+        ctx = multiprocessing.get_context("forkserver")
+        # the fork server imports the result's module once; every worker forked from it starts with it loaded
+        ctx.set_forkserver_preload(["theorems.parallel", f"theorems.{name}"])
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
             futures = {pool.submit(run_chunk, *job): c for c, job in enumerate(jobs)}
             pending = set(futures)
             while pending and settled() is None:

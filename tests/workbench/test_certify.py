@@ -153,3 +153,25 @@ def test_simulate_refuses_a_certificate_without_observer_gains(tmp_path):
              "--observer", out, "-o", tmp_path / "t.csv")
     assert r.returncode == 2 and "witness.L" in r.stderr and r.stderr.count("\n") == 1
     assert not (tmp_path / "t.csv").exists()
+
+
+def test_large_basic_observers_try_scs_first_and_fall_back(monkeypatch):
+    """From SCS_FIRST_STATES states the basic observer is solved by SCS first; a candidate that does not verify
+    falls back to the default order (here SCS's attempt is made to fail: the certificate comes from Clarabel)."""
+    import workbench.synthesis as syn
+    from workbench.strategies import decimal_observer_problem
+
+    s = decimal_observer_problem(6, extended=False, seed=6)
+    monkeypatch.setattr(syn, "SCS_FIRST_STATES", 5)
+    cert = syn.certify(s, "observer-basic")
+    assert cert.status == "verified" and cert.provenance["solvers"]["tried"] == ["SCS"]
+    real = syn.SYNTHESIS["observer-basic"]
+
+    def scs_fails(system, design, *, solvers, **kw):
+        if solvers.names == ("SCS",):
+            return syn.Certificate(design=design, status="unverified", system=system)
+        return real(system, design, solvers=solvers, **kw)
+
+    monkeypatch.setitem(syn.SYNTHESIS, "observer-basic", scs_fails)
+    cert = syn.certify(s, "observer-basic")
+    assert cert.status == "verified" and cert.provenance["solvers"]["tried"][0] == "CLARABEL"

@@ -7,7 +7,7 @@ talks to cvxpy), :mod:`.rounding` (floats to rationals), :mod:`.certificate`, :m
 """
 from __future__ import annotations
 
-from certificates import DESIGN_NAMES
+from certificates import DESIGN_NAMES, exact
 
 from ..errors import InputError
 from ..model.systems import System
@@ -18,7 +18,12 @@ from .loop import certify_closed_loop
 from .observer import certify_observer
 from .solvers import SolverChoice, solver_choice
 
-__all__ = ["certify", "Certificate", "verify", "margins_of", "SYNTHESIS", "SolverChoice", "solver_choice"]
+__all__ = ["certify", "Certificate", "verify", "margins_of", "SYNTHESIS", "SolverChoice", "solver_choice",
+           "SCS_FIRST_STATES"]
+
+# From this many states the basic observer is tried with SCS first (certify's docstring); measured on decimal
+# data at n = 100: SCS 36 s and 0.5 GB, Clarabel 96 s and 3.3 GB (benchmarks/test_scale_bench.py).
+SCS_FIRST_STATES = 80
 
 SYNTHESIS = {
     "observer-basic": certify_observer,
@@ -41,7 +46,9 @@ def certify(system: System, design: str = "observer-basic", *, solvers=None, sol
         A design of the registry: ``observer-basic``, ``observer-extended``, ``state-feedback`` or
         ``closed-loop`` (``certificates.DESIGN_NAMES``).
     solvers : sequence of str, optional
-        cvxpy solver names (any case), tried in order; default CLARABEL then SCS.  Each must be installed.
+        cvxpy solver names (any case), tried in order; default CLARABEL then SCS (for the basic observer
+        with n >= SCS_FIRST_STATES: SCS alone first, then the default order unless its candidate verifies
+        or proves infeasibility).  Each must be installed.
     solver_options : dict, optional
         Keyword arguments for the solver (cvxpy's names: ``{"max_iter": 500}``), or ``{NAME: {...}}`` per
         solver.  The certificate's ``provenance.solvers`` records them, the versions and every solve's status.
@@ -69,6 +76,16 @@ def certify(system: System, design: str = "observer-basic", *, solvers=None, sol
     extra = {"route": route} if design == "closed-loop" else {}
     if route is not None and design != "closed-loop":
         raise InputError(f"route={route!r} applies to the closed-loop design only", key="--route")
+    if solvers is None and not solver_options and design == "observer-basic" and system.n >= SCS_FIRST_STATES and \
+            (system.D is None or exact.is_zero(system.D)):
+        # large basic observers: SCS first (its equality residual does not matter here, the equality is
+        # eliminated exactly; Clarabel's KKT system for two n x n PSD cones needs 3.3 GB at n = 100), the
+        # default order when its candidate does not verify
+        scs = solver_choice(("SCS",))
+        cert = SYNTHESIS[design](system, design, solvers=scs, maximize_rate=maximize_rate)
+        if cert.status in ("verified", "infeasible"):
+            cert.provenance = {**cert.provenance, "solvers": scs.summary()}
+            return cert
     choice = solver_choice(solvers, solver_options)
     cert = SYNTHESIS[design](system, design, solvers=choice, maximize_rate=maximize_rate, **extra)
     cert.provenance = {**cert.provenance, "solvers": choice.summary()}
