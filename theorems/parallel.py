@@ -35,6 +35,7 @@ from .campaigns import CampaignResult
 __all__ = ["CHUNK", "chunk_seed", "chunk_sizes", "run_chunk", "merge", "run_parallel"]
 
 CHUNK = 100
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def chunk_seed(seed: int, c: int) -> int:
@@ -220,10 +221,25 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
+        import os
+
         ctx = multiprocessing.get_context("forkserver")
         # the fork server imports the result's module once; every worker forked from it starts with it loaded
         ctx.set_forkserver_preload(["theorems.parallel", f"theorems.{name}"])
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        # one BLAS thread per worker: the workers are the parallelism (OpenBLAS's own threads on the small
+        # matrices of a campaign would oversubscribe the cores); read when the fork server imports numpy
+        saved = {k: os.environ.get(k) for k in BLAS_THREADS}
+        os.environ.update({k: "1" for k in BLAS_THREADS})
+        try:
+            pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+            pool.submit(int).result()          # the fork server starts now, with the environment above
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+        with pool:
             futures = {pool.submit(run_chunk, *job): c for c, job in enumerate(jobs)}
             pending = set(futures)
             while pending and settled() is None:
