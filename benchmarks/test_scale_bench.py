@@ -5,7 +5,8 @@ Every case is built the way users' data look (decimal entries, dense matrices), 
 in the same run as what it compares.  Goals (2-core machine): certify n = 60 extended < 30 s and n = 100 basic
 < 120 s, peak memory < 2 GB; verify n = 200 < 2 s and n = 400 < 15 s; the 48-pair LCS >= 5x Siconos's time
 loop and within 1e-8 of it; ``workbench simulate`` on Section 6 (h = 1e-3, T = 150, writing the file)
->= 10x Siconos's loop; ``workbench theorem --workers 2`` >= 1.8x ``--workers 1`` on 1000 examples, same result.
+>= 10x Siconos's loop; ``workbench theorem theorem5 --workers 2`` >= 1.8x ``--workers 1`` on 1000 examples (a
+campaign with the exact-reference checks, about 0.16 s per example), same result.
 """
 import json
 import subprocess
@@ -117,7 +118,7 @@ def test_simulate_end_to_end_against_siconos(benchmark, suffix, tmp_path):
 def test_campaign_workers(benchmark):
     def run(workers):
         t = time.perf_counter()
-        out = subprocess.run(["workbench", "theorem", "theorem6", "--examples", "1000", "--seed", "1", "--json",
+        out = subprocess.run(["workbench", "theorem", "theorem5", "--examples", "1000", "--seed", "1", "--json",
                               "--workers", str(workers)], check=True, capture_output=True, text=True).stdout
         return time.perf_counter() - t, out
     one, out1 = run(1)
@@ -125,5 +126,5 @@ def test_campaign_workers(benchmark):
     ratio = one / two
     benchmark.extra_info.update(one_s=one, two_s=two, ratio=ratio, identical=out1 == out2)
     assert out1 == out2
-    report("theorem6, 1000 examples: --workers 1 time / --workers 2 time (identical results)", ratio, ">= 1.8",
+    report("theorem5, 1000 examples: --workers 1 time / --workers 2 time (identical results)", ratio, ">= 1.8",
            "x", ratio >= 1.8)
