@@ -14,8 +14,10 @@ moves the trajectory by O(h) and the unstable plant (eigenvalue ~0.27) amplifies
 up to e^(0.27 * 15) ~ 60 by t = 15, so the check is that the difference shrinks with h.
 At a jump time Siconos's state already holds the jump, so it is compared with our post-jump
 row (comparing with the pre-jump row shows an O(1) artifact of about 1.95 at t = 1 for every h).
-Measured here (2026-12-12): 3.84 at h = 1e-3, 0.575 at h = 1e-4, a factor 6.7 per decade
-(observed order ~0.83: the breakpoints near t = 3 that fall inside one Siconos step cost it more).
+Measured here (2026-12-15, with the input's exact step average in our scheme, issue 14): 0.723 at
+h = 1e-3, 0.198 at h = 1e-4, a factor 3.6 per decade (observed order ~0.56: the breakpoints near t = 3 that
+fall inside one Siconos step cost it more).  Before the step average (B u at t_{k+1}-, Siconos's own
+choice) the figures were 3.84 and 0.575.
 """
 from fractions import Fraction as Fr
 
