@@ -117,7 +117,8 @@ def test_many_components_without_a_pivoting_solver_are_refused():
 def test_48_pairs_agree_with_siconos():
     from workbench.crosscheck import siconos_bridge
     if not siconos_bridge.available():
-        pytest.skip(f"Siconos unavailable: {siconos_bridge.why_unavailable()}")
+        pytest.skip("the 48-pair cross-check runs Siconos 4.4, i.e. Debian's python3-siconos imported by "
+                    f"/usr/bin/python3 (.ci/run installs it when it can): {siconos_bridge.why_unavailable()}")
     s, x0, u = many_contact_lcs()
     h, T = F(1, 1000), 1
     ours = simulate(s, u, T, h, x0=x0)

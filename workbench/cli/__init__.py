@@ -50,11 +50,10 @@ def version() -> str:
     -------
     str
     """
-    from importlib.metadata import PackageNotFoundError
-    from importlib.metadata import version as _v
+    from importlib import metadata
     try:
-        return _v("passivity-workbench")
-    except PackageNotFoundError:        # run from a checkout that was never installed
+        return metadata.version("passivity-workbench")
+    except metadata.PackageNotFoundError:        # run from a checkout that was never installed
         return "unknown (not installed)"
 
 

@@ -20,7 +20,7 @@ from math import gcd
 
 import numpy as np
 
-__all__ = ["write_csv", "read_csv", "exact_time_strings", "csv_columns", "trajectory_table", "write_npz", "write_parquet", "write_trajectory",
+__all__ = ["write_csv", "read_csv", "exact_time_strings", "value_columns", "csv_columns", "trajectory_table", "write_npz", "write_parquet", "write_trajectory",
            "read_trajectory", "WRITERS"]
 
 
@@ -46,6 +46,24 @@ def csv_columns(traj) -> list[str]:
     return cols + ["jump"]
 
 
+def value_columns(traj) -> np.ndarray:
+    """The rows' values in the CSV's column order between ``t_exact`` and ``jump``: u, x, (x_hat, e), p, (p_hat).
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        The trajectory.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    blocks = [traj.u, traj.x] + ([traj.xhat, traj.e] if traj.xhat is not None else []) + [traj.p]
+    if traj.xhat is not None:
+        blocks.append(traj.phat)
+    return np.hstack(blocks)
+
+
 def write_csv(traj, path) -> None:
     """Write ``traj`` as CSV (columns in the module docstring).
 
@@ -56,13 +74,7 @@ def write_csv(traj, path) -> None:
     path : str, pathlib.Path or text stream
         The file to write (or an open text stream, e.g. sys.stdout).
     """
-    blocks = [traj.u, traj.x]
-    if traj.xhat is not None:
-        blocks += [traj.xhat, traj.e]
-    blocks.append(traj.p)
-    if traj.xhat is not None:
-        blocks.append(traj.phat)
-    arr = np.hstack(blocks)
+    arr = value_columns(traj)
     exact = exact_time_strings(traj.t_int, traj.denom)
     row_fmt = "%r,%s," + ",".join(["%.17g"] * arr.shape[1]) + ",%d\n"
     tf = traj.tf.tolist()
@@ -154,13 +166,7 @@ def trajectory_table(traj) -> dict:
         Column name -> numpy array.
     """
     cols = csv_columns(traj)
-    blocks = [traj.u, traj.x]
-    if traj.xhat is not None:
-        blocks += [traj.xhat, traj.e]
-    blocks.append(traj.p)
-    if traj.xhat is not None:
-        blocks.append(traj.phat)
-    arr = np.hstack(blocks)
+    arr = value_columns(traj)
     exact = exact_time_strings(traj.t_int, traj.denom)
     out = {"t": np.asarray(traj.tf, dtype=float), "t_exact": np.array(exact, dtype=object)}
     for j, name in enumerate(cols[2:-1]):

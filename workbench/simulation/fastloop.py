@@ -17,13 +17,12 @@ from collections import namedtuple
 import numpy as np
 import numba as nb
 
-from .lcp import is_lcp, solve_lcp
+from .lcp import gauss_solve, is_lcp, solve_lcp
 
 __all__ = ["run_loop", "pack_pieces", "is_lcp", "PartTables", "Schedule"]
 
 SLOPE, VERTICAL = 0, 1
 SOLVER_TOL = 1e-12   # = workbench.simulation.stepsolver.SOLVER_TOL (numba needs a global constant)
-PIVOT_TOL = 1e-12    # = workbench.simulation.stepsolver.PIVOT_TOL
 JUMP_TOL = 1e-12     # = workbench.simulation.stepper.JUMP_TOL
 ENUMERATION_MAX = 10  # = workbench.simulation.trajectory.ENUMERATION_MAX
 
@@ -64,44 +63,6 @@ def pack_pieces(rho):
 
 
 @nb.njit(cache=True)
-def _gauss(A, b, out):
-    """Solve A out = b by partial pivoting, in place (A, b are overwritten); False if singular, i.e. a pivot
-    below PIVOT_TOL times the largest entry (a rank-deficient piece combination: roundoff would make its
-    "solution" ~1e16 and it could pass the bound checks)."""
-    m = A.shape[0]
-    big = 0.0
-    for i in range(m):
-        for j in range(m):
-            if abs(A[i, j]) > big:
-                big = abs(A[i, j])
-    for c in range(m):
-        piv = c
-        best = abs(A[c, c])
-        for i in range(c + 1, m):
-            if abs(A[i, c]) > best:
-                best = abs(A[i, c])
-                piv = i
-        if best <= PIVOT_TOL * big:
-            return False
-        if piv != c:
-            for j in range(m):
-                A[c, j], A[piv, j] = A[piv, j], A[c, j]
-            b[c], b[piv] = b[piv], b[c]
-        for i in range(c + 1, m):
-            f = A[i, c] / A[c, c]
-            if f != 0.0:
-                for j in range(c, m):
-                    A[i, j] -= f * A[c, j]
-                b[i] -= f * b[c]
-    for i in range(m - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, m):
-            s -= A[i, j] * out[j]
-        out[i] = s / A[i, i]
-    return True
-
-
-@nb.njit(cache=True)
 def _try(M, q, h, combo, ptype, pv, tol, p, S, r, res):
     m = M.shape[0]
     for i in range(m):
@@ -116,7 +77,7 @@ def _try(M, q, h, combo, ptype, pv, tol, p, S, r, res):
             for j in range(m):
                 S[i, j] = M[i, j]
             r[i] = q[i] - pv[i, k, 0]
-    if not _gauss(S, r, p):
+    if not gauss_solve(S, r, p):
         return False
     worst = 0.0
     for i in range(m):

@@ -24,16 +24,34 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["murty", "lemke", "solve_lcp", "lcp_residual", "is_lcp", "MURTY_MAX_ITER"]
+__all__ = ["murty", "lemke", "solve_lcp", "lcp_residual", "is_lcp", "gauss_solve", "MURTY_MAX_ITER"]
 
 PIVOT_TOL = 1e-12    # = workbench.simulation.stepsolver.PIVOT_TOL
 MURTY_MAX_ITER = 2000
 
 
 @nb.njit(cache=True)
-def _solve_dense(A, b, out):
-    """Gaussian elimination with partial pivoting, in place; False when a pivot is below PIVOT_TOL times
-    the largest entry."""
+def gauss_solve(A, b, out):
+    """Solve A out = b by Gaussian elimination with partial pivoting, in place (A and b are overwritten).
+
+    Used by the pivoting solvers here and by the compiled loop's piece enumeration.  A pivot below
+    PIVOT_TOL times the largest entry means singular (a rank-deficient active set: roundoff would make its
+    "solution" ~1e16 and it could pass the bound checks).
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        Square matrix (overwritten).
+    b : numpy.ndarray
+        Right-hand side (overwritten).
+    out : numpy.ndarray
+        The solution.
+
+    Returns
+    -------
+    bool
+        False when singular.
+    """
     m = A.shape[0]
     big = 0.0
     for i in range(m):
@@ -140,7 +158,7 @@ def murty(M, q, active, lam, tol, max_iter):
             b[a] = -q[idx[a]]
         lam[:] = 0.0
         if k:
-            if not _solve_dense(A[:k, :k], b[:k], out[:k]):
+            if not gauss_solve(A[:k, :k], b[:k], out[:k]):
                 return -1
             for a in range(k):
                 lam[idx[a]] = out[a]
