@@ -5,7 +5,13 @@ Positive (semi)definiteness of a symmetric rational X is decided from its charac
 polynomial det(lambda I - X) = lambda^n + c_1 lambda^(n-1) + ... + c_n: the roots are real
 (X symmetric), and they are all > 0 iff (-1)^k c_k > 0 for every k, all >= 0 iff
 (-1)^k c_k >= 0 for every k (Descartes' rule of signs for a real-rooted polynomial).  This is
-exact and, on FLINT, fast: about 0.1 s at n = 100.
+exact and, on FLINT, fast at moderate size: about 0.1 s at n = 100, but 2.4 s at n = 200 and 40 s at
+n = 400.  Before it, :func:`dominance_proves_positive_definite` tries a cheaper sufficient test, also
+exact: a fixed-point Cholesky factor L (integers) of a scaled, shifted copy of X, found by any
+means, and the exact fact that X - L L^T / D is diagonally dominant (:func:`residual_dominates`
+holds the proof).  It settles every
+positive definite X whose condition number is below about 2^bits / n (0.2 s at n = 200, 1.4 s at
+n = 400) and says nothing otherwise; the characteristic polynomial then decides.
 
 P-matrices (every principal minor > 0) are decided by :func:`is_p_matrix`: a polynomial path
 (strongly connected blocks of the zero pattern, then a positive definite symmetric part per
@@ -15,19 +21,22 @@ recursion up to ``limits.MAX_P_MATRIX``; beyond it the test refuses (``LimitErro
 from __future__ import annotations
 
 from fractions import Fraction
+from math import isqrt
+from operator import mul
 from typing import Sequence
 
-from sympy import QQ
+from sympy import QQ, ZZ
 from sympy.polys.matrices import DomainMatrix
 
 from .errors import LimitError, MatrixShapeError, RationalParseError
 from .limits import MAX_P_MATRIX
-from .rationals import format_rational, parse_rational
+from .rationals import format_rational, parse_rational_pair
 
 __all__ = [
     "Matrix", "matrix", "rows_of", "text_rows", "identity", "zeros", "blocks", "is_symmetric", "symmetric_part",
     "is_positive_definite", "is_positive_semidefinite", "rank", "inner", "scalar", "MatrixShapeError", "equal",
-    "is_zero", "qq", "is_p_matrix", "principal_minors_positive", "entrywise_nonnegative",
+    "is_zero", "qq", "is_p_matrix", "dominance_proves_positive_definite", "residual_dominates",
+    "rounded_cholesky", "principal_minors_positive", "entrywise_nonnegative",
 ]
 
 Matrix = DomainMatrix
@@ -86,7 +95,7 @@ def matrix(rows: Sequence[Sequence[object]]) -> DomainMatrix:
         new = []
         for j, v in enumerate(row):
             try:
-                new.append(qq(parse_rational(v)))
+                new.append(QQ.dtype(*parse_rational_pair(v)))
             except RationalParseError as exc:
                 raise type(exc)(f"entry ({i}, {j}): {exc}") from None
         out.append(new)
@@ -276,10 +285,120 @@ def _alternation(m: DomainMatrix) -> list[int]:
     return [(1 if (-1) ** k * c > 0 else (0 if c == 0 else -1)) for k, c in enumerate(coeffs)]
 
 
+def _scaled_floor(m_rows, e: int) -> list[list[int]]:
+    """F_ij = floor(2^e x_ij) for every entry (e of either sign)."""
+    up, down = 1 << max(e, 0), 1 << max(-e, 0)
+    return [[(int(x.numerator) * up) // (int(x.denominator) * down) for x in row] for row in m_rows]
+
+
+def residual_dominates(m: DomainMatrix, e: int, factor: Sequence[Sequence[int]]) -> bool:
+    """m - L L^T / 2^e is diagonally dominant with a nonnegative diagonal, for the lower triangular
+    integer L given by rows ``factor`` (row i holds L_i0 .. L_ii) with L_ii >= 1: then a symmetric
+    ``m`` is positive definite, whoever found L.
+
+    Proof.  Let X = m (symmetric), D = 2^e, F_ij = floor(D X_ij), S = L L^T, E = X - S / D and
+    R_ij = F_ij - S_ij.  D E_ij = D X_ij - S_ij lies in [R_ij, R_ij + 1), so D E_ii >= R_ii and
+    |D E_ij| <= |R_ij| + 1.  If R_ii >= sum_{j != i} (|R_ij| + 1) for every i, E is diagonally
+    dominant with a nonnegative diagonal, hence E >= 0 (Gershgorin: every eigenvalue lies in some
+    interval [E_ii - sum_{j != i} |E_ij|, ...], whose left end is >= 0).  L is triangular with a
+    positive diagonal, so it is nonsingular and L L^T / D > 0.  So X = L L^T / D + E > 0.  Every
+    inequality checked is between integers.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A symmetric exact n x n matrix.
+    e : int
+        The scale D = 2^e.
+    factor : sequence of sequence of int
+        n rows, row i of length i + 1.
+
+    Returns
+    -------
+    bool
+    """
+    n = m.shape[0]
+    if len(factor) != n or any(len(row) != i + 1 or row[i] < 1 for i, row in enumerate(factor)):
+        return False
+    lower = DomainMatrix([[ZZ(x) for x in row] + [ZZ(0)] * (n - 1 - i) for i, row in enumerate(factor)],
+                         (n, n), ZZ).to_dense()
+    s = (lower * lower.transpose()).to_list()
+    f = _scaled_floor(m.to_list(), e)
+    for i in range(n):
+        r = [f[i][j] - int(s[i][j]) for j in range(n)]
+        if r[i] < sum(abs(r[j]) + 1 for j in range(n) if j != i):
+            return False
+    return True
+
+
+def rounded_cholesky(m: DomainMatrix, bits: int = 64) -> tuple[int, list[list[int]]] | None:
+    """A scale e and integer rows L for :func:`residual_dominates`, or None: a heuristic, trusted for
+    nothing.
+
+    e makes 2^e max_i m_ii about 2^(2 bits); with F = floor(2^e m) and the shift
+    sigma = n (isqrt(max_i F_ii) + 2), L is the rounded Cholesky factor of F - sigma I, row by row
+    (L_ij rounded to the nearest integer, L_ii the integer square root of the pivot; a pivot <= 0
+    gives None).  Rounding leaves |R_ij| <= L_jj / 2 <= isqrt(max F_ii) / 2 off the diagonal and
+    R_ii >= sigma on it, so the residual dominates whenever the factorization finishes, which it
+    does when lambda_min(m) / max_i m_ii is above about n 2^(-bits).
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A symmetric exact matrix (its lower triangle is read).
+    bits : int
+        Working precision (2^bits is about the largest condition number it settles).
+
+    Returns
+    -------
+    tuple (int, list of list of int) or None
+    """
+    n = m.shape[0]
+    rows = m.to_list()
+    top = max(rows[i][i] for i in range(n))
+    if top <= 0:
+        return None
+    e = 2 * bits - (int(top.numerator).bit_length() - int(top.denominator).bit_length())
+    f = _scaled_floor([row[:i + 1] for i, row in enumerate(rows)], e)
+    sigma = n * (isqrt(max(f[i][i] for i in range(n))) + 2)
+    factor: list[list[int]] = []
+    for i in range(n):
+        li, fi = [0] * (i + 1), f[i]
+        for j in range(i):
+            lj = factor[j]
+            li[j] = (2 * (fi[j] - sum(map(mul, li[:j], lj[:j]))) + lj[j]) // (2 * lj[j])
+        pivot = fi[i] - sigma - sum(map(mul, li[:i], li[:i]))
+        if pivot <= 0:
+            return None
+        li[i] = isqrt(pivot)
+        factor.append(li)
+    return e, factor
+
+
+def dominance_proves_positive_definite(m: DomainMatrix, bits: int = 64) -> bool:
+    """True only if the symmetric ``m`` is positive definite: the factor of :func:`rounded_cholesky`
+    passes :func:`residual_dominates` (False: not proved this way; the caller decides otherwise).
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A symmetric exact matrix.
+    bits : int
+        Working precision of the factor.
+
+    Returns
+    -------
+    bool
+    """
+    found = rounded_cholesky(m, bits)
+    return found is not None and residual_dominates(m, *found)
+
+
 def is_positive_definite(m: DomainMatrix) -> bool:
     """``m`` is symmetric and x^T m x > 0 for every x != 0 (exact).
 
-    Decided by the sign alternation of the characteristic polynomial (module docstring).
+    Proved by :func:`dominance_proves_positive_definite` when it can, else decided by the sign alternation
+    of the characteristic polynomial (module docstring).
 
     Parameters
     ----------
@@ -292,12 +411,17 @@ def is_positive_definite(m: DomainMatrix) -> bool:
     """
     if not is_symmetric(m):
         return False
+    if dominance_proves_positive_definite(m):
+        return True
     return all(s > 0 for s in _alternation(m))
 
 
 def is_positive_semidefinite(m: DomainMatrix) -> bool:
     """``m`` is symmetric and x^T m x >= 0 for every x (exact).
 
+    A positive definite ``m`` proved so by :func:`dominance_proves_positive_definite` is positive
+    semidefinite; every other case is decided by the characteristic polynomial (module docstring).
+
     Parameters
     ----------
     m : sympy.polys.matrices.DomainMatrix
@@ -309,6 +433,8 @@ def is_positive_semidefinite(m: DomainMatrix) -> bool:
     """
     if not is_symmetric(m):
         return False
+    if dominance_proves_positive_definite(m):
+        return True
     return all(s >= 0 for s in _alternation(m))
 
 

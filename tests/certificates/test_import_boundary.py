@@ -9,7 +9,7 @@ import pytest
 pytestmark = pytest.mark.kernel
 KERNEL = Path(__file__).resolve().parents[2] / "certificates"
 ALLOWED_ROOTS = {"sympy", "__future__", "dataclasses", "decimal", "fractions", "json", "pathlib", "re",
-                 "typing", "collections", "itertools", "functools", "math"}
+                 "typing", "collections", "itertools", "functools", "math", "operator"}
 FORBIDDEN = ("numpy", "scipy", "cvxpy", "clarabel", "scs", "control", "workbench", "theorems", "paper_repro")
 
 

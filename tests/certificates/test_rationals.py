@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from certificates import RationalParseError, format_rational, parse_rational
+from certificates.rationals import parse_rational_pair
 
 pytestmark = pytest.mark.kernel
 
@@ -51,3 +52,36 @@ def test_entry_size_limit_boundary_pair(text, bits_ok):
     else:
         with pytest.raises(RationalParseError, match="MAX_ENTRY_BITS"):
             parse_rational(text)
+
+
+# --- parse_rational_pair: the direct path for matrix entries must say exactly what parse_rational says ---
+
+def _pair_or_error(f, value):
+    try:
+        out = f(value)
+    except RationalParseError as exc:
+        return type(exc), str(exc)
+    return (out.numerator, out.denominator) if isinstance(out, Fraction) else out
+
+
+ACCEPTED = ["3", "-3", "+7", "2/7", "-2/8", "4/6", "0/5", "-0/3", "0", "12/4", "0.1", " 4 ", "1e-3",
+            "9" * 1233 + "/3", "1/" + "9" * 1233, "-" + "2" * 1000 + "/" + "4" * 1000]
+REFUSED = ["1/0", "0/0", "-5/0", "9" * 1234, "1/" + "9" * 1234, "3" * 1234 + "/3", "1" * 5000, "1/2/3", "",
+           "nan", 0.5, None, True]
+
+
+@pytest.mark.parametrize("value", ACCEPTED + REFUSED + [5, Fraction(6, 4), Decimal("0.25")])
+def test_pair_parse_says_what_parse_rational_says(value):
+    assert _pair_or_error(parse_rational_pair, value) == _pair_or_error(parse_rational, value)
+
+
+@pytest.mark.parametrize("value, pair", [("4/6", (2, 3)), ("-2/8", (-1, 4)), ("0/5", (0, 1)), ("7", (7, 1)),
+                                         ("12/4", (3, 1)), ("3" * 1233 + "/3", (int("1" * 1233), 1))])
+def test_pair_parse_is_in_lowest_terms(value, pair):
+    assert parse_rational_pair(value) == pair
+
+
+@given(st.integers(-10 ** 40, 10 ** 40), st.integers(0, 10 ** 40), st.sampled_from(["", "+"]))
+def test_pair_parse_agrees_on_any_fraction_text(p, q, plus):
+    text = (plus if p >= 0 else "") + f"{p}/{q}"
+    assert _pair_or_error(parse_rational_pair, text) == _pair_or_error(parse_rational, text)

@@ -18,6 +18,18 @@ __all__ = ["main", "build_parser", "version"]
 
 
 class _Parser(argparse.ArgumentParser):
+    """One-line errors; ``epilog_of``: a function giving the epilog when help is printed (the theorem
+    command's list of results imports every theorem module, which no other use of the parser needs)."""
+
+    def __init__(self, *args, epilog_of=None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._epilog_of = epilog_of
+
+    def format_help(self) -> str:
+        if self._epilog_of is not None:
+            self.epilog, self._epilog_of = self._epilog_of(), None
+        return super().format_help()
+
     def error(self, message: str):  # one line, exit 2 (argparse's own convention too)
         self.exit(2, f"{self.prog}: error: {message}\n")
 

@@ -137,7 +137,7 @@ def register(sub) -> None:
                                    "that meet its hypotheses (checked exactly), its conclusion checked numerically "
                                    "along simulated trajectories.  Exit 0: no violation (or, with "
                                    "--negative-control, a violation found, as it must be); 1 otherwise; 2 bad input.",
-                       epilog=results_help(), formatter_class=argparse.RawDescriptionHelpFormatter)
+                       epilog_of=results_help, formatter_class=argparse.RawDescriptionHelpFormatter)
     t.add_argument("name", metavar="NAME", help=f"the result: {', '.join(RESULTS)}")
     t.add_argument("--examples", type=int, default=100, help="random instances to check (default 100)")
     t.add_argument("--seed", type=int, default=0, help="hypothesis seed (the same seed gives the same campaign)")
