@@ -108,9 +108,15 @@ def test_simulate_end_to_end_against_siconos(benchmark, suffix, tmp_path):
         return time.perf_counter() - t
     ours = benchmark.pedantic(run, rounds=3, iterations=1)
     ours = benchmark.stats.stats.median
+    one_step = cmd[:cmd.index("--t-end") + 1] + ["1/1000"] + cmd[cmd.index("--t-end") + 2:]
+    t = time.perf_counter()
+    subprocess.run(one_step, check=True, capture_output=True)
+    fixed = time.perf_counter() - t
     res = siconos_bridge.run_section6(F(1, 1000), 150, 1, 100)
     ratio = res["seconds"] / ours
-    benchmark.extra_info.update(ours_s=ours, siconos_loop_s=res["seconds"], ratio=ratio)
+    benchmark.extra_info.update(ours_s=ours, one_step_s=fixed, siconos_loop_s=res["seconds"], ratio=ratio)
+    print(f"\n  ours {ours:.2f} s (of which {fixed:.2f} s is the same command for one step: interpreter, imports of "
+          f"numpy, sympy and numba, numba's cached loop, the kernel's check), Siconos's loop {res['seconds']:.2f} s")
     report(f"simulate Section 6 T=150 h=1e-3 -> {suffix}: Siconos loop time / our whole command", ratio, ">= 10",
            "x", ratio >= 10)
 
