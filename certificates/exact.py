@@ -307,7 +307,7 @@ def residual_dominates(m: DomainMatrix, e: int, factor: Sequence[Sequence[int]])
     Parameters
     ----------
     m : sympy.polys.matrices.DomainMatrix
-        A symmetric exact n x n matrix.
+        An exact n x n matrix (False when it is not symmetric: positive definite means symmetric here).
     e : int
         The scale D = 2^e.
     factor : sequence of sequence of int
@@ -318,7 +318,7 @@ def residual_dominates(m: DomainMatrix, e: int, factor: Sequence[Sequence[int]])
     bool
     """
     n = m.shape[0]
-    if len(factor) != n or any(len(row) != i + 1 or row[i] < 1 for i, row in enumerate(factor)):
+    if not is_symmetric(m) or len(factor) != n or any(len(row) != i + 1 or row[i] < 1 for i, row in enumerate(factor)):
         return False
     lower = DomainMatrix([[ZZ(x) for x in row] + [ZZ(0)] * (n - 1 - i) for i, row in enumerate(factor)],
                          (n, n), ZZ).to_dense()

@@ -79,13 +79,15 @@ MISSING_PART = {
     "one row per row of X": ([[1, 0], [0, -1]], 0, [[1]]),
     # a factor row longer than i + 1 hides an entry above the diagonal
     "L lower triangular": ([[1, 0], [0, -1]], 0, [[1, 5], [0, 1]]),
+    # rows of [[3, 1], [0, 3]] - I are dominant, but the kernel's positive definite matrices are symmetric
+    "X symmetric": ([[3, 1], [0, 3]], 0, [[1], [0, 1]]),
 }
 
 
 @pytest.mark.parametrize("part", sorted(MISSING_PART))
 def test_every_part_of_the_check_matters(part):
     rows, e, factor = MISSING_PART[part]
-    assert not truly_pd(rows)
+    assert not (rows == [list(c) for c in zip(*rows)] and truly_pd(rows))
     assert not exact.residual_dominates(exact.matrix(rows), e, factor)
     assert not exact.is_positive_definite(exact.matrix(rows))
 
