@@ -1,8 +1,9 @@
 """The bug zoo (tools/bug_zoo.py): every injected integrator bug still applies to the current source, and the
 zoo's detectors catch them in a scratch copy.  The whole zoo (13 scratch copies, about 8 minutes on 2 cores)
-runs under the ``thorough`` hypothesis profile or with WORKBENCH_BUG_ZOO=1; the default run injects two bugs
-end to end (one in the compiled loop, one in the reference loop alone) and checks that the clean copy passes
-the integrator's tests (so that a caught bug is not a broken copy)."""
+runs under the ``thorough`` hypothesis profile or with WORKBENCH_BUG_ZOO=1; the default run injects one bug
+end to end (theta -> 1/2 in the compiled loop) and checks that the clean copy passes the integrator's tests
+(so that a caught bug is not a broken copy).  The reference-loop bug (u at the left end) left the default run
+to keep it under ten minutes: it cost 36 s, as the suite runs almost to its end before it fails."""
 import importlib.util
 import os
 import sys
@@ -18,7 +19,7 @@ sys.modules["bug_zoo"] = zoo          # dataclasses look their module up
 spec.loader.exec_module(zoo)
 
 FULL = settings.default.max_examples >= 1000 or os.environ.get("WORKBENCH_BUG_ZOO") == "1"
-DEFAULT = {"theta-half", "reference-u-at-left"}
+DEFAULT = {"theta-half"}
 
 
 @pytest.mark.parametrize("bug", zoo.BUGS, ids=lambda b: b.name)
