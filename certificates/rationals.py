@@ -95,7 +95,7 @@ def parse_rational_pair(value: object) -> tuple[int, int]:
             if den:
                 g = gcd(num, den)
                 num, den = num // g, den // g
-                if num.bit_length() <= MAX_ENTRY_BITS and den.bit_length() <= MAX_ENTRY_BITS:
+                if _within_bits(num, den):
                     return num, den
     q = parse_rational(value)
     return q.numerator, q.denominator
@@ -130,8 +130,12 @@ def _of_decimal(d: Decimal) -> Fraction:
     return _bounded(Fraction(d))
 
 
+def _within_bits(num: int, den: int) -> bool:
+    return max(num.bit_length(), den.bit_length()) <= MAX_ENTRY_BITS
+
+
 def _bounded(q: Fraction) -> Fraction:
-    if q.numerator.bit_length() > MAX_ENTRY_BITS or q.denominator.bit_length() > MAX_ENTRY_BITS:
+    if not _within_bits(q.numerator, q.denominator):
         raise LimitError(f"a number with a {max(q.numerator.bit_length(), q.denominator.bit_length())}-bit "
                          f"numerator or denominator exceeds the limit MAX_ENTRY_BITS = {MAX_ENTRY_BITS}")
     return q
