@@ -139,7 +139,7 @@ def test_the_fast_proof_settles_well_conditioned_matrices(name):
     assert exact.dominance_proves_positive_definite(m)
 
 
-def test_beyond_its_precision_the_fast_proof_says_nothing_and_the_polynomial_decides(monkeypatch):
+def test_beyond_its_precision_the_fast_proof_says_nothing_and_the_polynomial_decides():
     m = exact.matrix([[1, 1], [1, 1 + Fr(1, 2 ** 80)]])          # positive definite, condition 2^82
     assert not exact.dominance_proves_positive_definite(m)
     assert exact.is_positive_definite(m) and exact.is_positive_semidefinite(m)
