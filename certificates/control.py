@@ -1,9 +1,15 @@
 """Exact checks for Section 5: state feedback (Theorem 6), the separation route of the
 certainty-equivalence loop (Theorems 7-9) and the direct route (Theorem 6 applied to (55)).
 
+Every hypothesis on the system is checked on its canonical form (:mod:`certificates.canonical`): E below is
+the constraint's input feedthrough as a translation of z (for a polyhedral map S(u) = {z : M z + N u + F >= 0},
+the E with N = M E; the claim ``S(u) = S(0) - E u`` says one exists), and ``F >= 0`` is 0 in S(0) (for a
+product of intervals lo <= F <= hi; for any other map 0 in rho(F) is an assumption of the proposition).
+
 Theorem 6, witness Px, M (and optionally Qx), with the loop's own triple (A + BM, G, H + EM)
 (u = M x makes z = (H + E M) x + F):
-  ``D == 0``, ``F >= 0`` (LCS: the origin is admissible), ``G full column rank``, ``Px == Px^T``,
+  ``D == 0``, ``S(u) = S(0) - E u`` (polyhedral maps), ``F >= 0`` (when the kernel can decide it),
+  ``G full column rank``, ``Px == Px^T``,
   ``Px positive definite``, ``G^T Px == H + E M``, (stored) ``Qx == ...``, ``Qx positive definite``,
   margins of (Px, Qx).
 Theorem 6, infeasibility (``dual`` of kind ``state-feedback-farkas``), multipliers W1, W2, Y (l x n):
@@ -16,12 +22,14 @@ Theorem 6, infeasibility (``dual`` of kind ``state-feedback-farkas``), multiplie
 
 Closed loop, separation route (Theorems 7-9), witness Px, M, Pe, L, K, beta (optional Qx, Qe, Pbar,
 H_cl_G_cl and the constants of Theorem 7):
-  ``D == 0``, ``E == 0`` (Theorems 7-9 need z = H x; with E != 0 the loop is (58)), ``F >= 0`` (LCS),
+  ``D == 0``, ``E == 0`` (the canonical input feedthrough, E and N together: Theorems 7-9 need z = H x; with
+  E != 0 the loop is (58)), ``F >= 0``,
   ``G full column rank``; both triples (Px, Qx) of (A + BM, G, H) and (Pe, Qe) of (A - LC, G, H - KC);
   ``beta > 0`` and ``Q_sep = [[Qx, Px B M], [(Px B M)^T, beta Qe]] positive definite``: with
   V = x^T Px x + beta e^T Pe e, dV/dt <= -xi^T Q_sep xi (theorems/theorem7.py), so V decays and
   decay_rate_lower = nu is proved by Q_sep - 2 nu W >= 0, W = diag(Px, beta Pe);
-  well-posedness: LCS (Theorem 9) ``H_cl G_cl is a P-matrix``; Lur'e (Theorem 8) ``K == 0`` and Pbar with
+  well-posedness: the LCS (M = I, Theorem 9) ``H_cl G_cl is a P-matrix``; any other map (Theorem 8)
+  ``rho = N(S; .) with S a polyhedron`` (when the certificate states its map), ``K == 0`` and Pbar with
   ``Pbar == Pbar^T``, ``Pbar positive definite``, ``Pbar G_cl == H_cl^T (57)`` (without Pbar the claim
   ``Pbar given`` is false: the evidence is required);
   Theorem 7's constants, when stored (all or none), each proved:
@@ -31,7 +39,8 @@ H_cl_G_cl and the constants of Theorem 7):
   then |(x, e)(t)| <= sigma |(x, e)(0)| exp(-mu t).
 Closed loop, direct route (witness route = "direct", M, L, K, Pcl, optional Qcl): with
   A_cl = [[A+BM, -BM], [0, A-LC]], G_cl = [[G, 0], [G, -G]], H_cl = [[H+EM, -EM], [H+EM, -(H-KC+EM)]]:
-  ``D == 0``, ``F >= 0`` (LCS), ``G full column rank``, ``Pcl == Pcl^T``, ``Pcl positive definite``,
+  ``D == 0``, ``S(u) = S(0) - E u`` (polyhedral maps), ``F >= 0``, ``G full column rank``, ``Pcl == Pcl^T``,
+  ``Pcl positive definite``,
   ``G_cl^T Pcl == H_cl``, (stored) ``Qcl == ...``, ``Qcl positive definite``, margins of (Pcl, Qcl).
 """
 from __future__ import annotations
@@ -46,7 +55,7 @@ from .exact import (entrywise_nonnegative, equal, identity, is_p_matrix, is_posi
                     is_zero, qq, symmetric_part)
 from .verdict import Ledger
 
-__all__ = ["closed_loop_matrices", "check_state_feedback", "check_state_feedback_infeasible",
+__all__ = ["closed_loop_matrices", "canonical_matrices", "check_state_feedback", "check_state_feedback_infeasible",
            "check_closed_loop"]
 
 
@@ -56,7 +65,8 @@ def closed_loop_matrices(system: dict, l_gain: DomainMatrix, k: DomainMatrix, m:
     Parameters
     ----------
     system : dict
-        The exact A, B, C, G, H, E.
+        The exact A, B, C, G, H and E, the constraint's input feedthrough as a translation of z (the
+        canonical E, :mod:`certificates.canonical`).
     l_gain, k, m : sympy.polys.matrices.DomainMatrix
         L, K, M.
 
@@ -75,13 +85,43 @@ def closed_loop_matrices(system: dict, l_gain: DomainMatrix, k: DomainMatrix, m:
     return a_cl, g_cl, h_cl
 
 
-def _data_hypotheses(v: Ledger, s: dict, *, need_e_zero: bool) -> None:
+def canonical_matrices(s: dict) -> dict | None:
+    """A, B, C, G, H of a parsed system with E the canonical translation.
+
+    Parameters
+    ----------
+    s : dict
+        A parsed system (:func:`certificates.files.parse_system`).
+
+    Returns
+    -------
+    dict or None
+        None when the constraint does not move with u by a translation of z, so that u = M x gives no loop of
+        the form (52).
+    """
+    e = s["canonical"].E
+    if e is None:
+        return None
+    return {**{key: s[key] for key in ("A", "B", "C", "G", "H")}, "E": e}
+
+
+def _data_hypotheses(v: Ledger, s: dict, *, need_e_zero: bool) -> dict:
+    """The claims on the system data that Theorems 6-9 need, on the canonical data; returns the matrices with
+    the canonical E (the plant's E standing in when there is none, the translation claim being false then)."""
+    c = s["canonical"]
     v.add("D == 0 (Theorems 6-9 are for (13) without feedthrough)", not s["has_d"])
     if need_e_zero:
-        v.add("E == 0 (Theorems 7-9 need z = H x; with E != 0 the loop is (58))", is_zero(s["E"]))
-    if s["form"] == "lcs":
-        v.add("F >= 0 (the origin is admissible: 0 <= w _|_ F >= 0)", entrywise_nonnegative(s["F"]))
+        v.add("E == 0 (Theorems 7-9 need z = H x; with E != 0 the loop is (58))", c.input_free(),
+              "on the canonical system: E of the plant and the input part N of a normal-cone map together")
+    elif c.kind == "polyhedral":
+        v.add("S(u) = S(0) - E u (N = M E for some E: u = M x moves z by a translation)", c.E is not None)
+    admissible = c.origin_admissible()
+    if admissible is not None:
+        v.add("F >= 0 (the origin is admissible: 0 <= w _|_ F >= 0)", admissible,
+              "on the canonical system: 0 in S(0) = {z : M z + F >= 0}, the plant's F and the map's F together")
     full_column_rank(v, s["G"])
+    mats = canonical_matrices(s)
+    return mats if mats is not None else s
 
 
 def check_state_feedback(v: Ledger, cert: dict) -> None:
@@ -95,9 +135,9 @@ def check_state_feedback(v: Ledger, cert: dict) -> None:
         A certificate as :func:`certificates.parse_certificate` returns it.
     """
     s, w = cert["system"], cert["witness"]
-    _data_hypotheses(v, s, need_e_zero=False)
+    d = _data_hypotheses(v, s, need_e_zero=False)
     px, m = w["Px"], w["M"]
-    qx = check_triple(v, "Px", "Qx", s["A"] + s["B"] * m, s["G"], s["H"] + s["E"] * m, "H + E M", px, w.get("Qx"),
+    qx = check_triple(v, "Px", "Qx", d["A"] + d["B"] * m, d["G"], d["H"] + d["E"] * m, "H + E M", px, w.get("Qx"),
                       "A+BM")
     check_margins(v, px, qx, cert["margins"], "Px", "Qx")
 
@@ -113,9 +153,13 @@ def check_state_feedback_infeasible(v: Ledger, cert: dict) -> None:
         A certificate as :func:`certificates.parse_certificate` returns it.
     """
     s, dual = cert["system"], cert["dual"]
-    a, b, g, h, e = s["A"], s["B"], s["G"], s["H"], s["E"]
+    c = s["canonical"]
+    e = c.E if c.E is not None else s["E"]
+    a, b, g, h = s["A"], s["B"], s["G"], s["H"]
     w1, w2, y = dual["W1"], dual["W2"], dual["Y"]
     v.add("D == 0 (Theorems 6-9 are for (13) without feedthrough)", not s["has_d"])
+    if c.kind == "polyhedral":
+        v.add("S(u) = S(0) - E u (N = M E for some E: u = M x moves z by a translation)", c.E is not None)
     v.add("W1 >= 0", is_positive_semidefinite(w1))
     v.add("W2 >= 0", is_positive_semidefinite(w2))
     v.add("2 B^T W2 + E^T Y == 0", is_zero(b.transpose() * w2 * qq(2) + e.transpose() * y))
@@ -142,8 +186,8 @@ def check_closed_loop(v: Ledger, cert: dict) -> None:
     if cert["route"] == "direct":
         _check_direct(v, cert)
         return
-    _data_hypotheses(v, s, need_e_zero=True)
-    a, b, c, g, h, e = (s[key] for key in ("A", "B", "C", "G", "H", "E"))
+    d = _data_hypotheses(v, s, need_e_zero=True)
+    a, b, c, g, h, e = (d[key] for key in ("A", "B", "C", "G", "H", "E"))
     px, m, pe, l_gain, k, beta = w["Px"], w["M"], w["Pe"], w["L"], w["K"], w["beta"]
     qx = check_triple(v, "Px", "Qx", a + b * m, g, h + e * m, "H + E M", px, w.get("Qx"), "A+BM")
     qe = check_triple(v, "Pe", "Qe", a - l_gain * c, g, h - k * c, "H - K C", pe, w.get("Qe"), "A-LC")
@@ -154,8 +198,12 @@ def check_closed_loop(v: Ledger, cert: dict) -> None:
     v.add("Q_sep = [[Qx, Px B M], [(Px B M)^T, beta Qe]] positive definite", positive_form(q_sep))
     if w.get("constants"):
         _check_theorem7_constants(v, w["constants"], beta, px, pe, qx, qe, pbm, n)
-    a_cl, g_cl, h_cl = closed_loop_matrices(s, l_gain, k, m)
-    if s["form"] == "lure":
+    a_cl, g_cl, h_cl = closed_loop_matrices(d, l_gain, k, m)
+    canon = s["canonical"]
+    lcs = canon.is_complementarity()
+    if not lcs:
+        if canon.is_normal_cone() is not None:
+            v.add("rho = N(S; .) with S a polyhedron (Theorem 8)", canon.is_normal_cone())
         v.add("K == 0 (Theorem 8: the basic observer)", is_zero(k))
         if "Pbar" not in w:
             v.add("Pbar given (Theorem 8's well-posedness evidence (57))", False)
@@ -164,7 +212,7 @@ def check_closed_loop(v: Ledger, cert: dict) -> None:
         v.add("Pbar == Pbar^T", is_symmetric(pbar))
         v.add("Pbar positive definite", positive_form(pbar))
         v.add("Pbar G_cl == H_cl^T (57)", equal(pbar * g_cl, h_cl.transpose()))
-    if s["form"] == "lcs":
+    if lcs:
         v.add("H_cl G_cl is a P-matrix (Theorem 9)", is_p_matrix(h_cl * g_cl))
     if "H_cl_G_cl" in w:
         v.add("stored H_cl_G_cl == H_cl G_cl", equal(w["H_cl_G_cl"], h_cl * g_cl))
@@ -196,8 +244,8 @@ def _check_theorem7_constants(v: Ledger, k_: dict, beta, px, pe, qx, qe, pbm, n:
 
 def _check_direct(v: Ledger, cert: dict) -> None:
     s, w = cert["system"], cert["witness"]
-    _data_hypotheses(v, s, need_e_zero=False)
-    a_cl, g_cl, h_cl = closed_loop_matrices(s, w["L"], w["K"], w["M"])
+    d = _data_hypotheses(v, s, need_e_zero=False)
+    a_cl, g_cl, h_cl = closed_loop_matrices(d, w["L"], w["K"], w["M"])
     pcl = w["Pcl"]
     v.add("Pcl == Pcl^T", is_symmetric(pcl))
     v.add("Pcl positive definite", positive_form(pcl))

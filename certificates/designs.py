@@ -59,10 +59,10 @@ DESIGN_NAMES = tuple(DESIGNS)
 _SOLUTIONS = "x(.) is any solution of the plant (Assumption 1 or 2); the statement is about every such solution"
 
 
-def _observer(design: str, form: str, has_d: bool) -> Proposition:
+def _observer(design: str, c) -> Proposition:
     basic = design == "observer-basic"
     gains = "L" if basic else "L, K"
-    if has_d:
+    if c.D is not None:
         return Proposition(
             f"{design}/(43)", "Remark 5: the quadruple (A - LC, G, H - KC, D) of (43)",
             f"(A - LC, G, H - KC, D) is strictly passive in the sense of (43) with P, Q > 0 (K = 0 for the basic "
@@ -71,27 +71,44 @@ def _observer(design: str, form: str, has_d: bool) -> Proposition:
             "||e(0)||_P for every nu with Q - 2 nu P >= 0 (the bound (36)).",
             ("rho is monotone", "the plant (41) and the observer (42) have locally AC solutions: the paper proves no "
              "well-posedness for D != 0 (Remark 5), so existence is assumed, not asserted"))
-    if form == "lcs":
+    lmi = f"(A - LC, G, H - KC) is strictly passive (5) with P and Q = -(A-LC)^T P - P(A-LC) (LMI (30)" \
+          f"{', K = 0' if basic else ''}) and G has full column rank."
+    decay = "||e(t)||_P <= exp(-nu t) ||e(0)||_P for every nu with Q - 2 nu P >= 0"
+    if c.kind == "polyhedral":
         return Proposition(
             f"{design}/(30)", f"Theorem 5 with Lemma 4 and Lemma 6: LMI (30){' with K = 0' if basic else ''}",
-            f"(A - LC, G, H - KC) is strictly passive (5) with P and Q = -(A-LC)^T P - P(A-LC) (LMI (30)"
-            f"{', K = 0' if basic else ''}) and G has full column rank.  For the LCS (21) with a locally pAC input u "
-            f"and a solution x with H x(0) + E u(0) + F >= 0, the observer (19) with gains {gains} has a unique "
-            "locally pAC solution from every admissible x_hat(0) (Lemma 4), its jumps satisfy (47) (Lemma 6), and "
-            "||e(t)||_P <= exp(-nu t) ||e(0)||_P for every nu with Q - 2 nu P >= 0, which gives (50) (Theorem 5).",
-            (_SOLUTIONS,))
-    scope = ("rho is maximal monotone and time-independent (Lemma 2), or rho = N(S(t); .) with S(t) polyhedral (12) "
-             "(Lemma 4)" if basic else
-             "rho = N(S; .) with S a nonempty polyhedron (Lemma 3) or N(S(t); .) with S(t) polyhedral (Lemma 4), for "
-             "well-posedness; for any other monotone rho the bound holds along every observer solution, whose "
-             "existence is then not asserted")
+            f"{lmi}  For the system with rho = N(S(t); .), S(t) = {{z : M z + N u(t) + F >= 0}} polyhedral (12) (the "
+            f"LCS (21) is M = I, N = E), a locally pAC input u and a solution x with H x(0) in S(0), the observer (19) "
+            f"with gains {gains} has a unique locally pAC solution from every admissible x_hat(0) (Lemma 4), its jumps "
+            f"satisfy (47) (Lemma 6), and {decay}, which gives (50) (Theorem 5).",
+            (_SOLUTIONS,) if c.is_complementarity() else
+            ("S(t) is nonempty for every t (Lemma 4; automatic for the LCS, M = I)", _SOLUTIONS))
+    if not c.input_free() and not c.is_normal_cone():
+        return Proposition(
+            f"{design}/(30)", f"Theorem 4's bound along solutions: LMI (30){' with K = 0' if basic else ''}, "
+                              "time-dependent map",
+            f"{lmi}  For w in rho(H x + E u(t) + F) with E != 0 (a time-dependent map that neither (13) nor "
+            f"Theorem 1 covers), along every solution x of the plant and every solution x_hat of the observer with "
+            f"gains {gains}, {decay} (the argument of Theorem 4: (38)-(40) hold at every t, monotonicity of "
+            "rho(. + E u(t) + F) for each fixed t is all it uses).",
+            ("rho is maximal monotone", "the observer has a solution: with E != 0 its map is time-dependent and the "
+             "paper's well-posedness results (Lemmas 2-5) do not cover it, so existence is assumed, not asserted",
+             _SOLUTIONS))
+    if c.is_normal_cone():
+        scope = "rho = N(S; .) with S a box (a product of intervals), a polyhedron (12) (Lemma 3, Lemma 4)"
+    elif basic:
+        scope = ("rho is maximal monotone and time-independent (Lemma 2)" if c.kind == "separable" else
+                 "rho is maximal monotone and time-independent (Lemma 2), or rho = N(S(t); .) with S(t) polyhedral "
+                 "(12) (Lemma 4)")
+    else:
+        scope = ("rho = N(S; .) with S a nonempty polyhedron (Lemma 3) or N(S(t); .) with S(t) polyhedral (Lemma 4), "
+                 "for well-posedness; for any other monotone rho the bound holds along every observer solution, whose "
+                 "existence is then not asserted")
     return Proposition(
         f"{design}/(30)", f"Theorem 4 with Lemma {'2' if basic else '3'}: LMI (30){' with K = 0' if basic else ''}",
-        f"(A - LC, G, H - KC) is strictly passive (5) with P and Q = -(A-LC)^T P - P(A-LC) (LMI (30)"
-        f"{', K = 0' if basic else ''}) and G has full column rank.  For the Lur'e system (13) and a solution x with "
-        f"x(0) in dom(rho o H), the observer ({'17' if basic else '18'}) with gains {gains} has a unique solution from "
-        "every admissible x_hat(0) and ||e(t)||_P <= exp(-nu t) ||e(0)||_P for every nu with Q - 2 nu P >= 0, which "
-        "gives (36) (Theorem 4).",
+        f"{lmi}  For the Lur'e system (13) and a solution x with x(0) in dom(rho o H), the observer "
+        f"({'17' if basic else '18'}) with gains {gains} has a unique solution from every admissible x_hat(0) and "
+        f"{decay}, which gives (36) (Theorem 4).",
         (scope, _SOLUTIONS))
 
 
@@ -105,15 +122,21 @@ def _observer_infeasible(design: str) -> Proposition:
         "designed otherwise.", ())
 
 
-def _state_feedback(form: str) -> Proposition:
-    zero = "F >= 0 (0 <= w _|_ F >= 0 at x = 0)" if form == "lcs" else "0 in rho(F)"
+def _state_feedback(c) -> Proposition:
     return Proposition(
         "state-feedback/theorem6", "Theorem 6: state feedback u = M x with the triple (A + BM, G, H + EM)",
         "(A + BM, G, H + EM) is strictly passive with Px, Qx and G has full column rank.  With u = M x the loop is "
-        "(52) with z = (H + E M) x + F; it has a unique locally AC solution from every admissible x(0) and "
-        "||x(t)||_Px <= exp(-nu t) ||x(0)||_Px for every nu with Qx - 2 nu Px >= 0: globally exponentially stable "
-        "(Definition 3, (53)).",
-        () if form == "lcs" else (f"rho is maximal monotone with {zero}",))
+        "(52) with z = (H + E M) x + F (for a polyhedron S(u) = S(0) - E u: N = M E); it has a unique locally AC "
+        "solution from every admissible x(0) and ||x(t)||_Px <= exp(-nu t) ||x(0)||_Px for every nu with "
+        "Qx - 2 nu Px >= 0: globally exponentially stable (Definition 3, (53)).",
+        _origin_assumption(c))
+
+
+def _origin_assumption(c) -> tuple:
+    """What the kernel cannot decide about the map (the origin admissible), as an assumption."""
+    if c.origin_admissible() is not None:
+        return ()
+    return ("rho is maximal monotone with 0 in rho(F)",)
 
 
 def _state_feedback_infeasible() -> Proposition:
@@ -124,20 +147,20 @@ def _state_feedback_infeasible() -> Proposition:
         "to offer for this system.", ())
 
 
-def _closed_loop(form: str, route: str) -> Proposition:
+def _closed_loop(c, route: str) -> Proposition:
     if route == "direct":
         return Proposition(
             "closed-loop/direct", "Theorem 6 applied to the certainty-equivalence loop (55), E M terms kept",
             "In xi = (x, e), e = x - x_hat, u = M x_hat, the loop of the plant and the observer with gains L, K is "
             "xi' = A_cl xi -+ G_cl (w, w_hat), (w, w_hat) in rho x rho(H_cl xi + (F, F)), with A_cl = [[A+BM, -BM], "
-            "[0, A-LC]], G_cl = [[G, 0], [G, -G]], H_cl = [[H+EM, -EM], [H+EM, -(H-KC+EM)]] (for E != 0 this is the "
-            "state-dependent sweeping process (58) that Theorems 7-9 do not cover).  (A_cl, G_cl, H_cl) is strictly "
-            "passive with Pcl, Qcl and G has full column rank, so by Theorem 6 (Lemma 1, Theorem 1) the loop has a "
-            "unique locally AC solution from every admissible initial state and ||xi(t)||_Pcl <= exp(-nu t) "
-            "||xi(0)||_Pcl for every nu with Qcl - 2 nu Pcl >= 0 (proof: theorems/direct_loop.py).",
-            (("rho = N(R_+^l; .) (complementarity); F >= 0 makes the origin admissible" if form == "lcs" else
-              "rho is maximal monotone with 0 in rho(F)"),))
-    if form == "lcs":
+            "[0, A-LC]], G_cl = [[G, 0], [G, -G]], H_cl = [[H+EM, -EM], [H+EM, -(H-KC+EM)]] (E the constraint's input "
+            "feedthrough, for a polyhedron the translation with N = M E; for E != 0 this is the state-dependent "
+            "sweeping process (58) that Theorems 7-9 do not cover).  (A_cl, G_cl, H_cl) is strictly passive with "
+            "Pcl, Qcl and G has full column rank, so by Theorem 6 (Lemma 1, Theorem 1) the loop has a unique locally "
+            "AC solution from every admissible initial state and ||xi(t)||_Pcl <= exp(-nu t) ||xi(0)||_Pcl for every "
+            "nu with Qcl - 2 nu Pcl >= 0 (proof: theorems/direct_loop.py).",
+            _origin_assumption(c))
+    if c.is_complementarity():
         return Proposition(
             "closed-loop/separation-lcs", "Theorem 9 with Theorem 7: separation principle for the LCS loop (59)",
             "(A + BM, G, H) and (A - LC, G, H - KC) are strictly passive with (Px, Qx), (Pe, Qe), G has full column "
@@ -146,14 +169,16 @@ def _closed_loop(form: str, route: str) -> Proposition:
             "V = x^T Px x + beta e^T Pe e, dV/dt <= -xi^T Q_sep xi, Q_sep = [[Qx, Px B M], [(Px B M)^T, beta Qe]] > 0 "
             "(Theorem 7, derived in theorems/theorem7.py): globally exponentially stable, ||xi(t)||_W <= exp(-nu t) "
             "||xi(0)||_W for every nu with Q_sep - 2 nu W >= 0, W = diag(Px, beta Pe).", ())
+    known = c.is_normal_cone() is not None
     return Proposition(
         "closed-loop/separation-lure", "Theorem 8 with Theorem 7: separation principle, basic observer, rho = N(S; .)",
         "(A + BM, G, H) and (A - LC, G, H) are strictly passive with (Px, Qx), (Pe, Qe), G has full column rank, "
-        "E = 0, K = 0 and Pbar = Pbar^T > 0 satisfies Pbar G_cl = H_cl^T (57): the loop (54) with u = M x_hat has a "
-        "unique locally AC solution from every initial state with H_cl (x0, e0) + (F, F) in dom(phi) (Theorem 8), "
-        "and dV/dt <= -xi^T Q_sep xi with Q_sep > 0 (Theorem 7): globally exponentially stable, ||xi(t)||_W <= "
-        "exp(-nu t) ||xi(0)||_W for every nu with Q_sep - 2 nu W >= 0, W = diag(Px, beta Pe).",
-        ("rho = N(S; .) with S a polyhedron (12), N = 0, and 0 in rho(F) (Theorem 8)",))
+        "the constraint does not depend on u (E = 0, N = 0), K = 0 and Pbar = Pbar^T > 0 satisfies Pbar G_cl = "
+        "H_cl^T (57): the loop (54) with u = M x_hat has a unique locally AC solution from every initial state with "
+        "H_cl (x0, e0) + (F, F) in dom(phi) (Theorem 8), and dV/dt <= -xi^T Q_sep xi with Q_sep > 0 (Theorem 7): "
+        "globally exponentially stable, ||xi(t)||_W <= exp(-nu t) ||xi(0)||_W for every nu with Q_sep - 2 nu W >= 0, "
+        "W = diag(Px, beta Pe).",
+        () if known else ("rho = N(S; .) with S a polyhedron (12), N = 0, and 0 in rho(F) (Theorem 8)",))
 
 
 NO_CLAIM = Proposition("none", "no exact claim",
@@ -161,7 +186,7 @@ NO_CLAIM = Proposition("none", "no exact claim",
                        "not-applicable (the system is outside the design's theorem): nothing is proved.", ())
 
 
-def proposition_for(design: str, kind: str, form: str, has_d: bool, route: str = "") -> Proposition:
+def proposition_for(design: str, kind: str, canonical, route: str = "") -> Proposition:
     """The proposition a certificate of ``design`` stands for.
 
     Parameters
@@ -170,10 +195,8 @@ def proposition_for(design: str, kind: str, form: str, has_d: bool, route: str =
         A design name.
     kind : {"certificate", "infeasibility", "none"}
         What the file claims.
-    form : {"lcs", "lure"}
-        The system's form.
-    has_d : bool
-        D != 0.
+    canonical : certificates.canonical.Canonical
+        The system's canonical data (the propositions are stated on it, never on the file's spelling).
     route : str
         The closed loop's route ("separation", "direct"; "" for the others).
 
@@ -184,7 +207,7 @@ def proposition_for(design: str, kind: str, form: str, has_d: bool, route: str =
     if kind == "none":
         return NO_CLAIM
     if design in ("observer-basic", "observer-extended"):
-        return _observer_infeasible(design) if kind == "infeasibility" else _observer(design, form, has_d)
+        return _observer_infeasible(design) if kind == "infeasibility" else _observer(design, canonical)
     if design == "state-feedback":
-        return _state_feedback_infeasible() if kind == "infeasibility" else _state_feedback(form)
-    return _closed_loop(form, route or "separation")
+        return _state_feedback_infeasible() if kind == "infeasibility" else _state_feedback(canonical)
+    return _closed_loop(canonical, route or "separation")

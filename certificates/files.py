@@ -17,20 +17,23 @@ from decimal import Decimal
 from pathlib import Path
 
 from . import exact
+from .canonical import LIST_PARAMS, SEPARABLE_PARAMS, canonical_of
 from .checks import check_observer, check_observer_infeasible
 from .control import check_closed_loop, check_state_feedback, check_state_feedback_infeasible
 from .designs import DESIGNS, MARGIN_KEYS, STORED_STATUSES, THEOREM7_CONSTANTS, proposition_for
 from .errors import CertificateFormatError, LimitError, MatrixShapeError, RationalParseError
-from .limits import MAX_CHANNELS, MAX_DEPTH, MAX_DIGITS, MAX_FILE_BYTES, MAX_MULTIPLIERS, MAX_STATES
+from .limits import MAX_CHANNELS, MAX_DEPTH, MAX_DIGITS, MAX_FILE_BYTES, MAX_MAP_PIECES, MAX_MULTIPLIERS, MAX_STATES
 from .rationals import parse_rational
 from .verdict import Verdict, Ledger
 
-__all__ = ["FORMAT", "read_certificate", "parse_json", "parse_certificate", "verify_certificate", "json_depth"]
+__all__ = ["FORMAT", "read_certificate", "parse_json", "parse_certificate", "parse_system", "verify_certificate",
+           "json_depth"]
 
 FORMAT = "passivity-workbench/certificate/v1"
 TOP_KEYS = ("format", "design", "status", "system", "witness", "margins", "dual", "claims", "provenance",
             "proposition", "verdict")
-SYSTEM_KEYS = ("form", "name", "A", "B", "C", "G", "H", "E", "F", "D")
+SYSTEM_KEYS = ("form", "name", "A", "B", "C", "G", "H", "E", "F", "D", "mapping")
+POLYHEDRAL_KEYS = ("kind", "M", "N", "F")
 DUAL_KEYS = ("kind", "W1", "W2", "Y")
 FORMS = ("lcs", "lure")
 MAX_NAME = 10_000
@@ -203,8 +206,87 @@ def _rational(obj: dict, section: str, key: str):
         raise CertificateFormatError(f"{section}.{key}: {exc}") from None
 
 
-def _system(obj: dict, needs_b: bool) -> dict:
-    sysd = _object(obj, "system")
+def _map_value(comp: dict, where: str, name: str):
+    if name in LIST_PARAMS:
+        vals = comp[name]
+        if not isinstance(vals, list) or len(vals) > MAX_MAP_PIECES:
+            raise CertificateFormatError(f"{where}.{name}: must be a list of at most {MAX_MAP_PIECES} numbers")
+        return tuple(_rational({f"{name}[{i}]": v}, where, f"{name}[{i}]") for i, v in enumerate(vals))
+    return _rational(comp, where, name)
+
+
+def _components(mp: dict, l_dim: int) -> tuple:
+    comps = mp["component"] if "component" in mp else [mp] * l_dim
+    if "component" in mp:
+        _unknown(mp, ("component",), "system.mapping.")
+        if not isinstance(comps, list) or len(comps) != l_dim:
+            raise CertificateFormatError(f"system.mapping.component: must be a list of l = {l_dim} tables")
+    out = []
+    for i, comp in enumerate(comps):
+        where = "system.mapping" if "component" not in mp else f"system.mapping.component[{i}]"
+        if not isinstance(comp, dict):
+            raise CertificateFormatError(f"{where}: not an object")
+        kind = comp.get("kind")
+        if not isinstance(kind, str) or kind not in SEPARABLE_PARAMS:
+            raise CertificateFormatError(f"{where}.kind: {str(kind)[:40]!r} is not one of "
+                                         f"{', '.join(['normal-cone', *SEPARABLE_PARAMS])}")
+        names = SEPARABLE_PARAMS[kind]
+        _unknown(comp, ("kind",) + names, f"{where}.")
+        for name in names:
+            if name not in comp:
+                raise CertificateFormatError(f"{where}.{name}: missing (a certificate states every parameter)")
+        out.append((kind, tuple((name, _map_value(comp, where, name)) for name in names)))
+    return tuple(out)
+
+
+def _mapping(sysd: dict, form: str, l_dim: int, m_dim: int | None) -> dict | None:
+    """The certificate's ``system.mapping`` as exact data for :func:`certificates.canonical.canonical_of`."""
+    if "mapping" not in sysd:
+        return None
+    mp = sysd["mapping"]
+    if not isinstance(mp, dict):
+        raise CertificateFormatError("system.mapping: not an object")
+    if form == "lcs":
+        if mp != {"kind": "complementarity"}:
+            raise CertificateFormatError("system.mapping: the lcs form (21) is complementarity (use form lure for "
+                                         "another map)")
+        return None
+    if mp.get("kind") != "normal-cone":
+        return {"components": _components(mp, l_dim)}
+    _unknown(mp, POLYHEDRAL_KEYS, "system.mapping.")
+    mm = _matrix(mp, "system.mapping", "M", (None, l_dim), ("l", "l"))
+    r = mm.shape[0]
+    if "N" in mp and m_dim is None:
+        raise CertificateFormatError("system.mapping.N: given without B")
+    n0 = (_matrix(mp, "system.mapping", "N", (r, m_dim)) if "N" in mp else
+          exact.zeros(r, m_dim) if m_dim is not None else None)
+    f0 = _matrix(mp, "system.mapping", "F", (r, 1), vector=True) if "F" in mp else exact.zeros(r, 1)
+    return {"kind": "normal-cone", "M": mm, "N": n0, "F": f0}
+
+
+def parse_system(sysd: object, needs_b: bool = False) -> dict:
+    """A certificate's ``system`` object as exact data, with its canonical form (:mod:`certificates.canonical`).
+
+    Parameters
+    ----------
+    sysd : object
+        The ``system`` object as read from JSON.
+    needs_b : bool
+        B is required (state feedback and the loop).
+
+    Returns
+    -------
+    dict
+        ``form``, ``name``, ``A``, ``G``, ``H``, ``C``, ``B`` and ``E`` (when B is stated), ``F``, ``D`` (when
+        stated), ``canonical``, ``has_d``, ``dims``.
+
+    Raises
+    ------
+    CertificateFormatError, LimitError
+        Naming the key.
+    """
+    if not isinstance(sysd, dict):
+        raise CertificateFormatError("system: missing or not an object")
     _unknown(sysd, SYSTEM_KEYS, "system.")
     form = sysd.get("form")
     if form not in FORMS:
@@ -237,9 +319,19 @@ def _system(obj: dict, needs_b: bool) -> dict:
         if form == "lcs":
             raise CertificateFormatError("system.D: the lcs form (21) has no D (only the lure form (41) does)")
         s["D"] = _matrix(sysd, "system", "D", (l_dim, l_dim), ("l", "l"))
-    s["has_d"] = "D" in s and not exact.is_zero(s["D"])
+    mapping = _mapping(sysd, form, l_dim, m_dim)
+    if mapping is not None and mapping.get("kind") == "normal-cone" and "D" in s and not exact.is_zero(s["D"]):
+        raise CertificateFormatError("system.D: a normal-cone map (the sweeping process (16)) has no feedthrough D")
+    s["canonical"] = canonical_of(form, l_dim, s.get("E"), s["F"], s.get("D"), mapping)
+    s["has_d"] = s["canonical"].D is not None
     s["dims"] = (n, l_dim, p_dim, m_dim)
     return s
+
+
+def _system(obj: dict, needs_b: bool) -> dict:
+    if not isinstance(obj.get("system"), dict):
+        raise CertificateFormatError("system: missing or not an object")
+    return parse_system(obj["system"], needs_b)
 
 
 def _margins(obj: dict) -> dict:
@@ -385,6 +477,6 @@ def verify_certificate(obj: dict) -> Verdict:
     elif kind == "certificate":
         {"observer-basic": check_observer, "observer-extended": check_observer, "state-feedback": check_state_feedback,
          "closed-loop": check_closed_loop}[design](v, cert)
-    prop = proposition_for(design, kind, s["form"], s["has_d"], cert["route"])
+    prop = proposition_for(design, kind, s["canonical"], cert["route"])
     return v.verdict(design, prop, kind, cert["status"])
 

@@ -16,12 +16,16 @@ limit                  default    what it bounds
 ``MAX_DEPTH``          32         nesting of JSON arrays and objects
 ``MAX_P_MATRIX``       16         size of a block that only the exponential P-matrix
                                   test can decide (2^16 principal minors)
+``MAX_MAP_PIECES``     64         entries of a list parameter of a map (piecewise-linear
+                                  breaks, slopes, jumps)
 =====================  =========  ====================================================
+
+The rows r of a polyhedral map (``mapping.M``) are bounded by ``MAX_MULTIPLIERS``.
 """
 from __future__ import annotations
 
 __all__ = ["MAX_STATES", "MAX_MULTIPLIERS", "MAX_CHANNELS", "MAX_ENTRY_BITS", "MAX_DIGITS", "MAX_FILE_BYTES",
-           "MAX_DEPTH", "MAX_P_MATRIX"]
+           "MAX_DEPTH", "MAX_P_MATRIX", "MAX_MAP_PIECES"]
 
 MAX_STATES = 512
 MAX_MULTIPLIERS = 128
@@ -31,3 +35,4 @@ MAX_DIGITS = 2600
 MAX_FILE_BYTES = 256 * 2 ** 20
 MAX_DEPTH = 32
 MAX_P_MATRIX = 16
+MAX_MAP_PIECES = 64

@@ -123,6 +123,12 @@ ROWS = [
     Row("D == 0 (Theorems 6-9 are for (13) without feedthrough)",
         edit(SF, ("system", "form", "lure"), ("system", "D", [["1"]]), drop=[("system", "F")])),
     Row("F >= 0 (the origin is admissible: 0 <= w _|_ F >= 0)", edit(SF, ("system", "F", [["-1"]]))),
+    Row("F >= 0 (the origin is admissible: 0 <= w _|_ F >= 0)",     # the map's F alone makes 0 inadmissible
+        edit(SF, ("system", "form", "lure"),
+             ("system", "mapping", {"kind": "normal-cone", "M": [["1"]], "N": [["0"]], "F": ["-1"]}))),
+    Row("S(u) = S(0) - E u (N = M E for some E: u = M x moves z by a translation)",   # N = M E + N0 = (-1, 0)
+        edit(SF, ("system", "form", "lure"),
+             ("system", "mapping", {"kind": "normal-cone", "M": [["1"], ["1"]], "N": [["0"], ["1"]], "F": ["0", "0"]}))),
     Row("G full column rank", edit(SF, ("system", "G", [["1", "1"]]), ("system", "H", [["1"], ["1"]]),
                                    ("system", "E", [["-1"], ["-1"]]), ("system", "F", [["0"], ["0"]]))),
     Row("Px == Px^T", lambda: {"format": "passivity-workbench/certificate/v1", "design": "state-feedback",
@@ -162,7 +168,13 @@ ROWS = [
     Row("D == 0 (Theorems 6-9 are for (13) without feedthrough)", edit(SEPL, ("system", "D", [["1"]]))),
     Row("E == 0 (Theorems 7-9 need z = H x; with E != 0 the loop is (58))",   # E != 0 but E M = 0
         edit(SEP, ("system", "B", [["1", "0"]]), ("system", "E", [["0", "1"]]), ("witness", "M", [["-2"], ["0"]]))),
+    Row("E == 0 (Theorems 7-9 need z = H x; with E != 0 the loop is (58))",   # the same, E written as the map's N
+        edit(SEP, ("system", "form", "lure"), ("system", "B", [["1", "0"]]), ("system", "E", [["0", "0"]]),
+             ("system", "mapping", {"kind": "normal-cone", "M": [["1"]], "N": [["0", "1"]], "F": ["0"]}),
+             ("witness", "M", [["-2"], ["0"]]))),
     Row("F >= 0 (the origin is admissible: 0 <= w _|_ F >= 0)", edit(SEP, ("system", "F", [["-1"]]))),
+    Row("rho = N(S; .) with S a polyhedron (Theorem 8)",
+        edit(SEPL, ("system", "mapping", {"kind": "sign", "amplitude": "1"}))),
     Row("G full column rank", edit(sep_noextras(SEPL), ("system", "G", [["1", "1"]]), ("system", "H", [["1"], ["1"]]),
                                    ("witness", "K", [["0"], ["0"]]))),
     Row("Px == Px^T", lambda: separation_n3(px_skew=1)),

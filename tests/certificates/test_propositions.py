@@ -6,7 +6,18 @@ import pytest
 
 from certificates import DESIGN_NAMES, DESIGNS, format_rational, proposition_for, verify_certificate
 
+from certificates import exact
+from certificates.canonical import canonical_of
+
 from corpus import CORPUS, no_claim, separation_lure
+
+
+def canon(form, mapping=None, e=0):
+    """The canonical data of a one-multiplier system of ``form`` with the parsed ``mapping`` and E = e."""
+    return canonical_of(form, 1, exact.matrix([[e]]), exact.zeros(1, 1), None, mapping)
+
+
+SIGN = {"components": (("sign", (("amplitude", 1),)),)}
 
 pytestmark = pytest.mark.kernel
 
@@ -20,7 +31,7 @@ EXPECTED = {   # corpus entry: (proposition key, words of its title, words of it
     "no_state_feedback": ("state-feedback/theorem6-infeasible", "no M", "H X + E Y = G^T", 0),
     "separation_lcs": ("closed-loop/separation-lcs", "Theorem 9 with Theorem 7", "P-matrix", 0),
     "separation_lure": ("closed-loop/separation-lure", "Theorem 8 with Theorem 7", "(57)", 1),
-    "direct_lcs": ("closed-loop/direct", "Theorem 6 applied to", "(58)", 1),
+    "direct_lcs": ("closed-loop/direct", "Theorem 6 applied to", "(58)", 0),   # the LCS map is data, F >= 0 a claim
 }
 
 
@@ -41,20 +52,34 @@ def test_lure_state_feedback_assumes_0_in_rho_of_F():
 
 
 def test_lure_observers_name_their_well_posedness_lemma():
-    basic = proposition_for("observer-basic", "certificate", "lure", False)
-    ext = proposition_for("observer-extended", "certificate", "lure", False)
+    basic = proposition_for("observer-basic", "certificate", canon("lure"))
+    ext = proposition_for("observer-extended", "certificate", canon("lure"))
     assert "Lemma 2" in basic.title and "(17)" in basic.statement and "K = 0" in basic.statement
     assert "Lemma 3" in ext.title and "(18)" in ext.statement and "K = 0" not in ext.statement
     assert "Lemma 2" in basic.assumptions[0] and "Lemma 3" in ext.assumptions[0]
-    lcs_ext = proposition_for("observer-extended", "certificate", "lcs", False)
+    lcs_ext = proposition_for("observer-extended", "certificate", canon("lcs"))
     assert "K = 0" not in lcs_ext.title and "gains L, K" in lcs_ext.statement
+    assert "Lemma 4" in lcs_ext.title
+
+
+def test_lure_observers_with_a_time_dependent_map_assume_existence():
+    """w in rho(H x + E u(t) + F), E != 0, rho not a normal cone: neither (13) nor Theorem 1 covers the observer, so
+    its existence is an assumption; the decay along solutions is what is claimed."""
+    for design in ("observer-basic", "observer-extended"):
+        prop = proposition_for(design, "certificate", canon("lure", SIGN, e=1))
+        assert "unique" not in prop.statement and any("existence is assumed" in a for a in prop.assumptions)
+        fixed = proposition_for(design, "certificate", canon("lure", SIGN, e=0))
+        assert not any("existence is assumed" in a for a in fixed.assumptions)
+    # the same E with the complementarity map is the LCS: Lemma 4 covers S(t) moving with u
+    lcs = proposition_for("observer-basic", "certificate", canon("lure", {"components": (("complementarity", ()),)}, e=1))
+    assert "Lemma 4" in lcs.title and "unique locally pAC solution" in lcs.statement
 
 
 def test_no_claim_proposition():
     v = verify_certificate(no_claim())
     assert v.proposition.key == "none" and v.status == "no claim"
-    assert proposition_for("closed-loop", "certificate", "lure", False).key == "closed-loop/separation-lure"
-    assert proposition_for("closed-loop", "certificate", "lcs", False, "direct").key == "closed-loop/direct"
+    assert proposition_for("closed-loop", "certificate", canon("lure")).key == "closed-loop/separation-lure"
+    assert proposition_for("closed-loop", "certificate", canon("lcs"), "direct").key == "closed-loop/direct"
 
 
 def test_registry_lists_every_design_once():
@@ -94,8 +119,10 @@ def test_format_rational_writes_integers_without_denominator():
     assert format_rational(Fraction(-4, 6)) == "-2/3"
 
 
-def test_direct_route_assumption_depends_on_the_form():
-    lcs = proposition_for("closed-loop", "certificate", "lcs", False, "direct")
-    lure = proposition_for("closed-loop", "certificate", "lure", False, "direct")
-    assert "complementarity" in lcs.assumptions[0] and "F >= 0" in lcs.assumptions[0]
-    assert lure.assumptions == ("rho is maximal monotone with 0 in rho(F)",)
+def test_direct_route_assumption_depends_on_the_map():
+    """Where the kernel decides 0 in S(0) (a polyhedron, the LCS included) it is a claim, not an assumption."""
+    lcs = proposition_for("closed-loop", "certificate", canon("lcs"), "direct")
+    lure = proposition_for("closed-loop", "certificate", canon("lure"), "direct")
+    sign = proposition_for("closed-loop", "certificate", canon("lure", SIGN), "direct")
+    assert lcs.assumptions == ()
+    assert lure.assumptions == sign.assumptions == ("rho is maximal monotone with 0 in rho(F)",)

@@ -276,6 +276,6 @@ def test_limits_are_the_documented_ones():
     import re
     from certificates import limits
     table = re.findall(r"``(MAX_\w+)``\s+(\d+)( MiB)?", limits.__doc__)
-    assert len(table) == 8
+    assert len(table) == 9
     for name, value, mib in table:
         assert getattr(limits, name) == int(value) * (2 ** 20 if mib else 1), name

@@ -33,12 +33,12 @@ def test_section6_state_feedback_is_certified_and_verifies(tmp_path):
 @pytest.mark.theorem9
 def test_section6_loop_is_outside_the_separation_route_because_E_is_1():
     """u = M x_hat with E = 1 makes z = H x + E M x_hat: the loop (58), which the paper leaves open.  The
-    separation route refuses it and says why (E == 0, and (57) which the E M terms break)."""
+    separation route says it does not apply and why (the constraint depends on u), as the auto route does; a
+    certificate forged for it is refuted by the kernel (tests/workbench/test_canonical_system.py)."""
     from workbench.synthesis.loop import certify_separation
     cert = certify_separation(load_system(EXAMPLES / "section6.toml"))
-    assert cert.status == "unverified" and cert.route == "separation"
-    assert [c.name for c in cert.verdict.failed] == ["E == 0 (Theorems 7-9 need z = H x; with E != 0 the loop is (58))",
-                                                     "Pbar G_cl == H_cl^T (57)"]
+    assert cert.status == "not-applicable" and cert.route == "separation"
+    assert "(58)" in cert.provenance["why"] and "--route direct" in cert.provenance["why"]
 
 
 @pytest.mark.theorem9

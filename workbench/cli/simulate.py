@@ -11,7 +11,7 @@ from certificates.rationals import RationalParseError, parse_rational
 from ..errors import InputError
 from .common import Verbosity, common_flags, input_path, write_output
 
-__all__ = ["register", "observer_gains_from_certificate", "controller_from_certificate"]
+__all__ = ["register", "observer_gains_from_certificate", "controller_from_certificate", "require_same_system"]
 
 
 def _rational(text: str, key: str) -> Fraction:
@@ -23,6 +23,33 @@ def _rational(text: str, key: str) -> Fraction:
 
 def _vector(text: str, key: str) -> list[Fraction]:
     return [_rational(v, key) for v in text.split(",")]
+
+
+def require_same_system(cert: dict, system, path: str) -> None:
+    """Refuse a certificate whose system is not the given one as a canonical system (contract v1.2): every
+    matrix, D, the map and the constraint's E and F (the spelling may differ, the system may not).
+
+    Parameters
+    ----------
+    cert : dict
+        The parsed certificate (:func:`certificates.parse_certificate`).
+    system : System
+        The system given beside it.
+    path : str
+        The certificate file (for the message).
+
+    Raises
+    ------
+    InputError
+        Naming the first difference.
+    """
+    from certificates.canonical import differences
+
+    diffs = differences(cert["system"], system.parsed)
+    if diffs:
+        raise InputError(f"is a certificate for another system: {diffs[0]} differs from {system.source or 'the system'}"
+                         f"{' (and ' + str(len(diffs) - 1) + ' more)' if len(diffs) > 1 else ''}; certify this "
+                         "system (workbench certify)", file=path, key="system")
 
 
 def observer_gains_from_certificate(path: str, system) -> tuple[list, list, object]:
@@ -55,9 +82,7 @@ def observer_gains_from_certificate(path: str, system) -> tuple[list, list, obje
     if "L" not in cert["witness"]:
         raise InputError(f"design {cert['design']!r} carries no observer gains (L, K); give an observer or "
                          "closed-loop certificate", file=path, key="witness.L")
-    for key in ("A", "G", "H", "C"):
-        if not exact.equal(cert["system"][key], getattr(system, key)):
-            raise InputError(f"differs from the system file's {key}", file=path, key=f"system.{key}")
+    require_same_system(cert, system, path)
     verdict = verify_certificate(data)
     w = cert["witness"]
     return exact.rows_of(w["L"]), exact.rows_of(w["K"]), verdict
@@ -91,9 +116,7 @@ def controller_from_certificate(path: str, system) -> tuple:
     if cert["design"] != "closed-loop" or cert["witness"] is None:
         raise InputError(f"design {cert['design']!r} (status {cert['status']!r}) carries no controller; give a "
                          "closed-loop certificate with a witness (M, L, K)", file=path, key="design")
-    for key in ("A", "B", "G", "H", "C", "E"):
-        if not exact.equal(cert["system"][key], getattr(system, key)):
-            raise InputError(f"differs from the system file's {key}", file=path, key=f"system.{key}")
+    require_same_system(cert, system, path)
     w = cert["witness"]
     return w["M"], w["L"], w["K"], verify_certificate(data)
 

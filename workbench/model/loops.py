@@ -2,14 +2,14 @@
 
 In xi = (x, e), e = x - x_hat, u = M x_hat, the plant and its observer with gains L, K are one Lur'e
 system / LCS with the matrices of :func:`certificates.control.closed_loop_matrices` (the E M terms of
-(58) kept) and F_cl = (F, F).
+(58) kept) and F_cl = (F, F), on the system's canonical data.
 """
 from __future__ import annotations
 
 from certificates import exact
 from certificates.control import closed_loop_matrices
 
-from .systems import System, system_from_arrays
+from .systems import System
 
 __all__ = ["system_matrices", "closed_loop_system"]
 
@@ -27,14 +27,20 @@ def system_matrices(system: System) -> dict:
     dict
         ``A, B, C, G, H, E, F`` as exact ``DomainMatrix`` objects.
     """
-    return {key: getattr(system, key) for key in ("A", "B", "C", "G", "H", "E", "F")}
+    return {**{key: getattr(system, key) for key in ("A", "B", "C", "G", "H", "F")}, "E": system.effective_E}
 
 
 def closed_loop_system(system: System, M, L, K=None) -> System:
     """The closed loop of the plant and its observer under u = M x_hat, in (x, e), as a plain system.
 
-    For an LCS z = H x + E M x_hat + F, z_hat = (H - KC) x_hat + K y + E M x_hat + F.  With E = 0 this is
-    (54)/(59); with E != 0 it is the loop (58).
+    On the canonical data (:mod:`certificates.canonical`).  A polyhedral map (the LCS included) is the LCS on
+    its r rows, G' = G M_S^T, H' = M_S H, E' = N, F' = F, with the observer's K' = M_S K: the plant's rows
+    M_S H x + N M x_hat + F >= 0 and the observer's M_S ((H - K C) x_hat + K y) + N M x_hat + F >= 0, so
+    z = H' x + E' M x_hat + F and z_hat = (H' - K' C) x_hat + K' y + E' M x_hat + F, the matrices of
+    :func:`certificates.control.closed_loop_matrices` on the reduced data (with E = 0 this is (54)/(59); with
+    E != 0 it is the loop (58)).  A separable map runs on w and on w_hat (the ``[mapping]`` tables twice).
+    The result is an internal system: G' need not have full column rank here (a triangle has r = 3 > n = 2
+    rows), which the integrator does not need.
 
     Parameters
     ----------
@@ -48,14 +54,38 @@ def closed_loop_system(system: System, M, L, K=None) -> System:
     Returns
     -------
     System
-        States (x, e), l' = 2 l multipliers, F = (F, F).
+        States (x, e), 2 r (or 2 l) multipliers, F = (F, F).
+
+    Raises
+    ------
+    InputError
+        For D != 0 (the loop of (41) is outside Theorems 6-9 and is not simulated).
     """
+    from ..errors import InputError
+
     m = exact.matrix(M) if isinstance(M, list) else M
     l_gain = exact.matrix(L) if isinstance(L, list) else L
     k = exact.zeros(system.l, system.p) if K is None else (exact.matrix(K) if isinstance(K, list) else K)
-    a_cl, g_cl, h_cl = closed_loop_matrices(system_matrices(system), l_gain, k, m)
-    f2 = exact.rows_of(system.F) * 2
-    rows = exact.rows_of
-    return system_from_arrays(rows(a_cl), rows(g_cl), rows(h_cl), [[0] * (2 * system.n)],
-                              F=[r[0] for r in f2], form=system.form, name=f"closed loop of {system.name}",
-                              x0=None)
+    canon = system.canonical
+    if canon.D is not None:
+        raise InputError("the loop u = M x_hat of a system with D != 0 (41) is outside Theorems 6-9; it is not "
+                         "simulated", file=system.source, key="matrices.D")
+    data = {key: getattr(system, key) for key in ("A", "B", "C", "G", "H")}
+    mapping: dict = {}
+    if canon.kind == "polyhedral":
+        ms = canon.M
+        data.update(G=system.G * ms.transpose(), H=ms * system.H, E=canon.N)
+        k, f, form = ms * k, canon.F, "lcs"
+    else:
+        data["E"] = system.E
+        f, form = system.F, system.form
+        spec = dict(system.mapping)
+        if spec:
+            from .mappings import component_specs
+            comps = [dict(c) for c in component_specs(spec, system.l, source=system.source)]
+            mapping = {"component": comps + comps}
+    a_cl, g_cl, h_cl = closed_loop_matrices(data, l_gain, k, m)
+    n2 = 2 * system.n
+    return System(form=form, A=a_cl, G=g_cl, H=h_cl, C=exact.zeros(1, n2), B=exact.zeros(n2, 1),
+                  E=exact.zeros(g_cl.shape[1], 1), F=exact.blocks([[f], [f]]), name=f"closed loop of {system.name}",
+                  mapping=mapping, source=system.source)

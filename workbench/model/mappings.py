@@ -27,7 +27,7 @@ __all__ = ["Slope", "Vertical", "ScalarGraph", "SeparableMap", "complementarity"
            "monotone_piecewise_linear", "non_monotone_negative_slope", "non_monotone_backwards_relay",
            "non_maximal_relay",
            "is_monotone_graph", "mapping_from_spec", "mapping_parameters", "MAPPING_KINDS", "Param", "Kind",
-           "POLYHEDRAL_KIND", "POLYHEDRAL_KEYS", "component_specs", "spec_of"]
+           "POLYHEDRAL_KIND", "POLYHEDRAL_KEYS", "component_specs", "spec_of", "exact_parameters"]
 
 INF = math.inf
 
@@ -589,6 +589,36 @@ def mapping_parameters(spec: Mapping, *, source: str = "", prefix: str = "mappin
         except ValueError as exc:
             raise InputError(str(exc), file=source, key=f"{prefix}.breaks") from None
     return kind, values
+
+
+def exact_parameters(spec: Mapping, *, source: str = "") -> tuple[str, dict]:
+    """The kind and every parameter of one scalar ``[mapping]`` table as exact text (defaults filled in), for
+    certificates: the values :func:`mapping_parameters` checks, written as the kernel reads them.
+
+    Parameters
+    ----------
+    spec : mapping
+        The table (already checked by :func:`mapping_parameters`).
+    source : str
+        The file (for messages).
+
+    Returns
+    -------
+    tuple
+        (kind, {parameter: "p/q" or a list of them}).
+    """
+    from fractions import Fraction
+
+    from certificates import format_rational, parse_rational
+    from .numbers import exact_number
+
+    kind, _ = mapping_parameters(spec, source=source)
+    out = {}
+    for name, par in MAPPING_KINDS[kind].params.items():
+        raw = spec.get(name, par.default)
+        text = lambda v: format_rational(parse_rational(exact_number(v)) if not isinstance(v, float) else Fraction(v))
+        out[name] = [text(v) for v in raw] if par.is_list else text(raw)
+    return kind, out
 
 
 def component_specs(spec: Mapping, dim: int, *, source: str = "") -> list[Mapping]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import tomllib
 from dataclasses import dataclass, field
+from functools import cached_property
 from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
@@ -29,7 +30,7 @@ from ..errors import InputError
 from .numbers import exact_number, float_view
 
 __all__ = ["System", "NumericSystem", "load_system", "system_from_arrays", "system_from_statespace", "FORMS",
-           "read_data_file", "FORM_TEXT"]
+           "read_data_file", "FORM_TEXT", "mapping_record"]
 
 FORMS = ("lcs", "lure")
 MATRIX_KEYS = ("A", "B", "C", "G", "H", "E", "F", "D")
@@ -115,6 +116,59 @@ class System:
         """
         import control
         return control.ss(self.num("A"), self.num("B"), self.num("C"), np.zeros((self.p, self.m)))
+
+    def record(self) -> dict:
+        """The system as a certificate writes it (format v1.2, docs/formats.md): form, name, every matrix as
+        exact text and the map exactly, every parameter stated (the kernel reads it with
+        :func:`certificates.files.parse_system` and reduces it to its canonical form).
+
+        Returns
+        -------
+        dict
+        """
+        out = {"form": self.form, "name": self.name,
+               **{k: exact.text_rows(getattr(self, k)) for k in ("A", "G", "H", "C", "B", "E", "F")}}
+        if self.D is not None:
+            out["D"] = exact.text_rows(self.D)
+        mapping = mapping_record(self)
+        if mapping is not None:
+            out["mapping"] = mapping
+        return out
+
+    @cached_property
+    def parsed(self) -> dict:
+        """The kernel's reading of :meth:`record`.
+
+        Returns
+        -------
+        dict
+            Exact matrices and ``canonical`` (:func:`certificates.files.parse_system`).
+        """
+        from certificates.files import parse_system
+        return parse_system(self.record())
+
+    @property
+    def effective_E(self):
+        """The constraint's input feedthrough as a translation of z (the canonical E: the plant's E, or for a
+        polyhedral map the E with N = M E), the E of the triple (A + BM, G, H + EM) and of the loop's H_cl;
+        None when the map's set does not move by a translation (Theorem 6 and the loop routes do not apply).
+
+        Returns
+        -------
+        sympy.polys.matrices.DomainMatrix or None
+        """
+        return self.canonical.E
+
+    @property
+    def canonical(self):
+        """The canonical data every proposition and both integrator loops use (:mod:`certificates.canonical`):
+        E and the map's N together, F, D and the map on z = H x, whatever the file's spelling.
+
+        Returns
+        -------
+        certificates.canonical.Canonical
+        """
+        return self.parsed["canonical"]
 
     def _repr_html_(self) -> str:
         from html import escape
@@ -325,6 +379,9 @@ def _system_from_mapping(data: Mapping[str, Any], source: str = "") -> System:
     if not isinstance(mapping, dict):
         raise InputError("must be a table", file=src, key="mapping")
     _check_mapping(mapping, form, l_dim, mu, src)
+    if mapping.get("kind") == "normal-cone" and d is not None and not exact.is_zero(d):
+        raise InputError("a normal-cone map (the sweeping process (16)) has no feedthrough D; D belongs to the lure "
+                         "form (41) with a separable map", file=src, key="matrices.D")
     name = data.get("name", "")
     if not isinstance(name, str):
         raise InputError("must be a string", file=src, key="name")
@@ -362,6 +419,41 @@ def _check_mapping(spec: Mapping[str, Any], form: str, l_dim: int, m_dim: int, s
         raise InputError(f"shape must be {r}x{m_dim} (rows of M x inputs)", file=src, key="mapping.N")
     if "F" in spec and _matrix(spec["F"], "mapping.F", src, vector=True).shape != (r, 1):
         raise InputError(f"must have {r} entries (the rows of M)", file=src, key="mapping.F")
+
+
+def mapping_record(system: System) -> dict | None:
+    """The system's ``[mapping]`` as exact certificate data (None for an LCS, whose map the form fixes, and for a
+    lure system without a map): ``normal-cone`` with M, N and F written out, or the separable kinds with every
+    parameter stated (defaults filled in), one table for all components or ``component`` tables.
+
+    Parameters
+    ----------
+    system : System
+        The system (its mapping was checked when it was loaded).
+
+    Returns
+    -------
+    dict or None
+    """
+    from .mappings import POLYHEDRAL_KIND, component_specs, exact_parameters
+
+    spec = dict(system.mapping)
+    if system.form == "lcs" or not spec:
+        return None
+    if spec.get("kind") == POLYHEDRAL_KIND:
+        mm = _matrix(spec["M"], "mapping.M", system.source)
+        r = mm.shape[0]
+        nn = _matrix(spec["N"], "mapping.N", system.source) if "N" in spec else exact.zeros(r, system.m)
+        ff = _matrix(spec["F"], "mapping.F", system.source, vector=True) if "F" in spec else exact.zeros(r, 1)
+        return {"kind": POLYHEDRAL_KIND, "M": exact.text_rows(mm), "N": exact.text_rows(nn),
+                "F": [row[0] for row in exact.text_rows(ff)]}
+    comps = []
+    for i, comp in enumerate(component_specs(spec, system.l, source=system.source)):
+        kind, values = exact_parameters(comp, source=system.source)
+        comps.append({"kind": kind, **values})
+    if all(c == comps[0] for c in comps):
+        return comps[0]
+    return {"component": comps}
 
 
 def _rows_from_array(x, key: str) -> list[list[object]]:

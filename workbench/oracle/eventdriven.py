@@ -9,8 +9,8 @@ System (the internal Lur'e form, written here again from the paper rather than i
     (z = z0, w in [w_lo, w_hi]).
 
 An LCS (21), x' = A x + G lam + B u, 0 <= lam _|_ z >= 0, is this with w = -lam and rho = N(R_+; .);
-a polyhedral normal cone N(S(t); .), S(t) = {z : M z + N u + F >= 0}, is complementarity on M H x + N u + F
-with G M^T (Lemma 1).  u is affine on each piece [t_i, t_{i+1}) of a PiecewiseAffine input.
+a polyhedral normal cone N(S(t); .) at z = H x + E u + F, S(t) = {z : M z + N u + F_S >= 0}, is complementarity
+on M H x + (M E + N) u + M F + F_S with G M^T (Lemma 1).  u is affine on each piece [t_i, t_{i+1}) of a PiecewiseAffine input.
 
 A mode chooses one piece per component.  With S the slope components and V the vertical ones, the mode's
 dynamics are linear: w_S = a_S z_S + b_S, and z_V = z0_V for all time in the mode, so
@@ -144,9 +144,10 @@ def lure_data(system, rho: SeparableMap | None = None) -> LureData:
     A, B, G, H, E, F = (_f(getattr(system, k)) for k in ("A", "B", "G", "H", "E", "F"))
     F = F.reshape(-1)
     poly = _polyhedron(system) if rho is None else None
-    if poly is not None:
+    if poly is not None:    # z = H x + E u + F in S = {M z + N u + Fm >= 0}: the file's E and F enter through M
         M, N, Fm = poly
-        return LureData(A, B, G @ M.T, M @ H, N, Fm, tuple(complementarity() for _ in range(M.shape[0])))
+        return LureData(A, B, G @ M.T, M @ H, M @ E + N, M @ F + Fm,
+                        tuple(complementarity() for _ in range(M.shape[0])))
     return LureData(A, B, G, H, E, F, _graphs_of(system, rho))
 
 

@@ -334,7 +334,7 @@ def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=
 
     m = exact.matrix(M) if isinstance(M, list) else M
     loop = closed_loop_system(system, M, L, K)
-    base = rho or mapping_of(system)
+    base = rho or mapping_of(system)         # r complementarity rows for a polyhedral map, else the graphs
     x0 = [float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))]
     xh0 = [float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))]
     if len(x0) != system.n or len(xh0) != system.n:
@@ -342,7 +342,7 @@ def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=
     xi0 = x0 + [a - b for a, b in zip(x0, xh0)]
     tr = simulate(loop, constant([0]), t_end, h, theta=theta, x0=xi0, rho=SeparableMap(base.graphs + base.graphs),
                   engine=engine)
-    n, l_dim = system.n, system.l
+    n, l_dim = system.n, len(base.graphs)
     x, e = tr.x[:, :n], tr.x[:, n:]
     xh = x - e
     u = xh @ float_view(m).T

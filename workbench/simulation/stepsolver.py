@@ -177,9 +177,13 @@ class StepSolver:
             else:                     # (q - M p)_i = z0
                 S[i] = M[i]
                 r[i] = q[i] - pc[1]
+        import warnings
+
         import scipy.linalg
 
-        lu, piv = scipy.linalg.lu_factor(S, check_finite=False)
+        with warnings.catch_warnings():     # a singular piece combination is refused just below
+            warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
+            lu, piv = scipy.linalg.lu_factor(S, check_finite=False)
         if m and np.min(np.abs(np.diag(lu))) <= PIVOT_TOL * np.max(np.abs(S)):
             return None
         p = scipy.linalg.lu_solve((lu, piv), r, check_finite=False)

@@ -158,12 +158,7 @@ class Certificate:
         -------
         dict
         """
-        s = self.system
-        system = {"form": s.form, "name": s.name,
-                  **{k: exact.text_rows(getattr(s, k)) for k in ("A", "G", "H", "C", "B", "E", "F")}}
-        if s.D is not None:
-            system["D"] = exact.text_rows(s.D)
-        out: dict = {"format": FORMAT, "design": self.design, "status": self.status, "system": system}
+        out: dict = {"format": FORMAT, "design": self.design, "status": self.status, "system": self.system.record()}
         if self.witness:
             wit = {k: exact.text_rows(v) for k, v in self.witness.items()}
             wit.update({k: format_rational(v) for k, v in self.constants.items()})

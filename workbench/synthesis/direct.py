@@ -70,7 +70,7 @@ def solvability_rows(system: System) -> tuple[list[list[Fraction]], list[Fractio
         (rows, right sides), exact: E M G - (K C G)^T = 0 and the antisymmetric part of (H - K C + E M) G
         equal to 0, in theta = (M row by row, then K row by row).
     """
-    e, g, h, c = (exact.rows_of(getattr(system, k)) for k in ("E", "G", "H", "C"))
+    e, g, h, c = (exact.rows_of(getattr(system, k)) for k in ("effective_E", "G", "H", "C"))
     n, l_dim, p, m = system.n, system.l, system.p, system.m
     cg = exact.rows_of(system.C * system.G)
     hg = exact.rows_of(system.H * system.G)
@@ -163,7 +163,7 @@ def direct_candidate(system: System, *, solvers=("CLARABEL", "SCS"), iterations:
     dict or None
         ``M, L, K, Pcl, nu, t`` (floats) and ``start``, or None when no start reached a positive margin.
     """
-    mats = [system.num(k) for k in ("A", "B", "C", "G", "H", "E")]
+    mats = [system.num(k) for k in ("A", "B", "C", "G", "H", "effective_E")]
     A, B, C, G, H, E = mats
     n, l_dim, p = system.n, system.l, system.p
     if starts is None:

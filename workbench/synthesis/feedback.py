@@ -27,8 +27,8 @@ DIGITS = (4, 6, 8, 10, 12, 14)
 
 
 def theorem6_scope(system: System, design: str) -> str | None:
-    """Why a system is outside Theorems 6-9, or None: D != 0 (they are for (13)), or an LCS whose origin is not
-    admissible (F has a negative entry).
+    """Why a system is outside Theorems 6-9, or None: D != 0 (they are for (13)), an origin that is not admissible
+    (the canonical F: 0 not in S(0)), or a polyhedral map whose set does not move by a translation of z.
 
     Parameters
     ----------
@@ -45,9 +45,13 @@ def theorem6_scope(system: System, design: str) -> str | None:
     if system.D is not None and not exact.is_zero(system.D):
         return (f"design {design}: matrices.D != 0 is outside Theorems 6-9, which are for (13) without feedthrough "
                 "(observers with D: observer-basic / observer-extended use (43), Remark 5)")
-    if system.form == "lcs" and not exact.entrywise_nonnegative(system.F):
-        return (f"design {design}: matrices.F has a negative entry, so the origin is not admissible "
-                "(0 <= w _|_ F >= 0 fails) and no loop can decay to it")
+    canon = system.canonical
+    if canon.origin_admissible() is False:
+        return (f"design {design}: the origin is not admissible (0 is not in S(0): matrices.F, with the map's F, has a "
+                "negative entry; 0 <= w _|_ F >= 0 fails) and no loop can decay to it")
+    if canon.E is None:
+        return (f"design {design}: the normal-cone map's set S(u) = {{z : M z + N u + F >= 0}} does not move by a "
+                "translation of z (no E with N = M E), so u = M x gives no loop of the form (52)")
     return None
 
 
@@ -101,8 +105,8 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maxim
     why = theorem6_scope(system, "state-feedback")
     if why:
         return not_applicable(system, "state-feedback", why)
-    a, b, g, h, e = system.A, system.B, system.G, system.H, system.E
-    data = (system.num("A"), system.num("B"), system.num("G"), system.num("H"), system.num("E"))
+    a, b, g, h, e = system.A, system.B, system.G, system.H, system.effective_E
+    data = (system.num("A"), system.num("B"), system.num("G"), system.num("H"), system.num("effective_E"))
     rate = 0.0
     if maximize_rate:
         rate = 0.95 * lmi.maximize_rate(lambda nu: lmi.solve_state_feedback_lmi(*data, solvers=solvers, rate=nu))

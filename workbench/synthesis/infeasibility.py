@@ -210,7 +210,7 @@ def state_feedback_infeasibility(system: System, solvers=("CLARABEL", "SCS")) ->
         Status ``infeasible`` with a ``state-feedback-farkas`` dual the kernel verifies.
     """
     n = system.n
-    a, b, g, h, e = system.A, system.B, system.G, system.H, system.E
+    a, b, g, h, e = system.A, system.B, system.G, system.H, system.effective_E
     extra = _rows_et_y(e, n)
     zero = exact.zeros(n, n)
     y = exact_alternative(h.transpose(), g.transpose(), extra)
@@ -229,7 +229,7 @@ def state_feedback_infeasibility(system: System, solvers=("CLARABEL", "SCS")) ->
             if cert.verdict.holds:
                 return cert
     d = lmi.solve_state_feedback_dual(system.num("A"), system.num("B"), system.num("G"), system.num("H"),
-                                      system.num("E"), solvers=solvers)
+                                      system.num("effective_E"), solvers=solvers)
     if d.Y is None or not (d.value <= 1e-6):
         return None
     half = exact.qq(Fraction(1, 2))

@@ -197,7 +197,11 @@ def certify_separation(system: System, *, observer: tuple | None = None, observe
     ----------
     Brogliato & Heemels, Theorems 7-9, (54)-(59).
     """
-    why = theorem6_scope(system, "closed-loop")
+    why = theorem6_scope(system, "closed-loop") or (
+        None if system.canonical.input_free() else
+        "route separation: the constraint depends on u (E of the plant, or the input part N of a normal-cone map, "
+        "is nonzero): u = M x_hat makes z = H x + E M x_hat, the loop (58) that Theorems 7-9 do not cover; the "
+        "direct route (--route direct) does")
     if why:
         return not_applicable(system, "closed-loop", why, "separation")
     sf = certify_state_feedback(system, solvers=solvers, maximize_rate=maximize_rate)
@@ -207,7 +211,7 @@ def certify_separation(system: System, *, observer: tuple | None = None, observe
                            provenance={"state_feedback": sf.status, **sf.provenance})
     if observer is None:
         ob = certify_observer(system, "observer-basic", solvers=solvers, maximize_rate=maximize_rate)
-        if ob.status != "verified" and system.form == "lcs":
+        if ob.status != "verified" and system.canonical.is_complementarity():
             ob = certify_observer(system, "observer-extended", solvers=solvers, maximize_rate=maximize_rate)
         if ob.status != "verified":
             return Certificate(design="closed-loop", status="infeasible-numerical" if ob.status != "unverified"
@@ -226,7 +230,7 @@ def certify_separation(system: System, *, observer: tuple | None = None, observe
     if exact.is_zero(k):
         witness["Pbar"] = pbar_of(pe)
     _, g_cl, h_cl = closed_loop_matrices(system_matrices(system), l_gain, k, m)
-    if system.form == "lcs":
+    if system.canonical.is_complementarity():
         witness["H_cl_G_cl"] = h_cl * g_cl
     w, q_sep = separation_matrices(system, px, m, qx, qe, pe, consts["beta"])
     cert = Certificate(design="closed-loop", status="verified", system=system, witness=witness,
@@ -273,10 +277,7 @@ def certify_closed_loop(system: System, *, observer: tuple | None = None, observ
         return not_applicable(system, "closed-loop", why, route or "")
     results = {}
     if route in (None, "separation"):
-        if exact.is_zero(system.E):
-            results["separation"] = certify_separation(system, observer=observer, observer_P=observer_P, solvers=solvers,
-                                                       maximize_rate=maximize_rate)
-        elif route == "separation":
+        if system.canonical.input_free() or route == "separation":
             results["separation"] = certify_separation(system, observer=observer, observer_P=observer_P, solvers=solvers,
                                                        maximize_rate=maximize_rate)
     if route in (None, "direct"):
