@@ -411,6 +411,8 @@ def is_positive_definite(m: DomainMatrix) -> bool:
     """
     if not is_symmetric(m):
         return False
+    if m.shape[0] == 0:          # the empty form: x^T m x > 0 for every x != 0 holds vacuously
+        return True
     if dominance_proves_positive_definite(m):
         return True
     return all(s > 0 for s in _alternation(m))
@@ -433,6 +435,8 @@ def is_positive_semidefinite(m: DomainMatrix) -> bool:
     """
     if not is_symmetric(m):
         return False
+    if m.shape[0] == 0:
+        return True
     if dominance_proves_positive_definite(m):
         return True
     return all(s >= 0 for s in _alternation(m))

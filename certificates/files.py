@@ -289,7 +289,7 @@ def parse_system(sysd: object, needs_b: bool = False) -> dict:
         raise CertificateFormatError("system: missing or not an object")
     _unknown(sysd, SYSTEM_KEYS, "system.")
     form = sysd.get("form")
-    if form not in FORMS:
+    if not isinstance(form, str) or form not in FORMS:
         raise CertificateFormatError(f"system.form: {str(form)[:60]!r} is not one of {', '.join(map(repr, FORMS))} "
                                      "(it decides the sign conventions, so it is required)")
     name = sysd.get("name", "")
@@ -350,7 +350,7 @@ def _witness(obj: dict, design: str, s: dict) -> tuple[dict, str]:
     route = ""
     if design == "closed-loop":
         route = wit.get("route", "separation")
-        if route not in ("separation", "direct"):
+        if not isinstance(route, str) or route not in ("separation", "direct"):
             raise CertificateFormatError(f"witness.route: {route!r} is not 'separation' or 'direct'")
     required, optional = spec.witness_required[route], spec.witness_optional[route]
     _unknown(wit, required + optional, "witness.")
@@ -417,10 +417,10 @@ def parse_certificate(obj: dict) -> dict:
     if obj.get("format") != FORMAT:
         raise CertificateFormatError(f"format: expected {FORMAT!r}, got {str(obj.get('format'))[:60]!r}")
     design = obj.get("design")
-    if design not in DESIGNS:
+    if not isinstance(design, str) or design not in DESIGNS:
         raise CertificateFormatError(f"design: {str(design)[:60]!r} is not one of {', '.join(DESIGNS)}")
     status = obj.get("status")
-    if status not in STORED_STATUSES:
+    if not isinstance(status, str) or status not in STORED_STATUSES:
         raise CertificateFormatError(f"status: {str(status)[:60]!r} is not one of {', '.join(STORED_STATUSES)}")
     for key, kind in (("claims", list), ("provenance", dict)):
         if key in obj and not isinstance(obj[key], kind):

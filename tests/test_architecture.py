@@ -11,15 +11,16 @@ PACKAGES = ("certificates", "workbench", "theorems", "paper_repro")
 # workbench's layers: a package may import only these (besides itself and the kernel)
 ALLOWED = {
     "workbench.errors": set(),
-    "workbench.model": {"workbench.errors"},
-    "workbench.synthesis": {"workbench.errors", "workbench.model"},
-    "workbench.simulation": {"workbench.errors", "workbench.model", "workbench.io"},
-    "workbench.io": {"workbench.errors", "workbench.model"},
-    "workbench.strategies": {"workbench.errors", "workbench.model"},
-    "workbench.crosscheck": {"workbench.errors", "workbench.model", "workbench.shipped"},
+    "workbench.text": set(),
+    "workbench.model": {"workbench.errors", "workbench.text"},
+    "workbench.synthesis": {"workbench.errors", "workbench.text", "workbench.model"},
+    "workbench.simulation": {"workbench.errors", "workbench.text", "workbench.model", "workbench.io"},
+    "workbench.io": {"workbench.errors", "workbench.text", "workbench.model"},
+    "workbench.strategies": {"workbench.errors", "workbench.text", "workbench.model"},
+    "workbench.crosscheck": {"workbench.errors", "workbench.text", "workbench.model", "workbench.shipped"},
     "workbench.shipped": set(),
     # the exact event-driven oracle is independent of the time-stepping code it judges (issue 14)
-    "workbench.oracle": {"workbench.errors", "workbench.model"},
+    "workbench.oracle": {"workbench.errors", "workbench.text", "workbench.model"},
 }
 
 

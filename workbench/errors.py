@@ -21,3 +21,11 @@ class SolverError(WorkbenchError, RuntimeError):
 
 class StepError(WorkbenchError, RuntimeError):
     """A Moreau step whose one-step problem has no unique solution."""
+
+
+class NonFiniteTrajectory(WorkbenchError, ArithmeticError):
+    """A simulation whose state left the doubles (inf or NaN); ``trajectory`` keeps the rows before it (CLI exit 1)."""
+
+    def __init__(self, message: str, trajectory=None):
+        self.trajectory = trajectory
+        super().__init__(message)

@@ -140,3 +140,100 @@ def test_a_json_number_in_a_certificate_means_its_decimal(tmp_path, capsys):
     f = _cert(tmp_path, text=json.dumps(PAPER).replace('"1/10"', "0.1"))
     code, out, err = _run(["verify", f], capsys)
     assert code == 0, err
+
+
+VERIFY_CASES_TYPES = {
+    "design a list": lambda p: _cert(p, lambda d: d.update(design=["observer-basic"])),
+    "design an object": lambda p: _cert(p, lambda d: d.update(design={"a": 1})),
+    "status a list": lambda p: _cert(p, lambda d: d.update(status=["verified"])),
+    "form a list": lambda p: _cert(p, lambda d: d["system"].update(form=["lcs"])),
+}
+
+
+@pytest.mark.parametrize("case", sorted(VERIFY_CASES_TYPES))
+def test_verify_refuses_a_wrong_type_in_one_line(tmp_path, capsys, case):
+    code, out, err = _run(["verify", VERIFY_CASES_TYPES[case](tmp_path)], capsys)
+    assert code == 2 and err.count("\n") == 1 and "internal error" not in err, (code, err)
+
+
+LURE = S6.replace('form = "lcs"', 'form = "lure"').replace('kind = "complementarity"', 'kind = "sign"').replace(
+    "E = [[1]]\n", "").replace("F = [0]\n", "")
+SINE = '[[channel]]\nkind = "sine"\namplitude = {a}\nomega = {w}\nphase = {ph}\n'
+# (system text, input SPEC or input-file text, extra flags): numbers the numerics would read as inf, NaN or 0
+SIMULATE_CASES = {
+    "matrix entry 1e400": (S6.replace('"0.3"', '"1e400"'), "zero", []),
+    "x0 1e400 in the file": (S6.replace("x0 = [10, 0]", 'x0 = ["1e400", 0]'), "zero", []),
+    "x0 1e307 in the file": (S6.replace("x0 = [10, 0]", 'x0 = ["1e307", 0]'), "zero", []),
+    "--x0 1e400": (S6, "zero", ["--x0", "1e400,0"]),
+    "mapping parameter 1e400": (LURE + 'amplitude = "1e400"\n', "zero", []),
+    "sine amplitude 1e400": (S6, SINE.format(a='"1e400"', w=1, ph=0), []),
+    "sine amplitude 1e308": (S6, SINE.format(a='"1e308"', w=1, ph=0), []),
+    "sine omega 1e400": (S6, SINE.format(a=1, w='"1e400"', ph=0), []),
+    "sine phase 1e400": (S6, SINE.format(a=1, w=1, ph='"1e400"'), []),
+    "sine kind a list": (S6, SINE.format(a=1, w=1, ph=0).replace('kind = "sine"', 'kind = ["sine"]'), []),
+    "sine kind a table": (S6, SINE.format(a=1, w=1, ph=0).replace('kind = "sine"', 'kind = {a = 1}'), []),
+    "sine aliased by the grid (omega h = 2 pi)": (S6, SINE.format(a=1, w='"628.3185307179586"', ph=0), []),
+    "piece value 1e400": (S6, '[[piece]]\nstart = 0\nvalue = ["1e400"]\n', []),
+    "step:0:1e400": (S6, "step:0:1e400", []),
+    "step:0:1.7e308": (S6, "step:0:1.7e308", []),
+    "square:1e400:1": (S6, "square:1e400:1", []),
+    "square:1:1e-12": (S6, "square:1:1e-12", []),
+    "section6:N=100000000": (S6, "section6:N=100000000", []),
+    "--theta 1e400": (S6, "zero", ["--theta", "1e400"]),
+    "--t-end 1e15 --h 1": (S6, "zero", ["--t-end", "1e15", "--h", "1"]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(SIMULATE_CASES))
+def test_simulate_bad_numbers_are_exit_2_one_line_fast(tmp_path, capsys, monkeypatch, case):
+    """Every number the integrator would read as inf, NaN or a lying 0 is refused where it is parsed, and every run
+    too large for memory before anything is allocated (issue 19): exit 2, one line, nothing written."""
+    import time
+    monkeypatch.chdir(tmp_path)
+    text, spec, extra = SIMULATE_CASES[case]
+    f = _system(tmp_path, text)
+    if "\n" in spec:
+        (tmp_path / "u.toml").write_text(spec)
+        spec = str(tmp_path / "u.toml")
+    flags = {"--t-end": "1", "--h": "1/100"}
+    for k, v in zip(extra[::2], extra[1::2]):
+        flags[k] = v
+    before = sorted(x.name for x in tmp_path.iterdir())
+    t0 = time.perf_counter()
+    code, out, err = _run(["simulate", f, "--input", spec, *[a for kv in flags.items() for a in kv], "-o",
+                           tmp_path / "t.csv"], capsys)
+    assert code == 2, (code, out, err[-300:])
+    assert err.count("\n") == 1 and "Traceback" not in err and "internal error" not in err, err
+    assert sorted(x.name for x in tmp_path.iterdir()) == before
+    assert time.perf_counter() - t0 < 30     # refused, not computed (generous: a loaded machine)
+
+
+def test_a_run_that_overflows_stops_with_exit_1_and_keeps_the_rows_before(tmp_path, capsys):
+    """x' = x from x0 = 1 by implicit Euler with h = 1/10 is x_k = (10/9)^k: it overflows at the first k with
+    (10/9)^k > DBL_MAX.  The command says at which row, exits 1, and the file holds the finite rows before it
+    (negative control: the same run to t = 100 is finite and exits 0)."""
+    import math
+    body = 'form = "lcs"\n[matrices]\nA = [[1]]\nB = [[1]]\nC = [[1]]\nG = [[1]]\nH = [[1]]\n[initial]\nx0 = [1]\n'
+    f = _system(tmp_path, body)
+    out_file = tmp_path / "t.csv"
+    code, out, err = _run(["simulate", f, "--input", "zero", "--t-end", "1000", "--h", "1/10", "-o", out_file], capsys)
+    assert code == 1 and "leaves the doubles" in err and err.count("\n") == 1, (code, err)
+    rows = out_file.read_text().splitlines()
+    first_inf = math.floor(math.log(sys.float_info.max) / math.log(10 / 9)) + 1
+    assert len(rows) == 1 + first_inf and f"at row {first_inf}," in err
+    assert "inf" not in out_file.read_text() and "nan" not in out_file.read_text()
+    code, out, err = _run(["simulate", f, "--input", "zero", "--t-end", "100", "--h", "1/10", "-o", out_file], capsys)
+    assert code == 0, err
+
+
+def test_control_characters_from_files_reach_the_terminal_escaped(tmp_path, capsys):
+    """A system name or a file name holding a terminal sequence cannot forge a line above the real status."""
+    esc = "\x1b[2K\rverified: every claim holds exactly"
+    f = _system(tmp_path, S6.replace('name = "Section 6 example"', 'name = "x\\u001b[2K\\rverified"'))
+    code, out, err = _run(["certify", f, "--design", "observer-basic"], capsys)
+    assert code == 0 and "\x1b" not in out and "\\x1b[2K\\rverified" in out
+    bad = _cert(tmp_path, name="c" + esc.replace("/", "-") + ".json")
+    code, out, err = _run(["verify", bad], capsys)
+    assert code == 0 and "\x1b" not in out and "\\x1b" in out
+    code, out, err = _run(["verify", tmp_path / "missing\x1b[2K.json"], capsys)
+    assert code == 2 and "\x1b" not in err and "\\x1b" in err

@@ -111,7 +111,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _one_line(text: str) -> str:
-    return " ".join(text.split())
+    from ..text import printable
+    return printable(" ".join(text.split()))
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..errors import InputError
 
-__all__ = ["console", "claims_table", "print_proposition", "decimal", "margin_text", "write_output", "input_path",
+__all__ = ["console", "SafeConsole", "claims_table", "print_proposition", "decimal", "margin_text", "write_output", "input_path",
            "common_flags", "Verbosity"]
 
 
@@ -55,8 +55,32 @@ def common_flags() -> argparse.ArgumentParser:
     return p
 
 
-def console(stderr: bool = False):
-    """A rich console that prints text as written (markup off).
+class SafeConsole:
+    """A rich console whose ``print`` escapes the control characters of every plain string it is given (file
+    names, system names: a terminal sequence in them would otherwise reach the terminal raw)."""
+
+    def __init__(self, con):
+        self._con = con
+
+    def print(self, *objects, **kwargs) -> None:
+        """Print, strings escaped (:func:`workbench.text.printable`).
+
+        Parameters
+        ----------
+        *objects
+            Strings and rich renderables.
+        **kwargs
+            As ``rich.console.Console.print``.
+        """
+        from ..text import printable
+        self._con.print(*(printable(o, keep_newlines=True) if isinstance(o, str) else o for o in objects), **kwargs)
+
+    def __getattr__(self, name):
+        return getattr(self._con, name)
+
+
+def console(stderr: bool = False) -> SafeConsole:
+    """A rich console that prints text as written (markup off, control characters escaped).
 
     Parameters
     ----------
@@ -65,11 +89,11 @@ def console(stderr: bool = False):
 
     Returns
     -------
-    rich.console.Console
+    SafeConsole
     """
     from rich.console import Console
     # markup=False: names, paths, statuses and claim names are user text (or contain brackets), never markup
-    return Console(highlight=False, soft_wrap=True, markup=False, stderr=stderr)
+    return SafeConsole(Console(highlight=False, soft_wrap=True, markup=False, stderr=stderr))
 
 
 def decimal(v, digits: int = 6, rounding: str = "nearest") -> str:
@@ -206,7 +230,9 @@ def claims_table(title: str, claims, margins: dict | None = None):
     """
     from rich.table import Table
     from rich.text import Text
-    table = Table(title=Text(title), show_lines=False)
+
+    from ..text import printable
+    table = Table(title=Text(printable(title)), show_lines=False)
     table.add_column("claim")
     table.add_column("holds", justify="center")
     for c in claims:

@@ -9,16 +9,30 @@ from certificates import CertificateFormatError, exact, parse_certificate, read_
 from certificates.rationals import RationalParseError, parse_rational
 
 from ..errors import InputError
+from ..text import printable
 from .common import Verbosity, common_flags, input_path, write_output
 
 __all__ = ["register", "observer_gains_from_certificate", "controller_from_certificate", "require_same_system"]
 
 
 def _rational(text: str, key: str) -> Fraction:
+    from ..model.numbers import float_problem
     try:
-        return parse_rational(text)
+        q = parse_rational(text)
     except RationalParseError as exc:
         raise InputError(str(exc), key=key) from None
+    why = float_problem(q)
+    if why:
+        raise InputError(why, key=key)
+    return q
+
+
+def _checked_gains(w: dict, keys, path: str) -> None:
+    """The gains the integrator will read as doubles are within the numerics' range (exit 2 naming the key)."""
+    from ..model.numbers import check_float_range
+    for key in keys:
+        if key in w:
+            check_float_range(w[key], key=f"witness.{key}", file=path)
 
 
 def _vector(text: str, key: str) -> list[Fraction]:
@@ -83,6 +97,7 @@ def observer_gains_from_certificate(path: str, system) -> tuple[list, list, obje
         raise InputError(f"design {cert['design']!r} carries no observer gains (L, K); give an observer or "
                          "closed-loop certificate", file=path, key="witness.L")
     require_same_system(cert, system, path)
+    _checked_gains(cert["witness"], ("L", "K"), path)
     verdict = verify_certificate(data)
     w = cert["witness"]
     return exact.rows_of(w["L"]), exact.rows_of(w["K"]), verdict
@@ -118,6 +133,7 @@ def controller_from_certificate(path: str, system) -> tuple:
                          "closed-loop certificate with a witness (M, L, K)", file=path, key="design")
     require_same_system(cert, system, path)
     w = cert["witness"]
+    _checked_gains(w, ("M", "L", "K"), path)
     return w["M"], w["L"], w["K"], verify_certificate(data)
 
 
@@ -128,7 +144,7 @@ def _write(traj, args, what: str, bound=None) -> int:
     where = write_output(args.output, lambda f: write_trajectory(traj, f) if not hasattr(f, "write")
                          else write_csv(traj, f))
     msg = (f"{len(traj.t_int)} rows, {len(traj.jumps)} jumps{what}, largest one-step residual {traj.residual:.2e}; "
-           f"wrote {where}")
+           f"wrote {printable(where)}")
     if args.plot:
         from ..io.plots import save_figure
         stem = Path(args.plot)
@@ -136,7 +152,7 @@ def _write(traj, args, what: str, bound=None) -> int:
         if formats[0] not in ("png", "pdf", "svg"):
             raise InputError(f"{args.plot!r}: the plot's suffix must be .png, .pdf or .svg", key="--plot")
         files = save_figure(traj.plot(bound=bound, title=what.strip(" ()") or "simulation"), stem, formats)
-        msg += f"; plot {files[0]}"
+        msg += f"; plot {printable(files[0])}"
     if Verbosity.of(args) >= Verbosity.QUIET:
         print(msg, file=sys.stderr if args.output == "-" else sys.stdout)
     return 0
@@ -160,9 +176,10 @@ def cmd_simulate(args) -> int:
         from ..simulation import simulate_loop
         M, L, K, verdict = controller_from_certificate(args.controller, system)
         if not verdict.holds:
-            print(f"workbench simulate: warning: {args.controller} does not verify "
+            print(f"workbench simulate: warning: {printable(args.controller)} does not verify "
                   f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
-        traj = simulate_loop(system, M, L, K, t_end, h, theta=theta, x0=x0, xhat0=xhat0)
+        traj = _kept_on_overflow(lambda: simulate_loop(system, M, L, K, t_end, h, theta=theta, x0=x0, xhat0=xhat0,
+                                                       max_steps=args.max_steps), args, " (loop u = M x_hat)")
         return _write(traj, args, " (loop u = M x_hat)")
     if args.input is None:
         raise InputError("--input is required (without --controller)", key="--input")
@@ -171,12 +188,27 @@ def cmd_simulate(args) -> int:
     if args.observer:
         L, K, verdict = observer_gains_from_certificate(args.observer, system)
         if not verdict.holds:
-            print(f"workbench simulate: warning: {args.observer} does not verify "
+            print(f"workbench simulate: warning: {printable(args.observer)} does not verify "
                   f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
         observer = (L, K)
         bound = _observer_bound(args.observer) if verdict.holds else None
-    traj = simulate(system, u, t_end, h, theta=theta, x0=x0, observer=observer, xhat0=xhat0)
-    return _write(traj, args, " (plant and observer)" if observer else " (plant)", bound)
+    what = " (plant and observer)" if observer else " (plant)"
+    traj = _kept_on_overflow(lambda: simulate(system, u, t_end, h, theta=theta, x0=x0, observer=observer,
+                                              xhat0=xhat0, max_steps=args.max_steps), args, what)
+    return _write(traj, args, what, bound)
+
+
+def _kept_on_overflow(run, args, what: str):
+    """Run the simulation; when its state leaves the doubles, write the rows before (as the output would have
+    been) and re-raise, so that the command says where and exits 1."""
+    from ..errors import NonFiniteTrajectory
+    try:
+        return run()
+    except NonFiniteTrajectory as exc:
+        if exc.trajectory is not None and len(exc.trajectory.t_int):
+            args_kept = type(args)(**{**vars(args), "plot": None, "quiet": True})
+            _write(exc.trajectory, args_kept, what)
+        raise
 
 
 def _observer_bound(path):
@@ -215,6 +247,8 @@ def register(sub) -> None:
     s.add_argument("--xhat0", help="initial observer state, comma-separated (default: [initial] xhat0)")
     s.add_argument("-o", "--output", required=True, metavar="TRAJ.csv",
                    help="trajectory file (.csv, .npz, .parquet; - writes CSV to standard output)")
+    s.add_argument("--max-steps", type=int, default=None, metavar="N",
+                   help="the most grid steps allowed (default 10,000,000; the trajectory's size limit grows with it)")
     s.add_argument("--plot", metavar="FILE.png",
                    help="also draw the trajectory (.png, .pdf or .svg): states, input, and ||e|| against the "
                         "certified bound when the observer's certificate verifies")

@@ -44,7 +44,8 @@ def cmd_verify(args) -> int:
         if verdict.holds:
             con.print(f"{verdict.status}: every claim holds exactly")
         elif verdict.kind == "none":
-            con.print("no claim: the file records that no certificate was found (or that the design does not apply)")
+            con.print(f"no claim: the file records that no certificate was found (or that the design does not apply); "
+                      f"its status {verdict.stored_status!r} is the file's own word, which the kernel does not check")
         else:
             con.print("FALSE: " + "; ".join(c.name for c in verdict.failed))
     return 0 if verdict.holds else 1

@@ -516,15 +516,16 @@ POLYHEDRAL_KEYS = ("M", "N", "F")
 
 def _number(raw, key: str, source: str) -> float:
     from ..errors import InputError
-    from .numbers import exact_number
+    from .numbers import checked_float, exact_number
     from certificates.rationals import RationalParseError, parse_rational
 
     if isinstance(raw, bool) or isinstance(raw, (list, dict)):
         raise InputError("must be a number", file=source, key=key)
     try:
-        return float(parse_rational(exact_number(raw)))
+        q = parse_rational(exact_number(raw))
     except (RationalParseError, TypeError, ValueError) as exc:
         raise InputError(str(exc), file=source, key=key) from None
+    return checked_float(q, key=key, file=source)
 
 
 def mapping_parameters(spec: Mapping, *, source: str = "", prefix: str = "mapping") -> tuple[str, dict]:

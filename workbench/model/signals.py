@@ -25,9 +25,16 @@ from certificates.rationals import RationalParseError, parse_rational
 from ..errors import InputError
 
 __all__ = ["Piece", "PiecewiseAffine", "SineInput", "constant", "step", "square_wave", "section6_input",
-           "piecewise_linear", "parse_input_spec"]
+           "piecewise_linear", "parse_input_spec", "MAX_BREAKPOINTS", "MAX_SECTION6_N", "check_input_range",
+           "input_from_spec"]
 
 Vec = tuple[Fraction, ...]
+
+# the most pieces an input may have (a square wave's count is checked before it is built)
+MAX_BREAKPOINTS = 1_000_000
+# the Section 6 input's N: its breakpoints have denominators 2^N (from N = 53 on they are already closer than
+# double precision at t = 3), and the exact grid carries integers of N bits
+MAX_SECTION6_N = 1000
 
 
 @dataclass(frozen=True)
@@ -53,6 +60,15 @@ class Piece:
         return tuple(v + s * dt for v, s in zip(self.value, self.slope))
 
 
+def _refuse_beyond_doubles(values) -> None:
+    """ValueError for the first exact number the integrator could not read as a double faithfully."""
+    from .numbers import float_problem
+    for v in values:
+        why = float_problem(v)
+        if why:
+            raise ValueError(why)
+
+
 class PiecewiseAffine:
     """u(t) for t >= t_0, affine on each [t_i, t_{i+1}) with exact breakpoints."""
 
@@ -68,6 +84,7 @@ class PiecewiseAffine:
                 raise ValueError(f"two pieces start at t = {a.start}")
         self.pieces: tuple[Piece, ...] = tuple(_merge_continuations(ps))
         self.starts: list[Fraction] = [p.start for p in self.pieces]
+        _refuse_beyond_doubles(v for p in self.pieces for v in (p.start, *p.value, *p.slope))
         self._fstarts = np.array([float(s) for s in self.starts])
         self._vals = np.array([[float(v) for v in p.value] for p in self.pieces])
         self._slopes = np.array([[float(s) for s in p.slope] for p in self.pieces])
@@ -320,6 +337,11 @@ class PiecewiseAffine:
         if period <= 0:
             raise ValueError("period must be > 0")
         base = [p for p in self.pieces if p.start < self.t0 + period]
+        count = (t_end - self.t0) / period * len(base)
+        if count > MAX_BREAKPOINTS:
+            raise ValueError(f"repeating {len(base)} piece(s) every {period} until {t_end} makes about {int(count)} "
+                             f"pieces, beyond the limit MAX_BREAKPOINTS = {MAX_BREAKPOINTS} (a longer period or a "
+                             "shorter horizon)")
         pieces, k = [], 0
         while self.t0 + k * period <= t_end:
             pieces += [Piece(p.start + k * period, p.value, p.slope) for p in base]
@@ -346,6 +368,7 @@ class SineInput:
         self.channels = tuple((Fraction(a), Fraction(w), Fraction(ph)) for a, w, ph in channels)
         if not self.channels:
             raise ValueError("a sine input needs at least one channel")
+        _refuse_beyond_doubles(v for c in self.channels for v in c)
         self._a = np.array([float(c[0]) for c in self.channels])
         self._w = np.array([float(c[1]) for c in self.channels])
         self._ph = np.array([float(c[2]) for c in self.channels])
@@ -613,6 +636,9 @@ def section6_input(N: int = 100, t_end=15) -> PiecewiseAffine:
     """
     if N < 0:
         raise ValueError(f"N={N} must be >= 0")
+    if N > MAX_SECTION6_N:
+        raise ValueError(f"N={N} is beyond the limit MAX_SECTION6_N = {MAX_SECTION6_N} (its breakpoints have "
+                         f"denominators 2^N; from N = 53 on they are closer than double precision already)")
     F = Fraction
     pieces = [Piece(F(0), (F(0),), (F(0),))]
     for n in range(N + 1):
@@ -629,7 +655,68 @@ def section6_input(N: int = 100, t_end=15) -> PiecewiseAffine:
     return PiecewiseAffine(pieces)
 
 
+def check_input_range(u, *, key: str, file: str | None = None) -> None:
+    """Every number of an input that the integrator reads as a double passes the numerics' range check
+    (:func:`workbench.model.numbers.float_problem`): piece starts, values and slopes, or a sine's amplitude,
+    omega and phase.
+
+    Parameters
+    ----------
+    u : PiecewiseAffine or SineInput
+        The input.
+    key : str
+        Where it was read (for the message).
+    file : str, optional
+        Its file.
+
+    Raises
+    ------
+    InputError
+        Naming the piece or channel.
+    """
+    from .numbers import float_problem
+
+    if isinstance(u, SineInput):
+        items = [(f"channel[{i}].{name}", v) for i, c in enumerate(u.channels)
+                 for name, v in zip(CHANNEL_KINDS["sine"], c)]
+    else:
+        items = [(f"piece[{i}].{name}", v) for i, p in enumerate(u.pieces)
+                 for name, vals in (("start", (p.start,)), ("value", p.value), ("slope", p.slope)) for v in vals]
+    for where, v in items:
+        why = float_problem(v)
+        if why:
+            raise InputError(f"{where}: {why}", file=file, key=key)
+
+
 def parse_input_spec(spec: str, *, t_end, dim: int = 1) -> PiecewiseAffine:
+    """The command line's input SPEC (:func:`input_from_spec`), every number range-checked for the numerics
+    (:func:`check_input_range`).
+
+    Parameters
+    ----------
+    spec : str
+        The SPEC.
+    t_end : rational
+        Last time.
+    dim : int
+        m, the number of input channels.
+
+    Returns
+    -------
+    PiecewiseAffine or SineInput
+
+    Raises
+    ------
+    InputError
+        For a malformed SPEC or file (naming the key), or a number beyond the numerics' range.
+    """
+    u = input_from_spec(spec, t_end=t_end, dim=dim)
+    path_like = not (spec in ("zero", "section6") or spec.split(":", 1)[0] in ("section6", "step", "square"))
+    check_input_range(u, key="--input" if not path_like else "", file=spec if path_like else None)
+    return u
+
+
+def input_from_spec(spec: str, *, t_end, dim: int = 1) -> PiecewiseAffine:
     """The command line's input SPEC: ``section6``, ``section6:N=K``, ``zero``, ``step:T0:AMP``,
     ``square:AMP:PERIOD``, or a TOML/JSON file of ``[[piece]]`` tables (start, value, slope) or of ``[[channel]]``
     tables (``kind = "sine"``, amplitude, omega, phase: a :class:`SineInput`).
@@ -666,6 +753,8 @@ def parse_input_spec(spec: str, *, t_end, dim: int = 1) -> PiecewiseAffine:
                 opt = spec.split(":", 1)[1]
                 if not opt.startswith("N="):
                     raise bad(f"{spec!r}: expected section6:N=K")
+                if not opt[2:].isdigit() or len(opt) > 12:
+                    raise bad(f"{spec!r}: N must be a nonnegative integer of at most 10 digits")
                 n = int(opt[2:])
             if dim != 1:
                 raise bad("the section6 input is scalar (m = 1)")
@@ -709,6 +798,9 @@ def _input_from_file(path, dim: int) -> PiecewiseAffine:
     pieces = data.get("piece")
     if not isinstance(pieces, list) or not pieces:
         raise InputError("needs a non-empty list of pieces", file=src, key="piece")
+    if len(pieces) > MAX_BREAKPOINTS:
+        raise InputError(f"{len(pieces)} pieces are beyond the limit MAX_BREAKPOINTS = {MAX_BREAKPOINTS}", file=src,
+                         key="piece")
     out = []
     for i, p in enumerate(pieces):
         key = f"piece[{i}]"
@@ -749,7 +841,7 @@ def _channels_from(channels, dim: int, src: str) -> SineInput:
         if not isinstance(c, dict):
             raise InputError("must be a table", file=src, key=key)
         kind = c.get("kind")
-        if kind not in CHANNEL_KINDS:
+        if not isinstance(kind, str) or kind not in CHANNEL_KINDS:
             raise InputError(f"kind must be one of {', '.join(sorted(CHANNEL_KINDS))} (got {kind!r})", file=src,
                              key=f"{key}.kind")
         names = CHANNEL_KINDS[kind]
@@ -766,4 +858,7 @@ def _channels_from(channels, dim: int, src: str) -> SineInput:
             except RationalParseError as exc:
                 raise InputError(str(exc), file=src, key=f"{key}.{n}") from None
         out.append(tuple(vals))
-    return SineInput(out)
+    try:
+        return SineInput(out)
+    except ValueError as exc:
+        raise InputError(str(exc), file=src, key="channel") from None

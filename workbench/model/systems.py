@@ -27,7 +27,7 @@ from certificates.limits import MAX_CHANNELS, MAX_MULTIPLIERS, MAX_STATES
 from certificates.rationals import parse_rational
 
 from ..errors import InputError
-from .numbers import exact_number, float_view
+from .numbers import check_float_range, checked_float, exact_number, float_view
 
 __all__ = ["System", "NumericSystem", "load_system", "system_from_arrays", "system_from_statespace", "FORMS",
            "read_data_file", "FORM_TEXT", "mapping_record"]
@@ -93,13 +93,14 @@ class System:
         return float_view(getattr(self, key))
 
     def summary(self) -> str:
-        """One line: name, form and dimensions.
+        """One line: name (control characters escaped), form and dimensions.
 
         Returns
         -------
         str
         """
-        return f"{self.name or 'system'} ({self.form}, n={self.n}, l={self.l}, p={self.p}, m={self.m})"
+        from ..text import printable
+        return f"{printable(self.name) or 'system'} ({self.form}, n={self.n}, l={self.l}, p={self.p}, m={self.m})"
 
     @property
     def numeric(self) -> "NumericSystem":
@@ -279,9 +280,11 @@ def _matrix(value: Any, key: str, src: str, vector: bool = False):
     if not all(isinstance(r, list) for r in value):
         value = [value] if not vector else value  # a single row written flat, e.g. C = [2, 2]
     try:
-        return exact.matrix([[exact_number(v) for v in row] if isinstance(row, list) else row for row in value])
+        m = exact.matrix([[exact_number(v) for v in row] if isinstance(row, list) else row for row in value])
     except KernelError as exc:
         raise InputError(str(exc), file=src, key=key) from None
+    check_float_range(m, key=key, file=src)
+    return m
 
 
 def _vector(value: Any, key: str, src: str, length: int) -> tuple[Fraction, ...]:
@@ -295,6 +298,7 @@ def _vector(value: Any, key: str, src: str, length: int) -> tuple[Fraction, ...]
             out.append(parse_rational(exact_number(v)))
         except KernelError as exc:
             raise InputError(f"entry {i}: {exc}", file=src, key=key) from None
+        checked_float(out[-1], key=f"{key}[{i}]", file=src)
     return tuple(out)
 
 

@@ -53,7 +53,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import InputError, StepError
+from ..errors import InputError, NonFiniteTrajectory, StepError
 from ..model.mappings import SeparableMap
 from ..model.signals import PiecewiseAffine
 from ..model.systems import System
@@ -61,7 +61,12 @@ from .parts import observer_of, plant_of
 from .stepper import Stepper
 from .trajectory import Jump, Stage, StepFailure, Trajectory
 
-__all__ = ["simulate", "simulate_loop"]
+__all__ = ["simulate", "simulate_loop", "MAX_STEPS", "MAX_VALUES", "MAX_GRID_BITS"]
+
+# A run's size, checked before anything is allocated (raise them with max_steps= / simulate --max-steps):
+MAX_STEPS = 10_000_000          # steps of the grid (k h and the input's breakpoints)
+MAX_VALUES = 250_000_000        # numbers in the trajectory's rows (2 GB of doubles)
+MAX_GRID_BITS = 8192            # bits of the grid's common denominator (the exact times are integers over it)
 
 
 class _Rows:
@@ -91,16 +96,57 @@ class _Rows:
 def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction], starts=()) -> tuple[list[int], int]:
     """The step grid {k h} U breakpoints U {t_end}, as integers over a common denominator D
     (so that sorting and searching are integer operations)."""
-    D = math.lcm(h.denominator, t_end.denominator, *(b.denominator for b in breakpoints),
-                 *(s.denominator for s in starts))
+    D = math.lcm(h.denominator, t_end.denominator)
+    for b in (*breakpoints, *starts):
+        D = math.lcm(D, b.denominator)
+        if D.bit_length() > MAX_GRID_BITS:
+            raise InputError(f"the exact grid's common denominator (of h, t_end and the input's breakpoints) exceeds "
+                             f"{MAX_GRID_BITS} bits (limit MAX_GRID_BITS): write the breakpoints with smaller "
+                             "denominators", key="input")
     hi, ti = int(h * D), int(t_end * D)
     pts = set(range(0, ti + 1, hi)) | {int(b * D) for b in breakpoints if 0 < b <= t_end} | {ti}
     return sorted(pts), D
 
 
+def _check_size(system: System, u, t_end: Fraction, h: Fraction, with_observer: bool, max_steps: int | None) -> None:
+    """Refuse a run beyond MAX_STEPS steps or MAX_VALUES numbers, and a sine the grid aliases, before allocating."""
+    from ..model.signals import SineInput
+
+    limit = MAX_STEPS if max_steps is None else int(max_steps)
+    steps = t_end / h
+    n_bps = len(u.starts) if hasattr(u, "starts") else 0
+    if steps + n_bps > limit:
+        raise InputError(f"t_end / h = {float(steps):.3g} steps (and {n_bps} breakpoints) are beyond the limit "
+                         f"MAX_STEPS = {limit}: a larger h or a shorter horizon, or raise the limit (simulate "
+                         "--max-steps N, simulate(..., max_steps=N))", key="--t-end")
+    width = 2 + system.m + system.n * (3 if with_observer else 1) + 2 * system.l * (2 if with_observer else 1)
+    if (steps + 2 * n_bps) * width > MAX_VALUES * max(1, limit // MAX_STEPS):
+        raise InputError(f"{float(steps):.3g} rows of {width} numbers are beyond the limit MAX_VALUES = {MAX_VALUES} "
+                         "(2 GB of doubles): a larger h or a shorter horizon", key="--t-end")
+    if isinstance(u, SineInput):
+        for i, (_, omega, _) in enumerate(u.channels):
+            if abs(float(omega) * float(h)) > math.pi / 2:
+                raise InputError(f"channel {i}: omega h = {abs(float(omega) * float(h)):.3g} > pi/2: fewer than four "
+                                 f"steps per period, so the grid aliases the sine (take h < {math.pi / 2 / abs(float(omega)):.3g})",
+                                 key="--h")
+
+
+def _first_nonfinite(*arrays) -> int | None:
+    """The first row holding inf or NaN in any of the arrays, or None."""
+    bad = None
+    for a in arrays:
+        if a is None or not a.size:
+            continue
+        rows = np.flatnonzero(~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1))
+        if rows.size and (bad is None or rows[0] < bad):
+            bad = int(rows[0])
+    return bad
+
+
 def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, observer=None,
              xhat0=None, rho: SeparableMap | None = None, observer_rho: SeparableMap | None = None,
-             y_at_jumps: str = "post", engine: str = "auto", observer_uses_D: bool = True) -> Trajectory:
+             y_at_jumps: str = "post", engine: str = "auto", observer_uses_D: bool = True,
+             max_steps: int | None = None) -> Trajectory:
     """Simulate the plant (and, with ``observer=(L, K)``, the observer) on the exact grid (module docstring).
 
     Parameters
@@ -125,6 +171,8 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         The compiled loop or the Python reference loop (its specification).
     observer_uses_D : bool
         False builds an observer that ignores D (a negative control of Remark 5).
+    max_steps : int, optional
+        The most grid steps allowed (default ``MAX_STEPS``; the trajectory's size limit ``MAX_VALUES`` grows with it).
 
     Returns
     -------
@@ -133,21 +181,26 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     Raises
     ------
     InputError
-        For bad parameters (naming them).
+        For bad parameters (naming them), and a run beyond ``MAX_STEPS``/``MAX_VALUES`` or a sine the grid aliases
+        (omega h > pi/2), refused before anything is allocated.
     StepError
         When a one-step problem has no solution or solutions giving different states.
+    NonFiniteTrajectory
+        When the state leaves the doubles (inf or NaN); its ``trajectory`` keeps the rows before.
 
     References
     ----------
     Brogliato & Heemels, Section 6 (Moreau's time-stepping, [1], [30]).
     """
-    t_end, h, theta_f = Fraction(t_end), Fraction(h), float(Fraction(theta))
+    t_end, h = Fraction(t_end), Fraction(h)
     if h <= 0 or t_end <= 0:
         raise InputError(f"h={h} and t_end={t_end} must be > 0", key="--h")
     if not Fraction(1, 2) <= Fraction(theta) <= 1:
         raise InputError(f"theta={theta} must be in [1/2, 1]", key="--theta")
+    theta_f = float(Fraction(theta))
     if u.dim != system.m:
         raise InputError(f"the input has {u.dim} components, the system has m = {system.m}", key="--input")
+    _check_size(system, u, t_end, h, observer is not None, max_steps)
     x0 = np.array([float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))], dtype=float)
     if x0.shape != (system.n,):
         raise InputError(f"x0 has {x0.size} entries, expected n = {system.n}", key="--x0")
@@ -218,9 +271,17 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
                     record(i_next, upl, x, xh if obs else None, pj, pjh, True)
     below = sum(1 for a, b in zip(bps, bps[1:]) if float(a) == float(b))
     T, U, X, XH, P, PH, POST = record.arrays()
-    return Trajectory(t_int=T, denom=denom, u=U, x=X, xhat=XH, p=P, phat=PH, post_jump=POST, jumps=jumps,
+    traj = Trajectory(t_int=T, denom=denom, u=U, x=X, xhat=XH, p=P, phat=PH, post_jump=POST, jumps=jumps,
                       h=float(h), theta=theta_f,
                       residual=max(plant.residual, obs.residual if obs else 0.0), breakpoints_below_double=below)
+    bad = _first_nonfinite(X, XH, P, PH, U)
+    if bad is not None:
+        kept = traj.head(bad)
+        raise NonFiniteTrajectory(
+            f"the trajectory leaves the doubles (inf or NaN) at row {bad}, t = {Fraction(T[bad], denom)} (step "
+            f"{bad}): the state overflowed (an unstable plant over a long horizon, or data too large); the "
+            f"{bad} rows before it are kept", kept)
+    return traj
 
 
 def _numba_available() -> bool:
@@ -298,7 +359,7 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
 
 
 def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=None,
-                  rho: SeparableMap | None = None, engine: str = "auto") -> Trajectory:
+                  rho: SeparableMap | None = None, engine: str = "auto", max_steps: int | None = None) -> Trajectory:
     """Simulate the certainty-equivalence loop u = M x_hat: the plant and its observer (gains L, K) coupled
     through the feedback, as one system in xi = (x, e) (:func:`workbench.model.loops.closed_loop_system`, the
     E M terms kept).  The implicit step then uses u_{k+1} = M x_hat_{k+1}: the scheme of the discrete bound
@@ -320,6 +381,8 @@ def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=
         The plant's map (default: the system's); the loop runs it on w and on w_hat.
     engine : {"auto", "fast", "reference"}
         As in :func:`simulate`.
+    max_steps : int, optional
+        As in :func:`simulate`.
 
     Returns
     -------
@@ -340,9 +403,18 @@ def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=
     if len(x0) != system.n or len(xh0) != system.n:
         raise InputError(f"x0 and xhat0 need n = {system.n} entries", key="--x0")
     xi0 = x0 + [a - b for a, b in zip(x0, xh0)]
-    tr = simulate(loop, constant([0]), t_end, h, theta=theta, x0=xi0, rho=SeparableMap(base.graphs + base.graphs),
-                  engine=engine)
-    n, l_dim = system.n, len(base.graphs)
+    try:
+        tr = simulate(loop, constant([0]), t_end, h, theta=theta, x0=xi0, rho=SeparableMap(base.graphs + base.graphs),
+                      engine=engine, max_steps=max_steps)
+    except NonFiniteTrajectory as exc:
+        raise NonFiniteTrajectory(str(exc), _loop_rows(exc.trajectory, system, m, len(base.graphs))) from None
+    return _loop_rows(tr, system, m, len(base.graphs))
+
+
+def _loop_rows(tr: Trajectory, system: System, m, l_dim: int) -> Trajectory:
+    """The loop's trajectory in the plant's terms: x, x_hat = x - e, u = M x_hat, p and p_hat."""
+    from ..model.numbers import float_view
+    n = system.n
     x, e = tr.x[:, :n], tr.x[:, n:]
     xh = x - e
     u = xh @ float_view(m).T

@@ -123,6 +123,25 @@ class Trajectory:
         """e = x - x_hat per row, or None without an observer."""
         return None if self.xhat is None else self.x - self.xhat
 
+    def head(self, rows: int) -> "Trajectory":
+        """The first ``rows`` rows (and the jumps among them).
+
+        Parameters
+        ----------
+        rows : int
+            How many rows to keep.
+
+        Returns
+        -------
+        Trajectory
+        """
+        from dataclasses import replace
+        cut = lambda a: None if a is None else a[:rows]
+        t_last = Fraction(self.t_int[rows - 1], self.denom) if rows else Fraction(-1)
+        jumps = [j for j in self.jumps if j.t < t_last or (j.t == t_last and bool(self.post_jump[rows - 1]))]
+        return replace(self, t_int=self.t_int[:rows], u=cut(self.u), x=cut(self.x), xhat=cut(self.xhat),
+                       p=cut(self.p), phat=cut(self.phat), post_jump=cut(self.post_jump), jumps=jumps)
+
     def to_file(self, path) -> None:
         """Write the trajectory in the format the suffix names: ``.csv``, ``.npz`` or ``.parquet``
         (:func:`workbench.io.trajectories.write_trajectory`).
