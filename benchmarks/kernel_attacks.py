@@ -88,7 +88,7 @@ def padded_provenance(mib: int = 64) -> dict:
     """Section 6's paper witness with ``mib`` MiB of empty lists in ``provenance``."""
     cert = json.loads((Path(__file__).resolve().parents[1] / "workbench" / "examples" /
                        "section6.paper-witness.cert.json").read_text())
-    cert["provenance"] = {"pad": [[] for _ in range(mib * 2 ** 20 // 4)]}
+    cert["provenance"] = {"pad": [[] for _ in range(mib * 2 ** 20 // 3)]}       # "[]," is 3 bytes
     return cert
 
 

@@ -58,7 +58,10 @@ def lyapunov_q(a_l: DomainMatrix, p: DomainMatrix) -> DomainMatrix:
     -------
     sympy.polys.matrices.DomainMatrix
     """
-    return -(a_l.transpose() * p) - p * a_l
+    pa = p * a_l
+    if is_symmetric(p):       # A^T P = (P A)^T: one product instead of two
+        return -(pa + pa.transpose())
+    return -(a_l.transpose() * p) - pa
 
 
 def full_column_rank(v: Ledger, g: DomainMatrix) -> None:
@@ -76,7 +79,7 @@ def full_column_rank(v: Ledger, g: DomainMatrix) -> None:
 
 def positive_form(m: DomainMatrix) -> bool:
     """x^T m x > 0 for every x != 0 (the symmetric part is positive definite)."""
-    return is_positive_definite(symmetric_part(m))
+    return is_positive_definite(m if is_symmetric(m) else symmetric_part(m))
 
 
 def check_triple(v: Ledger, p_name: str, q_name: str, a_closed: DomainMatrix, g: DomainMatrix,

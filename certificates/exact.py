@@ -1,17 +1,28 @@
 """Exact rational matrices (sympy ``DomainMatrix`` over QQ, FLINT-backed when python-flint is
 installed) and the exact matrix facts the kernel proves.
 
-Positive (semi)definiteness of a symmetric rational X is decided from its characteristic
-polynomial det(lambda I - X) = lambda^n + c_1 lambda^(n-1) + ... + c_n: the roots are real
-(X symmetric), and they are all > 0 iff (-1)^k c_k > 0 for every k, all >= 0 iff
-(-1)^k c_k >= 0 for every k (Descartes' rule of signs for a real-rooted polynomial).  This is
-exact and, on FLINT, fast at moderate size: about 0.1 s at n = 100, but 2.4 s at n = 200 and 40 s at
-n = 400.  Before it, :func:`dominance_proves_positive_definite` tries a cheaper sufficient test, also
-exact: a fixed-point Cholesky factor L (integers) of a scaled, shifted copy of X, found by any
-means, and the exact fact that X - L L^T / D is diagonally dominant (:func:`residual_dominates`
-holds the proof).  It settles every
-positive definite X whose condition number is below about 2^bits / n (0.2 s at n = 200, 1.4 s at
-n = 400) and says nothing otherwise; the characteristic polynomial then decides.
+Positive (semi)definiteness of a symmetric rational X is decided in three exact steps, each of which
+either settles the question or hands it on (:func:`is_positive_definite`, :func:`is_positive_semidefinite`):
+
+1. *A proof.*  A fixed-point Cholesky factor L (integers) of a scaled, shifted copy of X, found by any
+   means (:func:`rounded_cholesky`: row by row up to 48 rows, by blocks of exact integer products
+   beyond), and the exact fact that X - L L^T / 2^e is diagonally dominant with a nonnegative diagonal
+   (:func:`residual_dominates` holds the proof) show X > 0.  A power-of-two congruence D X D first
+   removes bad scaling (exact: D X D > 0 iff X > 0), and the precision rises (28, 60, 240, ... bits)
+   while the work n^3 bits stays within ``limits.MAX_FAST_WORK``.  It settles every positive definite
+   X whose condition number is below about 2^bits / (7 n): 0.7 s at n = 200, 2.8 s at n = 400, about
+   4 s for each 1024 x 1024 matrix of a loop certificate at n = 512.
+2. *A refutation.*  When the rounded factorization breaks down (a pivot <= 0), it offers a direction
+   x; the exact value x^T X x < 0 proves X is not positive semidefinite (and <= 0 with x != 0 that it
+   is not positive definite).  A breakdown alone proves nothing: the direction is checked exactly.
+3. *An exact decision.*  A singular X is settled by its rank (FLINT's multimodular rank): it is not
+   positive definite, and it is positive semidefinite iff its principal submatrix on the pivot columns
+   of its echelon form is positive definite (proof in :func:`_definite`).  A nonsingular X left open is
+   decided by its characteristic polynomial det(lambda I - X) = lambda^n + c_1 lambda^(n-1) + ... + c_n:
+   the roots are real (X symmetric), and they are all > 0 iff (-1)^k c_k > 0 for every k, all >= 0 iff
+   (-1)^k c_k >= 0 for every k (Descartes' rule of signs for a real-rooted polynomial) - on each
+   irreducible block, within ``limits.MAX_EXACT_WORK``; beyond it the test refuses (``LimitError``,
+   exit 2) rather than run for minutes.
 
 P-matrices (every principal minor > 0) are decided by :func:`is_p_matrix`: a polynomial path
 (strongly connected blocks of the zero pattern, then a positive definite symmetric part per
@@ -20,6 +31,7 @@ recursion up to ``limits.MAX_P_MATRIX``; beyond it the test refuses (``LimitErro
 """
 from __future__ import annotations
 
+import re
 from fractions import Fraction
 from math import isqrt
 from operator import mul
@@ -92,14 +104,40 @@ def matrix(rows: Sequence[Sequence[object]]) -> DomainMatrix:
                 raise MatrixShapeError("row 0 is empty")
         if len(row) != ncols:
             raise MatrixShapeError(f"row {i} has {len(row)} entries, expected {ncols}")
-        new = []
-        for j, v in enumerate(row):
-            try:
-                new.append(QQ.dtype(*parse_rational_pair(v)))
-            except RationalParseError as exc:
-                raise type(exc)(f"entry ({i}, {j}): {exc}") from None
+        new = _plain_row(row)
+        if new is None:
+            new = []
+            for j, v in enumerate(row):
+                try:
+                    new.append(QQ.dtype(*parse_rational_pair(v)))
+                except RationalParseError as exc:
+                    raise type(exc)(f"entry ({i}, {j}): {exc}") from None
         out.append(new)
     return DomainMatrix(out, (len(out), ncols), QQ).to_dense()
+
+
+# a row of "p" and "p/q" texts, as certificates write them; with at most 1233 digits in each integer (10^1233 <
+# 2^4096) every number is within MAX_ENTRY_BITS before and after its reduction
+_PLAIN_ROW = re.compile(r"[+-]?[0-9]{1,1233}(?:/[0-9]{1,1233})?(?:,[+-]?[0-9]{1,1233}(?:/[0-9]{1,1233})?)*")
+
+
+def _plain_row(row) -> list | None:
+    """The entries of a row whose every entry is such a text with a nonzero denominator, else None (the caller then
+    parses entry by entry, with :func:`certificates.rationals.parse_rational_pair`'s answers and messages: the
+    same pair for every text this path accepts)."""
+    if not all(type(v) is str for v in row) or not _PLAIN_ROW.fullmatch(",".join(row)):
+        return None
+    out = []
+    for v in row:
+        num, slash, den = v.partition("/")
+        if not slash:
+            out.append(QQ.dtype(int(num)))
+            continue
+        d = int(den)
+        if not d:
+            return None
+        out.append(QQ.dtype(int(num), d))       # reduced by the ground type, as parse_rational_pair reduces it
+    return out
 
 
 def rows_of(m: DomainMatrix) -> list[list[Fraction]]:
@@ -191,12 +229,8 @@ def blocks(rows_of_blocks) -> DomainMatrix:
     -------
     sympy.polys.matrices.DomainMatrix
     """
-    out = []
-    for brow in rows_of_blocks:
-        lists = [b.to_list() for b in brow]
-        for i in range(brow[0].shape[0]):
-            out.append([x for lst in lists for x in lst[i]])
-    return DomainMatrix(out, (len(out), len(out[0])), QQ).to_dense()
+    brows = [brow[0].hstack(*brow[1:]) if len(brow) > 1 else brow[0] for brow in rows_of_blocks]
+    return (brows[0].vstack(*brows[1:]) if len(brows) > 1 else brows[0]).convert_to(QQ).to_dense()
 
 
 def equal(a: DomainMatrix, b: DomainMatrix) -> bool:
@@ -212,7 +246,11 @@ def equal(a: DomainMatrix, b: DomainMatrix) -> bool:
     bool
         Same shape and same entries.
     """
-    return a.shape == b.shape and (a - b).is_zero_matrix
+    if a.shape != b.shape:
+        return False
+    if type(a.rep) is type(b.rep) and a.domain == b.domain:     # the same representation: compare it (FLINT: in C)
+        return a.rep == b.rep
+    return (a - b).is_zero_matrix
 
 
 def is_zero(m: DomainMatrix) -> bool:
@@ -320,27 +358,176 @@ def residual_dominates(m: DomainMatrix, e: int, factor: Sequence[Sequence[int]])
     n = m.shape[0]
     if not is_symmetric(m) or len(factor) != n or any(len(row) != i + 1 or row[i] < 1 for i, row in enumerate(factor)):
         return False
-    lower = DomainMatrix([[ZZ(x) for x in row] + [ZZ(0)] * (n - 1 - i) for i, row in enumerate(factor)],
-                         (n, n), ZZ).to_dense()
-    s = (lower * lower.transpose()).to_list()
-    f = _scaled_floor(m.to_list(), e)
+    f = _scaled_floor([row[:i + 1] for i, row in enumerate(m.to_list())], e)
+    s = _lower_gram(factor)
+    slack = [0] * n            # sum over j != i of (|R_ij| + 1); R is symmetric, so its lower triangle tells all
     for i in range(n):
-        r = [f[i][j] - int(s[i][j]) for j in range(n)]
-        if r[i] < sum(abs(r[j]) + 1 for j in range(n) if j != i):
-            return False
-    return True
+        fi, si = f[i], s[i]
+        for j in range(i):
+            a = abs(fi[j] - si[j]) + 1
+            slack[i] += a
+            slack[j] += a
+    return all(f[i][i] - s[i][i] >= slack[i] for i in range(n))
+
+
+def _lower_gram(factor: Sequence[Sequence[int]]) -> list[list[int]]:
+    """The lower triangle of S = L L^T (row i holds S_i0 .. S_ii) for the lower triangular integer L given by
+    rows, computed exactly by blocks of ``_NB`` (S_ij = sum over k <= j of L_ik L_jk^T, integer products)."""
+    n = len(factor)
+    if n <= _BASE:
+        return [[sum(map(mul, factor[i][:j + 1], factor[j][:j + 1])) for j in range(i + 1)] for i in range(n)]
+    cuts = list(range(0, n, 4 * _NB)) + [n]
+    nbk = len(cuts) - 1
+    zero = ZZ(0)
+    lb = {(i, k): _zz([list(row[cuts[k]:cuts[k + 1]]) + [zero] * (cuts[k + 1] - cuts[k] - len(row[cuts[k]:cuts[k + 1]]))
+                       for row in factor[cuts[i]:cuts[i + 1]]])
+          for i in range(nbk) for k in range(i + 1)}
+    out: list[list[int]] = []
+    for i in range(nbk):
+        parts = []
+        for j in range(i + 1):
+            acc = lb[i, 0] * lb[j, 0].transpose()
+            for k in range(1, j + 1):
+                acc = acc + lb[i, k] * lb[j, k].transpose()
+            parts.append(acc.to_list())
+        for r in range(cuts[i + 1] - cuts[i]):
+            row = [int(x) for part in parts for x in part[r]]
+            out.append(row[:cuts[i] + r + 1])
+    return out
+
+
+_BASE = 48      # blocks up to this size are factored by the scalar loop (rounding errors compensated row by row)
+
+
+class _Breakdown(Exception):
+    """A pivot <= 0 in a rounded factorization; ``y`` an integer direction (in the block's coordinates) along
+    which the factored matrix looks indefinite or singular: a heuristic, checked exactly by the caller."""
+
+    def __init__(self, y: list[int]):
+        super().__init__("pivot <= 0")
+        self.y = y
+
+
+def _zz(rows) -> DomainMatrix:
+    """Integer rows as a dense DomainMatrix over ZZ (FLINT's fmpz_mat when python-flint is installed)."""
+    return DomainMatrix([list(row) for row in rows], (len(rows), len(rows[0])), ZZ).to_dense()
+
+
+def _round_shift(m: DomainMatrix, s: int) -> list[list[int]]:
+    """Every entry x of an integer matrix rounded to the nearest integer of x / 2^s, as rows."""
+    half = 1 << (s - 1)
+    return [[(x + half) >> s for x in row] for row in m.to_list()]
+
+
+def _scalar_factor(a: list[list[int]], sigma: int, s: int | None):
+    """Rows of the rounded Cholesky factor L of a - sigma I (integers, row by row; ``rounded_cholesky``) and, when
+    ``s`` is given, W = round(2^s L^-1) by forward substitution.  A pivot <= 0 raises :class:`_Breakdown` with
+    y = 2^64 (-(L_<i)^-T l_i, 1, 0, ...), the direction that exposes it."""
+    n = len(a)
+    factor: list[list[int]] = []
+    for i in range(n):
+        li, ai = [0] * (i + 1), a[i]
+        for j in range(i):
+            lj = factor[j]
+            li[j] = (2 * (ai[j] - sum(map(mul, li[:j], lj[:j]))) + lj[j]) // (2 * lj[j])
+        pivot = ai[i] - sigma - sum(map(mul, li[:i], li[:i]))
+        if pivot <= 0:
+            g = 1 << 64
+            y = [0] * n
+            y[i] = g
+            for j in range(i - 1, -1, -1):
+                acc = -li[j] * g - sum(factor[q][j] * y[q] for q in range(j + 1, i))
+                y[j] = (2 * acc + factor[j][j]) // (2 * factor[j][j])
+            raise _Breakdown(y)
+        li[i] = isqrt(pivot)
+        factor.append(li)
+    if s is None:
+        return factor, None
+    cols = []                 # column c of W, from row c down
+    for c in range(n):
+        col = [((1 << (s + 1)) + factor[c][c]) // (2 * factor[c][c])]
+        for r in range(c + 1, n):
+            acc = -sum(map(mul, factor[r][c:r], col))
+            col.append((2 * acc + factor[r][r]) // (2 * factor[r][r]))
+        cols.append(col)
+    return factor, [[cols[c][r - c] if c <= r else 0 for c in range(n)] for r in range(n)]
+
+
+_NB = 32        # block size of the blocked factorization
+
+
+def _blocked_factor(f: list[list[int]], sigma: int, s: int) -> list[list[int]]:
+    """Rows of an integer lower triangular L with L L^T close to f - sigma I (f symmetric, its lower triangle is
+    read), by blocks of ``_NB``: each diagonal block by the scalar loop (with W_kk = round(2^s L_kk^-1)), each block
+    below it by L_ik = round(A_ik W_kk^T / 2^s), and the trailing blocks by the exact Schur update
+    A_ij -= L_ik L_jk^T (integer products).  Every rounding error stays in the residual that
+    :func:`residual_dominates` bounds.  A pivot <= 0 raises :class:`_Breakdown` with the direction lifted to f's
+    coordinates (x_prev = -L_prev^-T L_k,prev^T y, by block back substitution with the W_jj)."""
+    n = len(f)
+    cuts = list(range(0, n, _NB)) + [n]
+    nbk = len(cuts) - 1
+    blk = {(i, j): _zz([row[cuts[j]:cuts[j + 1]] for row in f[cuts[i]:cuts[i + 1]]])
+           for i in range(nbk) for j in range(i + 1)}
+    low: dict = {}
+    winv: dict = {}
+    for k in range(nbk):
+        try:
+            lkk, wkk = _scalar_factor([[int(x) for x in row] for row in blk[k, k].to_list()], sigma, s)
+        except _Breakdown as exc:
+            raise _Breakdown(_lift(exc.y, k, low, winv, cuts, s) + [0] * (n - cuts[k + 1])) from None
+        size = cuts[k + 1] - cuts[k]
+        low[k, k] = _zz([row + [0] * (size - 1 - i) for i, row in enumerate(lkk)])
+        winv[k] = _zz(wkk)
+        wt = winv[k].transpose()
+        for i in range(k + 1, nbk):
+            low[i, k] = _zz(_round_shift(blk[i, k] * wt, s))
+        for i in range(k + 1, nbk):
+            for j in range(k + 1, i + 1):
+                blk[i, j] = blk[i, j] - low[i, k] * low[j, k].transpose()
+    rows: list[list[int]] = []
+    for i in range(nbk):
+        parts = [low[i, j].to_list() for j in range(i + 1)]
+        for r in range(cuts[i + 1] - cuts[i]):
+            row = [x for part in parts for x in part[r]]
+            rows.append(row[:cuts[i] + r + 1])
+    return rows
+
+
+def _lift(y: list[int], k: int, low: dict, winv: dict, cuts: list[int], s: int) -> list[int]:
+    """(x_0, ..., x_{k-1}, y) with x_prev = -L_prev^-T L_k,prev^T y: the direction y of block k's Schur complement
+    in the coordinates of the blocks before it (x^T f x = y^T S y up to rounding)."""
+    yv = _zz([[v] for v in y])
+    xs: dict = {}
+    for j in range(k - 1, -1, -1):
+        r = low[k, j].transpose() * yv
+        for i in range(j + 1, k):
+            r = r + low[i, j].transpose() * xs[i]
+        xs[j] = _zz([[-v for v in row] for row in _round_shift(winv[j].transpose() * r, s)])
+    return [int(row[0]) for j in range(k) for row in xs[j].to_list()] + list(y)
+
+
+def _scale_exponent(m_rows, bits: int) -> int | None:
+    n = len(m_rows)
+    top = max(m_rows[i][i] for i in range(n))
+    if top <= 0:
+        return None
+    return 2 * bits - (int(top.numerator).bit_length() - int(top.denominator).bit_length())
 
 
 def rounded_cholesky(m: DomainMatrix, bits: int = 64) -> tuple[int, list[list[int]]] | None:
     """A scale e and integer rows L for :func:`residual_dominates`, or None: a heuristic, trusted for
     nothing.
 
-    e makes 2^e max_i m_ii about 2^(2 bits); with F = floor(2^e m) and the shift
-    sigma = n (isqrt(max_i F_ii) + 2), L is the rounded Cholesky factor of F - sigma I, row by row
-    (L_ij rounded to the nearest integer, L_ii the integer square root of the pivot; a pivot <= 0
-    gives None).  Rounding leaves |R_ij| <= L_jj / 2 <= isqrt(max F_ii) / 2 off the diagonal and
-    R_ii >= sigma on it, so the residual dominates whenever the factorization finishes, which it
-    does when lambda_min(m) / max_i m_ii is above about n 2^(-bits).
+    e makes 2^e max_i m_ii about 2^(2 bits); with F = floor(2^e m) and the shift sigma, L is the
+    rounded Cholesky factor of F - sigma I.  Up to ``_BASE`` rows it is computed row by row (L_ij
+    rounded to the nearest integer, L_ii the integer square root of the pivot; a pivot <= 0 gives
+    None), with sigma = n (isqrt(max_i F_ii) + 2): rounding leaves |R_ij| <= L_jj / 2 <= isqrt(max F_ii) / 2
+    off the diagonal and R_ii >= sigma on it, so the residual dominates whenever the factorization
+    finishes, which it does when lambda_min(m) / max_i m_ii is above about n 2^(-bits).  Larger
+    matrices go by blocks (:func:`_blocked_factor`), the O(n^3) work in exact integer products; a block
+    below the diagonal is rounded as a whole, |R_ij| <= (sum over the block's columns k of |L_jk|) / 2 <=
+    sqrt(_NB) isqrt(F_jj) / 2, so sigma grows by sqrt(_NB) + 1 and matrices with a condition number up to
+    about 2^bits / (7 n) settle.
 
     Parameters
     ----------
@@ -353,26 +540,33 @@ def rounded_cholesky(m: DomainMatrix, bits: int = 64) -> tuple[int, list[list[in
     -------
     tuple (int, list of list of int) or None
     """
+    found = _rounded_factor(m, bits)
+    return found if found is None or isinstance(found[1], list) else None
+
+
+def _rounded_factor(m: DomainMatrix, bits: int, rows=None):
+    """(e, rows) of :func:`rounded_cholesky`, (e, _Breakdown) when a pivot failed, or None (no positive
+    diagonal); ``rows`` the entries of m when the caller has them."""
     n = m.shape[0]
-    rows = m.to_list()
-    top = max(rows[i][i] for i in range(n))
-    if top <= 0:
+    rows = m.to_list() if rows is None else rows
+    e = _scale_exponent(rows, bits)
+    if e is None:
         return None
-    e = 2 * bits - (int(top.numerator).bit_length() - int(top.denominator).bit_length())
-    f = _scaled_floor([row[:i + 1] for i, row in enumerate(rows)], e)
-    sigma = n * (isqrt(max(f[i][i] for i in range(n))) + 2)
-    factor: list[list[int]] = []
-    for i in range(n):
-        li, fi = [0] * (i + 1), f[i]
-        for j in range(i):
-            lj = factor[j]
-            li[j] = (2 * (fi[j] - sum(map(mul, li[:j], lj[:j]))) + lj[j]) // (2 * lj[j])
-        pivot = fi[i] - sigma - sum(map(mul, li[:i], li[:i]))
-        if pivot <= 0:
-            return None
-        li[i] = isqrt(pivot)
-        factor.append(li)
-    return e, factor
+    if n <= _BASE:
+        f = _scaled_floor([row[:i + 1] for i, row in enumerate(rows)], e)
+    else:        # in the ground type's integers (FLINT's fmpz), from which its matrices are built fastest
+        up, down = 1 << max(e, 0), 1 << max(-e, 0)
+        f = [[(x.numerator * up) // (x.denominator * down) for x in row[:i + 1]] for i, row in enumerate(rows)]
+    top = isqrt(int(max(f[i][i] for i in range(n)))) + 2
+    sigma = n * top if n <= _BASE else n * (isqrt(_NB) + 1) * top
+    try:
+        if n <= _BASE:
+            low, _ = _scalar_factor(f, sigma, None)
+            return e, low
+        zero = ZZ(0)
+        return e, _blocked_factor([row + [zero] * (n - 1 - i) for i, row in enumerate(f)], sigma, 2 * bits + 16)
+    except _Breakdown as exc:
+        return e, exc
 
 
 def dominance_proves_positive_definite(m: DomainMatrix, bits: int = 64) -> bool:
@@ -394,11 +588,145 @@ def dominance_proves_positive_definite(m: DomainMatrix, bits: int = 64) -> bool:
     return found is not None and residual_dominates(m, *found)
 
 
+def quadratic_form(m: DomainMatrix, x: Sequence[int]) -> Fraction:
+    """x^T m x, exactly.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A square exact matrix.
+    x : sequence of int
+        The vector.
+
+    Returns
+    -------
+    fractions.Fraction
+    """
+    v = DomainMatrix([[QQ(int(t))] for t in x], (len(x), 1), QQ).to_dense()
+    return scalar(v.transpose() * m * v)
+
+
+def _fast_verdict(m: DomainMatrix, strict: bool, max_work: int) -> bool | None:
+    """True when m (symmetric) is proved positive definite; False when a direction x with x^T m x < 0 (or <= 0,
+    ``strict``: the question is definiteness) is found and checked exactly; None when neither happens within
+    the precisions whose work n^3 bits stays below ``max_work``.
+
+    Before factoring, a power-of-two congruence D m D (D = diag(2^k_i), k_i making every diagonal entry about
+    1) removes bad scaling exactly: m is positive (semi)definite iff D m D is, and a direction x for D m D is
+    D x for m."""
+    n = m.shape[0]
+    rows = m.to_list()
+    diag = [rows[i][i] for i in range(n)]
+    for i, d in enumerate(diag):
+        if d < 0 or (d == 0 and strict):
+            return False
+    keep = [i for i in range(n) if diag[i] != 0]
+    if len(keep) < n:                 # a zero diagonal entry: its row must vanish for m >= 0, and then drops out
+        if any(rows[i][j] != 0 for i in range(n) if diag[i] == 0 for j in range(n)):
+            return False
+        if not keep:
+            return True
+        return _fast_verdict(m.extract(keep, keep), strict, max_work)
+    shift = [(int(d.denominator).bit_length() - int(d.numerator).bit_length()) // 2 for d in diag]
+    base = min(shift)
+    shift = [k - base for k in shift]          # a common factor changes nothing: the factorization scales itself
+    if any(shift):
+        pw = [QQ(1 << k) for k in shift]
+        drows = [[x * pw[i] * pw[j] for j, x in enumerate(row)] for i, row in enumerate(rows)]
+        dm = DomainMatrix(drows, (n, n), QQ).to_dense()
+    else:
+        drows, dm = rows, m
+    # precisions: 28 bits keeps every integer of the factor in one machine word (FLINT's fastest products) and
+    # settles condition numbers up to about 2^28 / (7 n); then 60 bits (factor entries below 2^62), then 4x
+    for step, bits in enumerate((28, 60, 240, 960, 3840, 15360)):
+        if step > 1 and n ** 3 * bits > max_work:
+            break
+        found = _rounded_factor(dm, bits, drows)
+        if found is not None and isinstance(found[1], list):
+            if residual_dominates(dm, *found):
+                return True
+        elif found is not None:
+            y = found[1].y
+            x = [t << shift[i] for i, t in enumerate(y)]      # D y, up to the common positive factor
+            q = quadratic_form(m, x)
+            if q < 0 or (q == 0 and strict and any(x)):
+                return False
+            if step >= 1 and rank(m) < n:   # singular: no precision proves it definite; its rank decides (_definite)
+                return None
+    return None
+
+
+def _exact_verdict(m: DomainMatrix, strict: bool) -> bool:
+    """The characteristic polynomial's sign alternation (module docstring) on each irreducible block of m (a
+    symmetric matrix is the direct sum of the blocks of its connected components), when its estimated work is
+    within ``limits.MAX_EXACT_WORK``."""
+    from .limits import MAX_EXACT_WORK
+    rows = rows_of(m)
+    n = len(rows)
+    for comp in _strong_components([[x != 0 for x in row] for row in rows]):
+        if len(comp) == 1:
+            d = rows[comp[0]][comp[0]]
+            if d < 0 or (strict and d == 0):
+                return False
+            continue
+        block = _principal(rows, comp)
+        dens = {x.denominator for row in block for x in row}
+        bits = sum(d.bit_length() for d in dens) + max(abs(x.numerator).bit_length() for row in block for x in row)
+        k = len(comp)
+        # FLINT's multimodular charpoly: about k bits / 60 primes, each O(k^3) and a reduction of k^2 entries
+        if k ** 4 * bits + k ** 3 * bits * bits // 64 > MAX_EXACT_WORK:
+            raise LimitError(f"the definiteness of a {n} x {n} matrix: neither the fast proof nor a refuting direction "
+                             f"settles it, and the exact test of its {k} x {k} block (entries of about {bits} bits "
+                             f"over a common denominator) exceeds the limit MAX_EXACT_WORK = {MAX_EXACT_WORK}")
+        bm = DomainMatrix([[qq(x) for x in row] for row in block], (k, k), QQ).to_dense()
+        signs = _alternation(bm)
+        if not all(sg > 0 if strict else sg >= 0 for sg in signs):
+            return False
+    return True
+
+
+def _pivot_columns(m: DomainMatrix) -> list[int]:
+    """The pivot columns of m's reduced row echelon form (exact; FLINT's multimodular rref when available)."""
+    rep = getattr(m.rep, "rep", None)
+    if rep is not None and hasattr(rep, "rref"):
+        red, r = rep.rref()
+        rows = red.tolist()
+        return [next(j for j, x in enumerate(rows[i]) if x != 0) for i in range(int(r))]
+    return list(m.rref()[1])
+
+
+def _definite(m: DomainMatrix, strict: bool) -> bool:
+    """Exact definiteness of a square m (``strict``: positive definite; else semidefinite).
+
+    After the fast tests (:func:`_fast_verdict`), a singular m is settled by its rank: it is not positive
+    definite, and it is positive semidefinite iff m_JJ is positive definite for the set J of pivot columns of
+    its row echelon form (|J| = rank m).  Proof: the columns J span the column space, so m = m_:J C for an
+    r x n matrix C; the rows J give m_J: = m_JJ C, and m_J: = (m_:J)^T has rank r, so m_JJ (r x r) is
+    nonsingular.  Then C = m_JJ^-1 m_J: and m = m_:J m_JJ^-1 m_J: = C^T m_JJ C (m_:J = C^T m_JJ by symmetry),
+    so x^T m x = (Cx)^T m_JJ (Cx) >= 0 when m_JJ > 0; conversely m >= 0 makes its principal submatrix m_JJ
+    >= 0, and a nonsingular one > 0.  A nonsingular m the fast tests leave open goes to the characteristic
+    polynomial within its work limit (:func:`_exact_verdict`)."""
+    from .limits import MAX_FAST_WORK
+    if not is_symmetric(m):
+        return False
+    n = m.shape[0]
+    if n == 0:                   # the empty form: x^T m x > 0 for every x != 0 holds vacuously
+        return True
+    fast = _fast_verdict(m, strict, MAX_FAST_WORK)
+    if fast is not None:
+        return fast
+    piv = _pivot_columns(m)
+    if len(piv) < n:
+        return False if strict else (not piv or _definite(m.extract(piv, piv), True))
+    return _exact_verdict(m, strict)
+
+
 def is_positive_definite(m: DomainMatrix) -> bool:
     """``m`` is symmetric and x^T m x > 0 for every x != 0 (exact).
 
-    Proved by :func:`dominance_proves_positive_definite` when it can, else decided by the sign alternation
-    of the characteristic polynomial (module docstring).
+    Proved by the fast test (a rounded factor and :func:`residual_dominates`) when it can, refuted by an exact
+    direction x with x^T m x <= 0 when one is found, else decided by the sign alternation of the characteristic
+    polynomial within its work limit (module docstring).
 
     Parameters
     ----------
@@ -408,21 +736,20 @@ def is_positive_definite(m: DomainMatrix) -> bool:
     Returns
     -------
     bool
+
+    Raises
+    ------
+    LimitError
+        When only the exact test could decide and it is beyond ``limits.MAX_EXACT_WORK``.
     """
-    if not is_symmetric(m):
-        return False
-    if m.shape[0] == 0:          # the empty form: x^T m x > 0 for every x != 0 holds vacuously
-        return True
-    if dominance_proves_positive_definite(m):
-        return True
-    return all(s > 0 for s in _alternation(m))
+    return _definite(m, strict=True)
 
 
 def is_positive_semidefinite(m: DomainMatrix) -> bool:
     """``m`` is symmetric and x^T m x >= 0 for every x (exact).
 
-    A positive definite ``m`` proved so by :func:`dominance_proves_positive_definite` is positive
-    semidefinite; every other case is decided by the characteristic polynomial (module docstring).
+    As :func:`is_positive_definite`: a proof of positive definiteness, an exact direction with x^T m x < 0, or
+    the characteristic polynomial within its work limit (module docstring).
 
     Parameters
     ----------
@@ -432,14 +759,13 @@ def is_positive_semidefinite(m: DomainMatrix) -> bool:
     Returns
     -------
     bool
+
+    Raises
+    ------
+    LimitError
+        When only the exact test could decide and it is beyond ``limits.MAX_EXACT_WORK``.
     """
-    if not is_symmetric(m):
-        return False
-    if m.shape[0] == 0:
-        return True
-    if dominance_proves_positive_definite(m):
-        return True
-    return all(s >= 0 for s in _alternation(m))
+    return _definite(m, strict=False)
 
 
 def rank(m: DomainMatrix) -> int:
@@ -454,6 +780,9 @@ def rank(m: DomainMatrix) -> int:
     -------
     int
     """
+    rep = getattr(m.rep, "rep", None)         # FLINT's fmpq_mat under sympy's DFM: a multimodular rank
+    if rep is not None and hasattr(rep, "rank"):
+        return int(rep.rank())
     return m.rank()
 
 

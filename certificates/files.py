@@ -13,6 +13,7 @@ kernel's is reported in the verdict).
 from __future__ import annotations
 
 import json
+import re
 from decimal import Decimal
 from pathlib import Path
 
@@ -22,7 +23,8 @@ from .checks import check_observer, check_observer_infeasible
 from .control import check_closed_loop, check_state_feedback, check_state_feedback_infeasible
 from .designs import DESIGNS, MARGIN_KEYS, STORED_STATUSES, THEOREM7_CONSTANTS, proposition_for
 from .errors import CertificateFormatError, LimitError, MatrixShapeError, RationalParseError
-from .limits import MAX_CHANNELS, MAX_DEPTH, MAX_DIGITS, MAX_FILE_BYTES, MAX_MAP_PIECES, MAX_MULTIPLIERS, MAX_STATES
+from .limits import (MAX_CHANNELS, MAX_CONTAINERS, MAX_DEPTH, MAX_DIGITS, MAX_FILE_BYTES, MAX_FREE_ITEMS, MAX_MAP_PIECES,
+                     MAX_MULTIPLIERS, MAX_STATES, MAX_VALUES)
 from .rationals import parse_rational
 from .verdict import Verdict, Ledger
 
@@ -37,6 +39,7 @@ POLYHEDRAL_KEYS = ("kind", "M", "N", "F")
 DUAL_KEYS = ("kind", "W1", "W2", "Y")
 FORMS = ("lcs", "lure")
 MAX_NAME = 10_000
+FREE_FORM_KEYS = ("provenance", "claims", "proposition", "verdict")
 
 
 def _no_duplicates(pairs):
@@ -82,8 +85,32 @@ def json_depth(obj) -> int:
     return depth
 
 
+_ESCAPES = re.compile(r"\\.", re.DOTALL)
+_STRINGS = re.compile(r'"[^"]*"')
+_STRUCTURE = {ord(c): None for c in map(chr, range(128)) if c not in "[]{},"}
+_DEPTH_STEP = {"[": 1, "{": 1, "]": -1, "}": -1}
+
+
+def _prescan(text: str) -> None:
+    """Bound the work of parsing before it is done: the containers, values and nesting depth of a JSON text,
+    read outside its strings (escape pairs removed first, so that every string is a plain "..." run; a linear
+    pass in C), against ``MAX_CONTAINERS``, ``MAX_VALUES`` and ``MAX_DEPTH``."""
+    from itertools import accumulate
+    structure = _STRINGS.sub("", _ESCAPES.sub("", text)).translate(_STRUCTURE)
+    containers = structure.count("[") + structure.count("{")
+    if containers > MAX_CONTAINERS:
+        raise LimitError(f"{containers} arrays and objects exceed the limit MAX_CONTAINERS = {MAX_CONTAINERS}")
+    values = structure.count(",") + 1
+    if values > MAX_VALUES:
+        raise LimitError(f"{values} values exceed the limit MAX_VALUES = {MAX_VALUES}")
+    brackets = structure.replace(",", "")
+    if brackets and max(accumulate(map(_DEPTH_STEP.__getitem__, brackets))) > MAX_DEPTH:
+        raise LimitError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}")
+
+
 def parse_json(text: str, where: str = "") -> object:
-    """Strict JSON: numbers as Decimal or int within the limits, no NaN, no duplicate keys, bounded depth.
+    """Strict JSON: numbers as Decimal or int within the limits, no NaN, no duplicate keys, bounded containers,
+    values and depth (checked before parsing, :func:`_prescan`).
 
     Parameters
     ----------
@@ -101,8 +128,9 @@ def parse_json(text: str, where: str = "") -> object:
     CertificateFormatError
         For malformed JSON, NaN or a duplicate key.
     LimitError
-        For a number or a nesting beyond the limits.
+        For a number, a count of containers or values, or a nesting beyond the limits.
     """
+    _prescan(text)
     try:
         obj = json.loads(text, parse_float=Decimal, parse_int=_int, parse_constant=_constant,
                          object_pairs_hook=_no_duplicates)
@@ -110,9 +138,28 @@ def parse_json(text: str, where: str = "") -> object:
         raise CertificateFormatError(f"malformed JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
     except RecursionError:
         raise LimitError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}") from None
-    if json_depth(obj) > MAX_DEPTH:
-        raise LimitError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}")
     return obj
+
+
+def _free_form(obj: dict) -> None:
+    """The parts written for readers (``provenance``, ``claims``, ``proposition``, ``verdict``) are never read by
+    the kernel; they are bounded all the same: at most ``MAX_FREE_ITEMS`` values and ``MAX_DEPTH`` levels each,
+    walked without recursion and stopped at the first excess."""
+    for key in FREE_FORM_KEYS:
+        if key not in obj:
+            continue
+        count, stack = 0, [(obj[key], 1)]
+        while stack:
+            x, d = stack.pop()
+            count += 1
+            if count > MAX_FREE_ITEMS:
+                raise LimitError(f"{key}: more than MAX_FREE_ITEMS = {MAX_FREE_ITEMS} values")
+            if d > MAX_DEPTH:
+                raise LimitError(f"{key}: nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}")
+            if isinstance(x, str) and len(x) > MAX_NAME:
+                raise LimitError(f"{key}: a string longer than {MAX_NAME} characters")
+            if isinstance(x, (dict, list)):
+                stack.extend((y, d + 1) for y in (x.values() if isinstance(x, dict) else x))
 
 
 def read_certificate(path: str | Path) -> dict:
@@ -411,9 +458,8 @@ def parse_certificate(obj: dict) -> dict:
     """
     if not isinstance(obj, dict):
         raise CertificateFormatError("top level must be a JSON object")
-    if json_depth(obj) > MAX_DEPTH:
-        raise LimitError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}")
     _unknown(obj, TOP_KEYS, "")
+    _free_form(obj)
     if obj.get("format") != FORMAT:
         raise CertificateFormatError(f"format: expected {FORMAT!r}, got {str(obj.get('format'))[:60]!r}")
     design = obj.get("design")

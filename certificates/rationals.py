@@ -26,7 +26,6 @@ __all__ = ["RationalParseError", "parse_rational", "parse_rational_pair", "forma
 
 _INTEGER = re.compile(r"[+-]?[0-9]+")
 _FRACTION = re.compile(r"([+-]?[0-9]+)/([0-9]+)")
-_INTEGER_OR_FRACTION = re.compile(r"([+-]?[0-9]+)(?:/([0-9]+))?")
 _DECIMAL = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
 
 
@@ -88,13 +87,16 @@ def parse_rational_pair(value: object) -> tuple[int, int]:
     RationalParseError
         As :func:`parse_rational`.
     """
-    if type(value) is str and len(value) <= MAX_DIGITS:
-        m = _INTEGER_OR_FRACTION.fullmatch(value)
-        if m:
-            num, den = int(m.group(1)), int(m.group(2) or 1)
+    if type(value) is str and len(value) <= MAX_DIGITS and value.isascii():
+        head, slash, tail = value.partition("/")
+        body = head[1:] if head[:1] in ("+", "-") else head
+        if body.isdigit() and (not slash or tail.isdigit()):      # ASCII digits only: what the regex of p/q accepts
+            num = int(head)
+            den = int(tail) if slash else 1
             if den:
-                g = gcd(num, den)
-                num, den = num // g, den // g
+                if den != 1:
+                    g = gcd(num, den)
+                    num, den = num // g, den // g
                 if _within_bits(num, den):
                     return num, den
     q = parse_rational(value)

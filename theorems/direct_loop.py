@@ -48,7 +48,8 @@ diagonal (entries 1, 2), M = D_E^{-1} G^T S12, C = D_K^{-1} (G^T S12^T).
 Hypotheses (exact, by the kernel): the direct certificate (M, L, K, Pcl) verifies; rho maximal monotone with
 0 in rho(F) (F = 0 here; declared and checked on the graph).
 Conclusion checked: the discrete bound on every step and at the initial jump, to theorems.bounds' tolerance.
-Negative control: the loop simulated with A + 2 c I in place of A (the certificate's Qcl is then indefinite):
+Negative control: the loop simulated with A + 2 c I in place of A (the certificate's Qcl is then negative definite:
+Q' = -(2 c S + R^T S + S R) < 0 by the same bound that makes Q_xx > 0):
 the kernel refutes it and the trajectory leaves the bound.
 """
 from __future__ import annotations
@@ -72,7 +73,7 @@ from .bounds import discrete_bound, step_allowance
 from .campaigns import Outcome, campaign_for
 
 NAME = "direct_loop"
-NEGATIVE = "the loop simulated with A + 2 c I, for which the certificate's Qcl is indefinite"
+NEGATIVE = "the loop simulated with A + 2 c I, for which the certificate's Qcl is negative definite"
 T_END = Fraction(2)
 
 __all__ = ["NAME", "NEGATIVE", "DirectLoopInstance", "instances", "hypotheses", "conclusion", "check", "campaign"]

@@ -5,7 +5,9 @@ and G of full column rank, (59) has locally AC solutions on [0, inf) for every (
 H_cl (x0, e0) >= 0, and is globally exponentially stable.
 Proof: H_cl G_cl = [[H G, 0], [K C G, (H - KC) G]] is a P-matrix (H G and (H - KC) G are symmetric
 positive definite: G^T Px G and G^T Pe G), which gives well-posedness [40]; stability by Theorem 7.
-(The proof's case split has a typo: "In case v_1 != 0" should read "In case v_1 = 0".)
+(The proof's case split has a typo: "In case v_1 != 0" should read "In case v_1 = 0".  And (60) writes the (2,1)
+block of M_JJ as H_{J2.} C G_{.J1}, where K_{J2.} C G_{.J1} is meant: H_cl G_cl = [[H G, 0], [K C G, (H - K C) G]],
+as the proof itself states; the argument uses only this block triangular form.  FINDINGS.md #12.)
 
 Hypotheses (exact): both triples, the constants of Theorem 7, and "H_cl G_cl is a P-matrix" by the
 kernel's exact Tsatsomeros-Li test, with the structural evidence (H G, (H - KC) G s.p.d.).

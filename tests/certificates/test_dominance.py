@@ -161,5 +161,7 @@ def test_certificate_sized_matrices_never_reach_the_characteristic_polynomial(mo
         raise AssertionError("charpoly computed")
     monkeypatch.setattr(DomainMatrix, "charpoly", refuse)
     assert exact.is_positive_definite(m) and exact.is_positive_semidefinite(m)
-    with pytest.raises(AssertionError, match="charpoly computed"):   # control: a singular one does reach it
-        exact.is_positive_semidefinite(exact.matrix([[1, 1], [1, 1]]))
+    # control: a nonsingular matrix the fast tests leave open does reach it (singular ones go by their rank)
+    monkeypatch.setattr(exact, "_fast_verdict", lambda m, strict, work: None)
+    with pytest.raises(AssertionError, match="charpoly computed"):
+        exact.is_positive_semidefinite(exact.matrix([[2, 1], [1, 2]]))

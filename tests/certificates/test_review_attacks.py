@@ -275,7 +275,8 @@ def test_limits_are_the_documented_ones():
     """The table in certificates/limits.py is the limits' documentation; the constants must be what it says."""
     import re
     from certificates import limits
-    table = re.findall(r"``(MAX_\w+)``\s+(\d+)( MiB)?", limits.__doc__)
-    assert len(table) == 9
-    for name, value, mib in table:
-        assert getattr(limits, name) == int(value) * (2 ** 20 if mib else 1), name
+    table = re.findall(r"``(MAX_\w+)``\s+(\d+)(\^\d+)?( MiB)?", limits.__doc__)
+    assert len(table) == 14
+    for name, value, power, mib in table:
+        number = int(value) ** int(power[1:]) if power else int(value)
+        assert getattr(limits, name) == number * (2 ** 20 if mib else 1), name

@@ -1,0 +1,185 @@
+"""How the kernel decides definiteness at scale and with big entries (issue 19): a proof (the blocked rounded
+factor and ``residual_dominates``), a refutation (a direction x with x^T m x < 0, or <= 0 for definiteness,
+checked exactly), and the characteristic polynomial only within ``MAX_EXACT_WORK``.
+
+What is tested: every answer agrees with an independent exact decision (sympy's eigenvalue-free tests) on
+matrices a hair from singular on either side, the blocked path (n > 48) included; a breakdown of the rounded
+factor alone never refutes (a positive definite matrix too ill-conditioned for the working precision is not
+called indefinite); a matrix neither fast test settles is refused beyond the work limit, decided within it;
+certificate files are bounded before they are parsed; the row parser and the FLINT rank say what the slow
+paths say.
+"""
+import json
+import random
+from fractions import Fraction as Fr
+
+import numpy as np
+import pytest
+import sympy
+from hypothesis import given, settings, strategies as st
+
+from certificates import exact, parse_json
+from certificates.errors import LimitError
+from certificates.rationals import parse_rational_pair
+
+pytestmark = pytest.mark.kernel
+
+
+def _sym(n, seed, *, rank=None):
+    rng = random.Random(seed)
+    r = [[rng.randint(-3, 3) for _ in range(rank or n)] for _ in range(n)]
+    return [[sum(r[i][k] * r[j][k] for k in range(rank or n)) for j in range(n)] for i in range(n)]
+
+
+def _shifted(rows, c):
+    return [[Fr(x) - (c if i == j else 0) for j, x in enumerate(row)] for i, row in enumerate(rows)]
+
+
+def _lambda_min(rows):
+    return float(np.linalg.eigvalsh(np.array(rows, dtype=float))[0])
+
+
+@pytest.mark.parametrize("n", [5, 47, 49, 97, 150])
+@pytest.mark.parametrize("side", [-1, 1])
+def test_near_singular_matrices_are_decided_right_on_both_sides(n, side):
+    """R R^T - c I with c = lambda_min +- 1e-6: the fast tests decide, and the answer is the true one (sympy's
+    exact LDL-free check on the small cases, the eigenvalue's side otherwise, far beyond its float error)."""
+    base = _sym(n, n)
+    lam = _lambda_min(base)
+    c = Fr(lam + side * 1e-6)
+    m = exact.matrix(_shifted(base, c))
+    assert exact._fast_verdict(m, True, 2 ** 37) is (side < 0)
+    assert exact.is_positive_definite(m) is (side < 0) and exact.is_positive_semidefinite(m) is (side < 0)
+    if n <= 5:
+        sm = sympy.Matrix([[sympy.Rational(x.numerator, x.denominator) for x in row] for row in _shifted(base, c)])
+        assert sm.is_positive_definite is (side < 0)
+
+
+def test_a_breakdown_alone_never_refutes():
+    """diag(1, 2^-100) is positive definite with condition 2^100: at 60 bits the factor breaks down, the direction
+    it offers has x^T m x > 0, and the kernel does not call the matrix indefinite (it proves it at a higher
+    precision)."""
+    m = exact.matrix([[1, 1], [1, 1 + Fr(1, 2 ** 100)]])
+    found = exact._rounded_factor(m, 60)
+    assert not isinstance(found[1], list)                      # the factor broke down
+    x = found[1].y
+    assert exact.quadratic_form(m, x) > 0                      # and its direction is no refutation
+    assert exact.is_positive_definite(m)
+
+
+def test_the_blocked_factor_proves_what_it_should():
+    for n in (60, 130):
+        m = exact.matrix([[x + (n if i == j else 0) for j, x in enumerate(row)] for i, row in enumerate(_sym(n, 3))])
+        found = exact.rounded_cholesky(m)
+        assert found is not None and len(found[1]) == n and exact.residual_dominates(m, *found)
+        # control: the same factor does not prove a matrix that is not positive definite
+        bad = exact.matrix([[x - (10 ** 6 if i == j == n - 1 else 0) for j, x in enumerate(row)]
+                            for i, row in enumerate(exact.rows_of(m))])
+        assert not exact.residual_dominates(bad, *found)
+
+
+def test_singular_matrices_are_decided_by_their_rank_and_a_nonsingular_principal_block():
+    """Singular and PSD: no proof, no refutation; the rank refutes definiteness and the pivot block m_JJ (positive
+    definite) proves semidefiniteness, at n = 300 and with 400-bit entries, without the characteristic
+    polynomial.  Control: the same matrix with one entry of its kernel direction tilted is not PSD."""
+    small = exact.matrix(_sym(30, 1, rank=29))
+    assert exact._fast_verdict(small, False, 2 ** 37) is None
+    assert exact.is_positive_semidefinite(small) and not exact.is_positive_definite(small)
+    rng = random.Random(4)
+    vs = [[Fr(rng.getrandbits(200) + 1, rng.getrandbits(200) | 1) for _ in range(30)] for _ in range(2)]
+    big = exact.matrix([[sum(v[i] * v[j] for v in vs) for j in range(30)] for i in range(30)])
+    assert exact.is_positive_semidefinite(big) and not exact.is_positive_definite(big)
+    tilted = exact.matrix([[sum(v[i] * v[j] for v in vs) - (vs[0][i] * vs[1][j] + vs[1][i] * vs[0][j]) * 2
+                            for j in range(30)] for i in range(30)])          # (v0 - v1)(v0 - v1)^T-ish: indefinite
+    assert not exact.is_positive_semidefinite(tilted)
+    large = exact.matrix(_sym(300, 2, rank=299))
+    assert exact.is_positive_semidefinite(large) and not exact.is_positive_definite(large)
+
+
+def test_a_nonsingular_matrix_the_fast_tests_leave_open_is_refused_beyond_the_work_limit(monkeypatch):
+    """Beyond MAX_FAST_WORK's precisions and MAX_EXACT_WORK's polynomial: exit 2 territory (LimitError), never a
+    guess.  (Forced here by a fast test that says nothing.)"""
+    monkeypatch.setattr(exact, "_fast_verdict", lambda m, strict, work: None)
+    rng = random.Random(5)
+    rows = [[Fr(rng.getrandbits(300) + 1, rng.getrandbits(300) | 1) for _ in range(20)] for _ in range(20)]
+    sym = exact.matrix([[rows[max(i, j)][min(i, j)] + (Fr(10 ** 9) if i == j else 0) for j in range(20)]
+                        for i in range(20)])
+    with pytest.raises(LimitError, match="MAX_EXACT_WORK"):
+        exact.is_positive_definite(sym)
+    assert exact.is_positive_definite(exact.matrix([[2, 1], [1, 2]]))      # within the limit: decided
+
+
+def test_zero_rows_and_diagonal_signs_decide_at_once(monkeypatch):
+    from sympy.polys.matrices import DomainMatrix
+
+    def refuse(self):
+        raise AssertionError("charpoly computed")
+    monkeypatch.setattr(DomainMatrix, "charpoly", refuse)
+    assert exact.is_positive_semidefinite(exact.zeros(40, 40))
+    assert not exact.is_positive_semidefinite(exact.matrix([[0, 1], [1, 5]]))
+    assert not exact.is_positive_definite(exact.matrix([[3, 0], [0, 0]]))
+    assert not exact.is_positive_semidefinite(exact.matrix([[3, 0], [0, -1]]))
+
+
+@given(st.lists(st.lists(st.one_of(st.integers(-10 ** 30, 10 ** 30).map(str),
+                                   st.tuples(st.integers(-10 ** 9, 10 ** 9), st.integers(0, 10 ** 9))
+                                   .map(lambda t: f"{t[0]}/{t[1]}"),
+                                   st.sampled_from(["+5", "-0", "0/7", "1/0", "1e3", " 1", "1_0", "", "+", "\u0663"])),
+                         min_size=3, max_size=3), min_size=1, max_size=3))
+@settings(max_examples=300)
+def test_the_row_parser_gives_the_entry_parsers_answers(rows):
+    def slow(v):
+        try:
+            return Fr(*parse_rational_pair(v))
+        except Exception as exc:
+            return type(exc).__name__
+    try:
+        got = exact.rows_of(exact.matrix(rows))
+    except Exception as exc:
+        got = type(exc).__name__
+    want = [[slow(v) for v in row] for row in rows]
+    bad = [w for row in want for w in row if isinstance(w, str)]
+    assert got == (bad[0] if bad else want)
+
+
+@given(st.integers(1, 6), st.integers(1, 6), st.integers(0, 3), st.randoms(use_true_random=False))
+def test_the_flint_rank_is_the_rank(r, c, k, rng):
+    base = [[Fr(rng.randint(-5, 5), rng.randint(1, 4)) for _ in range(c)] for _ in range(k)] or [[Fr(0)] * c]
+    rows = [[sum(Fr(rng.randint(-2, 2)) * b[j] for b in base) for j in range(c)] for _ in range(r)]
+    assert exact.rank(exact.matrix(rows)) == sympy.Matrix(rows).rank()
+
+
+BOUNDED = {"MAX_CONTAINERS": lambda: "[" + "[]," * 100_001 + "[]]",
+           "MAX_VALUES": lambda: "[" + '"0",' * 4_000_001 + '"0"]',
+           "MAX_DEPTH": lambda: "[" * 33 + "]" * 33}
+
+
+@pytest.mark.parametrize("limit", sorted(BOUNDED))
+def test_files_are_bounded_before_they_are_parsed(limit):
+    with pytest.raises(LimitError, match=limit):
+        parse_json(BOUNDED[limit]())
+    # control: one less is within the limit
+    ok = {"MAX_CONTAINERS": "[" + "[]," * 99_998 + "[]]", "MAX_VALUES": "[" + '"0",' * 3_999_999 + '"0"]',
+          "MAX_DEPTH": "[" * 32 + "]" * 32}[limit]
+    parse_json(ok)
+
+
+def test_the_prescan_reads_brackets_and_commas_inside_strings_as_text():
+    """Strings may hold brackets, commas, quotes and backslashes: none of them counts."""
+    text = json.dumps({"a": ["[[[[,,,,\\\"" * 20_000, "x\\", "]]]"], "b": [[1, 2]]})
+    assert parse_json(text)["b"] == [[1, 2]]
+
+
+def test_the_parts_for_readers_are_bounded():
+    from certificates import parse_certificate
+    from certificates.files import FORMAT
+    base = {"format": FORMAT, "design": "observer-basic", "status": "not-applicable",
+            "system": {"form": "lcs", "A": [["1"]], "G": [["1"]], "H": [["1"]], "C": [["1"]]}}
+    assert parse_certificate({**base, "provenance": {"why": "x" * 100}})["kind"] == "none"
+    with pytest.raises(LimitError, match="provenance: more than MAX_FREE_ITEMS"):
+        parse_certificate({**base, "provenance": {"pad": [[]] * 100_001}})
+    with pytest.raises(LimitError, match="claims: nesting deeper"):
+        deep: list = []
+        for _ in range(40):
+            deep = [deep]
+        parse_certificate({**base, "claims": deep})
