@@ -12,15 +12,16 @@ PACKAGES = ("certificates", "workbench", "theorems", "paper_repro")
 ALLOWED = {
     "workbench.errors": set(),
     "workbench.text": set(),
+    "workbench.blas": set(),
     "workbench.model": {"workbench.errors", "workbench.text"},
     "workbench.synthesis": {"workbench.errors", "workbench.text", "workbench.model"},
-    "workbench.simulation": {"workbench.errors", "workbench.text", "workbench.model", "workbench.io"},
+    "workbench.simulation": {"workbench.errors", "workbench.text", "workbench.blas", "workbench.model", "workbench.io"},
     "workbench.io": {"workbench.errors", "workbench.text", "workbench.model"},
     "workbench.strategies": {"workbench.errors", "workbench.text", "workbench.model"},
     "workbench.crosscheck": {"workbench.errors", "workbench.text", "workbench.model", "workbench.shipped"},
     "workbench.shipped": set(),
     # the exact event-driven oracle is independent of the time-stepping code it judges (issue 14)
-    "workbench.oracle": {"workbench.errors", "workbench.text", "workbench.model"},
+    "workbench.oracle": {"workbench.errors", "workbench.text", "workbench.blas", "workbench.model"},
 }
 
 

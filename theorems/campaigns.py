@@ -134,6 +134,8 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
     from hypothesis import HealthCheck, Phase, given, settings, target
     from hypothesis import seed as hseed
 
+    from workbench.blas import single_blas_thread
+
     res = CampaignResult(name, 0, 0, None, None, seed, negative_control, asked=examples,
                          max_vacuous_share=max_vacuous_share)
     state = {"last_fail": None}
@@ -173,7 +175,8 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
             raise _Violation(out.detail)
 
     try:
-        prop()
+        with single_blas_thread:     # small dense algebra: one BLAS thread (workbench.blas)
+            prop()
     except _Violation:
         pass
     except BaseExceptionGroup:    # several distinct failures: still a violation

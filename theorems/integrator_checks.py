@@ -70,13 +70,21 @@ class IntegratorCheck:
         return "; ".join(parts)
 
 
-def _exact_error(ex, traj, keep=None) -> float:
-    """max |x_row - x(t_row)| over the rows (those whose exact time is in ``keep``, when given)."""
+def _exact_error(ex, traj, on=None) -> float:
+    """max |x_row - x(t_row)| over the rows (those at the times of the trajectory ``on``, when given: compared
+    as exact integers over the two grids' denominators, no Fraction per row)."""
     sim = traj.x if traj.xhat is None else np.hstack([traj.x, traj.xhat])
-    if keep is not None:
-        idx = [k for k, t in enumerate(traj.t) if t in keep]
+    if on is not None:
         from types import SimpleNamespace
-        traj = SimpleNamespace(t=[traj.t[k] for k in idx], t_int=[traj.t_int[k] for k in idx],
+        Dc, Df = int(on.denom), int(traj.denom)
+        if Df % Dc == 0 and traj.t_int and traj.t_int[-1] < 2 ** 62:      # the fine grid refines the coarse one
+            fine = np.asarray(traj.t_int, dtype=np.int64)
+            r = Df // Dc
+            idx = np.flatnonzero((fine % r == 0) & np.isin(fine // r, np.asarray(on.t_int, dtype=np.int64)))
+        else:
+            times = {int(t) for t in on.t_int}
+            idx = [k for k, t in enumerate(traj.t_int) if (int(t) * Dc) % Df == 0 and int(t) * Dc // Df in times]
+        traj = SimpleNamespace(t_int=[traj.t_int[k] for k in idx], denom=traj.denom,
                                post_jump=np.asarray(traj.post_jump)[idx])
         sim = sim[idx]
     rows = ex.on_rows(traj)
@@ -144,7 +152,7 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
         fine = inst.simulate_with(h=Fraction(inst.h) / REFINE)
     except StepError as exc:
         return IntegratorCheck(sc, note=f"accuracy unchecked: {exc}")
-    e_h, e_f = _exact_error(ex, traj), _exact_error(ex, fine, keep=set(traj.t))     # on the coarse rows' times
+    e_h, e_f = _exact_error(ex, traj), _exact_error(ex, fine, on=traj)     # on the coarse rows' times
     floor = ACCURACY_FLOOR * (1.0 + float(np.max(np.abs(traj.x))))
     acc = e_f / (e_h / 2 + floor)
     cert = inst.certificate

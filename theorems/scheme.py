@@ -37,7 +37,7 @@ import numpy as np
 
 from .bounds import ACCEPTANCE, EPS
 
-__all__ = ["SchemeCheck", "scheme_check", "graph_distance"]
+__all__ = ["SchemeCheck", "scheme_check", "graph_distance", "graph_distances"]
 
 
 @dataclass
@@ -130,17 +130,50 @@ def graph_distance(graph, z: float, p: float, h: float) -> float:
     return best
 
 
+def graph_distances(graph, z: np.ndarray, p: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """:func:`graph_distance` for arrays of pairs and steps (every h > 0), piece by piece in numpy.
+
+    Parameters
+    ----------
+    graph : workbench.model.mappings.ScalarGraph
+        rho_i.
+    z, p, h : numpy.ndarray
+        The pairs and the steps, one per row.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    from workbench.model.mappings import Slope
+
+    best = np.full(z.shape, np.inf)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for pc in graph.pieces:
+            if isinstance(pc, Slope):
+                cands = [np.clip(z, pc.z_lo, pc.z_hi)]
+                if pc.a != 0:
+                    cands.append(np.clip((p / h - pc.b) / pc.a, pc.z_lo, pc.z_hi))
+                for zz in cands:
+                    best = np.minimum(best, np.maximum(np.abs(z - zz), np.abs(p - h * (pc.a * zz + pc.b))))
+            else:
+                lo = h * pc.w_lo if pc.w_lo > -np.inf else np.full(z.shape, -np.inf)
+                hi = h * pc.w_hi if pc.w_hi < np.inf else np.full(z.shape, np.inf)
+                best = np.minimum(best, np.maximum(np.abs(z - pc.z0), np.maximum(np.maximum(lo - p, p - hi), 0.0)))
+    return best
+
+
 def _fl(v) -> np.ndarray:
     return np.array([float(x) for x in v], dtype=float)
 
 
 def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeCheck:
-    """Recompute every row of ``traj`` from the scheme (module docstring).
+    """Recompute every row of ``traj`` from the scheme (module docstring): the step rows together (numpy, the
+    input's one-sided values on the rows' exact times), the jump rows and the rows where a jump is due one by one.
 
     Parameters
     ----------
     traj : workbench.simulation.Trajectory
-        Rows with exact times and post-jump flags.
+        Rows with exact times (``t_int`` over ``denom``) and post-jump flags.
     data : workbench.oracle.LureData
         The system as the harness reads it (plant, stacked plant and observer, or the loop).
     u : workbench.model.signals.PiecewiseAffine
@@ -167,67 +200,74 @@ def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeC
     lin = (4 * n * n + 64) * EPS
     normA = float(np.max(np.sum(aA, axis=1))) if n else 0.0
     out = SchemeCheck()
-    times = traj.t
+    D = int(traj.denom)
+    ints = [int(t) for t in traj.t_int]
     post = np.asarray(traj.post_jump, bool)
-    jump_times = set(u.jumps(times[-1])) | {Fraction(0)}
-
-    def zscale(x, v):
-        return 1.0 + aH @ np.abs(x) + aE @ np.abs(v) + aF
+    jump_ints = {0}
+    for tj in u.jumps(Fraction(ints[-1], D)):
+        if (tj.numerator * D) % tj.denominator == 0:
+            jump_ints.add(tj.numerator * D // tj.denominator)
+    try:
+        right, left = u.floats_on_grid(ints, D)
+    except ValueError:          # the rows' denominator is not the input's (a trajectory of another grid)
+        right = np.array([_fl(u.right(Fraction(t, D))) for t in ints])
+        left = np.array([_fl(u.left(Fraction(t, D))) for t in ints])
 
     def note(kind, k):
         if not out.first_bad:
-            out.first_bad = f"{kind}, row {k}, t = {times[k]}"
+            out.first_bad = f"{kind}, row {k}, t = {Fraction(ints[k], D)}"
 
-    for k in range(1, len(times)):
-        t0, t1 = times[k - 1], times[k]
-        if post[k]:                                   # a jump row: x(t+) = x(t-) - G p, p in N(dom rho; z+)
-            if t1 not in jump_times:
-                out.spurious_jumps.append(t1)
-            up = _fl(u.right(t1))
-            xm, xp, p = X[k - 1], X[k], Pm[k]
-            res = np.max(np.abs(xp - (xm - G @ p))) if n else 0.0
-            tol = lin * (1.0 + np.max(np.abs(xm)) + np.max(np.abs(xp)) + np.max(aG @ np.abs(p)))
-            r = res / tol
-            z = H @ xp + E @ up + F
-            sc = zscale(xp, up)
-            for i, g in enumerate(data.graphs):
-                r = max(r, graph_distance(g, z[i], p[i], 0.0) / (ACCEPTANCE * sc[i] + lin * sc[i]))
-            if r > out.jump:
-                out.jump = r
-            if r > 1:
-                note("jump", k)
-            continue
-        h = float(t1 - t0)
-        um, upl = _fl(u.left(t1)), _fl(u.right(t0))
-        ubar = 0.5 * (um + upl)
-        x0, x1, p = X[k - 1], X[k], Pm[k]
+    # the step rows, all at once
+    steps = np.flatnonzero(~post[1:]) + 1
+    if steps.size:
+        h = np.array([(ints[k] - ints[k - 1]) / D for k in steps])
+        x0, x1, p = X[steps - 1], X[steps], Pm[steps]
+        um, ubar = left[steps], 0.5 * (left[steps] + right[steps - 1])
         xth = th * x1 + (1 - th) * x0
-        res = x1 - x0 - h * (A @ xth) - h * (B @ ubar) + G @ p
-        size = (1.0 + np.max(np.abs(x0)) + np.max(np.abs(x1)) + h * np.max(aA @ np.abs(xth))
-                + h * np.max(aB @ np.abs(ubar)) + np.max(aG @ np.abs(p)))
+        res = x1 - x0 - h[:, None] * (xth @ A.T) - h[:, None] * (ubar @ B.T) + p @ G.T
+        size = (1.0 + np.max(np.abs(x0), axis=1) + np.max(np.abs(x1), axis=1)
+                + h * np.max(np.abs(xth) @ aA.T, axis=1) + h * np.max(np.abs(ubar) @ aB.T, axis=1)
+                + np.max(np.abs(p) @ aG.T, axis=1))
         eta = h * th * normA
-        kappa = (1 + eta) / (1 - eta) if eta < 0.5 else 3.0 + 1.0 / max(1e-300, 1 - min(eta, 0.999))
-        r = float(np.max(np.abs(res))) / (lin * size * kappa) if n else 0.0
-        if r > out.dynamics:
-            out.dynamics = r
-        if r > 1:
-            note("step", k)
-        z = H @ x1 + E @ um + F
-        sc = zscale(x1, um)
-        rg = 0.0
+        with np.errstate(divide="ignore"):
+            kappa = np.where(eta < 0.5, (1 + eta) / (1 - np.minimum(eta, 0.5)),
+                             3.0 + 1.0 / np.maximum(1e-300, 1 - np.minimum(eta, 0.999)))
+        r = np.max(np.abs(res), axis=1) / (lin * size * kappa) if n else np.zeros(steps.size)
+        z = x1 @ H.T + um @ E.T + F
+        sc = 1.0 + np.abs(x1) @ aH.T + np.abs(um) @ aE.T + aF
+        rg = np.zeros(steps.size)
         for i, g in enumerate(data.graphs):
-            rg = max(rg, graph_distance(g, z[i], p[i], h) / ((ACCEPTANCE + lin) * sc[i]))
-        if rg > out.graph:
-            out.graph = rg
-        if rg > 1:
-            note("graph", k)
-        # a jump is due after this row when u jumps at t1 and x(t1-) is not admissible for u(t1+)
-        if t1 in jump_times and (k + 1 >= len(times) or not post[k + 1]):
-            up = _fl(u.right(t1))
-            zp = H @ x1 + E @ up + F
-            scp = zscale(x1, up)
-            for i, g in enumerate(data.graphs):
-                if graph_distance(g, zp[i], 0.0, 0.0) > (ACCEPTANCE + lin) * scp[i] * 10:
-                    out.missing_jumps.append(t1)
-                    break
+            rg = np.maximum(rg, graph_distances(g, z[:, i], p[:, i], h) / ((ACCEPTANCE + lin) * sc[:, i]))
+        out.dynamics, out.graph = float(np.max(r)), float(np.max(rg))
+        for kind, ratios in (("step", r), ("graph", rg)):
+            bad = np.flatnonzero(ratios > 1)
+            if bad.size:
+                note(kind, int(steps[bad[0]]))
+    # a jump is due after a step row when u jumps at its time and x(t-) is not admissible for u(t+)
+    for k in steps:
+        if ints[k] not in jump_ints or (k + 1 < len(ints) and post[k + 1]):
+            continue
+        x1, up = X[k], right[k]
+        zp = H @ x1 + E @ up + F
+        scp = 1.0 + aH @ np.abs(x1) + aE @ np.abs(up) + aF
+        for i, g in enumerate(data.graphs):
+            if graph_distance(g, zp[i], 0.0, 0.0) > (ACCEPTANCE + lin) * scp[i] * 10:
+                out.missing_jumps.append(Fraction(ints[k], D))
+                break
+    # the jump rows: x(t+) = x(t-) - G p, p in N(dom rho; z+)
+    for k in np.flatnonzero(post[1:]) + 1:
+        if ints[k] not in jump_ints:
+            out.spurious_jumps.append(Fraction(ints[k], D))
+        up = right[k]
+        xm, xp, p = X[k - 1], X[k], Pm[k]
+        res = np.max(np.abs(xp - (xm - G @ p))) if n else 0.0
+        tol = lin * (1.0 + np.max(np.abs(xm)) + np.max(np.abs(xp)) + np.max(aG @ np.abs(p)))
+        r = res / tol
+        z = H @ xp + E @ up + F
+        sc = 1.0 + aH @ np.abs(xp) + aE @ np.abs(up) + aF
+        for i, g in enumerate(data.graphs):
+            r = max(r, graph_distance(g, z[i], p[i], 0.0) / (ACCEPTANCE * sc[i] + lin * sc[i]))
+        out.jump = max(out.jump, r)
+        if r > 1:
+            note("jump", int(k))
     return out

@@ -232,6 +232,20 @@ class PiecewiseAffine:
         starts = [int(s * D) for s in self.starts]
         if any(Fraction(si, D) != s for si, s in zip(starts, self.starts)):
             raise ValueError("D is not a common denominator of the breakpoints")
+        if ints and max(abs(int(ints[0])), abs(int(ints[-1]))) < 2 ** 53 and max(map(abs, starts)) < 2 ** 53 \
+                and D < 2 ** 53:
+            # every time and D exactly a double: the same merge in numpy, each offset one correctly rounded division
+            ti = np.asarray(ints, dtype=np.int64)
+            st = np.asarray(starts, dtype=np.int64)
+            idx = np.searchsorted(st, ti, side="right") - 1
+            idx = np.maximum(idx, 0)
+            right = self._vals[idx] + self._slopes[idx] * ((ti - st[idx]) / D)[:, None]
+            left = right.copy()
+            at = np.flatnonzero((ti == st[idx]) & (idx > 0))
+            if at.size:
+                prev = idx[at] - 1
+                left[at] = self._vals[prev] + self._slopes[prev] * ((ti[at] - st[prev]) / D)[:, None]
+            return right, left
         idx = np.empty(len(ints), np.int64)
         off = np.empty(len(ints))
         j, last = 0, len(starts) - 1

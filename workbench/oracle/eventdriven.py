@@ -48,6 +48,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
 
+from ..blas import single_blas_thread
 from ..model.mappings import ScalarGraph, SeparableMap, Slope, Vertical, complementarity
 from ..model.signals import PiecewiseAffine
 
@@ -322,36 +323,49 @@ def _valid(mode: _Mode, X: np.ndarray, scale: float) -> bool:
 
 def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale: float):
     """The pieces active in the solution of one implicit Euler step of length h (the oracle's own enumeration):
-    x1 = x + h (A x1 - G w + B u), w in rho(H x1 + E u + F)."""
+    x1 = x + h (A x1 - G w + B u), w in rho(H x1 + E u + F).  Each component's row of the linear system and its
+    feasibility test are built once per piece; a piece combination stacks its rows."""
     n, l_dim = d.n, d.l
-    best = None
-    for combo in itertools.product(*(range(len(g.pieces)) for g in d.graphs)):
-        Mtx = np.zeros((n + l_dim, n + l_dim))
-        rhs = np.zeros(n + l_dim)
-        Mtx[:n, :n] = np.eye(n) - h * d.A
-        Mtx[:n, n:] = h * d.G
-        rhs[:n] = x + h * d.B @ u
-        for i, k in enumerate(combo):
-            pc = d.graphs[i].pieces[k]
+    top = np.hstack([np.eye(n) - h * d.A, h * d.G])
+    rhs_top = x + h * d.B @ u
+    rows, rhs, bounds = [], [], []      # per component: the rows, right sides and (lo, hi, kind) of its pieces
+    for i, g in enumerate(d.graphs):
+        ri, bi, ci = [], [], []
+        for pc in g.pieces:
+            row = np.zeros(n + l_dim)
             if isinstance(pc, Slope):        # w_i - a H_i x1 = a (E_i u + F_i) + b
-                Mtx[n + i, n + i] = 1.0
-                Mtx[n + i, :n] = -pc.a * d.H[i]
-                rhs[n + i] = pc.a * (d.E[i] @ u + d.F[i]) + pc.b
+                row[n + i] = 1.0
+                row[:n] = -pc.a * d.H[i]
+                bi.append(pc.a * (d.E[i] @ u + d.F[i]) + pc.b)
+                ci.append((pc.z_lo, pc.z_hi, 0))
             else:                            # H_i x1 = z0 - E_i u - F_i
-                Mtx[n + i, :n] = d.H[i]
-                rhs[n + i] = pc.z0 - d.E[i] @ u - d.F[i]
-        try:
-            sol = np.linalg.solve(Mtx, rhs)
-        except np.linalg.LinAlgError:
-            continue
-        if not np.all(np.isfinite(sol)) or np.max(np.abs(sol)) > 1e12 * scale:
+                row[:n] = d.H[i]
+                bi.append(pc.z0 - d.E[i] @ u - d.F[i])
+                ci.append((pc.w_lo, pc.w_hi, 1))
+            ri.append(row)
+        rows.append(ri), rhs.append(bi), bounds.append(ci)
+    best = None
+    combos = list(itertools.product(*(range(len(g.pieces)) for g in d.graphs)))
+    mats = np.array([np.vstack([top] + [rows[i][k] for i, k in enumerate(combo)]) for combo in combos])
+    rhss = np.array([np.concatenate([rhs_top, [rhs[i][k] for i, k in enumerate(combo)]]) for combo in combos])
+    try:                                 # every combination in one batched solve
+        sols = np.linalg.solve(mats, rhss[:, :, None])[:, :, 0]
+    except np.linalg.LinAlgError:        # some combination is singular: one by one, skipping those
+        sols = []
+        for Mtx, b in zip(mats, rhss):
+            try:
+                sols.append(np.linalg.solve(Mtx, b))
+            except np.linalg.LinAlgError:
+                sols.append(None)
+    for combo, sol in zip(combos, sols):
+        if sol is None or not np.all(np.isfinite(sol)) or np.max(np.abs(sol)) > 1e12 * scale:
             continue
         x1, w = sol[:n], sol[n:]
         z = d.H @ x1 + d.E @ u + d.F
         worst = 0.0
         for i, k in enumerate(combo):
-            pc = d.graphs[i].pieces[k]
-            lo, hi, v = (pc.z_lo, pc.z_hi, z[i]) if isinstance(pc, Slope) else (pc.w_lo, pc.w_hi, w[i])
+            lo, hi, on_w = bounds[i][k]
+            v = w[i] if on_w else z[i]
             worst = max(worst, lo - v if np.isfinite(lo) else 0.0, v - hi if np.isfinite(hi) else 0.0)
         if worst <= _FEAS * (scale + float(np.max(np.abs(sol)))):
             if best is None or worst < best[0]:
@@ -492,23 +506,64 @@ class ExactTrajectory:
         X = scipy.linalg.expm(seg.Aaug * (tau - seg.tau0)) @ seg.X0
         return X[:self.data.n]
 
+    @single_blas_thread
     def on_rows(self, traj) -> np.ndarray:
         """The exact states at a simulated trajectory's rows (x(t-) on step rows, x(t+) on post-jump rows).
+
+        Rows are walked in time order beside the segments: each row's piece is found by exact integer
+        comparison of its time (``t_int / denom``) with the pieces' starts, its offset in the piece is one
+        correctly rounded division, and inside a segment the state advances from the previous row by
+        expm(Aaug d) for the gap d, computed once per segment and gap (uniform rows: one exponential per
+        segment), so a row costs a matrix-vector product.
 
         Parameters
         ----------
         traj : workbench.simulation.Trajectory
-            Rows with exact times and post-jump flags.
+            Rows with exact times (``t_int``, ``denom``) and post-jump flags.
 
         Returns
         -------
         numpy.ndarray
         """
-        out = np.empty((len(traj.t_int), self.data.n))
-        for k, (t, post) in enumerate(zip(traj.t, traj.post_jump)):
-            out[k] = self.state(t, "+" if post else "-")
+        n, D = self.data.n, int(traj.denom)
+        ints = [int(t) for t in traj.t_int]
+        post = np.asarray(traj.post_jump, bool)
+        jumps = {}
+        for tj, xm, xp in self.jumps:
+            if (tj.numerator * D) % tj.denominator == 0:
+                jumps[tj.numerator * D // tj.denominator] = (xm, xp)
+        segs = self.segments
+        out = np.empty((len(ints), n))
+        i = 0                                  # the current segment
+        cache: dict = {}
+        last = {}                              # segment index -> (tau, X) of its last evaluated row
+        for k, (ti, pk) in enumerate(zip(ints, post)):
+            jump = jumps.get(ti)
+            if jump is not None:
+                out[k] = jump[1] if pk else jump[0]
+                continue
+            # advance to the last segment whose piece starts at or before t and whose tau0 <= tau (+ tolerance)
+            while i + 1 < len(segs) and _before_or_at(segs[i + 1], ti, D):
+                i += 1
+            seg = segs[i]
+            tau = _offset(ti, D, seg.start)
+            while i > 0 and tau < seg.tau0 - EVENT_TOL and segs[i - 1].start == seg.start:
+                i -= 1
+                seg = segs[i]
+            t_prev, X_prev = last.get(i, (seg.tau0, seg.X0))
+            d = tau - t_prev
+            if d < 0:                           # out of order (should not happen): from the segment's start
+                t_prev, X_prev, d = seg.tau0, seg.X0, tau - seg.tau0
+            key = (i, d)
+            E = cache.get(key)
+            if E is None:
+                E = cache[key] = scipy.linalg.expm(seg.Aaug * d)
+            X = E @ X_prev
+            last[i] = (tau, X)
+            out[k] = X[:n]
         return out
 
+    @single_blas_thread
     def sample(self, per_segment: int = 8):
         """Times (floats) and states on every segment (its ends and ``per_segment`` interior points).
 
@@ -524,34 +579,59 @@ class ExactTrajectory:
         ts, xs = [], []
         for seg in self.segments:
             length = seg.tau1 - seg.tau0
-            for f in np.linspace(0.0, 1.0, per_segment + 2):
-                tau = f * length
-                X = scipy.linalg.expm(seg.Aaug * tau) @ seg.X0
-                ts.append(float(seg.start) + seg.tau0 + tau)
+            step = length / (per_segment + 1)
+            E = scipy.linalg.expm(seg.Aaug * step)
+            X = seg.X0
+            for j in range(per_segment + 2):
+                if j:
+                    X = E @ X
+                ts.append(float(seg.start) + seg.tau0 + j * step)
                 xs.append(X[:self.data.n])
         return np.array(ts), np.array(xs)
 
 
+def _before_or_at(seg: "_Segment", t_int: int, denom: int) -> bool:
+    """The segment starts (its piece start plus tau0) at or before the row time t_int / denom, to EVENT_TOL."""
+    if seg.start.numerator * denom > t_int * seg.start.denominator:
+        return False
+    return _offset(t_int, denom, seg.start) >= seg.tau0 - EVENT_TOL
+
+
+def _offset(t_int: int, denom: int, start: Fraction) -> float:
+    """float(t - start) for t = t_int / denom, exactly rounded (one integer division)."""
+    return (t_int * start.denominator - start.numerator * denom) / (denom * start.denominator)
+
+
 def _crossing(mode: _Mode, X0: np.ndarray, length: float, scale: float):
-    """The first tau in (0, length] where a constraint of the mode is violated, or None."""
+    """The first tau in (0, length] where a constraint of the mode is violated, or None: the closed form
+    X(j dt) = expm(Aaug dt)^j X0 on a grid fine for the mode's time scale (the powers by doubling, every
+    constraint at every grid point at once), the first violated cell then located by :func:`_locate`."""
     if length <= 0:
         return None
     norm = float(np.linalg.norm(mode.Aaug[:-2, :-2], 2)) if mode.Aaug.shape[0] > 2 else 0.0
     k = int(min(4096, max(32, math.ceil(8 * norm * length))))
     dt = length / k
     E = scipy.linalg.expm(mode.Aaug * dt)
-    X = X0.copy()
-    prev = X0
-    for j in range(1, k + 1):
-        X = E @ prev
-        for c, lo, hi in mode.cons:
-            g = float(c @ X)
-            tol = _FEAS * (scale + abs(g))
-            if (np.isfinite(lo) and g < lo - tol) or (np.isfinite(hi) and g > hi + tol):
-                a, b = (j - 1) * dt, j * dt
-                return _locate(mode, X0, a, b, scale)
-        prev = X
-    return None
+    Xs = np.empty((k + 1, X0.size))
+    Xs[0] = X0
+    done, P = 1, E                         # Xs[:done] known; P = E^done
+    while done <= k:
+        m = min(done, k + 1 - done)
+        Xs[done:done + m] = Xs[:m] @ P.T
+        done += m
+        P = P @ P
+    C = np.array([c for c, _, _ in mode.cons])
+    lo = np.array([lo for _, lo, _ in mode.cons])
+    hi = np.array([hi for _, _, hi in mode.cons])
+    g = Xs[1:] @ C.T
+    tol = _FEAS * (scale + np.abs(g))
+    with np.errstate(invalid="ignore"):
+        bad = (g < lo - tol) | (g > hi + tol)
+    rows = np.flatnonzero(bad.any(axis=1))
+    if not rows.size:
+        return None
+    j = int(rows[0]) + 1
+    return _locate(mode, X0, (j - 1) * dt, j * dt, scale)
 
 
 def _locate(mode: _Mode, X0: np.ndarray, a: float, b: float, scale: float) -> float:
@@ -591,6 +671,7 @@ def _locate(mode: _Mode, X0: np.ndarray, a: float, b: float, scale: float) -> fl
     return first
 
 
+@single_blas_thread
 def exact_trajectory(data: LureData, u: PiecewiseAffine, t_end, x0, *, max_events: int = 20000) -> ExactTrajectory:
     """The exact solution of ``data`` with input ``u`` from ``x0`` on [0, t_end] (module docstring).
 

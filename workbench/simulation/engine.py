@@ -53,6 +53,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..blas import single_blas_thread
 from ..errors import InputError, NonFiniteTrajectory, StepError
 from ..model.mappings import SeparableMap
 from ..model.signals import PiecewiseAffine
@@ -143,6 +144,7 @@ def _first_nonfinite(*arrays) -> int | None:
     return bad
 
 
+@single_blas_thread
 def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, observer=None,
              xhat0=None, rho: SeparableMap | None = None, observer_rho: SeparableMap | None = None,
              y_at_jumps: str = "post", engine: str = "auto", observer_uses_D: bool = True,
@@ -299,10 +301,17 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
     K = len(grid_ints) - 1
     if K == 0:
         return
-    uniq_dt = {}
-    step_idx = np.fromiter((uniq_dt.setdefault(b - a, len(uniq_dt)) for a, b in zip(grid_ints, grid_ints[1:])),
-                           np.int64, K)
-    order = [Fraction(dt, D) for dt in sorted(uniq_dt, key=uniq_dt.get)]
+    small = grid_ints[-1] < 2 ** 62           # every grid time an int64: the bookkeeping in numpy
+    if small:
+        gi = np.asarray(grid_ints, dtype=np.int64)
+        dts, step_idx = np.unique(np.diff(gi), return_inverse=True)
+        step_idx = step_idx.astype(np.int64)
+        order = [Fraction(int(dt), D) for dt in dts]
+    else:
+        uniq_dt = {}
+        step_idx = np.fromiter((uniq_dt.setdefault(b - a, len(uniq_dt)) for a, b in zip(grid_ints, grid_ints[1:])),
+                               np.int64, K)
+        order = [Fraction(dt, D) for dt in sorted(uniq_dt, key=uniq_dt.get)]
 
     def tables(st, l_dim, nv):
         data = [st.step_tables(dt) for dt in order]
@@ -317,7 +326,10 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
     right, left = u.floats_on_grid(grid_ints, D)
     u_plus, u_minus = right[:-1], left[1:]
     jump_ints = {int(t * D) for t in jump_times}
-    jump_after = np.array([t in jump_ints for t in grid_ints[1:]], dtype=np.bool_)
+    if small:
+        jump_after = np.isin(gi[1:], np.array(sorted(jump_ints), dtype=np.int64))
+    else:
+        jump_after = np.array([t in jump_ints for t in grid_ints[1:]], dtype=np.bool_)
     u_jump = np.where(jump_after[:, None], right[1:], 0.0)
     n, l_dim = x.shape[0], plant.part.G.shape[1]
     hs = np.array([float(h) for h in order])
@@ -345,11 +357,18 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
         out[pos] = pre
         out[post_pos] = postv[ks]
         return out
-    t_rows = [0] * total
-    for k, pi in enumerate(pos):
-        t_rows[pi] = grid_ints[k + 1]
-    for k, pi in zip(ks, post_pos):
-        t_rows[pi] = grid_ints[k + 1]
+    if small:
+        rows_t = np.empty(total, dtype=np.int64)
+        rows_t[pos] = gi[1:]
+        rows_t[post_pos] = gi[1:][ks]
+        t_rows = rows_t.tolist()
+    else:
+        t_rows = [0] * total
+        for k, pi in enumerate(pos):
+            t_rows[pi] = grid_ints[k + 1]
+        for k, pi in zip(ks, post_pos):
+            t_rows[pi] = grid_ints[k + 1]
+    for k in ks:
         jt = Fraction(grid_ints[k + 1], D)
         jumps.append(Jump(jt, X[k], XJ[k], XH[k] if has_obs else None, XHJ[k] if has_obs else None))
     flags = np.zeros(total, bool)
@@ -358,6 +377,7 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
                 merged(P, PJ), merged(PH, PHJ) if has_obs else None, flags)
 
 
+@single_blas_thread
 def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=None,
                   rho: SeparableMap | None = None, engine: str = "auto", max_steps: int | None = None) -> Trajectory:
     """Simulate the certainty-equivalence loop u = M x_hat: the plant and its observer (gains L, K) coupled
