@@ -55,6 +55,7 @@ class CampaignResult:
     worst_exact_bound: float | None = None
     worst_scheme: float | None = None
     accuracy_checked: int = 0
+    interrupted: bool = False            # stopped by Ctrl-C: the counts are those of the examples finished
 
     @property
     def too_vacuous(self) -> bool:
@@ -63,10 +64,12 @@ class CampaignResult:
 
     @property
     def passed(self) -> bool:
-        """No violation and not too vacuous (positive campaign), or a violation found (negative control)."""
+        """No violation and not too vacuous (positive campaign), or a violation found (negative control); an
+        interrupted campaign has not passed."""
         if self.negative_control:
             return self.violations > 0
-        return self.violations == 0 and not self.hypothesis_failures and not self.too_vacuous
+        return (self.violations == 0 and not self.hypothesis_failures and not self.too_vacuous
+                and not self.interrupted)
 
     def to_json(self) -> dict:
         """The result as JSON data (what ``workbench theorem --json`` prints).
@@ -85,7 +88,7 @@ class CampaignResult:
                 "max_vacuous_share": self.max_vacuous_share,
                 "seed": self.seed, "negative_control": self.negative_control, "passed": self.passed,
                 "hypothesis_failures": self.hypothesis_failures, "counterexample": self.counterexample,
-                "notes": self.notes}
+                "notes": self.notes, "interrupted": self.interrupted}
 
 
 def _worst(a, b):
@@ -179,6 +182,10 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
             prop()
     except _Violation:
         pass
+    except KeyboardInterrupt:     # Ctrl-C: keep what the finished examples found
+        res.interrupted = True
+        if state["last_fail"] is None:
+            return res
     except BaseExceptionGroup:    # several distinct failures: still a violation
         pass
     if state["last_fail"] is not None:

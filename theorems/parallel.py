@@ -75,7 +75,8 @@ def chunk_sizes(examples: int, chunk: int = CHUNK) -> list[int]:
     return [chunk] * full + ([rest] if rest else [])
 
 
-def run_chunk(name: str, examples: int, seed: int, negative_control: bool, hypothesis_home: str | None = None):
+def run_chunk(name: str, examples: int, seed: int, negative_control: bool, hypothesis_home: str | None = None,
+              progress: Callable[[int], None] | None = None):
     """Run one chunk of campaign ``name`` where this function is called (a worker).
 
     Parameters
@@ -88,6 +89,8 @@ def run_chunk(name: str, examples: int, seed: int, negative_control: bool, hypot
         Break the result's hypothesis.
     hypothesis_home : str, optional
         Hypothesis's storage folder on the worker (default: its own).
+    progress : callable, optional
+        Called with the chunk's examples done, after each one (in this process).
 
     Returns
     -------
@@ -102,7 +105,7 @@ def run_chunk(name: str, examples: int, seed: int, negative_control: bool, hypot
     with tempfile.TemporaryDirectory(prefix="workbench-chunk-") as tmp:
         where = Path(tmp) / "counterexample"
         res = module(name).campaign(examples=examples, seed=seed, negative_control=negative_control,
-                                    counterexample_dir=where)
+                                    counterexample_dir=where, progress=progress)
         files = {f.name: f.read_text() for f in sorted(where.iterdir())} if where.is_dir() else None
     return res, files, str(where)
 
@@ -127,7 +130,7 @@ def merge(parts: list[CampaignResult], seed: int, asked: int) -> CampaignResult:
     out = replace(first, examples=0, violations=0, worst_ratio=None, worst_continuous_ratio=None, seed=seed,
                   counterexample=None, hypothesis_failures=0, notes=[], worst_continuous_over_allowance=None,
                   asked=asked, shrink_calls=0, ratios=[], jumps_checked=0, vacuous=0, worst_accuracy=None,
-                  worst_exact_bound=None, worst_scheme=None, accuracy_checked=0)
+                  worst_exact_bound=None, worst_scheme=None, accuracy_checked=0, interrupted=False)
     for p in parts:
         for key in ("examples", "violations", "hypothesis_failures", "shrink_calls", "jumps_checked", "vacuous",
                     "accuracy_checked"):
@@ -175,7 +178,8 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
     counterexample_dir : path, optional
         Where a violation's files go.
     progress : callable, optional
-        Called with the examples done, after each chunk.
+        Called as ``progress(done, running)``: the examples done (after each example in this process, after each
+        chunk on workers) and a note on the chunks running and the workers busy (None in this process).
     hypothesis_home : str, optional
         Hypothesis's storage folder for the workers.
     chunk : int
@@ -196,12 +200,18 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
     jobs = [(name, k, chunk_seed(seed, c), negative_control, hypothesis_home) for c, k in enumerate(sizes)]
     done: dict[int, tuple] = {}
     examples_done = [0]
+    interrupted = False
+
+    running = [0, workers]                     # chunks running, workers (or dask threads) available
+
+    def note() -> str:
+        return f"{running[0]} chunk(s) of {chunk} running on {running[1]} worker(s), {len(done)}/{len(jobs)} done"
 
     def record(c, value):
         done[c] = value
         examples_done[0] += value[0].examples
         if progress:
-            progress(examples_done[0])
+            progress(examples_done[0], None if scheduler is None and workers == 1 else note())
 
     def settled() -> int | None:
         """c* once every chunk up to the first violating one (or all chunks) is in; else None."""
@@ -214,8 +224,10 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
 
     if scheduler is None and workers == 1:
         for c, job in enumerate(jobs):
-            record(c, run_chunk(*job))
-            if done[c][0].violations:
+            base = examples_done[0]
+            each = (lambda k, base=base: progress(base + k, None)) if progress else None
+            record(c, run_chunk(*job, progress=each))
+            if done[c][0].violations or done[c][0].interrupted:
                 break
     elif scheduler is None:
         import multiprocessing
@@ -242,28 +254,48 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
         with pool:
             futures = {pool.submit(run_chunk, *job): c for c, job in enumerate(jobs)}
             pending = set(futures)
-            while pending and settled() is None:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in finished:
-                    record(futures[f], f.result())
+            try:
+                while pending and settled() is None:
+                    running[0] = min(workers, len(pending))
+                    if progress:
+                        progress(examples_done[0], note())
+                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for f in finished:
+                        record(futures[f], f.result())
+            except KeyboardInterrupt:
+                interrupted = True
             for f in pending:
                 f.cancel()
     else:
         from dask.distributed import Client, as_completed
 
         with Client(scheduler) as client:
+            running[1] = sum(client.nthreads().values())
             futures = [client.submit(run_chunk, *job, pure=False, key=f"{name}-{seed}-chunk{c}-{id(jobs)}")
                        for c, job in enumerate(jobs)]
             index = {f.key: c for c, f in enumerate(futures)}
-            seq = as_completed(futures)
-            for f in seq:
-                record(index[f.key], f.result())
-                if settled() is not None:
-                    break
+            running[0] = min(running[1], len(futures))
+            if progress:
+                progress(0, note())
+            try:
+                for f in as_completed(futures):
+                    record(index[f.key], f.result())
+                    running[0] = min(running[1], len(futures) - len(done))
+                    if settled() is not None:
+                        break
+            except KeyboardInterrupt:
+                interrupted = True
             client.cancel([f for f in futures if index[f.key] not in done])
     c_star = settled()
+    if c_star is None:           # interrupted: the chunks in order up to the first that did not finish
+        c_star = next((c for c in range(len(jobs)) if c not in done), len(jobs)) - 1
+        interrupted = True
+    if c_star < 0:
+        res = CampaignResult(name, 0, 0, None, None, seed, negative_control, asked=examples, interrupted=True)
+        return res
     parts = [done[c] for c in range(c_star + 1)]
     res = merge([p[0] for p in parts], seed, examples)
+    res.interrupted = interrupted or any(p[0].interrupted for p in parts)
     files, scratch = parts[-1][1], parts[-1][2]
     if res.counterexample is not None and files and counterexample_dir is not None:
         out_dir = Path(counterexample_dir)

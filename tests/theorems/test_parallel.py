@@ -70,3 +70,60 @@ def test_the_command_line_refuses_zero_workers(capsys):
     from workbench.cli import main
     assert main(["theorem", "theorem6", "--examples", "5", "--workers", "0"]) == 2
     assert "--workers" in capsys.readouterr().err
+
+
+def _interrupting_check(after: int):
+    from theorems.campaigns import Outcome
+    seen = [0]
+
+    def check(x):
+        seen[0] += 1
+        if seen[0] > after:
+            raise KeyboardInterrupt
+        return Outcome(True, discrete_ratio=0.5)
+    return check
+
+
+def test_ctrl_c_keeps_the_finished_examples_and_the_campaign_has_not_passed():
+    from hypothesis import strategies as st
+
+    from theorems.campaigns import run_campaign
+    res = run_campaign("t", st.integers(), _interrupting_check(3), examples=20, seed=1)
+    assert res.interrupted and (res.examples, res.violations) == (3, 0) and not res.passed
+    assert res.to_json()["interrupted"] is True and res.to_json()["passed"] is False
+    whole = run_campaign("t", st.integers(), _interrupting_check(10 ** 6), examples=20, seed=1)
+    assert not whole.interrupted and whole.examples == 20 and whole.passed      # control: same check, no Ctrl-C
+
+
+def test_an_interrupted_chunk_ends_the_run_with_the_examples_before_it(monkeypatch):
+    import theorems.parallel as parallel
+    real = parallel.run_chunk
+    calls = [0]
+
+    def chunk(*args, **kw):
+        calls[0] += 1
+        res, files, where = real(*args, **kw)
+        if calls[0] == 2:
+            res = dataclasses.replace(res, interrupted=True)
+        return res, files, where
+    monkeypatch.setattr(parallel, "run_chunk", chunk)
+    res = parallel.run_parallel("theorem6", examples=12, seed=3, workers=1, chunk=4)
+    assert calls[0] == 2 and res.examples == 8 and res.interrupted and not res.passed
+
+
+def test_the_command_line_reports_an_interrupted_campaign_with_exit_130(monkeypatch, capsys):
+    import json
+
+    import theorems.parallel as parallel
+    from workbench.cli import main
+    real = parallel.run_parallel
+
+    def stopped(*args, **kw):
+        return dataclasses.replace(real(*args, **kw), interrupted=True)
+    monkeypatch.setattr(parallel, "run_parallel", stopped)
+    assert main(["theorem", "theorem6", "--examples", "4"]) == 130
+    assert "INTERRUPTED after 4 examples" in capsys.readouterr().out
+    assert main(["theorem", "theorem6", "--examples", "4", "--json"]) == 130
+    assert json.loads(capsys.readouterr().out)["interrupted"] is True
+    monkeypatch.setattr(parallel, "run_parallel", real)      # control: the same run, not interrupted
+    assert main(["theorem", "theorem6", "--examples", "4"]) == 0

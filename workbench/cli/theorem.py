@@ -27,9 +27,28 @@ def results_help() -> str:
     from theorems import RESULTS, module
     lines = []
     for name in RESULTS:
-        doc = (module(name).__doc__ or "").strip().splitlines()
-        lines.append(f"  {name:<12} {doc[0] if doc else ''}")
+        doc = " ".join((module(name).__doc__ or "").strip().split("\n\n")[0].split())
+        first = doc.split(". ")[0].rstrip(".")              # the first sentence, whole (it may span lines)
+        lines.append(f"  {name:<12} {first}")
     return "results:\n" + "\n".join(lines)
+
+
+def _stderr_console():
+    from rich.console import Console
+    return Console(stderr=True)
+
+
+class _RateColumn:
+    """Examples per second, as rich measures it from the updates (blank until it can)."""
+
+    def __new__(cls):
+        from rich.progress import ProgressColumn
+        from rich.text import Text
+
+        class Rate(ProgressColumn):
+            def render(self, task):
+                return Text("" if task.speed is None else f"{task.speed:.1f} ex/s")
+        return Rate()
 
 
 def _ratio(v) -> str:
@@ -66,7 +85,7 @@ def cmd_theorem(args) -> int:
         try:
             import dask.distributed  # noqa: F401
         except ImportError:
-            raise InputError("--scheduler needs dask.distributed: pip install 'passivity-workbench[dask]'",
+            raise InputError("--scheduler needs dask.distributed: pip install '.[dask]' in the checkout (the dask extra)",
                              key="--scheduler") from None
     if args.counterexample_dir:
         out_dir = Path(args.counterexample_dir)
@@ -76,17 +95,21 @@ def cmd_theorem(args) -> int:
         k = 1
         while out_dir.exists():
             out_dir, k = base.with_name(f"{base.name}-{k}"), k + 1
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                               TimeRemainingColumn)
 
     label = f"{args.name}{' (negative control: ' + mod.NEGATIVE + ')' if args.negative_control else ''}"
     quiet = args.json or Verbosity.of(args) == Verbosity.QUIET
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  transient=True, disable=quiet or not sys.stderr.isatty()) as progress:
-        task = progress.add_task(label, total=args.examples)
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), _RateColumn(),
+                  TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(), TextColumn("{task.fields[note]}"),
+                  transient=True, console=_stderr_console(), disable=quiet or not sys.stderr.isatty()) as progress:
+        task = progress.add_task(label, total=args.examples, note="")
+
+        def update(k, note=None):
+            progress.update(task, completed=min(k, args.examples), note=note or "")
         res = run_parallel(args.name, examples=args.examples, seed=args.seed, negative_control=args.negative_control,
                            workers=args.workers, scheduler=args.scheduler, counterexample_dir=out_dir,
-                           progress=lambda k: progress.update(task, completed=min(k, args.examples)),
-                           hypothesis_home=_hypothesis_home())
+                           progress=update, hypothesis_home=_hypothesis_home())
     if args.plot:
         from ..io.plots import plot_campaign, save_figure
         suffix = Path(args.plot).suffix.lstrip(".").lower() or "png"
@@ -94,9 +117,10 @@ def cmd_theorem(args) -> int:
             raise InputError(f"{args.plot!r}: the plot's suffix must be .png, .pdf or .svg", key="--plot")
         save_figure(plot_campaign(res.ratios, title=label, counterexample=(res.counterexample or {}).get("ratios")),
                     args.plot, [suffix])
+    code = 130 if res.interrupted else (0 if res.passed else 1)
     if args.json:
         print(json.dumps(res.to_json()))
-        return 0 if res.passed else 1
+        return code
     if Verbosity.of(args) >= Verbosity.NORMAL:
         shrink = f" (+{res.shrink_calls} re-runs shrinking the counterexample)" if res.shrink_calls else ""
         asked = "" if res.examples == res.asked else f" of {res.asked} asked"
@@ -117,8 +141,11 @@ def cmd_theorem(args) -> int:
                 print(f"  {k}: {v}")
         if args.plot:
             print(f"  plot: {args.plot}")
+    if res.interrupted:
+        print(f"INTERRUPTED after {res.examples} examples: the summary above is theirs (exit 130)")
+        return code
     print("PASS" if res.passed else "FAIL")
-    return 0 if res.passed else 1
+    return code
 
 
 def register(sub) -> None:

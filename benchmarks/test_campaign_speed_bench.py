@@ -1,0 +1,69 @@
+"""Issue 20: theorem campaigns with every check (scheme residual, accuracy against the exact reference at h/16,
+the continuous bound on the exact trajectory, jumps), each figure printed beside its goal.
+
+* examples per CPU second for theorem4, theorem5, lemma6 at 1000 examples on one worker (goal: 30), and for every
+  other campaign at 200 examples (reported);
+* the same campaign beside a process that keeps one core busy (a shared machine): wall time within 1.5x of the
+  quiet run (the campaign runs its small dense algebra on one BLAS thread, workbench.blas).
+
+    python -m pytest benchmarks/test_campaign_speed_bench.py --benchmark-only -s
+"""
+import json
+import resource
+import subprocess
+import sys
+import time
+
+import pytest
+
+GOAL = 30.0
+
+
+def _campaign(name: str, examples: int, seed: int = 1) -> dict:
+    """Run ``workbench theorem NAME`` as a user would; wall and CPU seconds of the child, and its JSON."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    r = subprocess.run([sys.executable, "-m", "workbench.cli", "theorem", name, "--examples", str(examples), "--seed",
+                        str(seed), "--json"], capture_output=True, text=True, timeout=3600)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    out = json.loads(r.stdout)
+    return {"wall": wall, "cpu": cpu, "result": out, "code": r.returncode}
+
+
+@pytest.mark.parametrize("name", ["theorem4", "theorem5", "lemma6"])
+def test_campaign_examples_per_core_second(benchmark, name):
+    run = benchmark.pedantic(_campaign, args=(name, 1000), rounds=1, iterations=1)
+    res = run["result"]
+    rate = res["examples"] / run["cpu"]
+    benchmark.extra_info.update(examples=res["examples"], cpu_s=run["cpu"], wall_s=run["wall"], rate=rate)
+    print(f"\n  {name}: {res['examples']} examples in {run['cpu']:.1f} CPU s ({run['wall']:.1f} s wall): "
+          f"{rate:.1f} examples per CPU second (goal {GOAL:g}) {'MET' if rate >= GOAL else 'NOT MET'}; "
+          f"accuracy checked on {res['accuracy_checked']}, jumps {res['jumps_checked']}, vacuous {res['vacuous']}")
+    assert run["code"] == 0 and res["passed"]
+
+
+@pytest.mark.parametrize("name", ["example1", "lemma1", "lemma2", "lemma3", "remark5", "theorem6", "theorem7",
+                                  "theorem8", "theorem9", "direct_loop"])
+def test_other_campaigns(benchmark, name):
+    run = benchmark.pedantic(_campaign, args=(name, 200), rounds=1, iterations=1)
+    res = run["result"]
+    rate = res["examples"] / run["cpu"]
+    print(f"\n  {name}: {res['examples']} examples, {rate:.1f} examples per CPU second")
+    assert run["code"] == 0 and res["passed"]
+
+
+def test_a_busy_core_beside_the_campaign(benchmark):
+    """theorem5 at 300 examples, quiet and beside a process spinning on one core: wall time ratio (goal <= 1.5)."""
+    quiet = _campaign("theorem5", 300)
+    burner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        loaded = benchmark.pedantic(_campaign, args=("theorem5", 300), rounds=1, iterations=1)
+    finally:
+        burner.kill()
+        burner.wait()
+    ratio = loaded["wall"] / quiet["wall"]
+    print(f"\n  theorem5, 300 examples: quiet {quiet['wall']:.1f} s, beside a busy core {loaded['wall']:.1f} s: "
+          f"{ratio:.2f}x (goal <= 1.5) {'MET' if ratio <= 1.5 else 'NOT MET'}")
+    assert loaded["result"] == quiet["result"]          # the same seed: the same campaign, loaded or not
