@@ -96,3 +96,18 @@ _write("cli.md", _cli_reference())
 _write("mapping_kinds.md", _mapping_kinds())
 _write("designs.md", _designs())
 _write("limits.md", _limits())
+
+
+def setup(app):
+    """myst-nb writes its executed notebooks to jupyter_execute/ beside the output folder (a fixed path of its own);
+    the pages carry copies of their outputs, so the folder is removed after the build unless it was there before."""
+    import shutil
+
+    beside = Path(app.outdir).parent / "jupyter_execute"
+    existed = beside.exists()
+
+    def tidy(app, exception):
+        if exception is None and not existed and beside.exists():
+            shutil.rmtree(beside, ignore_errors=True)
+    app.connect("build-finished", tidy)
+    return {"parallel_read_safe": True}

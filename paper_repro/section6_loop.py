@@ -72,6 +72,19 @@ def figure_loop(t, x, xh, u, norm_p, bound):
     return fig
 
 
+def _shown(q) -> str:
+    """A proved rate for a reader: its decimal rounded down (still a lower bound), the exact value beside it."""
+    if q is None:
+        return "not proved"
+    import math
+    q = Fraction(q)
+    if q <= 0:
+        return str(q)
+    unit = Fraction(10) ** (math.floor(math.log10(float(q))) + 1 - 5)
+    low = math.floor(q / unit) * unit
+    return f"{float(low):.5g}" + ("" if low == q else f" (exactly {q})")
+
+
 def _rate(cert) -> Fraction | None:
     return cert.margins.get("decay_rate_lower") if cert.verified else None
 
@@ -150,7 +163,7 @@ def run(out, *, h="1/1000", t_end=30, formats=("png",), progress=None) -> dict:
              "reproduced": f"kernel: {verdict.status}, route direct, M = {cert.float('M').round(4).tolist()}, "
                            f"L = {cert.float('L').round(4).tolist()}, K = {cert.float('K').round(4).tolist()}"},
             {"claim": "certified rate nu >= 1/25", "holds": cert.margins["decay_rate_lower"] >= Fraction(1, 25),
-             "reproduced": f"nu = {cert.margins['decay_rate_lower']} (~{nu:.5g})"},
+             "reproduced": f"nu >= {_shown(cert.margins['decay_rate_lower'])}"},
             {"claim": "discrete bound ||xi_{k+1}||_Pcl <= ||xi_k||_Pcl / (1 + h nu) along the simulated loop",
              "holds": bool(bound_check.holds), "reproduced": bound_check.detail},
             {"claim": "the simulation decays at least at the certified rate", "holds": bool(simulated >= nu),
@@ -161,11 +174,11 @@ def run(out, *, h="1/1000", t_end=30, formats=("png",), progress=None) -> dict:
     else:
         claims = [{"claim": "the loop (58) with E = 1 is certified", "holds": False,
                    "reproduced": f"status {cert.status}: {cert.provenance.get('routes')}"}]
-    rates = {"observer (paper's witness, (50))": str(obs_rate),
+    rates = {"observer (paper's witness, (50))": _shown(obs_rate),
              "Theorem 7, E = 0 (mu of |xi(t)| <= sigma exp(-mu t) |xi(0)|)":
-                 str(t7.constants.get("mu")) if t7.verified and "mu" in t7.constants else "not proved",
-             "separation route, E = 0, sharpest beta (Q_sep - 2 nu W >= 0)": str(_rate(sep)),
-             "direct route, E = 1 (the paper's loop)": str(_rate(cert)),
+                 _shown(t7.constants.get("mu")) if t7.verified and "mu" in t7.constants else "not proved",
+             "separation route, E = 0, sharpest beta (Q_sep - 2 nu W >= 0)": _shown(_rate(sep)),
+             "direct route, E = 1 (the paper's loop)": _shown(_rate(cert)),
              "simulated, E = 1": report.get("simulated_rate")}
     report.update(claims=claims, rates=rates, all_claims_hold=all(c["holds"] for c in claims))
     report["routes"] = cert.provenance.get("routes")

@@ -2,8 +2,11 @@
 -e into a fresh virtual environment, run from an empty folder.  Every shipped example gets a real answer
 (exit 0 or 1) for every design, every verified observer simulates, and the Section 6 job runs.
 
-The venv sees the already installed dependencies (--system-site-packages) but not this checkout: the test
-checks that ``workbench`` is imported from the venv's site-packages."""
+The new venv sees the dependencies of the interpreter the tests run in (its site-packages folders, listed in
+a .pth file of the new venv: a plain path, so that no .pth of theirs, an editable install's finder included,
+runs there) but not this checkout: the test checks that ``workbench`` is imported from the new venv's
+site-packages.  (``--system-site-packages`` would give the base interpreter's packages, not the running venv's:
+inside a venv the dependencies were then missing.)"""
 import json
 import os
 import subprocess
@@ -55,8 +58,13 @@ def venv(tmp_path_factory):
                        capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     env_dir = base / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(env_dir)], check=True, timeout=300)
+    subprocess.run([sys.executable, "-m", "venv", str(env_dir)], check=True, timeout=300)
     py = env_dir / "bin" / "python"
+    import site
+    ours = [p for p in site.getsitepackages() + [site.getusersitepackages()] if Path(p).is_dir()]
+    purelib = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                             capture_output=True, text=True, check=True).stdout.strip()
+    (Path(purelib) / "running-interpreter-packages.pth").write_text("".join(f"{p}\n" for p in ours))
     wheel = next(wheels.glob("passivity_workbench-*.whl"))
     r = subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", str(wheel)], capture_output=True,
                        text=True, timeout=600)

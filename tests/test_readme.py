@@ -64,3 +64,16 @@ def test_readme_python_snippet_runs(workdir):
     r = subprocess.run([sys.executable, "-c", code + "\nassert cert.status == 'verified' and verify(cert).holds"],
                        cwd=workdir, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
+
+
+def test_ci_runs_the_readmes_commands_in_a_fresh_venv():
+    """CI does what a user on a fresh machine does: a new virtual environment, the README's install, the README's
+    test command inside it (the installed-package test then builds its own venv from that interpreter)."""
+    ci = (ROOT / ".ci" / "run").read_text()
+    setup = README.split("## Set-up", 1)[1].split("\n## ", 1)[0]
+    test_cmd = [line.strip() for line in setup.splitlines() if line.startswith("    pip install")][1]
+    install, _, run = test_cmd.partition(" && ")
+    assert "-m venv" in ci and "activate" in ci
+    assert install.replace("pip install", "python -m pip install -q") in ci
+    assert run.strip() in ci
+    assert ci.index("-m venv") < ci.index("pip install") < ci.index(run.strip())

@@ -8,12 +8,14 @@ Layers (each a package with one job; docs/architecture.md has the map):
 * :mod:`workbench.io` - trajectory writers and counterexample files;
 * :mod:`workbench.strategies` - hypothesis strategies for the paper's objects;
 * :mod:`workbench.crosscheck` - Siconos;
-* :mod:`workbench.cli` - the ``workbench`` command line.
+* :mod:`workbench.cli` - the ``workbench`` command line;
+* :mod:`workbench.api` - :func:`simulate` and :func:`certify` as the package exports them: systems, inputs and
+  certificates given as files, names, arrays or objects.
 """
-from .errors import InputError, SolverError, StepError, WorkbenchError
+from .api import certify, simulate
+from .errors import InputError, NonFiniteTrajectory, SolverError, StepError, WorkbenchError
 from .model import System, load_system, system_from_arrays, system_from_statespace
-from .simulation import simulate
-from .synthesis import Certificate, certify, verify
+from .synthesis import Certificate, verify
 
-__all__ = ["Certificate", "certify", "verify", "simulate", "InputError", "SolverError", "StepError", "WorkbenchError",
-           "System", "load_system", "system_from_arrays", "system_from_statespace"]
+__all__ = ["Certificate", "certify", "verify", "simulate", "InputError", "NonFiniteTrajectory", "SolverError",
+           "StepError", "WorkbenchError", "System", "load_system", "system_from_arrays", "system_from_statespace"]

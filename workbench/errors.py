@@ -14,6 +14,22 @@ class InputError(WorkbenchError, ValueError):
         where = ": ".join(x for x in (file, key) if x)
         super().__init__(f"{where}: {message}" if where else message)
 
+    def renamed(self, names: dict) -> "InputError":
+        """The same error with its key renamed (the command line names a parameter by its flag).
+
+        Parameters
+        ----------
+        names : dict
+            Parameter name -> what to call it.
+
+        Returns
+        -------
+        InputError
+        """
+        if self.key not in names:
+            return self
+        return InputError(self.problem, file=self.file, key=names[self.key])
+
 
 class SolverError(WorkbenchError, RuntimeError):
     """A numerical solver failed in a way that is not evidence of infeasibility."""

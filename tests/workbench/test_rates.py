@@ -78,3 +78,13 @@ def test_maximize_rate_is_at_least_the_default(design):
     system = load_system(EXAMPLES / "section6.toml")
     default, best = certify(system, design), certify(system, design, maximize_rate=True)
     assert best.verified and best.margins["decay_rate_lower"] >= default.margins["decay_rate_lower"] * Fraction(99, 100)
+
+
+def test_maximize_rate_is_never_below_the_default():
+    """--maximize-rate certifies at a margin below the sup of its search and could land under the default solve
+    (Section 6: 0.0999766 against 0.0999999); certify keeps the larger proved rate (issue 22)."""
+    from workbench import certify
+    s6 = Path(__file__).resolve().parents[2] / "examples" / "section6.toml"
+    base = certify(s6, "observer-basic")
+    best = certify(s6, "observer-basic", maximize_rate=True)
+    assert best.verified and best.decay_rate >= base.decay_rate

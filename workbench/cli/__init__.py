@@ -46,8 +46,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _Parser(prog="workbench", description="Observers and certainty-equivalence control for "
                 "set-valued Lur'e systems (Brogliato & Heemels), with exact certificates.",
-                epilog="Exit codes: 0 success; 1 no certificate, a false claim or a violation; 2 bad input.  "
-                       "Documentation: docs/ (python -m sphinx docs out/docs).")
+                epilog="Exit codes: 0 success; 1 no certificate, a false claim, a violation or a simulation that left "
+                       "the doubles; 2 bad input; 3 an internal error (a bug: WORKBENCH_DEBUG=1 shows it); 130 "
+                       "interrupted.  Help on a command: workbench COMMAND --help; the Python API: python -m pydoc "
+                       "workbench; the example files: workbench examples; the documentation site is built from "
+                       "docs/ in the source tree (python -m sphinx -b html docs out/docs).")
     p.add_argument("--version", action="version", version=f"workbench {version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
     for mod in (certify, verify, simulate, theorem, repro, examples):
@@ -83,6 +86,10 @@ def main(argv: list[str] | None = None) -> int:
         The exit code: 0 success, 1 no certificate or a false claim, 2 bad input.
     """
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv:                 # a bare `workbench`: what it can do, not only that a command is missing
+        parser.print_help(sys.stderr)
+        return 2
     args = parser.parse_args(argv)
     try:
         code = args.func(args)
@@ -95,6 +102,9 @@ def main(argv: list[str] | None = None) -> int:
         return 141
     except (InputError, KernelError) as exc:
         print(f"workbench {args.command}: {_one_line(str(exc))}", file=sys.stderr)
+        if getattr(args, "json", False):     # --json promises one JSON object on standard output
+            import json
+            print(json.dumps({"error": _one_line(str(exc)), "exit": 2, "command": args.command}))
         return 2
     except WorkbenchError as exc:
         print(f"workbench {args.command}: {_one_line(str(exc))}", file=sys.stderr)

@@ -178,6 +178,14 @@ def write_output(target: str, write, *, binary: bool = False) -> str:
     os.close(fd)
     try:
         write(Path(tmp))
+        # mkstemp's file is 0600: give the result the mode a plain open() would (the old file's when it exists)
+        if path.exists():
+            mode = path.stat().st_mode & 0o777
+        else:
+            mask = os.umask(0)
+            os.umask(mask)
+            mode = 0o666 & ~mask
+        os.chmod(tmp, mode)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

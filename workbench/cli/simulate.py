@@ -137,7 +137,17 @@ def controller_from_certificate(path: str, system) -> tuple:
     return w["M"], w["L"], w["K"], verify_certificate(data)
 
 
-def _write(traj, args, what: str, bound=None) -> int:
+def _loop_bound(path):
+    """(Pcl, nu) of a verified direct-route loop certificate, for the plot (None for the separation route, whose
+    storage W is in other coordinates)."""
+    data = read_certificate(path)
+    w, nu = data.get("witness", {}), data.get("margins", {}).get("decay_rate_lower")
+    if w.get("route") != "direct" or nu is None or "Pcl" not in w:
+        return None
+    return [[float(Fraction(x)) for x in row] for row in w["Pcl"]], float(Fraction(nu))
+
+
+def _write(traj, args, what: str, bound=None, loop_bound=None) -> int:
     """Write the trajectory (``-o -``: CSV on standard output), the plot if asked, and the summary line."""
     from ..io.trajectories import write_csv, write_trajectory
 
@@ -151,15 +161,44 @@ def _write(traj, args, what: str, bound=None) -> int:
         formats = [stem.suffix.lstrip(".").lower() or "png"]
         if formats[0] not in ("png", "pdf", "svg"):
             raise InputError(f"{args.plot!r}: the plot's suffix must be .png, .pdf or .svg", key="--plot")
-        files = save_figure(traj.plot(bound=bound, title=what.strip(" ()") or "simulation"), stem, formats)
+        files = save_figure(traj.plot(bound=bound, loop_bound=loop_bound, title=what.strip(" ()") or "simulation"),
+                            stem, formats)
         msg += f"; plot {printable(files[0])}"
     if Verbosity.of(args) >= Verbosity.QUIET:
         print(msg, file=sys.stderr if args.output == "-" else sys.stdout)
     return 0
 
 
+FLAGS = {"h": "--h", "t_end": "--t-end", "theta": "--theta", "u": "--input", "x0": "--x0", "xhat0": "--xhat0",
+         "max_steps": "--max-steps"}
+
+
 def cmd_simulate(args) -> int:
+    """``workbench simulate``: the API's parameter names become the flags in messages.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+    """
+    try:
+        return _simulate(args)
+    except InputError as exc:
+        raise exc.renamed(FLAGS) from None
+
+
+def _simulate(args) -> int:
+    from ..io.trajectories import WRITERS
     from ..model.signals import parse_input_spec
+
+    suffix = Path(args.output).suffix.lower() if args.output != "-" else ""
+    if suffix and suffix not in WRITERS:
+        raise InputError(f"the suffix {suffix!r} names no trajectory format: .csv, .npz or .parquet (no suffix: CSV)",
+                         key="-o")
     from ..model.systems import load_system
     from ..simulation import simulate
 
@@ -180,7 +219,8 @@ def cmd_simulate(args) -> int:
                   f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
         traj = _kept_on_overflow(lambda: simulate_loop(system, M, L, K, t_end, h, theta=theta, x0=x0, xhat0=xhat0,
                                                        max_steps=args.max_steps), args, " (loop u = M x_hat)")
-        return _write(traj, args, " (loop u = M x_hat)")
+        return _write(traj, args, " (loop u = M x_hat)", loop_bound=_loop_bound(args.controller) if verdict.holds
+                      else None)
     if args.input is None:
         raise InputError("--input is required (without --controller)", key="--input")
     u = parse_input_spec(args.input, t_end=t_end, dim=system.m)

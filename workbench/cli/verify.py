@@ -48,6 +48,10 @@ def cmd_verify(args) -> int:
                       f"its status {verdict.stored_status!r} is the file's own word, which the kernel does not check")
         else:
             con.print("FALSE: " + "; ".join(c.name for c in verdict.failed))
+    if verdict.holds and args.expect != "any" and verdict.status != args.expect:
+        if not args.json:
+            console().print(f"expected {args.expect}, but the file is {verdict.status} (--expect): exit 1")
+        return 1
     return 0 if verdict.holds else 1
 
 
@@ -65,4 +69,7 @@ def register(sub) -> None:
                                    "file makes none; 2: unreadable or malformed.")
     v.add_argument("certificate", help="certificate file (JSON; - reads standard input)")
     v.add_argument("--json", action="store_true", help="print the verdict as one JSON object")
+    v.add_argument("--expect", choices=("any", "verified", "infeasible"), default="any",
+                   help="exit 0 only for this kind of verdict: an infeasibility certificate that holds is exit 0 by "
+                        "default (every claim holds); 'verify --expect verified X && deploy' refuses it")
     v.set_defaults(func=cmd_verify)

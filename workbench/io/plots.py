@@ -44,8 +44,12 @@ def _register_notebook_display(figure_class) -> None:
     select_figure_formats(shell, {"png"})
 
 
-def plot_trajectory(traj, *, bound=None, title: str = ""):
+def plot_trajectory(traj, *, bound=None, title: str = "", loop_bound=None):
     """States, estimates, input and (with an observer) ||e(t)||, jumps marked.
+
+    Labels are typeset ($x_1$, $\\hat x_1$), legends sit beside the axes (never on the data), and the jumps are
+    dotted vertical lines with their own legend entry.  An error that is 0 on every row (the observer started on
+    the state) is said, not drawn on a log axis.
 
     Parameters
     ----------
@@ -55,6 +59,9 @@ def plot_trajectory(traj, *, bound=None, title: str = ""):
         (P, nu): draw sqrt(e^T P e) and the certified exp(-nu t) ||e(0+)||_P.
     title : str
         The figure's title.
+    loop_bound : tuple, optional
+        (Pcl, nu) of a direct-route loop certificate: draw ||xi(t)||_Pcl, xi = (x, e), against the certified
+        exp(-nu t) ||xi(0+)||_Pcl.
 
     Returns
     -------
@@ -62,45 +69,58 @@ def plot_trajectory(traj, *, bound=None, title: str = ""):
     """
     has_obs = traj.xhat is not None
     rows = 3 if has_obs else 2
-    fig = _figure(figsize=(9, 2.6 * rows + 0.6))
+    fig = _figure(figsize=(10, 2.6 * rows + 0.6))
     axes = fig.subplots(rows, 1, sharex=True)
     t = np.asarray(traj.tf)
     for i in range(traj.x.shape[1]):
-        line, = axes[0].plot(t, traj.x[:, i], lw=1.0, label=f"x{i + 1}")
+        line, = axes[0].plot(t, traj.x[:, i], lw=1.0, label=f"$x_{{{i + 1}}}$")
         if has_obs:
-            axes[0].plot(t, traj.xhat[:, i], lw=1.0, ls="--", color=line.get_color(), label=f"xhat{i + 1}")
-    for j in traj.jumps:
-        axes[0].axvline(float(j.t), color="0.6", lw=0.6, ls=":")
+            axes[0].plot(t, traj.xhat[:, i], lw=1.0, ls="--", color=line.get_color(), label=f"$\\hat x_{{{i + 1}}}$")
+    for k, j in enumerate(traj.jumps):
+        axes[0].axvline(float(j.t), color="0.6", lw=0.6, ls=":", label="a jump of the state" if k == 0 else None)
     axes[0].set_ylabel("state")
-    axes[0].legend(loc="upper right", fontsize=8, ncol=2)
     for i in range(traj.u.shape[1]):
-        axes[1].plot(t, traj.u[:, i], lw=0.9, label=f"u{i + 1}")
-    axes[1].set_ylabel("input u")
-    axes[1].legend(loc="upper right", fontsize=8)
+        axes[1].plot(t, traj.u[:, i], lw=0.9, label=f"$u_{{{i + 1}}}$")
+    axes[1].set_ylabel("input $u$")
     if has_obs:
         e = traj.x - traj.xhat
-        if bound is not None:
+        start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
+        if loop_bound is not None:
+            P, nu = np.asarray(loop_bound[0], dtype=float), float(loop_bound[1])
+            xi = np.hstack([traj.x, e])
+            norm = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", xi, P, xi), 0.0))
+            what, bound_label = "$\\|\\xi(t)\\|_{P_{cl}}$", f"certified $e^{{-{nu:.4g} t}}\\|\\xi(0^+)\\|_{{P_{{cl}}}}$"
+        elif bound is not None:
             P, nu = np.asarray(bound[0], dtype=float), float(bound[1])
             norm = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", e, P, e), 0.0))
-            start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
-            keep = norm > 0
-            axes[2].semilogy(t[keep], norm[keep], lw=1.0, label="||e(t)||_P")
-            axes[2].semilogy(t[start:], norm[start] * np.exp(-nu * (t[start:] - t[start])), color="k",
-                             ls=(0, (5, 3)), lw=1.3, label=f"certified exp(-{nu:.4g} t) ||e(0+)||_P")
+            what, bound_label = "$\\|e(t)\\|_P$", f"certified $e^{{-{nu:.4g} t}}\\|e(0^+)\\|_P$"
         else:
-            norm = np.linalg.norm(e, axis=1)
-            keep = norm > 0
-            axes[2].semilogy(t[keep], norm[keep], lw=1.0, label="||e(t)||")
-        axes[2].set_ylabel("error (log)")
-        axes[2].legend(loc="lower left", fontsize=8)
-    axes[-1].set_xlabel("t")
+            norm, nu = np.linalg.norm(e, axis=1), None
+            what, bound_label = "$\\|e(t)\\|$", None
+        keep = norm > 0
+        if keep.any():
+            axes[2].semilogy(t[keep], norm[keep], lw=1.0, label=what)
+            if nu is not None and norm[start] > 0:
+                axes[2].semilogy(t[start:], norm[start] * np.exp(-nu * (t[start:] - t[start])), color="k",
+                                 ls=(0, (5, 3)), lw=1.3, label=bound_label)
+            axes[2].set_ylabel("error (log)")
+        else:
+            axes[2].text(0.5, 0.5, "e(t) = 0 on every row (the observer started on the state)", ha="center",
+                         va="center", transform=axes[2].transAxes, fontsize=9)
+            axes[2].set_yticks([])
+            axes[2].set_ylabel("error")
+    for ax in axes:
+        handles, _ = ax.get_legend_handles_labels()
+        if handles:
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    axes[-1].set_xlabel("$t$")
     if title:
         axes[0].set_title(title)
     fig.tight_layout()
     return fig
 
 
-def plot_campaign(ratios, *, title: str = "", counterexample=None):
+def plot_campaign(ratios, *, title: str = "", counterexample=None, counterexample_times=None):
     """The distribution of a campaign's ratio over allowance (<= 1: the bound holds), and a counterexample's
     per-row ratio when there is one.
 
@@ -112,11 +132,15 @@ def plot_campaign(ratios, *, title: str = "", counterexample=None):
         The figure's title.
     counterexample : sequence of float, optional
         The shrunk counterexample's per-row ratios.
+    counterexample_times : sequence of float, optional
+        Their times (the axis is t when given, the row otherwise).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    from matplotlib.ticker import MaxNLocator
+
     cols = 2 if counterexample is not None else 1
     fig = _figure(figsize=(5.5 * cols, 3.8))
     axes = fig.subplots(1, cols, squeeze=False)
@@ -125,6 +149,7 @@ def plot_campaign(ratios, *, title: str = "", counterexample=None):
     if r.size:
         ax.hist(r, bins=min(40, max(5, r.size // 5)), color="C0", alpha=0.8)
     ax.axvline(1.0, color="r", lw=1.2, label="allowance (ratio 1)")
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("worst ratio over allowance, per example")
     ax.set_ylabel("examples")
     ax.legend(loc="upper left", fontsize=8)
@@ -132,9 +157,11 @@ def plot_campaign(ratios, *, title: str = "", counterexample=None):
         ax.set_title(title, fontsize=10)
     if counterexample is not None:
         ax2 = axes[0, 1]
-        ax2.plot(np.asarray(counterexample, dtype=float), lw=1.0)
+        y = np.asarray(counterexample, dtype=float)
+        x = np.asarray(counterexample_times, dtype=float) if counterexample_times is not None else np.arange(y.size)
+        ax2.plot(x, y, lw=1.0)
         ax2.axhline(1.0, color="r", lw=1.2)
-        ax2.set_xlabel("row of the counterexample's replay")
+        ax2.set_xlabel("$t$" if counterexample_times is not None else "row of the counterexample's replay")
         ax2.set_ylabel("ratio over allowance")
         ax2.set_title("shrunk counterexample", fontsize=10)
     fig.tight_layout()

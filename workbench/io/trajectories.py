@@ -235,10 +235,18 @@ def write_trajectory(traj, path) -> None:
     traj : workbench.simulation.Trajectory
         The trajectory.
     path : str or pathlib.Path
-        The file; its suffix picks the format (CSV for an unknown suffix).
+        The file; its suffix picks the format (no suffix: CSV).
+
+    Raises
+    ------
+    ValueError
+        For a suffix that names no format this writes (``.xlsx``: it would not be what the name says).
     """
     from pathlib import Path
-    WRITERS.get(Path(str(path)).suffix.lower(), write_csv)(traj, path)
+    suffix = Path(str(path)).suffix.lower()
+    if suffix and suffix not in WRITERS:
+        raise ValueError(f"{path}: the suffix {suffix!r} names no trajectory format (.csv, .npz, .parquet)")
+    WRITERS.get(suffix, write_csv)(traj, path)
 
 
 def read_trajectory(path) -> dict:

@@ -89,6 +89,11 @@ class PiecewiseAffine:
         self._vals = np.array([[float(v) for v in p.value] for p in self.pieces])
         self._slopes = np.array([[float(s) for s in p.slope] for p in self.pieces])
 
+    def __repr__(self) -> str:
+        jumps = len(self.jumps())
+        return (f"PiecewiseAffine(m={self.dim}, {len(self.pieces)} pieces from t = {self.t0}"
+                f"{f', {jumps} jumps' if jumps else ''})")
+
     @property
     def dim(self) -> int:
         """The number m of input channels."""
@@ -726,7 +731,7 @@ def parse_input_spec(spec: str, *, t_end, dim: int = 1) -> PiecewiseAffine:
     """
     u = input_from_spec(spec, t_end=t_end, dim=dim)
     path_like = not (spec in ("zero", "section6") or spec.split(":", 1)[0] in ("section6", "step", "square"))
-    check_input_range(u, key="--input" if not path_like else "", file=spec if path_like else None)
+    check_input_range(u, key="u" if not path_like else "", file=spec if path_like else None)
     return u
 
 
@@ -756,7 +761,7 @@ def input_from_spec(spec: str, *, t_end, dim: int = 1) -> PiecewiseAffine:
     from pathlib import Path
 
     def bad(msg):
-        return InputError(msg, key="--input")
+        return InputError(msg, key="u")
 
     try:
         if spec == "zero":

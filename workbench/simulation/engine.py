@@ -119,17 +119,17 @@ def _check_size(system: System, u, t_end: Fraction, h: Fraction, with_observer: 
     if steps + n_bps > limit:
         raise InputError(f"t_end / h = {float(steps):.3g} steps (and {n_bps} breakpoints) are beyond the limit "
                          f"MAX_STEPS = {limit}: a larger h or a shorter horizon, or raise the limit (simulate "
-                         "--max-steps N, simulate(..., max_steps=N))", key="--t-end")
+                         "--max-steps N, simulate(..., max_steps=N))", key="t_end")
     width = 2 + system.m + system.n * (3 if with_observer else 1) + 2 * system.l * (2 if with_observer else 1)
     if (steps + 2 * n_bps) * width > MAX_VALUES * max(1, limit // MAX_STEPS):
         raise InputError(f"{float(steps):.3g} rows of {width} numbers are beyond the limit MAX_VALUES = {MAX_VALUES} "
-                         "(2 GB of doubles): a larger h or a shorter horizon", key="--t-end")
+                         "(2 GB of doubles): a larger h or a shorter horizon", key="t_end")
     if isinstance(u, SineInput):
         for i, (_, omega, _) in enumerate(u.channels):
             if abs(float(omega) * float(h)) > math.pi / 2:
                 raise InputError(f"channel {i}: omega h = {abs(float(omega) * float(h)):.3g} > pi/2: fewer than four "
                                  f"steps per period, so the grid aliases the sine (take h < {math.pi / 2 / abs(float(omega)):.3g})",
-                                 key="--h")
+                                 key="h")
 
 
 def _first_nonfinite(*arrays) -> int | None:
@@ -196,16 +196,16 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     """
     t_end, h = Fraction(t_end), Fraction(h)
     if h <= 0 or t_end <= 0:
-        raise InputError(f"h={h} and t_end={t_end} must be > 0", key="--h")
+        raise InputError(f"h={h} and t_end={t_end} must be > 0", key="h")
     if not Fraction(1, 2) <= Fraction(theta) <= 1:
-        raise InputError(f"theta={theta} must be in [1/2, 1]", key="--theta")
+        raise InputError(f"theta={theta} must be in [1/2, 1]", key="theta")
     theta_f = float(Fraction(theta))
     if u.dim != system.m:
-        raise InputError(f"the input has {u.dim} components, the system has m = {system.m}", key="--input")
+        raise InputError(f"the input has {u.dim} components, the system has m = {system.m}", key="u")
     _check_size(system, u, t_end, h, observer is not None, max_steps)
     x0 = np.array([float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))], dtype=float)
     if x0.shape != (system.n,):
-        raise InputError(f"x0 has {x0.size} entries, expected n = {system.n}", key="--x0")
+        raise InputError(f"x0 has {x0.size} entries, expected n = {system.n}", key="x0")
     plant = Stepper(plant_of(system, rho), theta_f, n_avg=system.m)
     C = system.num("C")
     obs, xh = None, None
@@ -214,7 +214,7 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         obs = Stepper(observer_of(system, L, K, observer_rho or rho, use_D=observer_uses_D), theta_f, n_avg=system.m)
         xh = np.array([float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))])
         if xh.shape != (system.n,):
-            raise InputError(f"xhat0 has {xh.size} entries, expected n = {system.n}", key="--xhat0")
+            raise InputError(f"xhat0 has {xh.size} entries, expected n = {system.n}", key="xhat0")
     bps = u.breakpoints(t_end)
     grid_ints, denom = _grid(t_end, h, bps, u.starts)
     jump_times = set(u.jumps(t_end))
@@ -421,7 +421,7 @@ def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=
     x0 = [float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))]
     xh0 = [float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))]
     if len(x0) != system.n or len(xh0) != system.n:
-        raise InputError(f"x0 and xhat0 need n = {system.n} entries", key="--x0")
+        raise InputError(f"x0 and xhat0 need n = {system.n} entries", key="x0")
     xi0 = x0 + [a - b for a, b in zip(x0, xh0)]
     try:
         tr = simulate(loop, constant([0]), t_end, h, theta=theta, x0=xi0, rho=SeparableMap(base.graphs + base.graphs),

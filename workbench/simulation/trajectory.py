@@ -76,7 +76,7 @@ class Jump:
         return None if self.xhat_post is None else self.x_post - self.xhat_post
 
 
-@dataclass
+@dataclass(repr=False)
 class Trajectory:
     """Rows in time order; a jump time appears twice (pre-, then post-jump row).
 
@@ -96,6 +96,15 @@ class Trajectory:
     theta: float = 1.0
     residual: float = 0.0         # largest one-step equation residual seen
     breakpoints_below_double: int = 0
+
+    def __repr__(self) -> str:
+        rows = len(self.t_int)
+        span = f"t in [{float(self.t_int[0]) / self.denom:g}, {float(self.t_int[-1]) / self.denom:g}]" if rows else "empty"
+        obs = ", with observer" if self.xhat is not None else ""
+        return (f"Trajectory({rows} rows, {span}, n={self.x.shape[1] if rows else 0}{obs}, {len(self.jumps)} jumps, "
+                f"h={self.h:g}, theta={self.theta:g})")
+
+    __str__ = __repr__
 
     @property
     def t(self) -> list[Fraction]:
@@ -176,7 +185,7 @@ class Trajectory:
         table["jump"] = table["jump"].astype(bool)
         return pd.DataFrame(table)
 
-    def plot(self, *, bound=None, title: str = ""):
+    def plot(self, *, bound=None, title: str = "", loop_bound=None):
         """States, estimates, input and ||e(t)|| (:func:`workbench.io.plots.plot_trajectory`).
 
         Parameters
@@ -185,13 +194,15 @@ class Trajectory:
             (P, nu) of a certificate: draw ||e(t)||_P against exp(-nu t) ||e(0+)||_P.
         title : str
             The title.
+        loop_bound : tuple, optional
+            (Pcl, nu) of a direct-route loop certificate: ||xi(t)||_Pcl against exp(-nu t) ||xi(0+)||_Pcl.
 
         Returns
         -------
         matplotlib.figure.Figure
         """
         from ..io.plots import plot_trajectory
-        return plot_trajectory(self, bound=bound, title=title)
+        return plot_trajectory(self, bound=bound, title=title, loop_bound=loop_bound)
 
     def _repr_html_(self) -> str:
         obs = "with observer" if self.xhat is not None else "plant only"

@@ -7,6 +7,8 @@ talks to cvxpy), :mod:`.rounding` (floats to rationals), :mod:`.certificate`, :m
 """
 from __future__ import annotations
 
+from fractions import Fraction
+
 from certificates import DESIGN_NAMES, exact
 
 from ..errors import InputError
@@ -72,6 +74,20 @@ def certify(system: System, design: str = "observer-basic", *, solvers=None, sol
     """
     if design not in SYNTHESIS:
         raise InputError(f"design={design!r} must be one of {', '.join(DESIGN_NAMES)}", key="--design")
+    if maximize_rate:
+        # the rate search certifies at a margin below its sup and can land under the default solve's rate (Section 6:
+        # 0.0999766 against 0.0999999): both are computed and the larger proved rate is kept
+        best = _certify(system, design, solvers, solver_options, True, route)
+        base = _certify(system, design, solvers, solver_options, False, route)
+        rate = lambda c: c.margins.get("decay_rate_lower", Fraction(-1)) if c.verified else Fraction(-2)
+        if rate(base) > rate(best):
+            base.provenance = {**base.provenance, "maximize_rate": "the default solve's rate was the larger"}
+            return base
+        return best
+    return _certify(system, design, solvers, solver_options, False, route)
+
+
+def _certify(system: System, design: str, solvers, solver_options, maximize_rate: bool, route) -> Certificate:
     lmi.check_synthesis_size(system.n)
     extra = {"route": route} if design == "closed-loop" else {}
     if route is not None and design != "closed-loop":

@@ -25,7 +25,7 @@ from .rounding import rational_above, rational_below
 __all__ = ["Certificate", "verify", "margins_of"]
 
 
-@dataclass
+@dataclass(repr=False)
 class Certificate:
     """A certificate with exact witness, exact margins and the kernel's verdict."""
 
@@ -39,6 +39,17 @@ class Certificate:
     provenance: dict = field(default_factory=dict)
     constants: dict[str, Fraction] = field(default_factory=dict)   # witness scalars: beta, Theorem 7's constants
     route: str = ""                  # closed loop: "separation" or "direct"
+
+    def __repr__(self) -> str:
+        route = f" route {self.route}" if self.route else ""
+        nu = self.margins.get("decay_rate_lower")
+        rate = f", nu >= {float(nu):.6g}" if nu is not None else ""
+        gains = ", ".join(f"{k} {self.witness[k].shape[0]}x{self.witness[k].shape[1]}" for k in ("L", "K", "M")
+                          if k in self.witness)
+        return (f"Certificate({self.design}{route}: {self.status}, {self.system.summary()}{rate}"
+                f"{', ' + gains if gains else ''})")
+
+    __str__ = __repr__
 
     @property
     def verified(self) -> bool:
@@ -137,7 +148,16 @@ class Certificate:
             body += f"<br>{len(self.verdict.claims)} claims, " + (f"failed: {escape('; '.join(bad))}" if bad
                                                                    else "every one holds exactly")
         if self.margins:
-            body += "<table>" + "".join(f"<tr><td>{escape(k)}</td><td>{float(v):.6g}</td><td><code>{v}</code></td>"
+            def shown(k, v):        # a lower bound rounded down, an upper bound up: the decimal is itself a bound
+                import math
+                q = Fraction(v)
+                if q == 0:
+                    return "0"
+                unit = Fraction(10) ** (math.floor(math.log10(abs(float(q)))) + 1 - 6)
+                k_ = math.ceil(q / unit) if k.endswith("_upper") else math.floor(q / unit)
+                text = f"{float(k_ * unit):.6g}"
+                return text if Fraction(text) == q else f"~{text}"
+            body += "<table>" + "".join(f"<tr><td>{escape(k)}</td><td>{shown(k, v)}</td><td><code>{v}</code></td>"
                                         f"</tr>" for k, v in self.margins.items()) + "</table>"
         gains = [k for k in ("L", "K", "M") if k in self.witness]
         if gains:
