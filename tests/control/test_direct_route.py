@@ -129,3 +129,15 @@ def test_controller_needs_a_closed_loop_certificate(tmp_path):
     r = _cli("simulate", EXAMPLES / "section6.toml", "--controller", EXAMPLES / "section6.paper-witness.cert.json",
              "--t-end", "1", "--h", "1/10", "-o", tmp_path / "t.csv")
     assert r.returncode == 2 and "closed-loop" in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_asking_for_the_direct_route_does_not_call_separation_inapplicable():
+    """E = 0 (the separation route applies): with route="direct" the provenance says it was not run, not that
+    E != 0 (the old wording was false for this system)."""
+    from workbench.strategies.users_data import users_problem
+    from workbench.synthesis import certify
+    s = users_problem(3, design="closed-loop", l_dim=1, p=1, seed=2).system
+    assert s.canonical.input_free()
+    routes = certify(s, "closed-loop", route="direct").provenance["routes"]
+    assert routes["separation"] == {"status": "not run", "why": "route=direct was asked"}
+    assert certify(s, "closed-loop").provenance["routes"]["separation"]["status"] == "verified"

@@ -155,23 +155,28 @@ def test_simulate_refuses_a_certificate_without_observer_gains(tmp_path):
     assert not (tmp_path / "t.csv").exists()
 
 
-def test_large_basic_observers_try_scs_first_and_fall_back(monkeypatch):
-    """From SCS_FIRST_STATES states the basic observer is solved by SCS first; a candidate that does not verify
-    falls back to the default order (here SCS's attempt is made to fail: the certificate comes from Clarabel)."""
+@pytest.mark.parametrize("design", ["observer-basic", "observer-extended"])
+def test_large_observers_try_scs_first_and_fall_back(monkeypatch, design):
+    """From SCS_FIRST_STATES states the observers are solved by SCS first; a candidate that does not verify
+    falls back to the default order (here SCS's attempt is made to fail: the certificate comes from Clarabel),
+    below CLARABEL_MAX_STATES only (above it Clarabel is not tried unless named)."""
     import workbench.synthesis as syn
-    from workbench.strategies import decimal_observer_problem
+    from workbench.strategies.users_data import users_problem
 
-    s = decimal_observer_problem(6, extended=False, seed=6)
+    s = users_problem(6, design=design, l_dim=2, p=2, seed=6).system
     monkeypatch.setattr(syn, "SCS_FIRST_STATES", 5)
-    cert = syn.certify(s, "observer-basic")
+    cert = syn.certify(s, design)
     assert cert.status == "verified" and cert.provenance["solvers"]["tried"] == ["SCS"]
-    real = syn.SYNTHESIS["observer-basic"]
+    real = syn.SYNTHESIS[design]
 
     def scs_fails(system, design, *, solvers, **kw):
         if solvers.names == ("SCS",):
             return syn.Certificate(design=design, status="unverified", system=system)
         return real(system, design, solvers=solvers, **kw)
 
-    monkeypatch.setitem(syn.SYNTHESIS, "observer-basic", scs_fails)
-    cert = syn.certify(s, "observer-basic")
+    monkeypatch.setitem(syn.SYNTHESIS, design, scs_fails)
+    cert = syn.certify(s, design)
     assert cert.status == "verified" and cert.provenance["solvers"]["tried"][0] == "CLARABEL"
+    monkeypatch.setattr(syn, "CLARABEL_MAX_STATES", 6)
+    cert = syn.certify(s, design)
+    assert cert.status == "unverified" and cert.provenance["solvers"]["tried"] == ["SCS"]

@@ -21,11 +21,14 @@ from .observer import certify_observer
 from .solvers import SolverChoice, solver_choice
 
 __all__ = ["certify", "Certificate", "verify", "margins_of", "SYNTHESIS", "SolverChoice", "solver_choice",
-           "SCS_FIRST_STATES"]
+           "SCS_FIRST_STATES", "CLARABEL_MAX_STATES"]
 
-# From this many states the basic observer is tried with SCS first (certify's docstring); measured on decimal
-# data at n = 100: SCS 36 s and 0.5 GB, Clarabel 96 s and 3.3 GB (benchmarks/test_scale_bench.py).
+# From this many states the observers are tried with SCS first (certify's docstring); measured on decimal
+# data at n = 100: SCS 36 s and 0.5 GB, Clarabel 96 s and 3.3 GB (benchmarks/test_scale_bench.py).  Clarabel's
+# cost grows like n^6 (its KKT system holds two dense n(n+1)/2-square blocks): from CLARABEL_MAX_STATES on it is
+# not the fallback either (at n = 200 those blocks alone are 6.5 GB); a user can still ask for it by name.
 SCS_FIRST_STATES = 80
+CLARABEL_MAX_STATES = 100
 
 SYNTHESIS = {
     "observer-basic": certify_observer,
@@ -48,9 +51,9 @@ def certify(system: System, design: str = "observer-basic", *, solvers=None, sol
         A design of the registry: ``observer-basic``, ``observer-extended``, ``state-feedback`` or
         ``closed-loop`` (``certificates.DESIGN_NAMES``).
     solvers : sequence of str, optional
-        cvxpy solver names (any case), tried in order; default CLARABEL then SCS (for the basic observer
-        with n >= SCS_FIRST_STATES: SCS alone first, then the default order unless its candidate verifies
-        or proves infeasibility).  Each must be installed.
+        cvxpy solver names (any case), tried in order; default CLARABEL then SCS (for the observers with
+        n >= SCS_FIRST_STATES: SCS alone first, then, below CLARABEL_MAX_STATES, the default order unless its
+        candidate verifies or proves infeasibility).  Each must be installed.
     solver_options : dict, optional
         Keyword arguments for the solver (cvxpy's names: ``{"max_iter": 500}``), or ``{NAME: {...}}`` per
         solver.  The certificate's ``provenance.solvers`` records them, the versions and every solve's status.
@@ -92,14 +95,14 @@ def _certify(system: System, design: str, solvers, solver_options, maximize_rate
     extra = {"route": route} if design == "closed-loop" else {}
     if route is not None and design != "closed-loop":
         raise InputError(f"route={route!r} applies to the closed-loop design only", key="--route")
-    if solvers is None and not solver_options and design == "observer-basic" and system.n >= SCS_FIRST_STATES and \
-            (system.D is None or exact.is_zero(system.D)):
-        # large basic observers: SCS first (its equality residual does not matter here, the equality is
-        # eliminated exactly; Clarabel's KKT system for two n x n PSD cones needs 3.3 GB at n = 100), the
-        # default order when its candidate does not verify
+    if solvers is None and not solver_options and design in ("observer-basic", "observer-extended") and \
+            system.n >= SCS_FIRST_STATES and (system.D is None or exact.is_zero(system.D)):
+        # large observers: SCS first (its equality residual does not matter here, the equality is eliminated
+        # exactly; Clarabel's KKT system for two n x n PSD cones needs 3.3 GB at n = 100), the default order
+        # when its candidate does not verify, below CLARABEL_MAX_STATES
         scs = solver_choice(("SCS",))
         cert = SYNTHESIS[design](system, design, solvers=scs, maximize_rate=maximize_rate)
-        if cert.status in ("verified", "infeasible"):
+        if cert.status in ("verified", "infeasible") or system.n >= CLARABEL_MAX_STATES:
             cert.provenance = {**cert.provenance, "solvers": scs.summary()}
             return cert
     choice = solver_choice(solvers, solver_options)

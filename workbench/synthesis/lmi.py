@@ -14,9 +14,12 @@ normalization such as trace(P) <= n can cut off every solution.  We solve instea
     Q = -A^T P - P A + C^T Z^T + Z C,
 
 which is scale free: (30) is feasible iff the optimum t* > 0, and then (P, Z, K)/s solves (30).
-For the basic observer (K = 0) the equality is eliminated in orthogonal coordinates T (G = T [R; 0]): there
-G^T P = s H fixes the first l rows of T^T P T and leaves its trailing block free (:func:`_equality_basis`), so
-the interior-point solver sees no equality at all and the LMI stays sparse.
+The equality is eliminated in orthogonal coordinates T (G = T [R; 0]): there G^T P = s H - K C fixes the first
+l rows of T^T P T (affinely in s and K) and leaves its trailing block free (:func:`_equality_basis`), so the
+interior-point solver sees no equality for the basic observer and only the l (l - 1) / 2 symmetry conditions on K
+for the extended one, and the LMI stays sparse.  Clarabel gets a static regularization of 1e-6 (its default
+1e-8 stops it with NumericalError at the first iteration on 6 of 9 users'-data extended problems at n = 40,
+measured; with 1e-6 all 18 basic and extended problems solve to the same margins, to 3 digits).
 Data are first scaled to unit spectral norm (A, G, H, C separately), an exact change of variables.
 
 Dual (theorem of alternatives, see :mod:`certificates.checks`): W1, W2 >= 0, Y with
@@ -135,11 +138,13 @@ def _solve(problem, solvers) -> tuple[str, str]:
     return last, choice.names[-1]
 
 
-def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"), rate: float = 0.0) -> LmiResult:
-    """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin (module docstring).
+def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"), rate: float = 0.0,
+                       like: "LmiResult | None" = None) -> LmiResult:
+    """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin (module docstring): one solve.
 
-    When the first solve is inaccurate or its margin small (badly scaled data), solve again after the
-    Jacobi scaling x = diag(P)^{-1/2} x' of the first P (an exact similarity, like the balancing).
+    ``like`` is a previous candidate whose rounding did not verify: the data are then scaled by its Jacobi
+    scaling x = diag(P)^{-1/2} x' (an exact similarity, like the balancing), so that the new P is near the
+    identity's scale and the solver's tolerance is small against its margin.
 
     Parameters
     ----------
@@ -149,21 +154,19 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
         K free (extended observer) or K = 0.
     solvers : sequence of str
         cvxpy solver names.
+    rate : float
+        The rate nu asked for (Q - 2 nu P >= t I).
+    like : LmiResult, optional
+        A previous candidate to scale by.
 
     Returns
     -------
     LmiResult
     """
-    best = _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=None, rate=rate)
-    for _ in range(3):
-        if best.P is None or (best.status == "optimal" and best.margin > 1e-3):
-            break
-        d2 = 1.0 / np.sqrt(np.clip(np.diag(best.P), 1e-300, None))
-        nxt = _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d2, rate=rate)
-        if nxt.P is None or nxt.margin <= best.margin * (1 + 1e-6):
-            break
-        best = nxt
-    return best
+    d = None
+    if like is not None and like.P is not None:
+        d = 1.0 / np.sqrt(np.clip(np.diag(like.P), 1e-300, None))
+    return _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d, rate=rate)
 
 
 def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: float = 0.0) -> LmiResult:
@@ -180,21 +183,23 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     t = cp.Variable()
     s = cp.Variable()
     K = cp.Variable((l_dim, p)) if extended else None
-    basis = None if extended else _equality_basis(Gs, Hs)
+    basis = _equality_basis(Gs, Hs, extended=extended)
     T = None
     if basis is None:
         P = cp.Variable((n, n), symmetric=True)
         eqs = [Gs.T @ P + (K @ Cs if extended else 0) == s * Hs]
-    else:                                     # G^T P = s H solved exactly, in orthogonal coordinates (below)
-        T, fixed = basis
+    else:                                     # G^T P = s H - K C solved exactly, in orthogonal coordinates (below)
+        T, fixed, rt_inv = basis
         As, Cs = T.T @ As @ T, Cs @ T
+        top = s * fixed if not extended else s * fixed - rt_inv @ K @ Cs     # the first l rows of T^T P T
+        corner = top[:, :l_dim]
+        eqs = []
+        if extended and l_dim > 1:            # (s H - K C) G symmetric: the equality's solvability, linear in K
+            eqs = [cp.upper_tri(corner) == cp.upper_tri(corner.T)]
+        corner = (corner + corner.T) / 2
         free = n - l_dim
         X = cp.Variable((free, free), symmetric=True) if free else None
-        if X is None:
-            P = s * fixed[:, :n]
-        else:
-            P = cp.bmat([[s * fixed[:, :l_dim], s * fixed[:, l_dim:]], [s * fixed[:, l_dim:].T, X]])
-        eqs = []
+        P = corner if X is None else cp.bmat([[corner, top[:, l_dim:]], [top[:, l_dim:].T, X]])
     Qx = -(As.T @ P + P @ As) + Cs.T @ Z.T + Z @ Cs
     Q = (Qx + Qx.T) / 2
     Ps = (P + P.T) / 2
@@ -230,9 +235,14 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     return LmiResult(status=status, margin=tv, P=(Pv + Pv.T) / 2, L=Lv, K=Kv, solver=solver)
 
 
-def _equality_basis(G: np.ndarray, H: np.ndarray):
-    """Orthogonal coordinates in which G^T P = H fixes the first l rows of P, or None when G lacks full column
-    rank or H G is not symmetric (then no symmetric P solves it, or the general equality constraint is kept).
+def _equality_basis(G: np.ndarray, H: np.ndarray, *, extended: bool = False):
+    """Orthogonal coordinates in which G^T P = H (- K C) fixes the first l rows of P, or None when G lacks full
+    column rank or (basic) H G is not symmetric (then no symmetric P solves it, or the general equality constraint
+    is kept).
+
+    Extended (K free): the same coordinates give P'[:l, :] = R^-T (s H' - K C'), C' = C T, affine in (s, K); the
+    l x l corner must be symmetric, l (l - 1) / 2 linear equations in K (the solvability of G^T P = s H - K C), which
+    stay as equality constraints: at n = 60 with l = p = 6 that is 15 equations instead of 360.
 
     With the complete QR factorization G = T [R; 0] (T orthogonal, R l x l invertible), P' = T^T P T and
     H' = H T, the equality reads R^T P'[:l, :] = H', i.e. P'[:l, :] = R^-T H' (returned as ``fixed``, l x n),
@@ -248,19 +258,21 @@ def _equality_basis(G: np.ndarray, H: np.ndarray):
     Returns
     -------
     tuple of numpy.ndarray or None
-        (T, fixed).
+        (T, fixed = R^-T H T, R^-T).
     """
     l_dim = G.shape[1]
     if np.linalg.matrix_rank(G) < l_dim:
         return None
     hg = H @ G
-    if np.linalg.norm(hg - hg.T) > 1e-12 * max(1.0, np.linalg.norm(hg)):
+    if not extended and np.linalg.norm(hg - hg.T) > 1e-12 * max(1.0, np.linalg.norm(hg)):
         return None
     T, R = np.linalg.qr(G, mode="complete")
-    fixed = np.linalg.solve(R[:l_dim, :].T, H @ T)
-    corner = fixed[:, :l_dim]
-    fixed[:, :l_dim] = (corner + corner.T) / 2
-    return T, fixed
+    rt_inv = np.linalg.inv(R[:l_dim, :].T)
+    fixed = rt_inv @ (H @ T)
+    if not extended:
+        corner = fixed[:, :l_dim]
+        fixed[:, :l_dim] = (corner + corner.T) / 2
+    return T, fixed, rt_inv
 
 
 def _balancing(A: np.ndarray) -> np.ndarray:

@@ -288,8 +288,9 @@ def certify_closed_loop(system: System, *, observer: tuple | None = None, observ
         summary[name] = {"status": cert.status, "decay_rate_lower": None if rate is None else str(rate),
                          "decay_rate_float": None if rate is None else float(rate)}
     if "separation" not in results:
-        summary["separation"] = {"status": "not applicable",
-                                 "why": "E != 0: u = M x_hat makes z = H x + E M x_hat, the loop (58) of the paper"}
+        summary["separation"] = ({"status": "not run", "why": "route=direct was asked"} if route == "direct" else
+                                 {"status": "not applicable",
+                                  "why": "E != 0: u = M x_hat makes z = H x + E M x_hat, the loop (58) of the paper"})
     verified = [c for c in results.values() if c.verified]
     if verified:
         best = max(verified, key=lambda c: c.margins.get("decay_rate_lower", Fraction(0)))

@@ -75,15 +75,27 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
     if maximize_rate:
         prov["rate_asked"] = rate
     last = None
-    if num.P is not None:
-        for d in digits:
-            cand = rounded_candidate(system, design, num, d)
-            if cand is None:
-                continue
-            cand.provenance = {**prov, "digits": d}
-            last = cand
-            if cand.verdict.holds:
-                return cand
+    # the first candidate is rounded at once; only when no rounding of it verifies is the problem solved again,
+    # once, scaled by that candidate's P (a badly scaled P leaves the solver's tolerance large against its margin)
+    for attempt in range(2):
+        if num.P is not None:
+            for d in digits:
+                cand = rounded_candidate(system, design, num, d)
+                if cand is None:
+                    continue
+                cand.provenance = {**prov, "digits": d}
+                last = cand
+                if cand.verdict.holds:
+                    return cand
+        if attempt or num.P is None:
+            break
+        t1 = time.perf_counter()
+        again = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, like=num)
+        prov["rescaled_solve"] = {"solver": again.solver, "solver_status": again.status,
+                                  "homogenized_margin": again.margin, "seconds": round(time.perf_counter() - t1, 4)}
+        if again.P is None:
+            break
+        num = again
     infeasible = observer_infeasibility(system, design, solvers=solvers)
     if infeasible is not None:
         infeasible.provenance = {**prov, **infeasible.provenance}

@@ -20,6 +20,9 @@ SDP_SOLVERS = ("CLARABEL", "SCS", "MOSEK", "CVXOPT", "COPT", "SDPA")
 DEFAULT_SOLVERS = ("CLARABEL", "SCS")
 # the workbench's own settings for SCS (first-order: it needs tight tolerances and many iterations)
 _SCS_DEFAULTS = {"eps": 1e-9, "max_iters": 200_000}
+# and for Clarabel: a static regularization above its default 1e-8 (workbench.synthesis.lmi's docstring: the
+# default stops at the first iteration on users'-data extended observers)
+_CLARABEL_DEFAULTS = {"static_regularization_constant": 1e-6}
 
 
 @dataclass
@@ -30,7 +33,7 @@ class SolverChoice:
     log: list = field(default_factory=list)           # [(name, status, seconds)]
 
     def options_for(self, name: str) -> dict:
-        """The keyword arguments for one solver (the workbench's SCS defaults under the user's options).
+        """The keyword arguments for one solver (the workbench's SCS and Clarabel defaults under the user's options).
 
         Parameters
         ----------
@@ -41,7 +44,7 @@ class SolverChoice:
         -------
         dict
         """
-        base = dict(_SCS_DEFAULTS) if name == "SCS" else {}
+        base = dict({"SCS": _SCS_DEFAULTS, "CLARABEL": _CLARABEL_DEFAULTS}.get(name, {}))
         base.update(self.options.get(name, {}))
         return base
 
