@@ -229,8 +229,8 @@ def blocks(rows_of_blocks) -> DomainMatrix:
     -------
     sympy.polys.matrices.DomainMatrix
     """
-    brows = [brow[0].hstack(*brow[1:]) if len(brow) > 1 else brow[0] for brow in rows_of_blocks]
-    return (brows[0].vstack(*brows[1:]) if len(brows) > 1 else brows[0]).convert_to(QQ).to_dense()
+    brows = [brow[0].hstack(*brow[1:]) for brow in rows_of_blocks]
+    return brows[0].vstack(*brows[1:]).convert_to(QQ).to_dense()
 
 
 def equal(a: DomainMatrix, b: DomainMatrix) -> bool:

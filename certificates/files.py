@@ -136,9 +136,7 @@ def parse_json(text: str, where: str = "") -> object:
                          object_pairs_hook=_no_duplicates)
     except json.JSONDecodeError as exc:
         raise CertificateFormatError(f"malformed JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
-    except RecursionError:
-        raise LimitError(f"nesting deeper than the limit MAX_DEPTH = {MAX_DEPTH}") from None
-    return obj
+    return obj          # (no RecursionError: _prescan has bounded the nesting to MAX_DEPTH = 32 levels)
 
 
 def _free_form(obj: dict) -> None:

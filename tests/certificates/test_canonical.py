@@ -153,3 +153,21 @@ def test_differences_of_every_kind():
     assert "unspecified" in _diff(sign, unspecified)[0]
     # a matrix that differs hides nothing else: the first difference is reported first
     assert _diff(SYS, {**SYS, "A": [["2"]], "G": [["2"]], "H": [["2"]]}) == ["A", "G", "H"]
+
+
+def test_shapes_where_the_polyhedron_has_more_rows_than_multipliers():
+    """r = 2 half-spaces on l = 1 multiplier and k = 3 inputs: every shape the fold and the translation make is
+    read off the right dimension (r, l and k all differ)."""
+    assert translation(M([[1], [1]]), Z(2, 3)).shape == (1, 3)          # E is l x k, not l x r
+    c = canonical_of("lure", 1, M([[1, 0, 2]]), Z(1, 1), None,        # plant E (l x m = 1 x 3), map without N
+                     {"kind": "normal-cone", "M": M([[1], [2]]), "N": None, "F": M([[0], [0]])})
+    assert c.N.shape == (2, 3) and exact.rows_of(c.N) == [[1, 0, 2], [2, 0, 4]] and c.E.shape == (1, 3)
+
+
+def test_a_polyhedron_is_compared_row_by_row_past_the_first_rows():
+    """Two maps with r = 3 half-spaces on l = 1 that agree on their first row only are different systems."""
+    base = {"form": "lure", "A": [["1"]], "B": [["1"]], "C": [["1"]], "G": [["1"]], "H": [["1"]]}
+    a = {**base, "mapping": {"kind": "normal-cone", "M": [["1"], ["-1"], ["1"]], "F": ["0", "1", "2"]}}
+    b = {**base, "mapping": {"kind": "normal-cone", "M": [["1"], ["-1"], ["1"]], "F": ["0", "2", "2"]}}
+    assert _diff(a, a) == [] and _diff(a, b) == [
+        "the constraint set S(u) = {z : M z + N u + F >= 0} (mapping M, N, F with E and F)"]

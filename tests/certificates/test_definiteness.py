@@ -183,3 +183,116 @@ def test_the_parts_for_readers_are_bounded():
         for _ in range(40):
             deep = [deep]
         parse_certificate({**base, "claims": deep})
+
+
+# --- what the kernel's mutation run found unpinned (issue 19): each test below fails on a named mutant ---------
+
+@pytest.mark.parametrize("n", [3, 49, 130, 200])
+def test_the_gram_lower_triangle_is_exact_on_both_paths(n):
+    """_lower_gram (S = L L^T, read by residual_dominates: the proof's own arithmetic) against the naive sum, on
+    the scalar path (n <= 48) and the blocked one, with 70-bit entries."""
+    rng = random.Random(n)
+    factor = [[rng.getrandbits(70) - (1 << 69) for _ in range(i)] + [rng.getrandbits(70) | 1] for i in range(n)]
+    naive = [[sum(factor[i][k] * factor[j][k] for k in range(j + 1)) for j in range(i + 1)] for i in range(n)]
+    assert exact._lower_gram(factor) == naive
+
+
+def test_equal_compares_values_not_representations():
+    from sympy import ZZ
+    from sympy.polys.matrices import DomainMatrix
+    q = exact.matrix([[1, 2], [3, 4]])
+    z = DomainMatrix([[ZZ(1), ZZ(2)], [ZZ(3), ZZ(4)]], (2, 2), ZZ)
+    assert exact.equal(q, z) and exact.equal(z, q) and exact.equal(q, q.to_sparse())
+    assert not exact.equal(q, exact.matrix([[1, 2], [3, 5]])) and not exact.equal(z, exact.matrix([[1, 2], [3, 5]]))
+    assert not exact.equal(exact.zeros(1, 2), exact.zeros(2, 1))          # the same entries, not the same shape
+
+
+def test_the_empty_matrix_is_positive_definite():
+    assert exact.is_positive_definite(exact.zeros(0, 0)) and exact.is_positive_semidefinite(exact.zeros(0, 0))
+
+
+ILL = [[1, 1], [1, 1 + Fr(1, 2 ** 80)]]          # positive definite, condition about 2^82
+
+
+def _diag_blocks(*blocks):
+    n = sum(len(b) for b in blocks)
+    out = [[Fr(0)] * n for _ in range(n)]
+    at = 0
+    for b in blocks:
+        for i, row in enumerate(b):
+            for j, x in enumerate(row):
+                out[at + i][at + j] = Fr(x)
+        at += len(b)
+    return exact.matrix(out)
+
+
+def test_the_characteristic_polynomial_path_on_its_own():
+    """_exact_verdict (the last resort) decides alone: strictness on a singular block, a singleton component of
+    either sign, an ill-conditioned positive definite block, an indefinite one."""
+    ev = exact._exact_verdict
+    ones = exact.matrix([[1, 1], [1, 1]])                 # charpoly x^2 - 2x: PSD, not PD
+    assert ev(ones, True) is False and ev(ones, False) is True
+    assert ev(exact.matrix(ILL), True) is True and ev(exact.matrix(ILL), False) is True
+    assert ev(exact.matrix([[1, 2], [2, 1]]), False) is False             # eigenvalues 3, -1
+    assert ev(_diag_blocks([[2]], ILL), True) is True                    # a singleton and a block
+    assert ev(_diag_blocks([[0]], ILL), True) is False and ev(_diag_blocks([[0]], ILL), False) is True
+    assert ev(_diag_blocks(ILL, [[-1]]), False) is False
+
+
+def test_ill_conditioned_matrices_reach_the_polynomial_and_get_the_true_answer(monkeypatch):
+    """With the fast test limited to its first two precisions (28 and 60 bits), a condition number of 2^82
+    leaves it open, and the public functions answer through the characteristic polynomial."""
+    from certificates import limits
+    monkeypatch.setattr(limits, "MAX_FAST_WORK", 0)
+    m = _diag_blocks([[3]], ILL)
+    assert exact._fast_verdict(m, True, 0) is None
+    assert exact.is_positive_definite(m) and exact.is_positive_semidefinite(m)
+    tilted = _diag_blocks([[3]], [[1, 1], [1, 1 - Fr(1, 2 ** 80)]])        # det < 0: indefinite
+    assert not exact.is_positive_definite(tilted) and not exact.is_positive_semidefinite(tilted)
+
+
+def test_the_polynomial_work_limit_is_the_documented_estimate(monkeypatch):
+    """k^4 b + k^3 b^2 / 64 (k the block size, b the bits of its common denominator plus its largest numerator):
+    decided at the limit, refused one unit below it."""
+    from certificates import limits
+    k = 6
+    rows = [[Fr(1 if i == j else 0) + Fr(i + j, 7) for j in range(k)] for i in range(k)]
+    m = exact.matrix(rows)
+    bits = sum(d.bit_length() for d in {x.denominator for r in rows for x in r}) + \
+        max(abs(x.numerator).bit_length() for r in rows for x in r)
+    work = k ** 4 * bits + k ** 3 * bits * bits // 64
+    monkeypatch.setattr(limits, "MAX_EXACT_WORK", work)
+    assert exact._exact_verdict(m, True) is bool(np.all(np.linalg.eigvalsh(np.array(rows, dtype=float)) > 0))
+    monkeypatch.setattr(limits, "MAX_EXACT_WORK", work - 1)
+    with pytest.raises(LimitError, match="MAX_EXACT_WORK"):
+        exact._exact_verdict(m, True)
+
+
+@pytest.mark.parametrize("n", [2, 7, 40, 60])
+def test_a_semidefinite_matrix_whose_refuting_direction_is_null_is_not_refuted(n):
+    """The all-ones matrix (rank 1, PSD): the factor breaks down on a direction x with x^T m x = 0 exactly, which
+    refutes definiteness but not semidefiniteness; and a tiny positive definite matrix (entries 2^-300) whose
+    breakdown directions have 0 < x^T m x < 1 is not refuted either."""
+    ones = exact.matrix([[1] * n for _ in range(n)])
+    assert exact.is_positive_semidefinite(ones) and not exact.is_positive_definite(ones)
+    tiny = exact.matrix([[Fr(x, 2 ** 300) for x in row] for row in ILL])
+    assert exact.is_positive_definite(tiny)
+
+
+def test_a_direction_refutes_by_its_exact_value_only(monkeypatch):
+    """The factor's direction is untrusted: the kernel refutes only on its exact value.  Crafted directions for
+    the all-ones matrix (PSD, singular): a null direction refutes definiteness and not semidefiniteness, the zero
+    vector refutes nothing, and a direction with 0 < x^T m x refutes nothing."""
+    ones = exact.matrix([[1, 1], [1, 1]])
+
+    def offering(y):
+        monkeypatch.setattr(exact, "_rounded_factor", lambda m, bits, rows=None: (0, exact._Breakdown(list(y))))
+    offering([1, -1])
+    assert exact._fast_verdict(ones, True, 2 ** 37) is False
+    assert exact._fast_verdict(ones, False, 2 ** 37) is not False
+    offering([0, 0])
+    assert exact._fast_verdict(ones, True, 2 ** 37) is not False
+    offering([1, 0])
+    assert exact._fast_verdict(ones, True, 2 ** 37) is not False
+    offering([1, -2])                                    # x^T m x = 1 > 0: no refutation either
+    assert exact._fast_verdict(exact.matrix([[1, 1], [1, 2]]), True, 2 ** 37) is not False

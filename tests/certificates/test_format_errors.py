@@ -34,6 +34,14 @@ def _pop(*path):
     return mutate
 
 
+def _lure(mapping, **extra):
+    """Section 6's plant as a lure system without B and E, with ``mapping`` (and ``extra`` system keys)."""
+    c = section6_basic()
+    c["system"] = {**{k: v for k, v in c["system"].items() if k not in ("B", "E", "F")}, "form": "lure",
+                   "mapping": mapping, **extra}
+    return c
+
+
 def _zeros(r, c):
     return [["0"] * c for _ in range(r)]
 
@@ -93,6 +101,34 @@ ROWS = [
     (example1_basic_infeasible, _set(["margins"], {}), CertificateFormatError, "margins: an infeasibility certificate"),
     (section6_basic, lambda c: c.update(status="infeasible-numerical"), CertificateFormatError,
      "witness: a certificate with status infeasible-numerical"),
+    # --- system.mapping (contract v1.2) -----------------------------------------------------------------------
+    (section6_basic, _set(["system", "mapping"], {"kind": "complementarity"}), None, None),
+    (section6_basic, _set(["system", "mapping"], {"kind": "sign", "amplitude": "1"}), CertificateFormatError,
+     "system.mapping: the lcs form (21) is complementarity"),
+    (section6_basic, _set(["system", "mapping"], []), CertificateFormatError, "system.mapping: not an object"),
+    (lambda: _lure({"kind": "sign", "amplitude": "1"}), lambda c: None, None, None),
+    (lambda: _lure({"kind": "sign"}), lambda c: None, CertificateFormatError,
+     "system.mapping.amplitude: missing (a certificate states every parameter)"),
+    (lambda: _lure({"kind": "spring", "k": "1"}), lambda c: None, CertificateFormatError,
+     "system.mapping.kind: 'spring' is not one of"),
+    (lambda: _lure({"kind": 3}), lambda c: None, CertificateFormatError, "system.mapping.kind: '3' is not one of"),
+    (lambda: _lure({"component": [{"kind": "sign", "amplitude": "1"}]}), lambda c: None, None, None),
+    (lambda: _lure({"component": [{"kind": "sign", "amplitude": "1"}] * 2}), lambda c: None, CertificateFormatError,
+     "system.mapping.component: must be a list of l = 1 tables"),
+    (lambda: _lure({"component": {"kind": "sign", "amplitude": "1"}}), lambda c: None, CertificateFormatError,
+     "system.mapping.component: must be a list of l = 1 tables"),
+    (lambda: _lure({"component": ["sign"]}), lambda c: None, CertificateFormatError,
+     "system.mapping.component[0]: not an object"),
+    (lambda: _lure({"kind": "piecewise-linear", "breaks": [], "slopes": ["1"], "jumps": [], "w0": "0"}),
+     lambda c: None, None, None),
+    (lambda: _lure({"kind": "piecewise-linear", "breaks": "0", "slopes": ["1"], "jumps": [], "w0": "0"}),
+     lambda c: None, CertificateFormatError, "system.mapping.breaks: must be a list of at most"),
+    (lambda: _lure({"kind": "normal-cone", "M": [["1"]]}), lambda c: None, None, None),     # no B, no N, no F
+    (lambda: _lure({"kind": "normal-cone", "M": [["1"]], "N": [["1"]]}), lambda c: None, CertificateFormatError,
+     "system.mapping.N: given without B"),
+    (lambda: _lure({"kind": "normal-cone", "M": [["1"]]}, D=[["1"]]), lambda c: None, CertificateFormatError,
+     "system.D: a normal-cone map (the sweeping process (16)) has no feedthrough D"),
+    (lambda: _lure({"kind": "normal-cone", "M": [["1"]]}, D=[["0"]]), lambda c: None, None, None),
 ]
 
 
@@ -252,3 +288,41 @@ def test_a_wrong_sized_witness_is_refused_before_its_entries_are_read():
     c["witness"]["Pcl"] = [["1e9999"] * 3] * 3       # 3 x 3 for 2n = 2: the shape, not the entries, is reported
     with pytest.raises(CertificateFormatError, match="witness.Pcl: 3 rows, expected 2"):
         verify_certificate(c)
+
+
+def test_free_form_parts_boundary_pairs(monkeypatch):
+    """provenance (and the other parts written for readers): at most MAX_FREE_ITEMS values (the part itself counts
+    one), strings of at most MAX_NAME characters."""
+    import certificates.files as files
+    monkeypatch.setattr(files, "MAX_FREE_ITEMS", 4)
+    monkeypatch.setattr(files, "MAX_NAME", 5)
+    parse_certificate({**section6_basic(), "provenance": {"a": 1, "b": 2, "c": 3}})          # 4 values
+    with pytest.raises(LimitError, match="provenance: more than MAX_FREE_ITEMS = 4"):
+        parse_certificate({**section6_basic(), "provenance": {"a": 1, "b": 2, "c": 3, "d": 4}})
+    parse_certificate({**section6_basic(), "provenance": {"a": "12345"}})
+    with pytest.raises(LimitError, match="provenance: a string longer than 5"):
+        parse_certificate({**section6_basic(), "provenance": {"a": "123456"}})
+
+
+def test_free_form_depth_is_counted_from_the_part(monkeypatch):
+    import certificates.files as files
+    monkeypatch.setattr(files, "MAX_DEPTH", 2)
+    parse_certificate({**section6_basic(), "provenance": {"a": 1}})           # the part (1) and its values (2)
+    with pytest.raises(LimitError, match="provenance: nesting deeper than the limit MAX_DEPTH = 2"):
+        parse_certificate({**section6_basic(), "provenance": {"a": [1]}})
+
+
+def test_json_depth_counts_and_stops_one_past_the_limit(monkeypatch):
+    import certificates.files as files
+    assert files.json_depth(5) == 0 and files.json_depth([]) == 1 and files.json_depth([[1], {"a": []}]) == 3
+    monkeypatch.setattr(files, "MAX_DEPTH", 3)
+    nest = lambda d: [] if d == 1 else [nest(d - 1)]
+    assert files.json_depth(nest(3)) == 3 and files.json_depth(nest(9)) == 4
+
+
+def test_prescan_values_boundary_pair(monkeypatch):
+    import certificates.files as files
+    monkeypatch.setattr(files, "MAX_VALUES", 3)
+    assert parse_json("[1, 2, 3]") == [1, 2, 3]
+    with pytest.raises(LimitError, match="4 values exceed the limit MAX_VALUES = 3"):
+        parse_json("[1, 2, 3, 4]")
