@@ -14,9 +14,19 @@ whoever produced the witness.  Public surface:
 """
 from .designs import DESIGN_NAMES, DESIGNS, proposition_for
 from .errors import CertificateFormatError, KernelError, LimitError, MatrixShapeError, RationalParseError
-from .files import FORMAT, parse_certificate, parse_json, read_certificate, verify_certificate
 from .rationals import format_rational, parse_rational
 from .verdict import Claim, Proposition, Verdict
+
+# The file functions (and through them sympy) load on first use: a command that only parses its arguments
+# (``workbench --version``) needs none of it.
+_FROM_FILES = ("FORMAT", "parse_certificate", "parse_json", "read_certificate", "verify_certificate")
+
+
+def __getattr__(name: str):
+    if name in _FROM_FILES:
+        from . import files
+        return getattr(files, name)
+    raise AttributeError(f"module 'certificates' has no attribute {name!r}")
 
 __all__ = ["Claim", "Proposition", "Verdict", "FORMAT", "DESIGNS", "DESIGN_NAMES", "proposition_for",
            "parse_certificate", "parse_json", "read_certificate", "verify_certificate",

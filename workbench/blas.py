@@ -27,7 +27,6 @@ class SingleBlasThread(ContextDecorator):
     def _limit(self):
         from threadpoolctl import ThreadpoolController
 
-        import scipy.linalg  # noqa: F401  (loads scipy's own OpenBLAS, so that it is limited too)
         if self._controller is None or self._libraries != _loaded():
             self._controller, self._libraries = ThreadpoolController(), _loaded()
         return self._controller.limit(limits=1, user_api="blas")
@@ -35,6 +34,9 @@ class SingleBlasThread(ContextDecorator):
     def __enter__(self):
         depth = getattr(self._local, "depth", 0)
         if depth == 0:
+            self._local.limit = self._limit()
+        elif self._libraries != _loaded():   # a BLAS loaded inside the block (scipy brings its own): limit it too
+            self._local.limit.restore_original_limits()
             self._local.limit = self._limit()
         self._local.depth = depth + 1
         return self

@@ -163,3 +163,25 @@ def test_negative_control_the_observer_reading_y_before_the_jump_is_seen():
     e2, _, _ = _observer_across_a_jump("fast", F(1, 100), y_at_jumps="pre")
     e3, _, _ = _observer_across_a_jump("fast", F(1, 1000), y_at_jumps="pre")
     assert e3 > 0.5 * e2 > 1e-2, (e2, e3)
+
+
+def test_the_piece_systems_lu_solves_like_lapack():
+    """stepsolver's own LU with partial pivoting (scipy no longer loaded for it): on random systems of the
+    sizes the enumeration meets (m <= 16, condition below 1e4) the solution agrees with LAPACK's to 1e-9
+    relative (the forward error bound cond * m * eps is below 4e-11), and its U diagonal is LAPACK's
+    (the pivot test reads it)."""
+    import scipy.linalg
+
+    from workbench.simulation import stepsolver
+    rng = np.random.default_rng(7)
+    for m in (1, 2, 3, 5, 8, 16):
+        for _ in range(20):
+            S = rng.normal(size=(m, m)) + 3 * np.eye(m)
+            if np.linalg.cond(S) > 1e4:
+                continue
+            r = rng.normal(size=m)
+            lu, order = stepsolver._lu(S)
+            p = stepsolver._lu_solve(lu, order, r)
+            ref_lu, _ = scipy.linalg.lu_factor(S)
+            assert np.allclose(p, np.linalg.solve(S, r), rtol=1e-9, atol=1e-12)
+            assert np.allclose(np.abs(np.diag(lu)), np.abs(np.diag(ref_lu)), rtol=1e-9)

@@ -147,3 +147,22 @@ def test_not_applicable_is_a_real_answer(tmp_path):
     assert json.loads(out.read_text())["status"] == "not-applicable"
     r = _cli("verify", out)
     assert r.returncode == 1 and "no claim" in r.stdout
+
+
+@pytest.mark.parametrize("args", [["--version"], ["--help"], ["certify", "--help"], ["simulate", "--help"],
+                                  ["theorem", "--help"], ["repro", "--help"]])
+def test_parsing_commands_load_no_numerics(args):
+    """What only parses its arguments loads none of numpy, sympy, numba, cvxpy, scipy, matplotlib (their import is
+    most of a command's start-up; benchmarks/test_startup_bench.py times it).  Control: a real command loads them."""
+    import subprocess
+    import sys
+    probe = ("import runpy, sys; sys.argv = ['workbench'] + sys.argv[1:]\n"
+             "try:\n    runpy.run_module('workbench', run_name='__main__')\nexcept SystemExit:\n    pass\n"
+             "heavy = sorted(m for m in ('numpy', 'sympy', 'numba', 'cvxpy', 'scipy', 'matplotlib') if m in sys.modules)\n"
+             "print('HEAVY', ' '.join(heavy), file=sys.stderr)")
+    r = subprocess.run([sys.executable, "-c", probe, *args], capture_output=True, text=True)
+    assert "HEAVY \n" in r.stderr or r.stderr.rstrip().endswith("HEAVY"), r.stderr[-300:]
+    if args == ["--version"]:
+        r = subprocess.run([sys.executable, "-c", probe, "verify", "examples/section6.paper-witness.cert.json"],
+                           capture_output=True, text=True, cwd=str(__import__("pathlib").Path(__file__).parents[2]))
+        assert "sympy" in r.stderr.splitlines()[-1]

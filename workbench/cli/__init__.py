@@ -10,7 +10,7 @@ import argparse
 import os
 import sys
 
-from certificates import KernelError
+from certificates import KernelError       # (light: certificates loads sympy on first use of its file functions)
 
 from ..errors import InputError, WorkbenchError
 
@@ -34,6 +34,17 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+class _Version(argparse.Action):
+    """``--version``: the installed version, read (importlib.metadata, 30 ms) only when asked for."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"workbench {version()}")
+        parser.exit(0)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every command.
 
@@ -51,7 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "interrupted.  Help on a command: workbench COMMAND --help; the Python API: python -m pydoc "
                        "workbench; the example files: workbench examples; the documentation site is built from "
                        "docs/ in the source tree (python -m sphinx -b html docs out/docs).")
-    p.add_argument("--version", action="version", version=f"workbench {version()}")
+    p.add_argument("--version", action=_Version, help="show the version and exit")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
     for mod in (certify, verify, simulate, theorem, repro, examples):
         mod.register(sub)

@@ -5,7 +5,7 @@ import sys
 from fractions import Fraction
 from pathlib import Path
 
-from certificates import CertificateFormatError, exact, parse_certificate, read_certificate, verify_certificate
+from certificates import CertificateFormatError
 from certificates.rationals import RationalParseError, parse_rational
 
 from ..errors import InputError
@@ -86,6 +86,7 @@ def observer_gains_from_certificate(path: str, system) -> tuple[list, list, obje
     InputError
         For a malformed file, a certificate without observer gains, or another system.
     """
+    from certificates import exact, parse_certificate, read_certificate, verify_certificate
     try:
         data = read_certificate(path)
         cert = parse_certificate(data)
@@ -123,6 +124,7 @@ def controller_from_certificate(path: str, system) -> tuple:
     InputError
         For a malformed file, another design, or another system.
     """
+    from certificates import parse_certificate, read_certificate, verify_certificate
     try:
         data = read_certificate(path)
         cert = parse_certificate(data)
@@ -140,6 +142,7 @@ def controller_from_certificate(path: str, system) -> tuple:
 def _loop_bound(path):
     """(Pcl, nu) of a verified direct-route loop certificate, for the plot (None for the separation route, whose
     storage W is in other coordinates)."""
+    from certificates import read_certificate
     data = read_certificate(path)
     w, nu = data.get("witness", {}), data.get("margins", {}).get("decay_rate_lower")
     if w.get("route") != "direct" or nu is None or "Pcl" not in w:
@@ -253,6 +256,7 @@ def _kept_on_overflow(run, args, what: str):
 
 def _observer_bound(path):
     """(P, nu) of a verified observer certificate, for the plot."""
+    from certificates import read_certificate
     data = read_certificate(path)
     nu = data.get("margins", {}).get("decay_rate_lower")
     P = data.get("witness", {}).get("P")

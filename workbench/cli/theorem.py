@@ -24,10 +24,16 @@ def results_help() -> str:
     -------
     str
     """
-    from theorems import RESULTS, module
+    import ast
+    import importlib.util
+
+    from theorems import RESULTS
     lines = []
-    for name in RESULTS:
-        doc = " ".join((module(name).__doc__ or "").strip().split("\n\n")[0].split())
+    for name in RESULTS:       # the docstrings read from the sources: importing the modules would load the numerics
+        source = importlib.util.find_spec(f"theorems.{name}").origin
+        with open(source, encoding="utf-8") as fh:
+            text = ast.get_docstring(ast.parse(fh.read())) or ""
+        doc = " ".join(text.strip().split("\n\n")[0].split())
         first = doc.split(". ")[0].rstrip(".")              # the first sentence, whole (it may span lines)
         lines.append(f"  {name:<12} {first}")
     return "results:\n" + "\n".join(lines)

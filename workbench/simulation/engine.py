@@ -66,6 +66,7 @@ __all__ = ["simulate", "simulate_loop", "MAX_STEPS", "MAX_VALUES", "MAX_GRID_BIT
 
 # A run's size, checked before anything is allocated (raise them with max_steps= / simulate --max-steps):
 MAX_STEPS = 10_000_000          # steps of the grid (k h and the input's breakpoints)
+AUTO_FAST_STEPS = 500           # engine="auto": the compiled loop from this many grid steps on
 MAX_VALUES = 250_000_000        # numbers in the trajectory's rows (2 GB of doubles)
 MAX_GRID_BITS = 8192            # bits of the grid's common denominator (the exact times are integers over it)
 
@@ -170,7 +171,9 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     y_at_jumps : {"post", "pre"}
         Which output the observer uses at a jump ("pre" is a negative control of Lemma 6).
     engine : {"auto", "fast", "reference"}
-        The compiled loop or the Python reference loop (its specification).
+        The compiled loop or the Python reference loop (its specification); auto: the reference loop up to
+        ``AUTO_FAST_STEPS`` grid steps (where loading the compiled loop costs more than it saves), else the
+        compiled one.
     observer_uses_D : bool
         False builds an observer that ignores D (a negative control of Remark 5).
     max_steps : int, optional
@@ -243,7 +246,9 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         raise InputError(f"engine={engine!r} must be auto, fast or reference", key="engine")
     has_d = plant.part.D is not None or (obs is not None and obs.part.D is not None)
     # the compiled loop's jump step does not model D (Remark 5): systems with D use the reference loop
-    use_fast = (engine == "fast" or (engine == "auto" and _numba_available())) and not has_d
+    # auto: short runs stay in Python (loading numba and its cached loop costs about 0.6 s, 2000 reference steps)
+    use_fast = (engine == "fast" or (engine == "auto" and len(grid_ints) > AUTO_FAST_STEPS and _numba_available())) \
+        and not has_d
     if use_fast:
         _fast_loop(plant, obs, grid_ints, denom, jump_times, u, x, xh, C, theta_f, y_at_jumps == "post",
                    record, jumps)

@@ -29,6 +29,7 @@ SOLVER_TOL = 1e-12
 PIVOT_TOL = 1e-12
 
 
+
 def scaled_piece(piece, h: float):
     """A piece of the graph of h rho (the impulse form of a step).
 
@@ -177,16 +178,10 @@ class StepSolver:
             else:                     # (q - M p)_i = z0
                 S[i] = M[i]
                 r[i] = q[i] - pc[1]
-        import warnings
-
-        import scipy.linalg
-
-        with warnings.catch_warnings():     # a singular piece combination is refused just below
-            warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
-            lu, piv = scipy.linalg.lu_factor(S, check_finite=False)
+        lu, piv = _lu(S)
         if m and np.min(np.abs(np.diag(lu))) <= PIVOT_TOL * np.max(np.abs(S)):
-            return None
-        p = scipy.linalg.lu_solve((lu, piv), r, check_finite=False)
+            return None                 # a singular piece combination
+        p = _lu_solve(lu, piv, r)
         z = q - M @ p
         for i, k in enumerate(combo):
             pc = pieces[i][k]
@@ -196,3 +191,32 @@ class StepSolver:
             elif not (pc[2] - tol <= p[i] <= pc[3] + tol):
                 return None
         return p
+
+
+def _lu(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """LU with partial pivoting (LAPACK getrf's algorithm): L below the diagonal (unit), U on and above, and the
+    row order.  The piece systems are m x m with m <= ENUMERATION_MAX: numpy rows are enough, and scipy (0.3 s of
+    import) is not needed for a short run."""
+    a = np.array(S, dtype=float)
+    m = a.shape[0]
+    order = np.arange(m)
+    for k in range(m):
+        i = k + int(np.argmax(np.abs(a[k:, k])))
+        if i != k:
+            a[[k, i]] = a[[i, k]]
+            order[[k, i]] = order[[i, k]]
+        if a[k, k] != 0.0:
+            a[k + 1:, k] /= a[k, k]
+            a[k + 1:, k + 1:] -= np.outer(a[k + 1:, k], a[k, k + 1:])
+    return a, order
+
+
+def _lu_solve(lu: np.ndarray, order: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Solve S p = r from :func:`_lu` (forward then back substitution)."""
+    y = np.array(r, dtype=float)[order]
+    m = len(y)
+    for k in range(m):
+        y[k] -= lu[k, :k] @ y[:k]
+    for k in range(m - 1, -1, -1):
+        y[k] = (y[k] - lu[k, k + 1:] @ y[k + 1:]) / lu[k, k]
+    return y
