@@ -13,9 +13,11 @@ ALLOWED = {
     "workbench.errors": set(),
     "workbench.text": set(),
     "workbench.blas": set(),
+    "workbench.progress": set(),      # phases of long work: imports nothing, anything may announce one
     "workbench.model": {"workbench.errors", "workbench.text"},
-    "workbench.synthesis": {"workbench.errors", "workbench.text", "workbench.model"},
-    "workbench.simulation": {"workbench.errors", "workbench.text", "workbench.blas", "workbench.model", "workbench.io"},
+    "workbench.synthesis": {"workbench.errors", "workbench.text", "workbench.model", "workbench.progress"},
+    "workbench.simulation": {"workbench.errors", "workbench.text", "workbench.blas", "workbench.model", "workbench.io",
+                             "workbench.progress"},
     "workbench.io": {"workbench.errors", "workbench.text", "workbench.model"},
     "workbench.strategies": {"workbench.errors", "workbench.text", "workbench.model"},
     "workbench.crosscheck": {"workbench.errors", "workbench.text", "workbench.model", "workbench.shipped"},

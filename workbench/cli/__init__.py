@@ -103,7 +103,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     args = parser.parse_args(argv)
     try:
-        code = args.func(args)
+        if args.command == "theorem":        # campaigns draw their own progress bar
+            code = args.func(args)
+        else:
+            from .common import phase_display
+            with phase_display(args):
+                code = args.func(args)
         sys.stdout.flush()
         return code
     except BrokenPipeError:

@@ -10,12 +10,14 @@ import argparse
 import os
 import sys
 import tempfile
+from contextlib import contextmanager
 from fractions import Fraction
 from pathlib import Path
 
 from ..errors import InputError
+from ..text import printable
 
-__all__ = ["console", "SafeConsole", "claims_table", "print_proposition", "decimal", "margin_text", "write_output", "input_path",
+__all__ = ["phase_display", "console", "SafeConsole", "claims_table", "print_proposition", "decimal", "margin_text", "write_output", "input_path",
            "common_flags", "Verbosity"]
 
 
@@ -267,3 +269,44 @@ def print_proposition(con, verdict) -> None:
     con.print(Text(prop.statement))
     for a in prop.assumptions:
         con.print(Text(f"  assumed (not data in the certificate): {a}"))
+
+
+@contextmanager
+def phase_display(args):
+    """On a terminal, a status line (spinner, the current phase of :mod:`workbench.progress`, time elapsed) on
+    standard error while the command runs; it appears with the first phase and vanishes at the end.  Nothing with
+    ``--json``, ``-q``, or when standard error is not a terminal.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        The display, for a ``with`` statement.
+    """
+    from ..progress import listening
+    if getattr(args, "json", False) or Verbosity.of(args) == Verbosity.QUIET or not sys.stderr.isatty():
+        yield
+        return
+    shown: dict = {}
+
+    def show(text):
+        if "progress" not in shown:
+            if text is None:
+                return
+            from rich.console import Console
+            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+            bar = Progress(SpinnerColumn(), TextColumn("{task.description}", markup=False), TimeElapsedColumn(),
+                           console=Console(stderr=True), transient=True)
+            bar.start()
+            shown["progress"], shown["task"] = bar, bar.add_task(text, total=None)
+        shown["progress"].update(shown["task"], description=printable(text or ""))
+    try:
+        with listening(show):
+            yield
+    finally:
+        if "progress" in shown:
+            shown["progress"].stop()

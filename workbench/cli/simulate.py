@@ -153,9 +153,11 @@ def _loop_bound(path):
 def _write(traj, args, what: str, bound=None, loop_bound=None) -> int:
     """Write the trajectory (``-o -``: CSV on standard output), the plot if asked, and the summary line."""
     from ..io.trajectories import write_csv, write_trajectory
+    from ..progress import phase
 
-    where = write_output(args.output, lambda f: write_trajectory(traj, f) if not hasattr(f, "write")
-                         else write_csv(traj, f))
+    with phase(f"writing {len(traj.t_int)} rows to {printable(args.output)}"):
+        where = write_output(args.output, lambda f: write_trajectory(traj, f) if not hasattr(f, "write")
+                             else write_csv(traj, f))
     msg = (f"{len(traj.t_int)} rows, {len(traj.jumps)} jumps{what}, largest one-step residual {traj.residual:.2e}; "
            f"wrote {printable(where)}")
     if args.plot:
@@ -164,8 +166,9 @@ def _write(traj, args, what: str, bound=None, loop_bound=None) -> int:
         formats = [stem.suffix.lstrip(".").lower() or "png"]
         if formats[0] not in ("png", "pdf", "svg"):
             raise InputError(f"{args.plot!r}: the plot's suffix must be .png, .pdf or .svg", key="--plot")
-        files = save_figure(traj.plot(bound=bound, loop_bound=loop_bound, title=what.strip(" ()") or "simulation"),
-                            stem, formats)
+        with phase(f"drawing {printable(args.plot)}"):
+            files = save_figure(traj.plot(bound=bound, loop_bound=loop_bound, title=what.strip(" ()") or "simulation"),
+                                stem, formats)
         msg += f"; plot {printable(files[0])}"
     if Verbosity.of(args) >= Verbosity.QUIET:
         print(msg, file=sys.stderr if args.output == "-" else sys.stdout)

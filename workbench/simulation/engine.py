@@ -253,6 +253,9 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         _fast_loop(plant, obs, grid_ints, denom, jump_times, u, x, xh, C, theta_f, y_at_jumps == "post",
                    record, jumps)
     else:
+        if len(grid_ints) > 20_000:
+            from ..progress import note
+            note(f"simulating {len(grid_ints) - 1} steps in the Python reference loop")
         for i_prev, i_next in zip(grid_ints, grid_ints[1:]):
             t_prev, t_next = Fraction(i_prev, denom), Fraction(i_next, denom)
             up = u.float_right(t_prev)
@@ -343,9 +346,12 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
         ob, xh0 = tables(obs, l_dim, u.dim + C.shape[0]), xh
     else:      # a stand-in of the right types (numba compiles one signature); never used
         ob, xh0 = pt._replace(E=np.zeros((l_dim, u.dim + C.shape[0]))), np.zeros(n)
-    X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res = run_loop(
-        np.asarray(x, float), np.asarray(xh0, float), Schedule(step_idx, hs, jump_after, u_plus, u_minus, u_jump),
-        pt, ob, obs is not None, C, y_post, float(theta))
+    from ..progress import phase
+    cold = "" if run_loop.signatures else " (loading the compiled loop; its very first run compiles it, about 30 s)"
+    with phase(f"simulating {K} steps{cold}"):
+        X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res = run_loop(
+            np.asarray(x, float), np.asarray(xh0, float), Schedule(step_idx, hs, jump_after, u_plus, u_minus, u_jump),
+            pt, ob, obs is not None, C, y_post, float(theta))
     if status[0]:
         failure, stage, k = StepFailure(int(status[0])), Stage(int(status[1])), int(status[2])
         raise StepError(f"the {stage.problem} problem of the {stage.who} at t = {Fraction(grid_ints[k + 1], D)} "

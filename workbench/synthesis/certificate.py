@@ -215,7 +215,9 @@ class Certificate:
         claimed = self.status
         if self.status not in ("infeasible",):
             self.status = "verified"          # what is being claimed; the kernel decides
-        self.verdict = verify(self)
+        from ..progress import phase
+        with phase(f"the kernel checks the {self.design} certificate exactly"):
+            self.verdict = verify(self)
         if self.verdict.holds:
             self.status = self.verdict.status
         else:

@@ -46,6 +46,7 @@ from certificates.control import closed_loop_matrices
 
 from ..model.loops import system_matrices
 from ..model.systems import System
+from ..progress import note, phase
 from . import lmi
 from .certificate import Certificate, margins_of
 from .rounding import project_affine, projected_storage, round_matrix
@@ -177,7 +178,9 @@ def direct_candidate(system: System, *, solvers=("CLARABEL", "SCS"), iterations:
         M, K = _float_solvable(system, np.asarray(m0, float), np.zeros((l_dim, p)))
         L = np.asarray(l0, float)
         nu, got = 0.0, None
-        for _ in range(iterations):
+        for step_no in range(iterations):
+            note(f"direct route: start {k_start + 1} of {len(starts)}, alternation step {step_no + 1} of at most "
+                 f"{iterations}")
             st = lmi.loop_storage_step(A, B, C, G, H, E, M, L, nu, solvers=solvers)
             if st.Pcl is None:
                 break
@@ -225,7 +228,8 @@ def certify_direct(system: System, *, solvers=("CLARABEL", "SCS"), digits=DIGITS
         ``verified`` (route direct) or ``infeasible-numerical`` / ``unverified``.
     """
     t0 = time.perf_counter()
-    cand = direct_candidate(system, solvers=solvers, starts=starts, iterations=iterations)
+    with phase("direct route: searching gains and storage (alternating SDPs)"):
+        cand = direct_candidate(system, solvers=solvers, starts=starts, iterations=iterations)
     prov = {"route": "direct", "search_seconds": round(time.perf_counter() - t0, 3)}
     if cand is None:
         return Certificate(design="closed-loop", status="infeasible-numerical", system=system, route="direct",

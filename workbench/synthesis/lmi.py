@@ -115,12 +115,15 @@ def _solve(problem, solvers) -> tuple[str, str]:
 
     from .solvers import solver_choice
 
+    from ..progress import phase
+
     choice = solver_choice(solvers)
     last = "error"
+    size = sum(v.size for v in problem.variables())
     for name in choice.names:
         t0 = time.perf_counter()
         try:
-            with warnings.catch_warnings():
+            with warnings.catch_warnings(), phase(f"solving an SDP with {name} ({size} unknowns)"):
                 warnings.simplefilter("ignore")
                 problem.solve(solver=name, **choice.options_for(name))
         except (TypeError, ValueError) as exc:

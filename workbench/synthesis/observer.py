@@ -23,6 +23,7 @@ from certificates import exact
 from certificates.checks import lyapunov_q
 
 from ..model.systems import System
+from ..progress import phase
 from . import lmi
 from .certificate import Certificate, margins_of
 from .infeasibility import observer_infeasibility
@@ -80,7 +81,8 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
     for attempt in range(2):
         if num.P is not None:
             for d in digits:
-                cand = rounded_candidate(system, design, num, d)
+                with phase(f"rounding the solver's candidate to {d} digits"):
+                    cand = rounded_candidate(system, design, num, d)
                 if cand is None:
                     continue
                 cand.provenance = {**prov, "digits": d}
@@ -96,7 +98,8 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
         if again.P is None:
             break
         num = again
-    infeasible = observer_infeasibility(system, design, solvers=solvers)
+    with phase("no candidate verified: looking for an exact infeasibility certificate (Farkas)"):
+        infeasible = observer_infeasibility(system, design, solvers=solvers)
     if infeasible is not None:
         infeasible.provenance = {**prov, **infeasible.provenance}
         return infeasible
