@@ -111,3 +111,30 @@ def test_certificates_give_statespace_objects_of_the_linear_parts():
     lss = loop.loop_statespace()
     assert lss.A.shape == (4, 4) and np.all(np.real(lss.poles()) < 0)
     assert s.to_statespace().A.shape == (2, 2)
+
+
+def test_named_signals_connect_plant_and_observer_by_name_and_trajectories_view_as_python_control():
+    """python-control conventions: the plant's u1, y1 feed the observer's inputs of the same names, so
+    control.interconnect builds plant + observer without an index; the loop has no dummy input; a trajectory
+    is a TimeResponseData with states as (n, T)."""
+    from fractions import Fraction as Fr
+    from pathlib import Path
+
+    import control
+
+    from workbench import load_system
+    from workbench.model.signals import section6_input
+    from workbench.simulation import simulate
+    from workbench.synthesis import certify
+    s = load_system(Path(__file__).resolve().parents[2] / "examples" / "section6.toml")
+    obs = certify(s, "observer-basic")
+    plant, ob = s.to_statespace(), obs.observer_statespace()
+    assert plant.input_labels == ["u1"] and plant.output_labels == ["y1"] and ob.input_labels == ["u1", "y1"]
+    both = control.interconnect([plant, ob], inplist=["u1"], outlist=["y1", "xhat1", "xhat2"])
+    L, C = obs.L, s.numeric.C
+    assert np.allclose(both.A[2:, :2], L @ C) and np.allclose(both.A[2:, 2:], s.numeric.A - L @ C)
+    assert certify(s, "closed-loop").loop_statespace().ninputs == 0
+    tr = simulate(s, section6_input(100, 1), 1, Fr(1, 100), observer=(obs.exact("L"), obs.exact("K")))
+    r = tr.to_control(s)
+    assert r.states.shape == (2, len(tr.t_int)) and r.output_labels == ["y1", "xhat1", "xhat2"]
+    assert np.allclose(r.outputs[0], tr.x @ C[0]) and np.array_equal(r.time, tr.tf)

@@ -109,14 +109,17 @@ class System:
 
     def to_statespace(self):
         """The linear part (A, B, C, 0) as a ``control.StateSpace`` (floats; the multiplier channel G w is
-        not part of it).
+        not part of it), signals named u1 .., y1 .., x1 .. (the observer's inputs carry the same names).
 
         Returns
         -------
         control.StateSpace
         """
         import control
-        return control.ss(self.num("A"), self.num("B"), self.num("C"), np.zeros((self.p, self.m)))
+        x = [f"x{i + 1}" for i in range(self.n)]
+        return control.ss(self.num("A"), self.num("B"), self.num("C"), np.zeros((self.p, self.m)), states=x,
+                          inputs=[f"u{i + 1}" for i in range(self.m)], outputs=[f"y{i + 1}" for i in range(self.p)],
+                          name=self.name or "plant")
 
     def record(self) -> dict:
         """The system as a certificate writes it (format v1.2, docs/formats.md): form, name, every matrix as

@@ -151,6 +151,35 @@ class Trajectory:
         return replace(self, t_int=self.t_int[:rows], u=cut(self.u), x=cut(self.x), xhat=cut(self.xhat),
                        p=cut(self.p), phat=cut(self.phat), post_jump=cut(self.post_jump), jumps=jumps)
 
+    def to_control(self, system=None):
+        """A python-control ``TimeResponseData`` view: ``time`` (floats, a jump's two rows at the same time),
+        ``states`` x as (n, T), ``inputs`` u as (m, T), ``outputs`` x and, with an observer, x_hat, as (rows, T),
+        each named (x1 .., u1 .., xhat1 ..), the convention of python-control's simulations.
+
+        Parameters
+        ----------
+        system : System, optional
+            With it the outputs are the measured y = C x (and x_hat), named y1 ...
+
+        Returns
+        -------
+        control.TimeResponseData
+        """
+        import control
+        n, m = self.x.shape[1], self.u.shape[1]
+        states = [f"x{i + 1}" for i in range(n)]
+        if system is not None:
+            outs, labels = [self.x @ system.num("C").T], [f"y{i + 1}" for i in range(system.p)]
+        else:
+            outs, labels = [self.x], list(states)
+        if self.xhat is not None:
+            outs.append(self.xhat)
+            labels += [f"xhat{i + 1}" for i in range(n)]
+        return control.TimeResponseData(time=self.tf, outputs=np.hstack(outs).T, states=self.x.T, inputs=self.u.T,
+                                        output_labels=labels, state_labels=states,
+                                        input_labels=[f"u{i + 1}" for i in range(m)],
+                                        title="workbench simulation (Moreau time-stepping)")
+
     def to_file(self, path) -> None:
         """Write the trajectory in the format the suffix names: ``.csv``, ``.npz`` or ``.parquet``
         (:func:`workbench.io.trajectories.write_trajectory`).

@@ -96,7 +96,8 @@ class Certificate:
 
     def observer_statespace(self):
         """The observer's linear part as a ``control.StateSpace``: x_hat' = (A - LC) x_hat + [B, L] (u, y)
-        (+ the multiplier channel, which is not linear), output x_hat.
+        (+ the multiplier channel, which is not linear), output x_hat; inputs named u1 .., y1 .., states and
+        outputs xhat1 .. (so that ``control.interconnect`` connects it by name).
 
         Returns
         -------
@@ -111,11 +112,15 @@ class Certificate:
         s = self.system
         L = self.float("L")
         A, B, C = s.num("A"), s.num("B"), s.num("C")
-        return control.ss(A - L @ C, np.hstack([B, L]), np.eye(s.n), np.zeros((s.n, s.m + s.p)))
+        names = [f"xhat{i + 1}" for i in range(s.n)]
+        return control.ss(A - L @ C, np.hstack([B, L]), np.eye(s.n), np.zeros((s.n, s.m + s.p)),
+                          inputs=[f"u{i + 1}" for i in range(s.m)] + [f"y{i + 1}" for i in range(s.p)],
+                          outputs=names, states=names, name="observer")
 
     def loop_statespace(self):
         """The certainty-equivalence loop's linear part in xi = (x, e) as a ``control.StateSpace`` with A_cl
-        (state feedback: A + BM), output xi (the multiplier channels G_cl w are not linear).
+        (state feedback: A + BM), no input (the loop has none: u = M x_hat), output xi, states named x1 .., e1 ..
+        (the multiplier channels G_cl w are not linear).
 
         Returns
         -------
@@ -129,12 +134,16 @@ class Certificate:
         import control
         s = self.system
         A, B, C, M = s.num("A"), s.num("B"), s.num("C"), self.float("M")
+        x = [f"x{i + 1}" for i in range(s.n)]
         if "L" not in self.witness:
-            return control.ss(A + B @ M, np.zeros((s.n, 1)), np.eye(s.n), np.zeros((s.n, 1)))
+            return control.ss(A + B @ M, np.zeros((s.n, 0)), np.eye(s.n), np.zeros((s.n, 0)), states=x, outputs=x,
+                              name="state feedback")
         L = self.float("L")
         n = s.n
         a_cl = np.block([[A + B @ M, -B @ M], [np.zeros((n, n)), A - L @ C]])
-        return control.ss(a_cl, np.zeros((2 * n, 1)), np.eye(2 * n), np.zeros((2 * n, 1)))
+        xi = x + [f"e{i + 1}" for i in range(n)]
+        return control.ss(a_cl, np.zeros((2 * n, 0)), np.eye(2 * n), np.zeros((2 * n, 0)), states=xi, outputs=xi,
+                          name="certainty-equivalence loop")
 
     def _repr_html_(self) -> str:
         from html import escape
