@@ -53,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     argparse.ArgumentParser
     """
     from paper_repro import cli as repro
-    from . import certify, examples, simulate, theorem, verify
+    from . import certify, examples, export, simulate, theorem, verify
 
     p = _Parser(prog="workbench", description="Observers and certainty-equivalence control for "
                 "set-valued Lur'e systems (Brogliato & Heemels), with exact certificates.",
@@ -64,7 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "docs/ in the source tree (python -m sphinx -b html docs out/docs).")
     p.add_argument("--version", action=_Version, help="show the version and exit")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
-    for mod in (certify, verify, simulate, theorem, repro, examples):
+    for mod in (certify, verify, simulate, theorem, repro, export, examples):
         mod.register(sub)
     return p
 

@@ -12,10 +12,11 @@ from ..errors import InputError
 from ..text import printable
 from .common import Verbosity, common_flags, input_path, write_output
 
-__all__ = ["register", "observer_gains_from_certificate", "controller_from_certificate", "require_same_system"]
+__all__ = ["register", "rational_option", "vector_option", "observer_gains_from_certificate", "controller_from_certificate", "require_same_system"]
 
 
-def _rational(text: str, key: str) -> Fraction:
+def rational_option(text: str, key: str) -> Fraction:
+    """An exact option value (``15``, ``1/2``, ``1e-3``) within the doubles' range; else exit 2 naming ``key``."""
     from ..model.numbers import float_problem
     try:
         q = parse_rational(text)
@@ -35,8 +36,9 @@ def _checked_gains(w: dict, keys, path: str) -> None:
             check_float_range(w[key], key=f"witness.{key}", file=path)
 
 
-def _vector(text: str, key: str) -> list[Fraction]:
-    return [_rational(v, key) for v in text.split(",")]
+def vector_option(text: str, key: str) -> list[Fraction]:
+    """A comma-separated exact vector option (``--x0 1,1/2``)."""
+    return [rational_option(v, key) for v in text.split(",")]
 
 
 def require_same_system(cert: dict, system, path: str) -> None:
@@ -209,11 +211,11 @@ def _simulate(args) -> int:
     from ..simulation import simulate
 
     system = load_system(input_path(args.system))
-    t_end = _rational(args.t_end, "--t-end")
-    h = _rational(args.h, "--h")
-    theta = _rational(args.theta, "--theta")
-    x0 = _vector(args.x0, "--x0") if args.x0 else None
-    xhat0 = _vector(args.xhat0, "--xhat0") if args.xhat0 else None
+    t_end = rational_option(args.t_end, "--t-end")
+    h = rational_option(args.h, "--h")
+    theta = rational_option(args.theta, "--theta")
+    x0 = vector_option(args.x0, "--x0") if args.x0 else None
+    xhat0 = vector_option(args.xhat0, "--xhat0") if args.xhat0 else None
     if args.controller:
         if args.observer or (args.input not in (None, "zero")):
             raise InputError("the loop u = M x_hat has no exogenous input and its own observer: give --controller "

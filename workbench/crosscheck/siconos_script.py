@@ -12,13 +12,15 @@ import bisect
 import json
 import sys
 import time
+from fractions import Fraction
 
 import numpy as np
 import siconos.kernel as sk
 
 
-def main():
-    d = json.load(sys.stdin)
+def run(d: dict) -> dict:
+    """Simulate the LCS of ``d`` (floats, or exact rationals written as "p/q" strings) in Siconos."""
+    d = {k: _floats(v) if k in _NUMERIC else v for k, v in d.items()}
     A, B, G, H = (np.array(d[k], dtype=float) for k in ("A", "B", "G", "H"))
     E, F = np.array(d["E"], dtype=float), np.array(d["F"], dtype=float).reshape(-1)
     x0 = np.array(d["x0"], dtype=float)
@@ -55,7 +57,22 @@ def main():
         ts.append(t_next)
         xs.append(np.array(ds.x()).tolist())
         sim.nextStep()
-    json.dump({"available": True, "t": ts, "x": xs, "seconds": time.perf_counter() - t0, "steps": steps}, sys.stdout)
+    return {"available": True, "t": ts, "x": xs, "seconds": time.perf_counter() - t0, "steps": steps}
+
+
+_NUMERIC = ("A", "B", "G", "H", "E", "F", "x0", "h", "t_end", "theta", "pieces")
+
+
+def _floats(v):
+    """Nested lists of numbers or "p/q" strings as floats (Fraction first: exact until the last step)."""
+    if isinstance(v, list):
+        return [_floats(x) for x in v]
+    return float(Fraction(v)) if isinstance(v, str) else v
+
+
+# --- entry point (an exported script replaces what follows) ---
+def main():
+    json.dump(run(json.load(sys.stdin)), sys.stdout)
 
 
 if __name__ == "__main__":
