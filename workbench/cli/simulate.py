@@ -16,7 +16,24 @@ __all__ = ["register", "rational_option", "vector_option", "observer_gains_from_
 
 
 def rational_option(text: str, key: str) -> Fraction:
-    """An exact option value (``15``, ``1/2``, ``1e-3``) within the doubles' range; else exit 2 naming ``key``."""
+    """An exact option value (``15``, ``1/2``, ``1e-3``) within the doubles' range.
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+    key : str
+        The option (named by the error).
+
+    Returns
+    -------
+    fractions.Fraction
+
+    Raises
+    ------
+    InputError
+        For text that is no rational or leaves the doubles' range.
+    """
     from ..model.numbers import float_problem
     try:
         q = parse_rational(text)
@@ -37,7 +54,19 @@ def _checked_gains(w: dict, keys, path: str) -> None:
 
 
 def vector_option(text: str, key: str) -> list[Fraction]:
-    """A comma-separated exact vector option (``--x0 1,1/2``)."""
+    """A comma-separated exact vector option (``--x0 1,1/2``).
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+    key : str
+        The option (named by the error).
+
+    Returns
+    -------
+    list of fractions.Fraction
+    """
     return [rational_option(v, key) for v in text.split(",")]
 
 
