@@ -12,8 +12,9 @@ from .inputs import checked_certificate, trajectory
 __all__ = ["figure4", "main"]
 
 
-def figure4(t, u, x, xh):
-    """Figure 4: the input, and each plant state with its estimate.
+def figure4(t, u, x, xh, early=5.0):
+    """Figure 4: the input, and each plant state with its estimate; an inset shows the first ``early`` seconds,
+    where the observer's transient is (at the scale of the whole run, 0 to about 480, it cannot be seen).
 
     Parameters
     ----------
@@ -21,6 +22,8 @@ def figure4(t, u, x, xh):
         Times.
     u, x, xh : numpy.ndarray
         Input, states and estimates, one row per time.
+    early : float
+        The inset's time span (0 draws none).
 
     Returns
     -------
@@ -34,13 +37,20 @@ def figure4(t, u, x, xh):
     axes[0].plot(t, u[:, 0], color="k", lw=0.8, label="u")
     axes[0].set_ylabel("u(t)")
     axes[0].set_title("Figure 4: input, process and observer states")
+    first = t <= early
     for i, ax in enumerate(axes[1:]):
-        ax.plot(t, x[:, i], lw=1.0, label=f"x{i + 1}")
-        ax.plot(t, xh[:, i], lw=1.0, ls="--", label=f"xhat{i + 1}")
-        ax.set_ylabel(f"x{i + 1}, xhat{i + 1}")
-        ax.legend(loc="upper left")
+        ax.plot(t, x[:, i], lw=1.0, label=f"$x_{i + 1}$")
+        ax.plot(t, xh[:, i], lw=1.0, ls="--", label=rf"$\hat x_{i + 1}$")
+        ax.set_ylabel(rf"$x_{i + 1}$, $\hat x_{i + 1}$")
+        ax.legend(loc="lower right")
+        if early and first.sum() > 1:
+            ins = ax.inset_axes([0.06, 0.34, 0.36, 0.5])
+            ins.plot(t[first], x[first, i], lw=1.0)
+            ins.plot(t[first], xh[first, i], lw=1.0, ls="--")
+            ins.set_title(f"the first {early:g} s", fontsize=8, pad=2)
+            ins.tick_params(labelsize=7)
     axes[-1].set_xlabel("t")
-    axes[0].legend(loc="upper left")
+    axes[0].legend(loc="upper right")
     fig.tight_layout()
     return fig
 
