@@ -104,9 +104,17 @@ def test_figures_are_the_papers(repro):
     t = d["t"]
     x = np.stack([d["x1"], d["x2"]], 1); xh = np.stack([d["xh1"], d["xh2"]], 1); u = d["u1"][:, None]
     f4 = figure4(t, u, x, xh)
-    labels = [[ln.get_label() for ln in ax.get_lines()] for ax in f4.axes]
-    assert labels == [["u"], ["x1", "xhat1"], ["x2", "xhat2"]]
-    assert np.array_equal(f4.axes[1].get_lines()[0].get_ydata(), d["x1"])
+    panels = f4.axes[:3]
+    labels = [[ln.get_label() for ln in ax.get_lines()] for ax in panels]
+    assert labels == [["u"], ["$x_1$", r"$\hat x_1$"], ["$x_2$", r"$\hat x_2$"]]
+    assert np.array_equal(panels[1].get_lines()[0].get_ydata(), d["x1"])
+    # the insets: the observer's transient, t <= 5, of the same data
+    insets = [a for a in f4.axes[3:]]
+    assert len(insets) == 2
+    first = t <= 5
+    for i, ins in enumerate(insets):
+        assert np.array_equal(ins.get_lines()[1].get_ydata(), xh[first, i])
+        assert max(ins.get_lines()[0].get_xdata()) <= 5
     e = np.stack([d["e1"], d["e2"]], 1)
     f5 = figure5(t, e, {"bound (50) from e(0+)": (t, np.exp(-0.1 * t))})
     assert [ln.get_label() for ln in f5.axes[0].get_lines()][:2] == ["e1", "e2"]
