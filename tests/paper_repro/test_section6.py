@@ -109,7 +109,7 @@ def test_figures_are_the_papers(repro):
     assert labels == [["u"], ["$x_1$", r"$\hat x_1$"], ["$x_2$", r"$\hat x_2$"]]
     assert np.array_equal(panels[1].get_lines()[0].get_ydata(), d["x1"])
     # the insets: the observer's transient, t <= 5, of the same data
-    insets = [a for a in f4.axes[3:]]
+    insets = [c for ax in panels for c in ax.child_axes]
     assert len(insets) == 2
     first = t <= 5
     for i, ins in enumerate(insets):
