@@ -94,6 +94,11 @@ class Certificate:
         """The observer gain K as floats."""
         return self.float("K")
 
+    @property
+    def M(self) -> np.ndarray:
+        """The state-feedback gain M (u = M x, or u = M x_hat in the loop) as floats."""
+        return self.float("M")
+
     def observer_statespace(self):
         """The observer's linear part as a ``control.StateSpace``: x_hat' = (A - LC) x_hat + [B, L] (u, y)
         (+ the multiplier channel, which is not linear), output x_hat; inputs named u1 .., y1 .., states and
