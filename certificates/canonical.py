@@ -243,6 +243,8 @@ def differences(a: dict, b: dict) -> list[str]:
     out = [key for key in ("A", "C", "G", "H") if not equal(a[key], b[key])]
     if not _same_input(a.get("B"), b.get("B")):
         out.append("B")
+    if not _same_input(a.get("Bd"), b.get("Bd")):
+        out.append("Bd (the disturbance channel)")
     if out:
         return out
     ca, cb = a["canonical"], b["canonical"]

@@ -13,6 +13,11 @@ Observer designs, D = 0 (LMI (30)), witness P, L, K (and optionally Q):
 Observer designs, D != 0 (Remark 5, (43)), witness P, L, K, Q:
   ``G full column rank``, ``K == 0`` (basic), ``P == P^T``, ``P positive definite``, ``Q == Q^T``,
   ``Q positive definite``, ``(43) >= 0``, margins.
+Observer under noise and disturbance (``observer-robust``; its proposition and proof:
+:mod:`theorems.noise_iss`), witness P, L (K = 0), gamma_v (and gamma_d when the system has Bd):
+  every claim of the basic design, ``D == 0``, ``decay_rate_lower stated`` (the envelope's nu), and
+  ``gamma_v > 0, gamma_v^2 I - L^T P L >= 0``     then |P^(1/2) L v| <= gamma_v |v| for every v,
+  ``gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0``  then |P^(1/2) Bd d| <= gamma_d |d| for every d.
 Margins of a pair (P, Q), each proved by an exact semidefinite test (contract v1.1):
   ``lambda_min(P) >= lambda_min_P_lower > 0``   P - lower I >= 0,
   ``lambda_max(P) <= lambda_max_P_upper``       upper I - P >= 0,
@@ -42,7 +47,7 @@ from .exact import (equal, identity, is_positive_definite, is_positive_semidefin
                     rank, symmetric_part)
 from .verdict import Ledger
 
-__all__ = ["lyapunov_q", "check_observer", "check_observer_infeasible", "check_margins", "check_triple",
+__all__ = ["lyapunov_q", "check_observer", "check_noise_gains", "check_observer_infeasible", "check_margins", "check_triple",
            "full_column_rank", "matrix_43"]
 
 
@@ -183,8 +188,10 @@ def check_observer(v: Ledger, cert: dict) -> None:
     a, g, h, c = s["A"], s["G"], s["H"], s["C"]
     p, l_gain, k = w["P"], w["L"], w["K"]
     full_column_rank(v, g)
-    if design == "observer-basic":
+    if design in ("observer-basic", "observer-robust"):
         v.add("K == 0", is_zero(k))
+    if design == "observer-robust":
+        check_noise_gains(v, s, w, cert["margins"])
     if s["has_d"]:
         q = w["Q"]
         v.add("P == P^T", is_symmetric(p))
@@ -196,6 +203,29 @@ def check_observer(v: Ledger, cert: dict) -> None:
     else:
         q = check_triple(v, "P", "Q", a - l_gain * c, g, h - k * c, "H - K C", p, w.get("Q"), "A-LC")
     check_margins(v, p, q, cert["margins"])
+
+
+def check_noise_gains(v: Ledger, s: dict, w: dict, margins: dict) -> None:
+    """The claims of ``observer-robust`` beyond the basic design's (module docstring): the noise and disturbance
+    gains, and the rate and the D the envelope needs.
+
+    Parameters
+    ----------
+    v : Ledger
+        Where the claims go.
+    s, w, margins : dict
+        The parsed system, witness and margins.
+    """
+    p, l_gain, gv = w["P"], w["L"], w["gamma_v"]
+    v.add("D == 0 (the noise gain is proved for LMI (30), not for (43))", not s["has_d"])
+    v.add("decay_rate_lower stated (the envelope's nu)", "decay_rate_lower" in margins)
+    p_dim = l_gain.shape[1]
+    v.add("gamma_v > 0, gamma_v^2 I - L^T P L >= 0", gv > 0 and is_positive_semidefinite(
+        identity(p_dim) * qq(gv * gv) - symmetric_part(l_gain.transpose() * p * l_gain)), f"gamma_v = {gv}")
+    if "Bd" in s:
+        bd, gd = s["Bd"], w["gamma_d"]
+        v.add("gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0", gd >= 0 and is_positive_semidefinite(
+            identity(bd.shape[1]) * qq(gd * gd) - symmetric_part(bd.transpose() * p * bd)), f"gamma_d = {gd}")
 
 
 def check_observer_infeasible(v: Ledger, cert: dict) -> None:

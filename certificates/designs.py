@@ -43,6 +43,10 @@ DESIGNS = {
     "observer-extended": Design(
         "observer-extended", "extended observer (18)/(19): LMI (30) (Remark 5's (43) when D != 0)",
         {"": ("P", "L", "K")}, {"": ("Q",)}, "lmi30-farkas", {"": ("P", "Q")}),
+    "observer-robust": Design(
+        "observer-robust", "basic observer (17)/(19) under measurement noise y = C x + v and a disturbance Bd d: "
+        "LMI (30) with K = 0 and proved gains gamma_v, gamma_d (beyond the paper: theorems/noise_iss.py)",
+        {"": ("P", "L", "gamma_v")}, {"": ("K", "Q", "gamma_d")}, "lmi30-farkas", {"": ("P", "Q")}),
     "state-feedback": Design(
         "state-feedback", "state feedback u = M x (Theorem 6): (A + BM, G, H + EM) strictly passive",
         {"": ("Px", "M")}, {"": ("Qx",)}, "state-feedback-farkas", {"": ("Px", "Qx")}),
@@ -112,8 +116,27 @@ def _observer(design: str, c) -> Proposition:
         (scope, _SOLUTIONS))
 
 
+def _robust(c) -> Proposition:
+    jumps = ("; at a jump of the LCS or the sweeping process both x and x_hat are P-projected onto the same set "
+             "{x : H x + E u(t+) + F in S} (K = 0: the observer's constraint does not read y, so not v), and a "
+             "projection is nonexpansive in ||.||_P, so a jump never raises ||e||_P" if c.kind == "polyhedral" else "")
+    return Proposition(
+        "observer-robust/(30)", "The basic observer's error under noise and disturbance (beyond the paper)",
+        "(A - LC, G, H) is strictly passive with P, Q (LMI (30), K = 0), G has full column rank, Q - 2 nu P >= 0 with "
+        "nu = decay_rate_lower, gamma_v^2 I - L^T P L >= 0 and (with a disturbance channel) gamma_d^2 I - Bd^T P Bd "
+        ">= 0.  For the plant x' = A x + B u + G w + Bd d, y = C x + v, with v and d measurable and essentially "
+        "bounded by v_max and d_max, along every solution of the plant and of the observer x_hat' = A x_hat + B u + "
+        "G w_hat + L (y - C x_hat), e = x - x_hat satisfies ||e(t)||_P <= exp(-nu t) ||e(0+)||_P + (gamma_v v_max + "
+        "gamma_d d_max)(1 - exp(-nu t))/nu (the monotone terms (w - w_hat)^T (z - z_hat) <= 0 drop out of "
+        f"d/dt e^T P e; proof line by line in theorems/noise_iss.py){jumps}.",
+        ("rho is monotone (time-independent, or the polyhedral N(S(u(t)); .) of (12))",
+         "the plant and the observer have locally AC (pAC with jumps) solutions for the given u, v, d: existence "
+         "with noise is the paper's Lemmas 2-4 with the input B u + L v, assumed here, not asserted",
+         _SOLUTIONS))
+
+
 def _observer_infeasible(design: str) -> Proposition:
-    basic = design == "observer-basic"
+    basic = design != "observer-extended"
     return Proposition(
         f"{design}/(30)-infeasible", "Farkas certificate: LMI (30) has no solution",
         f"No P = P^T > 0{'' if basic else ', K'} and L make (A - LC, G, H{'' if basic else ' - KC'}) strictly passive: "
@@ -206,7 +229,9 @@ def proposition_for(design: str, kind: str, canonical, route: str = "") -> Propo
     """
     if kind == "none":
         return NO_CLAIM
-    if design in ("observer-basic", "observer-extended"):
+    if design == "observer-robust" and kind == "certificate":
+        return _robust(canonical)
+    if design.startswith("observer"):
         return _observer_infeasible(design) if kind == "infeasibility" else _observer(design, canonical)
     if design == "state-feedback":
         return _state_feedback_infeasible() if kind == "infeasibility" else _state_feedback(canonical)

@@ -34,7 +34,7 @@ __all__ = ["FORMAT", "read_certificate", "parse_json", "parse_certificate", "par
 FORMAT = "passivity-workbench/certificate/v1"
 TOP_KEYS = ("format", "design", "status", "system", "witness", "margins", "dual", "claims", "provenance",
             "proposition", "verdict")
-SYSTEM_KEYS = ("form", "name", "A", "B", "C", "G", "H", "E", "F", "D", "mapping")
+SYSTEM_KEYS = ("form", "name", "A", "B", "C", "G", "H", "E", "F", "D", "Bd", "mapping")
 POLYHEDRAL_KEYS = ("kind", "M", "N", "F")
 DUAL_KEYS = ("kind", "W1", "W2", "Y")
 FORMS = ("lcs", "lure")
@@ -210,7 +210,7 @@ def _unknown(obj: dict, allowed, where: str) -> None:
 
 
 _LIMIT = {"n": (MAX_STATES, "MAX_STATES"), "l": (MAX_MULTIPLIERS, "MAX_MULTIPLIERS"),
-          "p": (MAX_CHANNELS, "MAX_CHANNELS"), "m": (MAX_CHANNELS, "MAX_CHANNELS")}
+          "p": (MAX_CHANNELS, "MAX_CHANNELS"), "m": (MAX_CHANNELS, "MAX_CHANNELS"), "q": (MAX_CHANNELS, "MAX_CHANNELS")}
 
 
 def _matrix(obj: dict, section: str, key: str, shape: tuple, dims: tuple[str, str] = ("", ""), *,
@@ -323,7 +323,7 @@ def parse_system(sysd: object, needs_b: bool = False) -> dict:
     -------
     dict
         ``form``, ``name``, ``A``, ``G``, ``H``, ``C``, ``B`` and ``E`` (when B is stated), ``F``, ``D`` (when
-        stated), ``canonical``, ``has_d``, ``dims``.
+        stated), ``Bd`` (when stated), ``canonical``, ``has_d``, ``dims``.
 
     Raises
     ------
@@ -364,6 +364,8 @@ def parse_system(sysd: object, needs_b: bool = False) -> dict:
         if form == "lcs":
             raise CertificateFormatError("system.D: the lcs form (21) has no D (only the lure form (41) does)")
         s["D"] = _matrix(sysd, "system", "D", (l_dim, l_dim), ("l", "l"))
+    if "Bd" in sysd:        # the disturbance channel x' = ... + Bd d (observer-robust)
+        s["Bd"] = _matrix(sysd, "system", "Bd", (n, None), ("n", "q"))
     mapping = _mapping(sysd, form, l_dim, m_dim)
     if mapping is not None and mapping.get("kind") == "normal-cone" and "D" in s and not exact.is_zero(s["D"]):
         raise CertificateFormatError("system.D: a normal-cone map (the sweeping process (16)) has no feedthrough D")
@@ -409,8 +411,15 @@ def _witness(obj: dict, design: str, s: dict) -> tuple[dict, str]:
             "M": ("m", "n"), "Pe": ("n", "n"), "Qe": ("n", "n"), "Pbar": ("2n", "2n"), "H_cl_G_cl": ("2l", "2l"),
             "Pcl": ("2n", "2n"), "Qcl": ("2n", "2n")}
     w = {key: _matrix(wit, "witness", key, tuple(size[d] for d in dims[key])) for key in wit if key in dims}
-    if design == "observer-basic" and "K" not in w:
+    if design in ("observer-basic", "observer-robust") and "K" not in w:
         w["K"] = exact.zeros(l_dim, p_dim)
+    if design == "observer-robust":
+        w["gamma_v"] = _rational(wit, "witness", "gamma_v")
+        if ("gamma_d" in wit) != ("Bd" in s):
+            raise CertificateFormatError("witness.gamma_d: " + ("missing (the system has a disturbance channel Bd)"
+                                         if "Bd" in s else "given, but the system has no disturbance channel Bd"))
+        if "gamma_d" in wit:
+            w["gamma_d"] = _rational(wit, "witness", "gamma_d")
     if design.startswith("observer") and s["has_d"] and "Q" not in w:
         raise CertificateFormatError("witness.Q: missing (with D != 0 the design is (43), whose witness is (P, Q))")
     if route == "separation":
@@ -519,7 +528,8 @@ def verify_certificate(obj: dict) -> Verdict:
     if kind == "infeasibility":
         (check_observer_infeasible if design.startswith("observer") else check_state_feedback_infeasible)(v, cert)
     elif kind == "certificate":
-        {"observer-basic": check_observer, "observer-extended": check_observer, "state-feedback": check_state_feedback,
+        {"observer-basic": check_observer, "observer-extended": check_observer, "observer-robust": check_observer,
+         "state-feedback": check_state_feedback,
          "closed-loop": check_closed_loop}[design](v, cert)
     prop = proposition_for(design, kind, s["canonical"], cert["route"])
     return v.verdict(design, prop, kind, cert["status"])

@@ -37,6 +37,16 @@ def section6_basic():
                   "decay_rate_lower": "1/10"})
 
 
+def section6_robust():
+    """observer-robust on Section 6 with Bd = e1: the paper's witness (P = I, L = (1/10, 1/10), nu = 1/10);
+    L^T P L = 1/50 <= gamma_v^2 = 9/400, Bd^T P Bd = 1 = gamma_d^2 (the boundary: >= 0 holds with equality)."""
+    c = section6_basic()
+    c["design"] = "observer-robust"
+    c["system"]["Bd"] = _m([[1], [0]])
+    c["witness"].update(gamma_v="3/20", gamma_d="1")
+    return c
+
+
 def example1_extended():
     """Paper, Example 1: L = (2, 0), K = -1, P = [[1, 1], [1, 2]]; A - LC = -I so Q = 2 P.
     P - I/3 has det 1/9 > 0; 3 I - P has det 1; Q - (2/3) I = 2 (P - I/3); Q - 2 nu P = (2 - 2 nu) P, nu = 1."""
@@ -231,4 +241,5 @@ def separation_lcs_small_constants():
     return c
 
 
-CORPUS.update({f.__name__: f for f in (no_state_feedback_E_binding, separation_lcs_small_constants)})
+CORPUS.update({f.__name__: f for f in (no_state_feedback_E_binding, separation_lcs_small_constants,
+                                       section6_robust)})

@@ -15,7 +15,7 @@ from certificates import verify_certificate
 
 from corpus import (CORPUS, direct_lcs, direct_n2, equality_infeasible_extended, example1_basic_infeasible,
                     example1_extended, no_state_feedback, no_state_feedback_E_binding, no_state_feedback_with_E,
-                    remark5_feedthrough, section6_basic, separation_lcs, separation_lcs_small_constants, separation_lure,
+                    remark5_feedthrough, section6_basic, section6_robust, separation_lcs, separation_lcs_small_constants, separation_lure,
                     separation_n2, separation_n3, state_feedback_with_E)
 
 pytestmark = pytest.mark.kernel
@@ -276,6 +276,14 @@ ROWS = [
     Row("mu == pi / (2 c_max)", edit(SEP, ("witness", "px_hi", "0"), ("witness", "pe_hi", "0")),   # c_max = 0
         implied_by=("px_lo <= lambda_min(Px) <= lambda_max(Px) <= px_hi, px_lo > 0",
                     "pe_lo <= lambda_min(Pe) <= lambda_max(Pe) <= pe_hi, pe_lo > 0")),
+    # --- observer-robust (theorems/noise_iss.py) --------------------------------------------------------
+    Row("gamma_v > 0, gamma_v^2 I - L^T P L >= 0", edit(section6_robust, ("witness", "gamma_v", "1/10"))),   # 1/100 < 1/50
+    Row("gamma_v > 0, gamma_v^2 I - L^T P L >= 0", edit(section6_robust, ("witness", "gamma_v", "-3/20"))),  # sign alone
+    Row("gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0", edit(section6_robust, ("witness", "gamma_d", "99/100"))),
+    Row("gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0", edit(section6_robust, ("witness", "gamma_d", "-1"))),
+    Row("decay_rate_lower stated (the envelope's nu)", nomargins(section6_robust)),
+    Row("D == 0 (the noise gain is proved for LMI (30), not for (43))",
+        edit(R5, (None, "design", "observer-robust"), ("witness", "gamma_v", "1"))),
     Row("H_cl G_cl is a P-matrix (Theorem 9)", edit(sep_noextras(SEP), ("witness", "K", [["2"]]),
                                                     drop=[("witness", "Pbar"), ("witness", "H_cl_G_cl")]),
         implied_by=("G^T Pe == H - K C",)),

@@ -10,8 +10,8 @@ from certificates import (CertificateFormatError, LimitError, exact, parse_certi
 from certificates.errors import KernelError, MatrixShapeError, RationalParseError
 from certificates.limits import MAX_CHANNELS, MAX_DEPTH, MAX_DIGITS, MAX_MULTIPLIERS, MAX_STATES
 
-from corpus import (direct_lcs, example1_basic_infeasible, remark5_feedthrough, section6_basic, separation_lcs,
-                    state_feedback_with_E)
+from corpus import (direct_lcs, example1_basic_infeasible, remark5_feedthrough, section6_basic, section6_robust,
+                    separation_lcs, state_feedback_with_E)
 
 pytestmark = pytest.mark.kernel
 
@@ -76,6 +76,12 @@ ROWS = [
     (section6_basic, _set(["system", "F"], ["0", "1"]), CertificateFormatError, "system.F: 2 rows, expected 1"),
     (section6_basic, _set(["system", "D"], [["1"]]), CertificateFormatError, "system.D: the lcs form"),
     (section6_basic, _set(["system", "A"], [["1/0", "0"], ["0", "0"]]), CertificateFormatError, "system.A: entry (0, 0)"),
+    (section6_robust, _pop("witness", "gamma_v"), CertificateFormatError, "witness.gamma_v: missing"),
+    (section6_robust, _pop("witness", "gamma_d"), CertificateFormatError, "witness.gamma_d: missing (the system has"),
+    (section6_robust, _pop("system", "Bd"), CertificateFormatError, "witness.gamma_d: given, but the system has no"),
+    (section6_robust, _set(["system", "Bd"], [["1"]]), CertificateFormatError, "system.Bd: 1 rows, expected 2"),
+    (section6_robust, _set(["witness", "gamma_v"], "x"), CertificateFormatError, "witness.gamma_v"),
+    (section6_basic, _set(["witness", "gamma_v"], "1"), CertificateFormatError, "witness.gamma_v: unknown key"),
     (section6_basic, _set(["witness"], [1]), CertificateFormatError, "witness: missing or not an object"),
     (section6_basic, _pop("witness"), CertificateFormatError, "witness: missing or not an object"),
     (section6_basic, _pop("witness", "L"), CertificateFormatError, "witness.L: missing (required by observer-basic"),

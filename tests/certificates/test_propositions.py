@@ -83,7 +83,7 @@ def test_no_claim_proposition():
 
 
 def test_registry_lists_every_design_once():
-    assert DESIGN_NAMES == ("observer-basic", "observer-extended", "state-feedback", "closed-loop")
+    assert DESIGN_NAMES == ("observer-basic", "observer-extended", "observer-robust", "state-feedback", "closed-loop")
     assert DESIGNS["closed-loop"].dual_kind is None and DESIGNS["observer-basic"].dual_kind == "lmi30-farkas"
 
 

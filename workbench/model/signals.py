@@ -674,6 +674,140 @@ def section6_input(N: int = 100, t_end=15) -> PiecewiseAffine:
     return PiecewiseAffine(pieces)
 
 
+def stacked(*inputs: PiecewiseAffine) -> PiecewiseAffine:
+    """The inputs side by side: t -> (u_1(t), u_2(t), ...), one piece per breakpoint of any of them (exact).
+
+    Parameters
+    ----------
+    *inputs : PiecewiseAffine
+        Inputs starting at the same time.
+
+    Returns
+    -------
+    PiecewiseAffine
+        Of dimension the sum of theirs.
+    """
+    t0 = max(u.t0 for u in inputs)
+    starts = sorted({s for u in inputs for s in u.starts if s >= t0} | {t0})
+    pieces = []
+    for s in starts:
+        active = [u.pieces[u._index(s)] for u in inputs]
+        pieces.append(Piece(s, tuple(v for a in active for v in a.at(s)), tuple(v for a in active for v in a.slope)))
+    return PiecewiseAffine(pieces)
+
+
+def bounded_noise(bound, dim: int, t_end, *, dwell, seed: int = 0) -> PiecewiseAffine:
+    """Seeded random piecewise-constant noise with |v(t)| <= bound (Euclidean norm) for every t, exactly.
+
+    Each component is a rational in [-bound/sqrt(dim)', bound/sqrt(dim)'] held for ``dwell``, where sqrt(dim)'
+    is a rational upper bound of sqrt(dim), so |v|^2 <= dim (bound/sqrt(dim)')^2 <= bound^2 holds exactly.
+
+    Parameters
+    ----------
+    bound : rational
+        The bound on |v(t)|.
+    dim : int
+        Components.
+    t_end : rational
+        Horizon (pieces up to it).
+    dwell : rational
+        Length of each constant piece.
+    seed : int
+        The random generator's seed (the same seed, the same noise).
+
+    Returns
+    -------
+    PiecewiseAffine
+    """
+    import math
+    import random
+
+    bound, t_end, dwell = Fraction(bound), Fraction(t_end), Fraction(dwell)
+    if bound < 0 or dwell <= 0 or dim < 1:
+        raise InputError(f"bound={bound} must be >= 0, dwell={dwell} > 0, dim={dim} >= 1", key="noise")
+    if t_end / dwell > 10 ** 6:
+        raise InputError(f"t_end / dwell = {float(t_end / dwell):.3g} pieces exceeds 1e6; take a longer dwell",
+                         key="noise")
+    root = Fraction(math.isqrt(dim * 10 ** 12) + 1, 10 ** 6)          # >= sqrt(dim)
+    amp = bound / root
+    rng = random.Random(seed)
+    pieces, t = [], Fraction(0)
+    while t < t_end:
+        pieces.append(Piece(t, tuple(amp * Fraction(rng.randint(-1000, 1000), 1000) for _ in range(dim)),
+                            (Fraction(0),) * dim))
+        t += dwell
+    return PiecewiseAffine(pieces)
+
+
+def noise_from_spec(spec: str, *, t_end, dim: int) -> PiecewiseAffine:
+    """The command line's noise or disturbance SPEC: ``random:BOUND[:DWELL[:SEED]]`` (:func:`bounded_noise`, default
+    dwell 1/10, seed 0), or any input SPEC (:func:`parse_input_spec`: zero, step:T0:AMP, square:AMP:PERIOD, a file).
+
+    Parameters
+    ----------
+    spec : str
+        The SPEC.
+    t_end : rational
+        Horizon.
+    dim : int
+        Components (p for the noise, q for the disturbance).
+
+    Returns
+    -------
+    PiecewiseAffine
+
+    Raises
+    ------
+    InputError
+        For a malformed SPEC.
+    """
+    if spec.startswith("random:"):
+        parts = spec.split(":")[1:]
+        if not 1 <= len(parts) <= 3:
+            raise InputError(f"{spec!r}: expected random:BOUND[:DWELL[:SEED]]", key="noise")
+        try:
+            bound = parse_rational(parts[0])
+            dwell = parse_rational(parts[1]) if len(parts) > 1 else Fraction(1, 10)
+        except RationalParseError as exc:
+            raise InputError(f"{spec!r}: {exc}", key="noise") from None
+        if len(parts) > 2 and not (parts[2].isdigit() and len(parts[2]) <= 12):
+            raise InputError(f"{spec!r}: SEED must be a nonnegative integer of at most 12 digits", key="noise")
+        return bounded_noise(bound, dim, t_end, dwell=dwell, seed=int(parts[2]) if len(parts) > 2 else 0)
+    return parse_input_spec(spec, t_end=t_end, dim=dim)
+
+
+def sup_norm(u: PiecewiseAffine, t_end) -> Fraction:
+    """An exact upper bound of sup_{0 <= t <= t_end} |u(t)| (Euclidean), from the piece ends (u is affine on each
+    piece, so |u| is convex there and its sup is at an end): the max over ends of the squared norm, then a rational
+    square root rounded up.
+
+    Parameters
+    ----------
+    u : PiecewiseAffine
+        The signal.
+    t_end : rational
+        Horizon.
+
+    Returns
+    -------
+    fractions.Fraction
+    """
+    import math
+
+    t_end = Fraction(t_end)
+    ends = []
+    for i, pc in enumerate(u.pieces):
+        if pc.start > t_end:
+            break
+        stop = u.pieces[i + 1].start if i + 1 < len(u.pieces) else t_end
+        ends += [pc.at(pc.start), pc.at(min(stop, t_end))]
+    sq = max(sum(v * v for v in e) for e in ends)
+    r = Fraction(math.isqrt(int(sq * 10 ** 12) + 1) + 1, 10 ** 6)      # r^2 >= sq
+    while r * r < sq:
+        r += Fraction(1, 10 ** 6)
+    return r
+
+
 def check_input_range(u, *, key: str, file: str | None = None) -> None:
     """Every number of an input that the integrator reads as a double passes the numerics' range check
     (:func:`workbench.model.numbers.float_problem`): piece starts, values and slopes, or a sine's amplitude,

@@ -35,7 +35,7 @@ __all__ = ["System", "NumericSystem", "load_system", "system_from_arrays", "syst
 FORMS = ("lcs", "lure")
 MATRIX_KEYS = ("A", "B", "C", "G", "H", "E", "F", "D")
 VECTOR_KEYS = ("F",)
-TOP_KEYS = ("name", "form", "description", "matrices", "initial", "mapping")
+TOP_KEYS = ("name", "form", "description", "matrices", "initial", "mapping", "noise", "disturbance")
 
 
 @dataclass(frozen=True, repr=False)
@@ -57,6 +57,9 @@ class System:
     xhat0: tuple[Fraction, ...] | None = None
     mapping: Mapping[str, Any] = field(default_factory=dict)
     source: str = ""
+    Bd: Any | None = None           # [disturbance] Bd: x' = ... + Bd d (n x q), observer-robust
+    d_max: Fraction | None = None   # [disturbance] d_max: the stated bound on |d(t)|
+    v_max: Fraction | None = None   # [noise] v_max: the stated bound on |v(t)|, y = C x + v
 
     @property
     def n(self) -> int:
@@ -134,6 +137,8 @@ class System:
                **{k: exact.text_rows(getattr(self, k)) for k in ("A", "G", "H", "C", "B", "E", "F")}}
         if self.D is not None:
             out["D"] = exact.text_rows(self.D)
+        if self.Bd is not None:
+            out["Bd"] = exact.text_rows(self.Bd)
         mapping = mapping_record(self)
         if mapping is not None:
             out["mapping"] = mapping
@@ -392,8 +397,50 @@ def _system_from_mapping(data: Mapping[str, Any], source: str = "") -> System:
     name = data.get("name", "")
     if not isinstance(name, str):
         raise InputError("must be a string", file=src, key="name")
+    v_max, bd, d_max = _noise_tables(data, n, src)
     return System(form=form, A=m["A"], G=m["G"], H=m["H"], C=m["C"], B=b, E=e, F=f, D=d,
-                  name=name, x0=x0, xhat0=xh0, mapping=mapping, source=source)
+                  name=name, x0=x0, xhat0=xh0, mapping=mapping, source=source, Bd=bd, d_max=d_max, v_max=v_max)
+
+
+def _bound(table: Mapping[str, Any], key: str, src: str) -> Fraction:
+    try:
+        q = parse_rational(exact_number(table[key.split(".")[1]]))
+    except KernelError as exc:
+        raise InputError(str(exc), file=src, key=key) from None
+    checked_float(q, key=key, file=src)
+    if q < 0:
+        raise InputError(f"{q} is negative; a bound on |v| or |d| is >= 0", file=src, key=key)
+    return q
+
+
+def _noise_tables(data: Mapping[str, Any], n: int, src: str):
+    """``[noise] v_max`` and ``[disturbance] Bd, d_max`` (docs/formats.md), strictly: (v_max, Bd, d_max)."""
+    out = []
+    for table, keys in (("noise", ("v_max",)), ("disturbance", ("Bd", "d_max"))):
+        t = data.get(table)
+        if t is None:
+            out.append({})
+            continue
+        if not isinstance(t, dict):
+            raise InputError("must be a table", file=src, key=table)
+        unknown = sorted(set(t) - set(keys))
+        if unknown:
+            raise InputError(f"unknown key (known: {', '.join(keys)})", file=src, key=f"{table}.{unknown[0]}")
+        for k in keys:
+            if k not in t:
+                raise InputError(f"missing (the [{table}] table needs {', '.join(keys)})", file=src, key=f"{table}.{k}")
+        out.append(t)
+    noise, dist = out
+    v_max = _bound(noise, "noise.v_max", src) if noise else None
+    if not dist:
+        return v_max, None, None
+    bd = _matrix(dist["Bd"], "disturbance.Bd", src)
+    if bd.shape[0] != n:
+        raise InputError(f"has {bd.shape[0]} rows, expected n = {n}", file=src, key="disturbance.Bd")
+    if bd.shape[1] > MAX_CHANNELS:
+        raise InputError(f"{bd.shape[1]} columns exceed the limit MAX_CHANNELS = {MAX_CHANNELS}", file=src,
+                         key="disturbance.Bd")
+    return v_max, bd, _bound(dist, "disturbance.d_max", src)
 
 
 def _check_mapping(spec: Mapping[str, Any], form: str, l_dim: int, m_dim: int, src: str) -> None:
@@ -474,7 +521,7 @@ def _rows_from_array(x, key: str) -> list[list[object]]:
 
 
 def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str = "lcs",
-                       name: str = "", x0=None, xhat0=None) -> System:
+                       name: str = "", x0=None, xhat0=None, Bd=None, d_max=None, v_max=None) -> System:
     """A :class:`System` from array-likes (numpy arrays, lists of numbers, strings or Fractions).
 
     Floats mean the decimal ``repr`` writes (0.1 is 1/10).
@@ -491,6 +538,10 @@ def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str 
         A name.
     x0, xhat0 : array_like, optional
         Initial states.
+    Bd, d_max : array_like and number, optional
+        The disturbance channel x' = ... + Bd d and the bound on |d| (both or neither).
+    v_max : number, optional
+        The bound on the measurement noise |v|, y = C x + v.
 
     Returns
     -------
@@ -517,6 +568,12 @@ def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str 
         init["xhat0"] = [exact_number(v) for v in list(np.asarray(xhat0, dtype=object))]
     if init:
         data["initial"] = init
+    if v_max is not None:
+        data["noise"] = {"v_max": exact_number(v_max)}
+    if Bd is not None or d_max is not None:
+        data["disturbance"] = {k: v for k, v in (("Bd", None if Bd is None else _rows_from_array(Bd, "Bd")),
+                                                 ("d_max", None if d_max is None else exact_number(d_max)))
+                               if v is not None}
     return _system_from_mapping(data, source=name or "<arrays>")
 
 

@@ -149,7 +149,8 @@ def _first_nonfinite(*arrays) -> int | None:
 def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, observer=None,
              xhat0=None, rho: SeparableMap | None = None, observer_rho: SeparableMap | None = None,
              y_at_jumps: str = "post", engine: str = "auto", observer_uses_D: bool = True,
-             max_steps: int | None = None) -> Trajectory:
+             max_steps: int | None = None, noise: PiecewiseAffine | None = None,
+             disturbance: PiecewiseAffine | None = None) -> Trajectory:
     """Simulate the plant (and, with ``observer=(L, K)``, the observer) on the exact grid (module docstring).
 
     Parameters
@@ -178,6 +179,10 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         False builds an observer that ignores D (a negative control of Remark 5).
     max_steps : int, optional
         The most grid steps allowed (default ``MAX_STEPS``; the trajectory's size limit ``MAX_VALUES`` grows with it).
+    noise : PiecewiseAffine, optional
+        Measurement noise v (p components): the observer reads y = C x + v (also in its constraint, through K).
+    disturbance : PiecewiseAffine, optional
+        The plant's disturbance d: x' = ... + Bd d (the system's ``Bd``); the observer does not see it.
 
     Returns
     -------
@@ -209,12 +214,19 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     x0 = np.array([float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))], dtype=float)
     if x0.shape != (system.n,):
         raise InputError(f"x0 has {x0.size} entries, expected n = {system.n}", key="x0")
-    plant = Stepper(plant_of(system, rho), theta_f, n_avg=system.m)
+    plant_part = plant_of(system, rho)
+    obs_part = None
+    if observer is not None:
+        L, K = observer
+        obs_part = observer_of(system, L, K, observer_rho or rho, use_D=observer_uses_D)
+    m_user = system.m
+    if noise is not None or disturbance is not None:
+        u, plant_part, obs_part = _perturbed(system, u, t_end, noise, disturbance, plant_part, obs_part)
+    plant = Stepper(plant_part, theta_f, n_avg=u.dim)
     C = system.num("C")
     obs, xh = None, None
     if observer is not None:
-        L, K = observer
-        obs = Stepper(observer_of(system, L, K, observer_rho or rho, use_D=observer_uses_D), theta_f, n_avg=system.m)
+        obs = Stepper(obs_part, theta_f, n_avg=u.dim)
         xh = np.array([float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))])
         if xh.shape != (system.n,):
             raise InputError(f"xhat0 has {xh.size} entries, expected n = {system.n}", key="xhat0")
@@ -281,9 +293,12 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
                     record(i_next, upl, x, xh if obs else None, pj, pjh, True)
     below = sum(1 for a, b in zip(bps, bps[1:]) if float(a) == float(b))
     T, U, X, XH, P, PH, POST = record.arrays()
-    traj = Trajectory(t_int=T, denom=denom, u=U, x=X, xhat=XH, p=P, phat=PH, post_jump=POST, jumps=jumps,
+    q_dim = 0 if disturbance is None else disturbance.dim
+    traj = Trajectory(t_int=T, denom=denom, u=U[:, :m_user], x=X, xhat=XH, p=P, phat=PH, post_jump=POST, jumps=jumps,
                       h=float(h), theta=theta_f,
-                      residual=max(plant.residual, obs.residual if obs else 0.0), breakpoints_below_double=below)
+                      residual=max(plant.residual, obs.residual if obs else 0.0), breakpoints_below_double=below,
+                      d=U[:, m_user:m_user + q_dim] if disturbance is not None else None,
+                      v=U[:, m_user + q_dim:] if noise is not None else None)
     bad = _first_nonfinite(X, XH, P, PH, U)
     if bad is not None:
         kept = traj.head(bad)
@@ -292,6 +307,40 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
             f"{bad}): the state overflowed (an unstable plant over a long horizon, or data too large); the "
             f"{bad} rows before it are kept", kept)
     return traj
+
+
+def _perturbed(system: System, u, t_end, noise, disturbance, plant_part, obs_part):
+    """The input (u, d, v) and both parts with their input matrices widened for it: the plant gets Bd d and
+    ignores v, the observer reads v beside y (B_o = [B, 0, L, L], E_o = [E, 0, K', K'] on (u, d, v, y), K' the
+    constraint's K), so x_hat' = A x_hat + B u + L (C x + v - C x_hat) and z_hat reads K (C x + v)."""
+    from dataclasses import replace
+
+    from ..model.signals import constant, stacked
+
+    n, m, p = system.n, system.m, system.p
+    if disturbance is not None and system.Bd is None:
+        raise InputError("a disturbance needs the system's disturbance channel Bd ([disturbance] Bd)", key="disturbance")
+    q = 0 if disturbance is None else system.Bd.shape[1]
+    if disturbance is not None and disturbance.dim != q:
+        raise InputError(f"the disturbance has {disturbance.dim} components, Bd has {q} columns", key="disturbance")
+    if noise is not None and noise.dim != p:
+        raise InputError(f"the noise has {noise.dim} components, the output has p = {p}", key="noise")
+    parts = [u]
+    if disturbance is not None:
+        parts.append(disturbance)
+    parts.append(noise if noise is not None else constant([0] * p))
+    wide = stacked(*parts)
+    Bd = system.num("Bd") if q else np.zeros((n, 0))
+    r = plant_part.E.shape[0]
+    plant_part = replace(plant_part, B=np.hstack([plant_part.B, Bd, np.zeros((n, p))]),
+                         E=np.hstack([plant_part.E, np.zeros((r, q + p))]))
+    if obs_part is not None:
+        B, Ly = obs_part.B[:, :m], obs_part.B[:, m:]
+        E, Ky = obs_part.E[:, :m], obs_part.E[:, m:]
+        ro = E.shape[0]
+        obs_part = replace(obs_part, B=np.hstack([B, np.zeros((n, q)), Ly, Ly]),
+                           E=np.hstack([E, np.zeros((ro, q)), Ky, Ky]))
+    return wide, plant_part, obs_part
 
 
 def _numba_available() -> bool:

@@ -96,6 +96,8 @@ class Trajectory:
     theta: float = 1.0
     residual: float = 0.0         # largest one-step equation residual seen
     breakpoints_below_double: int = 0
+    d: np.ndarray | None = None   # the plant's disturbance d(t) at each row (simulate(..., disturbance=))
+    v: np.ndarray | None = None   # the measurement noise v(t) at each row (simulate(..., noise=)): y = C x + v
 
     def __repr__(self) -> str:
         rows = len(self.t_int)
@@ -149,7 +151,8 @@ class Trajectory:
         t_last = Fraction(self.t_int[rows - 1], self.denom) if rows else Fraction(-1)
         jumps = [j for j in self.jumps if j.t < t_last or (j.t == t_last and bool(self.post_jump[rows - 1]))]
         return replace(self, t_int=self.t_int[:rows], u=cut(self.u), x=cut(self.x), xhat=cut(self.xhat),
-                       p=cut(self.p), phat=cut(self.phat), post_jump=cut(self.post_jump), jumps=jumps)
+                       p=cut(self.p), phat=cut(self.phat), post_jump=cut(self.post_jump), jumps=jumps,
+                       d=cut(self.d), v=cut(self.v))
 
     def to_control(self, system=None):
         """A python-control ``TimeResponseData`` view: ``time`` (floats, a jump's two rows at the same time),

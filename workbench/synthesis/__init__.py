@@ -18,6 +18,7 @@ from .certificate import Certificate, margins_of, verify
 from .feedback import certify_state_feedback
 from .loop import certify_closed_loop
 from .observer import certify_observer
+from .robust import certify_observer_robust
 from .solvers import SolverChoice, solver_choice
 
 __all__ = ["certify", "Certificate", "verify", "margins_of", "SYNTHESIS", "SolverChoice", "solver_choice",
@@ -33,6 +34,7 @@ CLARABEL_MAX_STATES = 100
 SYNTHESIS = {
     "observer-basic": certify_observer,
     "observer-extended": certify_observer,
+    "observer-robust": certify_observer_robust,
     "state-feedback": lambda system, design, **kw: certify_state_feedback(system, **kw),
     "closed-loop": lambda system, design, route=None, **kw: certify_closed_loop(system, route=route, **kw),
 }

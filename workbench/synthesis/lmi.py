@@ -37,7 +37,7 @@ from ..errors import InputError
 
 __all__ = ["LmiResult", "DualResult", "FeedbackResult", "solve_observer_lmi", "solve_observer_dual", "map_status",
            "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43", "LoopStep",
-           "loop_storage_step", "loop_gain_step", "maximize_rate"]
+           "loop_storage_step", "loop_gain_step", "maximize_rate", "NoiseGainResult", "solve_noise_gain_lmi"]
 
 _STATUS = {
     "optimal": "optimal",
@@ -616,3 +616,73 @@ def maximize_rate(solve_at, *, hi: float = 1.0, iterations: int = 24) -> float:
         mid = (lo + hi) / 2
         lo, hi = (mid, hi) if ok(mid) else (lo, mid)
     return lo
+
+
+@dataclass
+class NoiseGainResult:
+    """A float candidate of the noise-gain LMI: P, L, the squared gains and the rate they were asked at."""
+    status: str
+    nu: float
+    gv2: float = float("inf")
+    gd2: float = 0.0
+    P: np.ndarray | None = None
+    L: np.ndarray | None = None
+    solver: str = ""
+
+
+def solve_noise_gain_lmi(A, G, H, C, Bd, *, nu: float, weights=(1.0, 1.0), solvers=("CLARABEL", "SCS"),
+                         margin: float = 1e-7) -> NoiseGainResult:
+    """The basic observer with the least noise gain at the rate nu (observer-robust, theorems/noise_iss.py):
+    in (P, Y = P L, g_v, g_d),
+
+        minimize  w_v g_v + w_d g_d   s.t.  P >= I,  A^T P + P A - C^T Y^T - Y C + 2 nu P <= -margin I,  G^T P = H,
+                  [[g_v I, Y^T], [Y, P]] >= 0,  [[g_d I, Bd^T P], [P Bd, P]] >= 0,
+
+    the Schur complements of g_v I - L^T P L >= 0 and g_d I - Bd^T P Bd >= 0 (P > 0), linear in the unknowns.
+    P >= I makes |e| <= ||e||_P, so the envelope's asymptote (gamma_v v_max + gamma_d d_max) / nu bounds the
+    Euclidean error too and gains of different P compare.
+
+    Parameters
+    ----------
+    A, G, H, C : array_like
+        The plant (floats).
+    Bd : array_like or None
+        The disturbance channel (None: no g_d).
+    nu : float
+        The rate asked for.
+    weights : tuple of float
+        (w_v, w_d), e.g. (v_max^2, d_max^2).
+    solvers : sequence of str
+        cvxpy solver names.
+    margin : float
+        Strictness of the decay inequality.
+
+    Returns
+    -------
+    NoiseGainResult
+    """
+    import cvxpy as cp
+
+    A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
+    n, p = A.shape[0], C.shape[0]
+    P = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((n, p))
+    gv = cp.Variable(nonneg=True)
+    lyap = A.T @ P + P @ A - C.T @ Y.T - Y @ C + 2 * nu * P
+    cons = [P >> np.eye(n), -(lyap + lyap.T) / 2 >> margin * np.eye(n), G.T @ P == H,
+            cp.bmat([[gv * np.eye(p), Y.T], [Y, P]]) >> 0]
+    objective = weights[0] * gv
+    gd = None
+    if Bd is not None:
+        Bd = np.asarray(Bd, dtype=float)
+        gd = cp.Variable(nonneg=True)
+        PB = P @ Bd
+        cons.append(cp.bmat([[gd * np.eye(Bd.shape[1]), PB.T], [PB, P]]) >> 0)
+        objective = objective + weights[1] * gd
+    problem = cp.Problem(cp.Minimize(objective), cons)
+    status, name = _solve(problem, solvers)
+    if status not in ("optimal", "optimal-inaccurate") or P.value is None:
+        return NoiseGainResult(status, nu, solver=name)
+    Pv = (P.value + P.value.T) / 2
+    return NoiseGainResult(status, nu, float(gv.value), float(gd.value) if gd is not None else 0.0, Pv,
+                           np.linalg.solve(Pv, Y.value), name)
