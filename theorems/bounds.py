@@ -70,9 +70,10 @@ class DiscreteBound:
 
 
 def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate: float, tolerances: np.ndarray,
-                   *, start: int = 0) -> DiscreteBound:
-    """Check ||v_{k+1}||_W <= ||v_k||_W / (1 + h_k nu) + tol_k on steps and ||v(t+)||_W <= ||v(t-)||_W + tol_k
-    at jumps, for the rows after ``start``.
+                   *, start: int = 0, forcing: float = 0.0) -> DiscreteBound:
+    """Check ||v_{k+1}||_W <= (||v_k||_W + h_k c) / (1 + h_k nu) + tol_k on steps and ||v(t+)||_W <= ||v(t-)||_W +
+    tol_k at jumps, for the rows after ``start`` (c = ``forcing``: 0 for the paper's bounds, gamma_v v_max +
+    gamma_d d_max under noise, theorems/noise_iss.py).
 
     Parameters
     ----------
@@ -88,6 +89,8 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
         tol_k per row (:func:`step_allowance`).
     start : int
         The first row the bound starts from (e.g. the post-jump row of an inadmissible initial state).
+    forcing : float
+        c, the bound on the forcing term's P-norm.
 
     Returns
     -------
@@ -99,7 +102,7 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
     if len(t) > start + 1:
         k = np.arange(start + 1, len(t))
         dt = np.where(post[k], 0.0, t[k] - t[k - 1])
-        allowed = norms[k - 1] / (1.0 + dt * rate)
+        allowed = (norms[k - 1] + dt * forcing) / (1.0 + dt * rate)
         with np.errstate(divide="ignore", invalid="ignore"):
             r = norms[k] / (allowed + tolerances[k])
         r = np.where(np.isnan(r), 0.0, r)
@@ -111,7 +114,8 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
     return DiscreteBound(worst, bad, norms, tolerances, ratios)
 
 
-def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarray, *, start: int = 0) -> DiscreteBound:
+def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarray, *, start: int = 0,
+                   forcing: float = 0.0) -> DiscreteBound:
     """The discrete analogue of (36)/(50) for the error e = x - x_hat of a trajectory with an observer.
 
     Parameters
@@ -128,6 +132,8 @@ def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarr
         The plant's H (the scale of z in the tolerance).
     start : int
         First row of the bound.
+    forcing : float
+        c of :func:`discrete_bound` (0 without noise).
 
     Returns
     -------
@@ -146,7 +152,7 @@ def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarr
     tols = np.zeros(len(norms))
     for k in range(start + 1, len(norms)):
         tols[k] = step_allowance(n, lam_max, max(scale_x[k], scale_x[k - 1]) + 1.0, max(zq[k], zq[k - 1]), dp[k])
-    return discrete_bound(traj.tf, norms, traj.post_jump, rate, tols, start=start)
+    return discrete_bound(traj.tf, norms, traj.post_jump, rate, tols, start=start, forcing=forcing)
 
 
 def continuous_ratio(traj, rate: float, kappa: float, lam_min: float, *, start: int = 0,

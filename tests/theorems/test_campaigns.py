@@ -11,7 +11,7 @@ from hypothesis import settings
 from theorems import module
 
 OBSERVER_RESULTS = ["example1", "lemma1", "lemma2", "lemma3", "theorem4", "lemma6", "theorem5", "remark5",
-                    "theorem6", "theorem7", "theorem8", "theorem9", "direct_loop"]
+                    "theorem6", "theorem7", "theorem8", "theorem9", "direct_loop", "noise_iss"]
 
 
 def _examples() -> int:
@@ -90,3 +90,33 @@ def test_hard_instances_find_no_violation():
     res = run_campaign("theorem4-hard", observer_instances(form="lure", hard=True), theorem4.check,
                        examples=_examples(), seed=4)
     assert res.violations == 0 and res.hypothesis_failures == 0 and res.worst_ratio <= 1.0, res.to_json()
+
+
+@pytest.mark.noise_iss
+def test_noise_envelope_is_tight_at_the_start_and_its_asymptote_is_right():
+    """Section 6 with the paper's witness (P = I, L = (1/10, 1/10), nu = 1/10) and constant noise v = v_max from
+    e(0) = 0: e grows at |P^(1/2) L v| = gamma_v v_max at first, so the envelope (N2) is tight to O(h) on the first
+    step; the steady error e* = (A - LC)^(-1) L v = (0, -1) v has ||e*||_P = v_max, below the asymptote
+    gamma_v v_max / nu = sqrt(2) v_max (Cauchy-Schwarz is not tight there)."""
+    from workbench.model.signals import constant
+    from workbench.model.systems import system_from_arrays
+    from workbench.simulation import simulate
+    from theorems.noise_iss import envelope, robust_certificate
+    s = system_from_arrays([["1/10", "1/10"], ["3/10", "1/10"]], [[-1], [1]], [[-1, 1]], [[2, 2]], B=[[1], [2]],
+                           E=[[1]], F=[0], form="lcs", v_max="1/10")
+    cert = robust_certificate(s, [[1, 0], [0, 1]], [["1/10"], ["1/10"]])
+    assert cert.verdict.holds and cert.margins["decay_rate_lower"] == Fraction(1, 10)
+    gv = float(cert.constants["gamma_v"])
+    assert abs(gv - math.sqrt(2) / 10) < 1e-9
+    x0 = [1, 2]                                                  # H x0 = 1 >= 0: admissible, no jump
+    # T = 40: the unstable plant reaches |x| ~ 1e5, so e = x - x_hat keeps 11 digits (at T = 100, |x| ~ 1e12 and
+    # e is roundoff: it then "exceeds" the envelope by 2%, an artifact the campaign's tolerance accounts for)
+    tr = simulate(s, constant([0]), 40, Fraction(1, 100), x0=x0, xhat0=x0, observer=([[Fraction(1, 10)], [Fraction(1, 10)]], None),
+                  noise=constant([Fraction(1, 10)]))
+    norms = np.linalg.norm(tr.e, axis=1)
+    env = envelope(tr.tf, 0.0, 0.1, gv * 0.1)
+    assert np.all(norms <= env * (1 + 1e-9) + 1e-15)
+    assert norms[1] / env[1] > 0.99                             # tight on the first step
+    assert abs(norms[-1] - 0.1) < 1e-2 and abs(tr.e[-1, 1] + 0.1) < 1e-2       # -> ||e*|| = v_max (rate 1/10)
+    # negative control: half the gain is violated within the first step
+    assert norms[1] > envelope(tr.tf, 0.0, 0.1, gv * 0.05)[1]

@@ -30,7 +30,7 @@ from .certificate import Certificate, margins_of
 from .infeasibility import observer_infeasibility
 from .rounding import projected_storage, rational_above, round_matrix
 
-__all__ = ["certify_observer_robust", "asymptotic_gain"]
+__all__ = ["certify_observer_robust", "asymptotic_gain", "gain_bound"]
 
 DIGITS = (4, 6, 8, 10, 12)
 FRACTIONS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.97)
@@ -153,8 +153,18 @@ def certify_observer_robust(system: System, design: str = "observer-robust", *, 
     return cert
 
 
-def _gain(m) -> Fraction:
-    """A short rational gamma with gamma^2 >= lambda_max(m) (m symmetric PSD, exact), tried upward."""
+def gain_bound(m) -> Fraction:
+    """A short rational gamma with gamma^2 I - m >= 0 (exactly), from the float sqrt(lambda_max(m)) pushed up.
+
+    Parameters
+    ----------
+    m : sympy.polys.matrices.DomainMatrix
+        A symmetric positive semidefinite matrix (L^T P L, Bd^T P Bd).
+
+    Returns
+    -------
+    fractions.Fraction
+    """
     mf = float_view(m)
     lam = max(float(np.max(np.linalg.eigvalsh((mf + mf.T) / 2))), 0.0)
     slack = 1e-9
@@ -170,9 +180,9 @@ def _rounded(system: System, design: str, num, d: int, with_bd: bool) -> Certifi
     p = projected_storage(system.G, system.H, round_matrix(num.P, d))
     l_gain = round_matrix(num.L, d)
     q = lyapunov_q(system.A - l_gain * system.C, p)
-    constants = {"gamma_v": _gain(l_gain.transpose() * p * l_gain)}
+    constants = {"gamma_v": gain_bound(l_gain.transpose() * p * l_gain)}
     if with_bd:
-        constants["gamma_d"] = _gain(system.Bd.transpose() * p * system.Bd)
+        constants["gamma_d"] = gain_bound(system.Bd.transpose() * p * system.Bd)
     cert = Certificate(design=design, status="verified", system=system,
                        witness={"P": p, "L": l_gain, "K": exact.zeros(system.l, system.p), "Q": q},
                        margins=margins_of(p, q), constants=constants)
