@@ -133,11 +133,28 @@ def cmd_certify(args) -> int:
         norm = {"state-feedback": "||x(t)||_Px", "closed-loop": "||xi(t)||_W" if cert.route != "direct"
                 else "||xi(t)||_Pcl"}.get(cert.design, "||e(t)||_P")
         final = f"verified: {norm} <= exp(-nu t) {norm.replace('(t)', '(0)')} with nu = {decimal(nu, rounding='down')}"
+        if cert.design == "observer-robust":
+            final = _robust_line(cert, nu)
     else:
         final = f"{cert.status}: no certificate proves {cert.design} for this system"
     con.print(final + (f"; wrote {where}" if where and where != "<stdout>" else
                        "" if where else " (nothing written: give -o FILE to keep the certificate)"))
     return 0 if ok else 1
+
+
+def _robust_line(cert, nu) -> str:
+    """The envelope (N2) of theorems/noise_iss.py with the proved gains, and its asymptote for the file's bounds."""
+    c, s = cert.constants, cert.system
+    gv, gd = c["gamma_v"], c.get("gamma_d")
+    terms = [f"gamma_v v_max"] + (["gamma_d d_max"] if gd is not None else [])
+    line = (f"verified: ||e(t)||_P <= exp(-nu t) ||e(0+)||_P + ({' + '.join(terms)}) (1 - exp(-nu t)) / nu with "
+            f"nu = {decimal(nu, rounding='down')}, gamma_v = {decimal(gv, rounding='up')}"
+            + (f", gamma_d = {decimal(gd, rounding='up')}" if gd is not None else ""))
+    if s.v_max is not None or s.d_max is not None:
+        asym = (gv * (s.v_max or 0) + (gd or 0) * (s.d_max or 0)) / nu
+        line += (f"; with v_max = {decimal(s.v_max or 0)}" + (f", d_max = {decimal(s.d_max or 0)}" if gd is not None
+                                                              else "") + f": asymptote {decimal(asym, rounding='up')}")
+    return line
 
 
 def register(sub) -> None:
@@ -154,8 +171,9 @@ def register(sub) -> None:
                                    "certificate (the status says which kind); 2: bad input.")
     c.add_argument("system", help="system file (TOML, or JSON by its .json suffix; - reads standard input)")
     c.add_argument("--design", required=True, choices=DESIGN_NAMES,
-                   help="observer-basic (30) with K = 0; observer-extended (30); state-feedback (Theorem 6); "
-                        "closed-loop (Theorems 7-9, or Theorem 6 on the loop)")
+                   help="observer-basic (30) with K = 0; observer-extended (30); observer-robust (the basic observer "
+                        "with the least proved noise and disturbance gains, [noise]/[disturbance] in the file); "
+                        "state-feedback (Theorem 6); closed-loop (Theorems 7-9, or Theorem 6 on the loop)")
     c.add_argument("-o", "--output", metavar="CERT.json",
                    help="write the certificate here (- for standard output); without -o nothing is written")
     c.add_argument("--json", action="store_true", help="print the result as one JSON object on standard output")

@@ -246,6 +246,9 @@ def _simulate(args) -> int:
     x0 = vector_option(args.x0, "--x0") if args.x0 else None
     xhat0 = vector_option(args.xhat0, "--xhat0") if args.xhat0 else None
     if args.controller:
+        if args.noise or args.disturbance:
+            raise InputError("noise and disturbance are simulated with an observer (--observer), not yet in the loop "
+                             "u = M x_hat", key="--noise" if args.noise else "--disturbance")
         if args.observer or (args.input not in (None, "zero")):
             raise InputError("the loop u = M x_hat has no exogenous input and its own observer: give --controller "
                              "without --input and --observer", key="--controller")
@@ -261,6 +264,18 @@ def _simulate(args) -> int:
     if args.input is None:
         raise InputError("--input is required (without --controller)", key="--input")
     u = parse_input_spec(args.input, t_end=t_end, dim=system.m)
+    from ..model.signals import noise_from_spec
+    noise = noise_from_spec(args.noise, t_end=t_end, dim=system.p) if args.noise else None
+    if args.disturbance and system.Bd is None:
+        raise InputError("the system has no disturbance channel: add [disturbance] Bd and d_max to its file",
+                         key="--disturbance")
+    dist = noise_from_spec(args.disturbance, t_end=t_end, dim=system.Bd.shape[1]) if args.disturbance else None
+    for key, sig, bound in (("--noise", noise, system.v_max), ("--disturbance", dist, system.d_max)):
+        if sig is not None and bound is not None:
+            from ..model.signals import sup_norm
+            if sup_norm(sig, t_end) > bound * (1 + Fraction(1, 10 ** 5)):
+                print(f"workbench simulate: warning: {key} reaches |.| = {float(sup_norm(sig, t_end)):.6g} above the "
+                      f"file's bound {float(bound):.6g}: a certified envelope does not cover this run", file=sys.stderr)
     observer, bound = None, None
     if args.observer:
         L, K, verdict = observer_gains_from_certificate(args.observer, system)
@@ -268,10 +283,11 @@ def _simulate(args) -> int:
             print(f"workbench simulate: warning: {printable(args.observer)} does not verify "
                   f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
         observer = (L, K)
-        bound = _observer_bound(args.observer) if verdict.holds else None
+        bound = _observer_bound(args.observer, system, bool(args.noise or args.disturbance)) if verdict.holds else None
     what = " (plant and observer)" if observer else " (plant)"
     traj = _kept_on_overflow(lambda: simulate(system, u, t_end, h, theta=theta, x0=x0, observer=observer,
-                                              xhat0=xhat0, max_steps=args.max_steps), args, what)
+                                              xhat0=xhat0, max_steps=args.max_steps, noise=noise,
+                                              disturbance=dist), args, what)
     return _write(traj, args, what, bound)
 
 
@@ -288,15 +304,21 @@ def _kept_on_overflow(run, args, what: str):
         raise
 
 
-def _observer_bound(path):
-    """(P, nu) of a verified observer certificate, for the plot."""
+def _observer_bound(path, system=None, noisy: bool = False):
+    """(P, nu) of a verified observer certificate, for the plot; (P, nu, c) for a noisy run of an observer-robust
+    one, c = gamma_v v_max + gamma_d d_max with the system file's bounds (the envelope (N2))."""
     from certificates import read_certificate
     data = read_certificate(path)
     nu = data.get("margins", {}).get("decay_rate_lower")
-    P = data.get("witness", {}).get("P")
+    w = data.get("witness", {})
+    P = w.get("P")
     if nu is None or P is None:
         return None
-    return [[float(Fraction(x)) for x in row] for row in P], float(Fraction(nu))
+    out = ([[float(Fraction(x)) for x in row] for row in P], float(Fraction(nu)))
+    if noisy and data.get("design") == "observer-robust" and system is not None:
+        c = Fraction(w["gamma_v"]) * (system.v_max or 0) + Fraction(w.get("gamma_d", "0")) * (system.d_max or 0)
+        out = out + (float(c),)
+    return out
 
 
 def register(sub) -> None:
@@ -320,6 +342,11 @@ def register(sub) -> None:
     s.add_argument("--observer", metavar="CERT.json", help="certificate holding L (and K): simulate the observer too")
     s.add_argument("--controller", metavar="CERT.json",
                    help="closed-loop certificate: simulate the loop u = M x_hat with its observer")
+    s.add_argument("--noise", metavar="SPEC",
+                   help="measurement noise v (y = C x + v): random:BOUND[:DWELL[:SEED]] (seeded piecewise-constant, "
+                        "|v| <= BOUND) or an input SPEC of p components")
+    s.add_argument("--disturbance", metavar="SPEC",
+                   help="plant disturbance d (x' = ... + Bd d, the file's [disturbance] Bd), as --noise")
     s.add_argument("--theta", default="1", help="theta of the scheme, in [1/2, 1] (default 1, implicit Euler)")
     s.add_argument("--x0", help="initial plant state, comma-separated (default: the file's [initial] x0)")
     s.add_argument("--xhat0", help="initial observer state, comma-separated (default: [initial] xhat0)")

@@ -1,0 +1,106 @@
+"""Noise and disturbance (issue 23): the [noise]/[disturbance] tables read strictly, the seeded noise within its
+bound exactly, the simulation's noise reaching the observer only, the observer-robust design end to end."""
+from fractions import Fraction as Fr
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from workbench import load_system
+from workbench.cli import main
+from workbench.model.signals import bounded_noise, constant, noise_from_spec, section6_input, sup_norm
+from workbench.simulation import simulate
+
+pytestmark = pytest.mark.noise_iss
+
+BASE = """name = "Section 6 with noise"
+form = "lcs"
+[matrices]
+A = [["0.1", "0.1"], ["0.3", "0.1"]]
+B = [[1], [2]]
+C = [[2, 2]]
+G = [[-1], [1]]
+H = [[-1, 1]]
+E = [[1]]
+F = [0]
+[initial]
+x0 = [10, 0]
+xhat0 = [0, 0]
+"""
+NOISE = '[noise]\nv_max = "0.1"\n[disturbance]\nBd = [[1], [0]]\nd_max = "1/20"\n'
+
+
+@pytest.fixture
+def noisy(tmp_path):
+    f = tmp_path / "s6n.toml"
+    f.write_text(BASE + NOISE)
+    return f
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.fractions(Fr(1, 100), 10), st.integers(1, 4), st.integers(0, 10 ** 6), st.sampled_from([Fr(1, 10), Fr(1, 3)]))
+def test_bounded_noise_stays_within_its_bound_exactly(bound, dim, seed, dwell):
+    v = bounded_noise(bound, dim, 2, dwell=dwell, seed=seed)
+    assert max(sum(x * x for x in p.value) for p in v.pieces) <= bound * bound       # exact, every piece
+    assert sup_norm(v, 2) >= max(sum(x * x for x in p.value) for p in v.pieces) ** 0.5 * (1 - 1e-12)
+    # negative control: the same noise scaled by 1.01 breaks the bound on some seed-independent piece
+    big = v.scale(Fr(101, 100) * bound / max(sup_norm(v, 2), Fr(1, 10 ** 9)))
+    assert sup_norm(big, 2) > bound
+
+
+def test_noise_tables_are_read_exactly_and_strictly(noisy, tmp_path):
+    s = load_system(noisy)
+    assert s.v_max == Fr(1, 10) and s.d_max == Fr(1, 20) and s.Bd.shape == (2, 1)
+    assert s.record()["Bd"] == [["1"], ["0"]]
+    for bad, key in ((NOISE.replace("v_max", "vmax"), "noise.vmax"), (NOISE.replace('d_max = "1/20"\n', ""),
+                      "disturbance.d_max"), (NOISE.replace("Bd = [[1], [0]]", "Bd = [[1]]"), "disturbance.Bd"),
+                     (NOISE.replace('"0.1"', '"-1"'), "noise.v_max")):
+        f = tmp_path / "bad.toml"
+        f.write_text(BASE + bad)
+        from workbench.errors import InputError
+        with pytest.raises(InputError, match=key.replace(".", r"\.")):
+            load_system(f)
+
+
+def test_noise_moves_the_observer_and_not_the_plant(noisy):
+    s = load_system(noisy)
+    u, L = section6_input(100, t_end=3), ([[Fr(1, 10)], [Fr(1, 10)]], None)
+    clean = simulate(s, u, 3, Fr(1, 100), observer=L)
+    zero = simulate(s, u, 3, Fr(1, 100), observer=L, noise=constant([0]), disturbance=constant([0]))
+    # zero noise: the same run up to the summation order of the widened products (roundoff: 1e-15 measured)
+    assert np.array_equal(clean.x, zero.x)
+    assert np.max(np.abs(clean.xhat - zero.xhat)) <= 1e-12 * (1 + np.max(np.abs(clean.xhat)))
+    noisy_run = simulate(s, u, 3, Fr(1, 100), observer=L, noise=constant([Fr(1, 10)]))
+    assert np.array_equal(noisy_run.x, clean.x) and not np.allclose(noisy_run.xhat, clean.xhat)
+    assert np.all(noisy_run.v == 0.1) and noisy_run.u.shape == clean.u.shape
+    pushed = simulate(s, u, 3, Fr(1, 100), observer=L, disturbance=constant([1]))
+    assert not np.allclose(pushed.x, clean.x)
+
+
+def test_certify_robust_verify_and_simulate_end_to_end(noisy, tmp_path, capsys):
+    cert = tmp_path / "rob.json"
+    assert main(["certify", str(noisy), "--design", "observer-robust", "-o", str(cert), "-q"]) == 0
+    assert main(["verify", str(cert), "-q"]) == 0
+    out = tmp_path / "n.csv"
+    assert main(["simulate", str(noisy), "--input", "zero", "--x0", "1,2", "--observer", str(cert), "--noise",
+                 "random:0.1:1/10:3", "--disturbance", "random:0.05", "--t-end", "5", "--h", "1/100", "-o", str(out),
+                 "-q"]) == 0
+    # the stored gains: a certificate for this system only (the one without Bd differs)
+    plain = tmp_path / "plain.toml"
+    plain.write_text(BASE)
+    assert main(["simulate", str(plain), "--input", "zero", "--observer", str(cert), "--t-end", "1", "--h", "1/10",
+                 "-o", str(tmp_path / "x.csv"), "-q"]) == 2
+    assert "Bd" in capsys.readouterr().err
+    # a disturbance on a system without Bd, and a malformed noise SPEC: one line, exit 2
+    assert main(["simulate", str(plain), "--input", "zero", "--disturbance", "random:1", "--t-end", "1", "--h",
+                 "1/10", "-o", str(tmp_path / "y.csv"), "-q"]) == 2
+    assert main(["simulate", str(noisy), "--input", "zero", "--noise", "random:x", "--t-end", "1", "--h",
+                 "1/10", "-o", str(tmp_path / "y.csv"), "-q"]) == 2
+    assert not (tmp_path / "y.csv").exists()
+
+
+def test_noise_spec_forms():
+    assert noise_from_spec("zero", t_end=1, dim=2).dim == 2
+    v = noise_from_spec("random:1/2:1/4:7", t_end=1, dim=1)
+    assert len(v.pieces) == 4 and sup_norm(v, 1) <= Fr(1, 2) + Fr(1, 10 ** 6)
+    assert noise_from_spec("random:1/2:1/4:7", t_end=1, dim=1).pieces == v.pieces        # seeded: the same noise
