@@ -74,7 +74,7 @@ def test_noise_moves_the_observer_and_not_the_plant(noisy):
     assert np.array_equal(noisy_run.x, clean.x) and not np.allclose(noisy_run.xhat, clean.xhat)
     assert np.all(noisy_run.v == 0.1) and noisy_run.u.shape == clean.u.shape
     pushed = simulate(s, u, 3, Fr(1, 100), observer=L, disturbance=constant([1]))
-    assert not np.allclose(pushed.x, clean.x)
+    assert abs(pushed.x[-1] - clean.x[-1]).max() > 1e-3
 
 
 def test_certify_robust_verify_and_simulate_end_to_end(noisy, tmp_path, capsys):
