@@ -10,13 +10,13 @@ from certificates.rationals import RationalParseError, parse_rational
 
 __all__ = ["register"]
 
-DEFAULT_T_END = {"section6": "15", "section6-loop": "30"}
+DEFAULT_T_END = {"section6": "15", "section6-loop": "30", "section6-noise": "60"}
 
 
 def cmd_repro(args) -> int:
     from workbench.errors import InputError
 
-    from . import section6, section6_loop
+    from . import section6, section6_loop, section6_noise
 
     t_end_text = args.t_end if args.t_end is not None else DEFAULT_T_END[args.example]
     formats = [f.strip().lower() for f in args.format.split(",") if f.strip()]
@@ -34,6 +34,10 @@ def cmd_repro(args) -> int:
             report = section6.run(args.out, h=h, t_end=t_end, theta=theta,
                                   progress=lambda msg: status.update(msg), formats=formats)
             files = [f"fig{k}.{f}" for k in (4, 5) for f in formats]
+        elif args.example == "section6-noise":
+            report = section6_noise.run(args.out, h=h, t_end=t_end, progress=lambda msg: status.update(msg),
+                                        formats=formats)
+            files = [f"fig_noise.{f}" for f in formats]
         else:
             report = section6_loop.run(args.out, h=h, t_end=t_end, progress=lambda msg: status.update(msg),
                                        formats=formats)
@@ -60,12 +64,15 @@ def register(sub) -> None:
     r = sub.add_parser("repro", help="reproduce the paper's numerical example",
                        description="section6: the paper's Section 6 (Figures 4 and 5, data, exact certificate, "
                                    "claims report).  section6-loop: the same plant under u = M x_hat, which the "
-                                   "paper leaves open, certified by the direct route.  Exit 0: every checked claim "
+                                   "paper leaves open, certified by the direct route.  section6-noise: the plant "
+                                   "with measurement noise |v| <= 1/10, three observers against their certified "
+                                   "envelopes (observer-robust).  Exit 0: every checked claim "
                                    "holds; 1: a claim failed; 2: bad input.")
-    r.add_argument("example", choices=["section6", "section6-loop"], help="section6 or section6-loop")
+    r.add_argument("example", choices=["section6", "section6-loop", "section6-noise"],
+                   help="section6, section6-loop or section6-noise")
     r.add_argument("--out", required=True, metavar="DIR", help="output folder (created; its files are replaced)")
     r.add_argument("--h", default="1/1000", help="step (exact; default 1/1000)")
-    r.add_argument("--t-end", default=None, help="horizon (default 15 for section6, 30 for section6-loop)")
+    r.add_argument("--t-end", default=None, help="horizon (default 15 for section6, 30 for section6-loop, 60 for section6-noise)")
     r.add_argument("--theta", default="1", help="theta of the scheme (section6 only; default 1)")
     r.add_argument("--format", default="png", help="figure formats, comma-separated: png, pdf, svg (default png)")
     r.set_defaults(func=cmd_repro)

@@ -287,7 +287,8 @@ def conclusion(traj, inst: NoiseInstance, hyps=()):
     bad = bound.violations
     detail = (f"{len(bad)} rows violate the discrete envelope (first at t = {bad[0]})" if bad else
               "envelope holds") + f"; c = {c:.4g}, nu = {nu:.4g}"
-    out = Outcome(bound.holds, bound.worst, float(np.max(ratio)), detail, list(hyps),
+    # (the first row is the envelope's own start, ratio 1 by definition: the ratio is reported after it)
+    out = Outcome(bound.holds, bound.worst, float(np.max(ratio[1:])) if len(ratio) > 1 else 0.0, detail, list(hyps),
                   steps=int(np.sum(~traj.post_jump)), row_ratios=None if bound.holds else bound.ratios)
     out.jumps = sum(1 for j in traj.jumps if j.t > 0)
     # an instance whose roundoff allowance (states of 1e17 from an unstable plant: e = x - x_hat is then
