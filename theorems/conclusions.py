@@ -11,7 +11,7 @@ from .campaigns import Outcome
 from .instances import ObserverInstance, hypotheses_of_observer
 
 __all__ = ["simulate_or_outcome", "decay_outcome", "decay_conclusion", "jump_outcome", "jump_conclusion",
-           "with_integrator_checks"]
+           "with_integrator_checks", "error_changing_jumps", "E_CHANGE_TOL"]
 
 
 def simulate_or_outcome(inst: ObserverInstance, hyps):
@@ -82,12 +82,40 @@ def with_integrator_checks(out: Outcome, traj, inst: ObserverInstance, *, jumps_
 
     ic = observer_integrator_check(traj, inst)
     out.jumps = sum(1 for j in traj.jumps if j.t > 0)
-    out.vacuous = jumps_expected and out.jumps == 0
+    # a result about jumps is exercised only by a jump that changes e: the plant and the observer moving by the
+    # same vector (both projected along the same direction) leave ||e||_P as it was and check nothing of (47)
+    out.vacuous = jumps_expected and error_changing_jumps(traj) == 0
     out.accuracy, out.exact_bound, out.scheme = ic.accuracy, ic.exact_bound, ic.scheme.worst
     if not ic.holds:
         out.holds = False
         out.detail = f"{out.detail}; {ic.detail()}" if out.detail else ic.detail()
     return out
+
+
+# a jump whose e moves by less than this (relative to 1 + |x|) leaves e as it was: the integrator's own jump threshold
+# (workbench.simulation.stepper.JUMP_TOL = 1e-12) times 1000 for the roundoff of the two projections
+E_CHANGE_TOL = 1e-9
+
+
+def error_changing_jumps(traj) -> int:
+    """The jumps at t > 0 that change e = x - x_hat (the ones a result about jumps speaks of).
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        Plant and observer rows.
+
+    Returns
+    -------
+    int
+    """
+    count = 0
+    for j in traj.jumps:
+        if j.t > 0 and j.error_pre is not None:
+            scale = 1.0 + float(np.max(np.abs(j.x_pre)))
+            if float(np.max(np.abs(j.error_post - j.error_pre))) > E_CHANGE_TOL * scale:
+                count += 1
+    return count
 
 
 def _constants(inst: ObserverInstance):

@@ -218,9 +218,11 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     x0 = admissible_state(system, rho, u, [fr() for _ in range(l_dim)])
     x0 = (np.array(x0) + _null_part(system, draw, n)).tolist()
     xhat0 = _admissible_observer_state(system, rho, u, x0, K, [fr() for _ in range(l_dim)], draw)
+    if jumps and form == "lcs":
+        xhat0 = _separated_observer_state(system, K, xhat0, draw)
     h = draw(step_sizes())
     if jumps and form == "lcs":
-        u = _with_forced_jump(system, rho, u, x0, h, draw)
+        u = _with_forced_jump(system, rho, u, x0, h, draw, observer=(prob.L0, K), xhat0=xhat0)
     inst = ObserverInstance(system=system, rho=rho, certificate=cert, u=u, x0=x0, xhat0=xhat0, h=h, t_end=T_END,
                             extended=design == "observer-extended", broken=broken)
     if broken == "L":
@@ -240,14 +242,29 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     return inst
 
 
-def _with_forced_jump(system, rho, u, x0, h, draw):
+def _with_forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None):
     """``u`` with one more breakpoint t_j in (0, T) where it drops far enough that z(t_j+) < 0 at x(t_j-): the
     plant is simulated to t_j to measure z(t_j-), and E > 0 (entries 1 to 3) gives the drop.  Lemma 6 and
-    Theorem 5 are about jumps; without a real jump at t > 0 an instance checks nothing of them."""
+    Theorem 5 are about jumps; without a real jump at t > 0 an instance checks nothing of them.
+
+    A jump changes e only where z(t_j-) != z_hat(t_j-): where both sit on the constraint (z = z_hat = 0, sliding)
+    the drop moves x and x_hat by the same vector.  So with an ``observer`` (L, K) the run without the extra drop
+    is simulated first and t_j is drawn among the candidate times where |z - z_hat| is not roundoff (all of them
+    when there is none)."""
     from workbench.model.signals import Piece
 
     existing = set(u.starts)
     free = [T_END * Fraction(j, 64) for j in range(8, 57) if T_END * Fraction(j, 64) not in existing]
+    if observer is not None:
+        run = simulate(system, u, T_END, h, x0=x0, rho=rho, observer=observer, xhat0=xhat0)
+        H, C, E, F = system.num("H"), system.num("C"), system.num("E"), system.num("F").reshape(-1)
+        Kf = np.array([[float(v) for v in row] for row in observer[1]])
+        z = run.x @ H.T + run.u @ E.T + F
+        zh = run.xhat @ (H - Kf @ C).T + run.x @ (Kf @ C).T + run.u @ E.T + F
+        apart = np.max(np.abs(z - zh), axis=1) > 1e-6 * (1 + np.max(np.abs(z), axis=1))
+        tf = run.tf
+        separated = [t for t in free if apart[min(int(np.searchsorted(tf, float(t))), len(tf) - 1)]]
+        free = separated or free
     tj = draw(st.sampled_from(free))
     traj = simulate(system, u, tj, h, x0=x0, rho=rho)
     E, H, F = system.num("E").reshape(-1), system.num("H"), system.num("F").reshape(-1)
@@ -256,6 +273,17 @@ def _with_forced_jump(system, rho, u, x0, h, draw):
     drop = int(np.ceil(float(np.max((z + 1.0) / E)))) + draw(st.integers(0, 3))
     before = u.right(tj)
     return PiecewiseAffine(list(u.pieces) + [Piece(tj, tuple(v - drop for v in before), (Fraction(0),))])
+
+
+def _separated_observer_state(system, K, xhat0, draw):
+    """x_hat(0) moved by d with (H - K C) d = s 1, s > 0: still admissible for the LCS (z_hat only grows), and
+    (H - K C) e(0) != 0.  Without it a third of the jump instances started with e(0) = 0 or H e(0) = 0, where a
+    forced jump moves x and x_hat by the same vector and leaves e as it was: a jump that checks nothing of (47)."""
+    H, C = system.num("H"), system.num("C")
+    Kf = np.array([[float(v) for v in row] for row in K])
+    shift = draw(st.sampled_from([0.5, 1.0, 2.0]))
+    d, *_ = np.linalg.lstsq(H - Kf @ C, shift * np.ones(H.shape[0]), rcond=None)
+    return (np.array(xhat0) + d).tolist()
 
 
 def _null_part(system, draw, n):

@@ -16,8 +16,9 @@ exactly when x(t-) is not admissible for u(t+).  For an observer the plant and o
 Tolerances, derived here and fixed (nothing is imported from the integrator):
 
 * ``ACCEPTANCE`` (theorems.bounds, 1e-12): how far the harness accepts (z, p) from the graph of h rho,
-  relative to the size of z's terms 1 + |H| |x| + |E| |u| + |F| (a small z may carry the roundoff of large
-  terms: a state of 2e3 sliding on z = 0);
+  relative to the size of z's terms 1 + |H| T + |E| |u| + |F|, T = |x_k| + |x_{k+1}| + h |A| |x| + h |B| |ubar| +
+  |G| |p| the size of the terms x_{k+1} is summed from (a small z may carry the roundoff of large terms: a state
+  of 2e3 sliding on z = 0, or a component of x that cancels to ~0 from terms of 1e5);
 * the dynamics residual of a step is roundoff of O(n) products of size
   S = 1 + |x_k| + |x_{k+1}| + h |A| |x| + h |B| |ubar| + |G| |p|, and of the solve with (I - h theta A) whose
   condition number is at most (1 + h theta |A|) / (1 - h theta |A|) for h theta |A| < 1: the harness allows
@@ -234,7 +235,12 @@ def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeC
                              3.0 + 1.0 / np.maximum(1e-300, 1 - np.minimum(eta, 0.999)))
         r = np.max(np.abs(res), axis=1) / (lin * size * kappa) if n else np.zeros(steps.size)
         z = x1 @ H.T + um @ E.T + F
-        sc = 1.0 + np.abs(x1) @ aH.T + np.abs(um) @ aE.T + aF
+        # z inherits the absolute roundoff of x_{k+1}, which is that of the terms summed to get it (x_k, h A x,
+        # h B u, G p), not of x_{k+1} itself: a component that reads a state which cancels to ~0 from terms of
+        # 1e5 (an unstable plant, theorem4 seed 1, example 505 of 1000) carries 1e-11 of roundoff
+        terms = (np.abs(x0) + np.abs(x1) + h[:, None] * (np.abs(xth) @ aA.T) + h[:, None] * (np.abs(ubar) @ aB.T)
+                 + np.abs(p) @ aG.T)
+        sc = 1.0 + terms @ aH.T + np.abs(um) @ aE.T + aF
         rg = np.zeros(steps.size)
         for i, g in enumerate(data.graphs):
             rg = np.maximum(rg, graph_distances(g, z[:, i], p[:, i], h) / ((ACCEPTANCE + lin) * sc[:, i]))

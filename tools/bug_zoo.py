@@ -32,12 +32,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SUITE = ("tests/simulation/test_accuracy.py", "tests/workbench/test_integrate.py")
-CAMPAIGNS = ("theorem4", "theorem5", "lemma6")
+SUITE = ("tests/simulation/test_accuracy.py", "tests/workbench/test_integrate.py",
+         "tests/workbench/test_map_definitions.py", "tests/theorems/test_tightness.py", "tests/workbench/test_noise.py")
+CAMPAIGNS = ("theorem4", "theorem5", "lemma6", "noise_iss")
 ENGINE = "workbench/simulation/engine.py"
 FAST = "workbench/simulation/fastloop.py"
 STEPPER = "workbench/simulation/stepper.py"
 SOLVER = "workbench/simulation/stepsolver.py"
+MAPS = "workbench/model/mappings.py"
+SIGNALS = "workbench/model/signals.py"
+BOUNDS = "theorems/bounds.py"
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,24 @@ BUGS = (
         ((STEPPER, "d = self.cache.get(h_exact)", "d = self.cache.get(h_exact) or next(iter(self.cache.values()), None)"),)),
     Bug("observer-y-pre-jump", "at a jump the observer reads the plant's output before the jump",
         ((ENGINE, 'theta_f, y_at_jumps == "post",', 'theta_f, y_at_jumps != "post",'),)),
+    # issue 24: bugs in what the oracle shares with the model, paths the campaigns did not enter, a weaker harness
+    Bug("relay-dead-zone-swapped", "the relay with dead zone built with width and amplitude swapped (still monotone)",
+        ((MAPS, 'lambda p: relay_with_dead_zone(p["width"], p["amplitude"])',
+          'lambda p: relay_with_dead_zone(p["amplitude"], p["width"])'),), campaigns_apply=False),
+    Bug("merge-loses-jump", "input pieces with equal slopes merged even when the value jumps (a step loses its jump)",
+        ((SIGNALS, "if prev.slope == p.slope and prev.at(p.start) == p.value:", "if prev.slope == p.slope:"),)),
+    Bug("theta-observer-only", "theta reaches the observer but the plant steps with theta = 1 (campaigns run theta = 1)",
+        ((ENGINE, "plant = Stepper(plant_part, theta_f, n_avg=u.dim)", "plant = Stepper(plant_part, 1.0, n_avg=u.dim)"),),
+        campaigns_apply=False),
+    Bug("harness-rate-halved", "the harness checks ||e_{k+1}|| <= ||e_k|| / (1 + h nu / 2): a weaker bound than (36)",
+        ((BOUNDS, "allowed = (norms[k - 1] + dt * forcing) / (1.0 + dt * rate)",
+          "allowed = (norms[k - 1] + dt * forcing) / (1.0 + dt * rate / 2)"),), campaigns_apply=False),
+    Bug("noise-not-read", "the observer's widened input drops the noise: it reads y = C x, not C x + v",
+        ((ENGINE, "obs_part = replace(obs_part, B=np.hstack([B, np.zeros((n, q)), Ly, Ly]),",
+          "obs_part = replace(obs_part, B=np.hstack([B, np.zeros((n, q)), 0 * Ly, Ly]),"),), campaigns_apply=False),
+    Bug("noise-gain-halved", "the noise campaign's forcing uses half the proved gains (a false envelope)",
+        (("theorems/noise_iss.py", "        return float(self.gain_factor * (k[\"gamma_v\"]",
+          "        return float(self.gain_factor / 2 * (k[\"gamma_v\"]"),)),
 )
 
 

@@ -180,3 +180,34 @@ def test_large_observers_try_scs_first_and_fall_back(monkeypatch, design):
     monkeypatch.setattr(syn, "CLARABEL_MAX_STATES", 6)
     cert = syn.certify(s, design)
     assert cert.status == "unverified" and cert.provenance["solvers"]["tried"] == ["SCS"]
+
+
+def test_large_observers_pay_the_tight_scs_solve_only_when_the_loose_one_fails(monkeypatch):
+    """SCS first at eps = SCS_LOOSE_EPS; a loose candidate that verifies is kept (one solve); when none verifies the
+    tight defaults (eps 1e-9) are tried next, then (below CLARABEL_MAX_STATES) the default order."""
+    import workbench.synthesis as syn
+    from workbench.strategies.users_data import users_problem
+
+    s = users_problem(6, design="observer-basic", l_dim=2, p=2, seed=6).system
+    monkeypatch.setattr(syn, "SCS_FIRST_STATES", 5)
+    real = syn.SYNTHESIS["observer-basic"]
+    calls = []
+
+    def spy(system, design, *, solvers, **kw):
+        calls.append((solvers.names, solvers.options_for(solvers.names[0]).get("eps")))
+        return real(system, design, solvers=solvers, **kw)
+
+    monkeypatch.setitem(syn.SYNTHESIS, "observer-basic", spy)
+    assert syn.certify(s, "observer-basic").status == "verified"
+    assert calls == [(("SCS",), syn.SCS_LOOSE_EPS)]
+
+    def loose_fails(system, design, *, solvers, **kw):
+        calls.append((solvers.names, solvers.options_for(solvers.names[0]).get("eps")))
+        if solvers.options_for(solvers.names[0]).get("eps") == syn.SCS_LOOSE_EPS:
+            return syn.Certificate(design=design, status="unverified", system=system)
+        return real(system, design, solvers=solvers, **kw)
+
+    calls.clear()
+    monkeypatch.setitem(syn.SYNTHESIS, "observer-basic", loose_fails)
+    cert = syn.certify(s, "observer-basic")
+    assert cert.status == "verified" and calls == [(("SCS",), syn.SCS_LOOSE_EPS), (("SCS",), 1e-9)]

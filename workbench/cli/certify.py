@@ -75,9 +75,12 @@ def cmd_certify(args) -> int:
     if args.output == "-" and args.json:
         raise InputError("-o - and --json would both write to standard output; choose one", key="-o")
     system = load_system(input_path(args.system))
+    import time
+    t0 = time.perf_counter()
     cert = certify(system, args.design, maximize_rate=args.maximize_rate, solvers=args.solver,
                    solver_options=parse_solver_options(args.solver_opt),
                    route=None if args.route == "auto" else args.route)
+    seconds = time.perf_counter() - t0
     where = None
     if args.output:
         where = write_output(args.output, lambda f: cert.save(f) if not hasattr(f, "write")
@@ -89,7 +92,9 @@ def cmd_certify(args) -> int:
                "claims": [c.to_json() for c in (cert.verdict.claims if cert.verdict else [])],
                "margins": {k: format_rational(v) for k, v in cert.margins.items()},
                "margins_float": {k: float(v) for k, v in cert.margins.items()},
-               "provenance": cert.provenance}
+               "provenance": cert.provenance,
+               # the solver's time (the SDP solves, from the provenance) and the whole synthesis with the kernel's check
+               "seconds": {"solve": cert.provenance.get("solve_seconds"), "certify": round(seconds, 4)}}
         if cert.verdict is not None:
             obj["proposition"] = cert.verdict.proposition.to_json()
         if cert.route:
@@ -112,8 +117,7 @@ def cmd_certify(args) -> int:
         else:
             con.print(f"status: {cert.status} (no exact certificate of either kind was found)")
         if cert.witness:
-            con.print("   ".join(f"{k} = {cert.float(k).round(6).tolist()}" for k in ("L", "K", "M")
-                                 if k in cert.witness))
+            con.print(gains_text(cert, where, full=getattr(args, "show_gains", False)))
         if ok and cert.constants.get("mu") is not None:
             c = cert.constants
             con.print(f"closed loop (Theorem 7): |(x, e)(t)| <= {decimal(c['sigma'])} |(x, e)(0)| "
@@ -140,6 +144,44 @@ def cmd_certify(args) -> int:
     con.print(final + (f"; wrote {where}" if where and where != "<stdout>" else
                        "" if where else " (nothing written: give -o FILE to keep the certificate)"))
     return 0 if ok else 1
+
+
+SMALL_GAIN = 12        # entries: a gain up to this size is printed in full, a larger one summarized
+
+
+def gains_text(cert, where, *, full: bool = False) -> str:
+    """The gains for the terminal: in full when small (or asked for), else shape, norm and where they are.
+
+    Parameters
+    ----------
+    cert : Certificate
+        The certificate.
+    where : str or None
+        The file it was written to.
+    full : bool
+        Print every entry (``--show-gains``).
+
+    Returns
+    -------
+    str
+    """
+    import numpy as np
+
+    parts = []
+    for k in ("L", "K", "M"):
+        if k not in cert.witness:
+            continue
+        g = cert.float(k)
+        if full or g.size <= SMALL_GAIN:
+            parts.append(f"{k} = {g.round(6).tolist()}")
+        else:
+            parts.append(f"{k}: {g.shape[0]} x {g.shape[1]}, ||{k}||_2 = {np.linalg.norm(g, 2):.4g}, "
+                         f"max |entry| = {np.max(np.abs(g)):.4g}")
+    text = "   ".join(parts)
+    if not full and any(k in cert.witness and cert.float(k).size > SMALL_GAIN for k in ("L", "K", "M")):
+        text += (f"  (exact values in {where}" if where and where != "<stdout>" else "  (write them with -o FILE")
+        text += "; --show-gains prints them)"
+    return text
 
 
 def _robust_line(cert, nu) -> str:
@@ -177,6 +219,9 @@ def register(sub) -> None:
     c.add_argument("-o", "--output", metavar="CERT.json",
                    help="write the certificate here (- for standard output); without -o nothing is written")
     c.add_argument("--json", action="store_true", help="print the result as one JSON object on standard output")
+    c.add_argument("--show-gains", action="store_true",
+                   help=f"print every entry of the gains (by default a gain of more than {SMALL_GAIN} entries is "
+                        "summarized: shape, norm, largest entry)")
     c.add_argument("--maximize-rate", action="store_true",
                    help="certify the largest P-norm rate nu (Q - 2 nu P >= 0) rather than the largest margin")
     c.add_argument("--route", choices=("auto", "separation", "direct"), default="auto",

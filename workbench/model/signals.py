@@ -26,7 +26,7 @@ from ..errors import InputError
 
 __all__ = ["Piece", "PiecewiseAffine", "SineInput", "constant", "step", "square_wave", "section6_input",
            "piecewise_linear", "parse_input_spec", "MAX_BREAKPOINTS", "MAX_SECTION6_N", "check_input_range",
-           "input_from_spec"]
+           "input_from_spec", "stacked", "bounded_noise", "noise_from_spec", "sup_norm"]
 
 Vec = tuple[Fraction, ...]
 
@@ -697,15 +697,15 @@ def stacked(*inputs: PiecewiseAffine) -> PiecewiseAffine:
 
 
 def bounded_noise(bound, dim: int, t_end, *, dwell, seed: int = 0) -> PiecewiseAffine:
-    """Seeded random piecewise-constant noise with |v(t)| <= bound (Euclidean norm) for every t, exactly.
+    """Seeded random piecewise-constant noise with ``|v(t)| <= bound`` (Euclidean norm) for every t, exactly.
 
-    Each component is a rational in [-bound/sqrt(dim)', bound/sqrt(dim)'] held for ``dwell``, where sqrt(dim)'
-    is a rational upper bound of sqrt(dim), so |v|^2 <= dim (bound/sqrt(dim)')^2 <= bound^2 holds exactly.
+    Each component is a rational in [-bound/r, bound/r] held for ``dwell``, where r is a rational upper bound of
+    sqrt(dim), so ``|v|^2 <= dim (bound/r)^2 <= bound^2`` holds exactly.
 
     Parameters
     ----------
     bound : rational
-        The bound on |v(t)|.
+        The bound on the norm of v(t).
     dim : int
         Components.
     t_end : rational
@@ -741,7 +741,8 @@ def bounded_noise(bound, dim: int, t_end, *, dwell, seed: int = 0) -> PiecewiseA
 
 def noise_from_spec(spec: str, *, t_end, dim: int) -> PiecewiseAffine:
     """The command line's noise or disturbance SPEC: ``random:BOUND[:DWELL[:SEED]]`` (:func:`bounded_noise`, default
-    dwell 1/10, seed 0), or any input SPEC (:func:`parse_input_spec`: zero, step:T0:AMP, square:AMP:PERIOD, a file).
+    dwell 1/10, seed 0), or any input SPEC (:func:`parse_input_spec`: ``zero``, ``step:T0:AMP``,
+    ``square:AMP:PERIOD``, a file).
 
     Parameters
     ----------
@@ -777,9 +778,9 @@ def noise_from_spec(spec: str, *, t_end, dim: int) -> PiecewiseAffine:
 
 
 def sup_norm(u: PiecewiseAffine, t_end) -> Fraction:
-    """An exact upper bound of sup_{0 <= t <= t_end} |u(t)| (Euclidean), from the piece ends (u is affine on each
-    piece, so |u| is convex there and its sup is at an end): the max over ends of the squared norm, then a rational
-    square root rounded up.
+    """An exact upper bound of the sup over [0, t_end] of the Euclidean norm of u(t), from the piece ends (u is
+    affine on each piece, so its norm is convex there and the sup is at an end): the max over ends of the squared
+    norm, then a rational square root rounded up.
 
     Parameters
     ----------

@@ -539,9 +539,9 @@ def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str 
     x0, xhat0 : array_like, optional
         Initial states.
     Bd, d_max : array_like and number, optional
-        The disturbance channel x' = ... + Bd d and the bound on |d| (both or neither).
+        The disturbance channel x' = ... + Bd d and the bound on the norm of d (both or neither).
     v_max : number, optional
-        The bound on the measurement noise |v|, y = C x + v.
+        The bound on the norm of the measurement noise v, y = C x + v.
 
     Returns
     -------

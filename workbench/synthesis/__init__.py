@@ -30,6 +30,7 @@ __all__ = ["certify", "Certificate", "verify", "margins_of", "SYNTHESIS", "Solve
 # not the fallback either (at n = 200 those blocks alone are 6.5 GB); a user can still ask for it by name.
 SCS_FIRST_STATES = 80
 CLARABEL_MAX_STATES = 100
+SCS_LOOSE_EPS = 1e-6
 
 SYNTHESIS = {
     "observer-basic": certify_observer,
@@ -102,10 +103,18 @@ def _certify(system: System, design: str, solvers, solver_options, maximize_rate
         # large observers: SCS first (its equality residual does not matter here, the equality is eliminated
         # exactly; Clarabel's KKT system for two n x n PSD cones needs 3.3 GB at n = 100), the default order
         # when its candidate does not verify, below CLARABEL_MAX_STATES
+        # SCS at eps = SCS_LOOSE_EPS first: the rounding needs 4 to 8 digits, not 9, and SCS's iterations grow
+        # like log(1/eps) with a large constant (users' data, n = 100 basic: 80 s at 1e-6 against 334 s at 1e-9,
+        # both verified); only when no rounding of that candidate verifies is the tight solve paid
+        loose = solver_choice(("SCS",), {"eps": SCS_LOOSE_EPS})
+        cert = SYNTHESIS[design](system, design, solvers=loose, maximize_rate=maximize_rate)
+        if cert.status in ("verified", "infeasible"):
+            cert.provenance = {**cert.provenance, "solvers": loose.summary()}
+            return cert
         scs = solver_choice(("SCS",))
         cert = SYNTHESIS[design](system, design, solvers=scs, maximize_rate=maximize_rate)
         if cert.status in ("verified", "infeasible") or system.n >= CLARABEL_MAX_STATES:
-            cert.provenance = {**cert.provenance, "solvers": scs.summary()}
+            cert.provenance = {**cert.provenance, "solvers": scs.summary(), "loose_scs": "no rounding verified"}
             return cert
     choice = solver_choice(solvers, solver_options)
     cert = SYNTHESIS[design](system, design, solvers=choice, maximize_rate=maximize_rate, **extra)

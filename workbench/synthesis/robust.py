@@ -27,6 +27,7 @@ from ..model.systems import System
 from ..progress import phase
 from . import lmi
 from .certificate import Certificate, margins_of
+from .feedback import not_applicable
 from .infeasibility import observer_infeasibility
 from .rounding import projected_storage, rational_above, round_matrix
 
@@ -82,10 +83,9 @@ def certify_observer_robust(system: System, design: str = "observer-robust", *, 
     """
     t0 = time.perf_counter()
     if system.D is not None and not exact.is_zero(system.D):
-        cert = Certificate(design=design, status="not-applicable", system=system)
-        cert.provenance = {"reason": "the noise gain is proved for LMI (30); with D != 0 the observer design is "
-                                     "Remark 5's (43), for which theorems/noise_iss.py has no argument"}
-        return cert.judged(failed_status="not-applicable")
+        return not_applicable(system, design, "the noise gain is proved for LMI (30); with D != 0 the observer "
+                                              "design is Remark 5's (43), for which theorems/noise_iss.py has no "
+                                              "argument")
     A, G, H, C = (system.num(k) for k in ("A", "G", "H", "C"))
     Bd = system.num("Bd") if system.Bd is not None else None
     w = (float(system.v_max) if system.v_max else 1.0,
