@@ -138,6 +138,7 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
     from hypothesis import seed as hseed
 
     from workbench.blas import single_blas_thread
+    from workbench.simulation.engine import compiled_loop_preferred
 
     res = CampaignResult(name, 0, 0, None, None, seed, negative_control, asked=examples,
                          max_vacuous_share=max_vacuous_share)
@@ -178,7 +179,8 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
             raise _Violation(out.detail)
 
     try:
-        with single_blas_thread:     # small dense algebra: one BLAS thread (workbench.blas)
+        # small dense algebra on one BLAS thread (workbench.blas); every run in the compiled loop, its load paid once
+        with single_blas_thread, compiled_loop_preferred():
             prop()
     except _Violation:
         pass

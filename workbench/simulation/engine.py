@@ -47,6 +47,8 @@ grid and, at a jump, uses the plant's post-jump output y(t+).
 """
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
 from fractions import Fraction
 from typing import Sequence
@@ -62,11 +64,31 @@ from .parts import observer_of, plant_of
 from .stepper import Stepper
 from .trajectory import Jump, Stage, StepFailure, Trajectory
 
-__all__ = ["simulate", "simulate_loop", "MAX_STEPS", "MAX_VALUES", "MAX_GRID_BITS"]
+__all__ = ["simulate", "simulate_loop", "compiled_loop_preferred", "MAX_STEPS", "MAX_VALUES", "MAX_GRID_BITS"]
 
 # A run's size, checked before anything is allocated (raise them with max_steps= / simulate --max-steps):
 MAX_STEPS = 10_000_000          # steps of the grid (k h and the input's breakpoints)
 AUTO_FAST_STEPS = 500           # engine="auto": the compiled loop from this many grid steps on
+# engine="auto" inside ``compiled_loop_preferred()`` (the campaigns): the compiled loop for every run, whatever its
+# length, so that a process that runs thousands of short runs pays numba's load once, and the choice of loop, hence
+# every float, does not depend on what the process ran before (--workers 2 gives the one-process result)
+_PREFER_COMPILED = contextvars.ContextVar("prefer_compiled", default=False)
+
+
+@contextlib.contextmanager
+def compiled_loop_preferred():
+    """Within this block ``engine="auto"`` runs the compiled loop whatever the run's length (where numba is
+    installed and the system has no D): for processes that simulate many short runs (the campaigns).
+
+    Yields
+    ------
+    None
+    """
+    token = _PREFER_COMPILED.set(True)
+    try:
+        yield
+    finally:
+        _PREFER_COMPILED.reset(token)
 MAX_VALUES = 250_000_000        # numbers in the trajectory's rows (2 GB of doubles)
 MAX_GRID_BITS = 8192            # bits of the grid's common denominator (the exact times are integers over it)
 
@@ -174,7 +196,7 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     engine : {"auto", "fast", "reference"}
         The compiled loop or the Python reference loop (its specification); auto: the reference loop up to
         ``AUTO_FAST_STEPS`` grid steps (where loading the compiled loop costs more than it saves), else the
-        compiled one.
+        compiled one; inside :func:`compiled_loop_preferred` always the compiled one.
     observer_uses_D : bool
         False builds an observer that ignores D (a negative control of Remark 5).
     max_steps : int, optional
@@ -259,7 +281,8 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     has_d = plant.part.D is not None or (obs is not None and obs.part.D is not None)
     # the compiled loop's jump step does not model D (Remark 5): systems with D use the reference loop
     # auto: short runs stay in Python (loading numba and its cached loop costs about 0.6 s, 2000 reference steps)
-    use_fast = (engine == "fast" or (engine == "auto" and len(grid_ints) > AUTO_FAST_STEPS and _numba_available())) \
+    use_fast = (engine == "fast" or (engine == "auto" and (len(grid_ints) > AUTO_FAST_STEPS or _PREFER_COMPILED.get())
+                                     and _numba_available())) \
         and not has_d
     if use_fast:
         _fast_loop(plant, obs, grid_ints, denom, jump_times, u, x, xh, C, theta_f, y_at_jumps == "post",
