@@ -56,7 +56,7 @@ DESIGNS = {
         {"separation": ("Px", "M", "Pe", "L", "K", "beta"), "direct": ("M", "L", "K", "Pcl")},
         {"separation": ("Qx", "Qe", "Pbar", "H_cl_G_cl", "route") + THEOREM7_CONSTANTS,
          "direct": ("Qcl", "route")},
-        None, {"separation": ("W = diag(Px, beta Pe)", "Q_sep"), "direct": ("Pcl", "Qcl")}),
+        "state-feedback-farkas", {"separation": ("W = diag(Px, beta Pe)", "Q_sep"), "direct": ("Pcl", "Qcl")}),
 }
 DESIGN_NAMES = tuple(DESIGNS)
 
@@ -170,6 +170,16 @@ def _state_feedback_infeasible() -> Proposition:
         "to offer for this system.", ())
 
 
+def _closed_loop_infeasible() -> Proposition:
+    return Proposition(
+        "closed-loop/infeasible", "Farkas certificate: no state feedback, hence no certificate of either loop route",
+        "No Px = Px^T > 0 and M make (A + BM, G, H + EM) strictly passive (the state-feedback Farkas certificate).  "
+        "Then no M, L, K and no storage certify the certainty-equivalence loop by either route: the separation route "
+        "(Theorems 7-9) needs such a (Px, M) with E = 0, and a direct-route certificate (Pcl, Qcl > 0, G_cl^T Pcl = "
+        "H_cl) would give one, Px = P11 / 2 with P11 the (x, x) block of Pcl (proof: theorems/direct_loop.py, "
+        "'No direct loop without state feedback').  This says nothing of loops certified otherwise.", ())
+
+
 def _closed_loop(c, route: str) -> Proposition:
     if route == "direct":
         return Proposition(
@@ -235,4 +245,6 @@ def proposition_for(design: str, kind: str, canonical, route: str = "") -> Propo
         return _observer_infeasible(design) if kind == "infeasibility" else _observer(design, canonical)
     if design == "state-feedback":
         return _state_feedback_infeasible() if kind == "infeasibility" else _state_feedback(canonical)
+    if kind == "infeasibility":
+        return _closed_loop_infeasible()
     return _closed_loop(canonical, route or "separation")

@@ -51,6 +51,25 @@ Conclusion checked: the discrete bound on every step and at the initial jump, to
 Negative control: the loop simulated with A + 2 c I in place of A (the certificate's Qcl is then negative definite:
 Q' = -(2 c S + R^T S + S R) < 0 by the same bound that makes Q_xx > 0):
 the kernel refutes it and the trajectory leaves the bound.
+
+No direct loop without state feedback (beyond the paper; the kernel's ``closed-loop/infeasible`` proposition).
+Claim: if (A_cl, G_cl, H_cl) is strictly passive with Pcl for some M, L, K, then Px = P11 / 2, P11 the (x, x) block
+of Pcl, makes (A + BM, G, H + EM) strictly passive, with the same M.  Proof, with S = [I; 0] (2n x n):
+1. A_cl S = [[A + BM], [0]] = S (A + BM): the subspace e = 0 is invariant under A_cl (A_cl is block upper
+   triangular).
+2. S^T Qcl S = -(S^T A_cl^T Pcl S + S^T Pcl A_cl S) = -((A + BM)^T P11 + P11 (A + BM)), and S^T Qcl S > 0 because
+   Qcl > 0 and S has full column rank; likewise P11 = S^T Pcl S > 0.
+3. G_cl^T = [[G^T, G^T], [0, -G^T]], so the second block row of G_cl^T Pcl = H_cl reads -G^T P21 = H + EM (its
+   first block), and the first block row reads G^T P11 + G^T P21 = H + EM (its first block).  Subtracting:
+   G^T P11 = 2 (H + EM).
+4. Px = P11 / 2 > 0 then satisfies G^T Px = H + EM and (A + BM)^T Px + Px (A + BM) < 0: (A + BM, G, H + EM) is
+   strictly passive (5), i.e. M is a state feedback of Theorem 6.
+So a Farkas certificate that no (Px, M) exists (the state-feedback design's ``dual``) proves that no M, L, K and
+no storage certify the loop by the direct route; the separation route (Theorems 7-9) needs such a (Px, M) with
+E = 0 by definition.  ``certify --design closed-loop`` therefore solves the state-feedback problem first and,
+when its infeasibility certificate verifies, answers with it (exit 1, status ``infeasible``) instead of searching
+the direct route (the diode circuit: about 100 s of failed search before, one small SDP now).  The issue that
+asked for this took Pcl's (1, 1) block itself as the certificate; step 3 shows the factor 2 it needs (FINDINGS.md).
 """
 from __future__ import annotations
 

@@ -107,6 +107,15 @@ def no_state_feedback():
                        "Y": _m([[1, 0]])})
 
 
+def no_closed_loop():
+    """The same Farkas certificate as :func:`no_state_feedback`, as the answer of the closed-loop design: no state
+    feedback means no certificate of either loop route (theorems/direct_loop.py, 'No direct loop without state
+    feedback')."""
+    c = no_state_feedback()
+    c["design"] = "closed-loop"
+    return c
+
+
 def no_state_feedback_with_E():
     """A = 1, B = 0, G = H = 1, E = 1: the LMI needs X > 0 and -2 X > 0.  W2 = 1, W1 = A^T W2 + W2 A = 2, Y = 0
     (2 B^T W2 + E^T Y = 0), <Y, G^T> = 0 with (W1, W2) != 0."""
@@ -242,4 +251,4 @@ def separation_lcs_small_constants():
 
 
 CORPUS.update({f.__name__: f for f in (no_state_feedback_E_binding, separation_lcs_small_constants,
-                                       section6_robust)})
+                                       section6_robust, no_closed_loop)})

@@ -84,7 +84,18 @@ def test_no_claim_proposition():
 
 def test_registry_lists_every_design_once():
     assert DESIGN_NAMES == ("observer-basic", "observer-extended", "observer-robust", "state-feedback", "closed-loop")
-    assert DESIGNS["closed-loop"].dual_kind is None and DESIGNS["observer-basic"].dual_kind == "lmi30-farkas"
+    assert DESIGNS["closed-loop"].dual_kind == "state-feedback-farkas" and \
+        DESIGNS["observer-basic"].dual_kind == "lmi30-farkas"
+
+
+def test_closed_loop_infeasibility_is_the_state_feedback_farkas_certificate():
+    from corpus import no_closed_loop
+    v = verify_certificate(no_closed_loop())
+    assert v.holds and v.status == "infeasible" and v.proposition.key == "closed-loop/infeasible"
+    assert "P11 / 2" in v.proposition.statement
+    bad = no_closed_loop()
+    bad["dual"]["Y"] = [["-1", "0"]]       # <Y, G^T> = 0 still, but (H^T Y + Y^T H)/2 = -e1 e1^T != W1
+    assert not verify_certificate(bad).holds
 
 
 def test_kernel_objects_are_frozen():

@@ -168,7 +168,8 @@ def sharp_beta(system: System, px, m, qx, qe, pe, beta0: Fraction) -> Fraction:
 
 
 def certify_separation(system: System, *, observer: tuple | None = None, observer_P=None, sharp: bool = True,
-                       solvers=("CLARABEL", "SCS"), maximize_rate: bool = False) -> Certificate:
+                       solvers=("CLARABEL", "SCS"), maximize_rate: bool = False,
+                       feedback: Certificate | None = None) -> Certificate:
     """The separation route (Theorems 7-9): a state feedback M (synthesized), an observer (synthesized, or
     ``observer=(L, K)`` with ``observer_P``), beta chosen for the sharpest rate, Theorem 7's constants when they
     hold at that beta, and the exact well-posedness evidence.
@@ -187,6 +188,8 @@ def certify_separation(system: System, *, observer: tuple | None = None, observe
         cvxpy solver names.
     maximize_rate : bool
         Synthesize both triples rate-optimal (``--maximize-rate``).
+    feedback : Certificate, optional
+        A state-feedback certificate already computed for this system (reused unless ``maximize_rate``).
 
     Returns
     -------
@@ -204,7 +207,8 @@ def certify_separation(system: System, *, observer: tuple | None = None, observe
         "direct route (--route direct) does")
     if why:
         return not_applicable(system, "closed-loop", why, "separation")
-    sf = certify_state_feedback(system, solvers=solvers, maximize_rate=maximize_rate)
+    sf = feedback if feedback is not None and not maximize_rate else \
+        certify_state_feedback(system, solvers=solvers, maximize_rate=maximize_rate)
     if sf.status != "verified":
         return Certificate(design="closed-loop", status="infeasible-numerical" if sf.status != "unverified"
                            else "unverified", system=system, route="separation",
@@ -275,11 +279,20 @@ def certify_closed_loop(system: System, *, observer: tuple | None = None, observ
     why = theorem6_scope(system, "closed-loop")
     if why:
         return not_applicable(system, "closed-loop", why, route or "")
+    # no state feedback means no loop certificate by either route (theorems/direct_loop.py): one small SDP decides
+    # it, exactly when its Farkas certificate verifies, before the direct route's search (minutes at n = 20)
+    sf = certify_state_feedback(system, solvers=solvers)
+    if sf.status == "infeasible":
+        cert = Certificate(design="closed-loop", status="infeasible", system=system, dual=sf.dual,
+                           provenance={**sf.provenance, "routes": {
+                               r: {"status": "infeasible", "why": "no state feedback M exists (Farkas certificate)"}
+                               for r in ("separation", "direct")}})
+        return cert.judged()
     results = {}
     if route in (None, "separation"):
         if system.canonical.input_free() or route == "separation":
             results["separation"] = certify_separation(system, observer=observer, observer_P=observer_P, solvers=solvers,
-                                                       maximize_rate=maximize_rate)
+                                                       maximize_rate=maximize_rate, feedback=sf)
     if route in (None, "direct"):
         results["direct"] = certify_direct(system, solvers=solvers, iterations=120 if maximize_rate else 40)
     summary = {}
