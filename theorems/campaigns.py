@@ -22,6 +22,7 @@ class Outcome:
     steps: int = 0
     continuous_over_allowance: float | None = None  # the same over the scheme's allowance (<= 1 + roundoff)
     jumps: int = 0                           # jumps at t > 0 checked
+    jumps_changing_e: int = 0                # those that change e = x - x_hat (the ones (47) speaks of)
     vacuous: bool = False
     accuracy: float | None = None            # e(h/16) / (e(h)/2 + floor) against the exact reference (<= 1)
     row_ratios: object = None                # per-row ratio over allowance (kept for a failing instance)
@@ -49,6 +50,7 @@ class CampaignResult:
     shrink_calls: int = 0
     ratios: list = field(default_factory=list)
     jumps_checked: int = 0
+    jumps_changing_e: int = 0
     vacuous: int = 0
     max_vacuous_share: float = 1.0
     worst_accuracy: float | None = None
@@ -84,7 +86,8 @@ class CampaignResult:
                 "worst_continuous_over_allowance": self.worst_continuous_over_allowance,
                 "worst_accuracy": self.worst_accuracy, "accuracy_checked": self.accuracy_checked,
                 "worst_exact_bound": self.worst_exact_bound, "worst_scheme": self.worst_scheme,
-                "jumps_checked": self.jumps_checked, "vacuous": self.vacuous,
+                "jumps_checked": self.jumps_checked, "jumps_changing_e": self.jumps_changing_e,
+                "vacuous": self.vacuous,
                 "max_vacuous_share": self.max_vacuous_share,
                 "seed": self.seed, "negative_control": self.negative_control, "passed": self.passed,
                 "hypothesis_failures": self.hypothesis_failures, "counterexample": self.counterexample,
@@ -170,6 +173,7 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
         res.worst_exact_bound = _worst(res.worst_exact_bound, out.exact_bound)
         res.worst_scheme = _worst(res.worst_scheme, out.scheme)
         res.jumps_checked += out.jumps
+        res.jumps_changing_e += out.jumps_changing_e
         res.vacuous += bool(out.vacuous)
         if out.discrete_ratio is not None:
             res.ratios.append(float(out.discrete_ratio))

@@ -96,7 +96,8 @@ ROWS = [
     (separation_lcs, _pop("witness", "mu"), CertificateFormatError, "witness.mu: missing (Theorem 7's constants"),
     (separation_lcs, _pop("witness", "beta"), CertificateFormatError, "witness.beta: missing"),
     (separation_lcs, _set(["witness", "beta"], "x"), CertificateFormatError, "witness.beta"),
-    (separation_lcs, _set(["status"], "infeasible"), CertificateFormatError, "no exact infeasibility certificate"),
+    # closed-loop has an exact infeasibility certificate now (the state-feedback Farkas one): a witness is refused
+    (separation_lcs, _set(["status"], "infeasible"), CertificateFormatError, "witness: an infeasibility certificate has a dual"),
     (direct_lcs, _pop("witness", "Pcl"), CertificateFormatError, "witness.Pcl: missing (required by closed-loop route direct"),
     (direct_lcs, _set(["witness", "Pe"], [["1"]]), CertificateFormatError, "witness.Pe: unknown key"),
     (example1_basic_infeasible, _set(["dual"], 3), CertificateFormatError, "dual: missing or not an object"),

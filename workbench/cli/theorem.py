@@ -137,7 +137,7 @@ def cmd_theorem(args) -> int:
             acc = (f"; accuracy e(h/16) / (e(h)/2 + floor) {_ratio(res.worst_accuracy)} on {res.accuracy_checked} "
                    "examples" if res.worst_accuracy is not None else "")
             print(f"  integrator: scheme residual {_ratio(res.worst_scheme)} x tolerance{acc} (<= 1 passes)")
-        print(f"  jumps checked: {res.jumps_checked}; vacuous examples: {res.vacuous}"
+        print(f"  jumps checked: {res.jumps_checked} ({res.jumps_changing_e} change e); vacuous examples: {res.vacuous}"
               + (f" (limit {res.max_vacuous_share:.0%}: TOO MANY)" if res.too_vacuous else ""))
         if res.hypothesis_failures:
             print(f"  {res.hypothesis_failures} generated instance(s) failed a hypothesis (a generator bug)")
