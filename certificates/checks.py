@@ -16,7 +16,7 @@ Observer designs, D != 0 (Remark 5, (43)), witness P, L, K, Q:
 Observer under noise and disturbance (``observer-robust``; its proposition and proof:
 :mod:`theorems.noise_iss`), witness P, L (K = 0), gamma_v (and gamma_d when the system has Bd):
   every claim of the basic design, ``D == 0``, ``decay_rate_lower stated`` (the envelope's nu), and
-  ``gamma_v > 0, gamma_v^2 I - L^T P L >= 0``     then |P^(1/2) L v| <= gamma_v |v| for every v,
+  ``gamma_v >= 0, gamma_v^2 I - L^T P L >= 0``    then |P^(1/2) L v| <= gamma_v |v| for every v,
   ``gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0``  then |P^(1/2) Bd d| <= gamma_d |d| for every d.
 Margins of a pair (P, Q), each proved by an exact semidefinite test (contract v1.1):
   ``lambda_min(P) >= lambda_min_P_lower > 0``   P - lower I >= 0,
@@ -220,7 +220,7 @@ def check_noise_gains(v: Ledger, s: dict, w: dict, margins: dict) -> None:
     v.add("D == 0 (the noise gain is proved for LMI (30), not for (43))", not s["has_d"])
     v.add("decay_rate_lower stated (the envelope's nu)", "decay_rate_lower" in margins)
     p_dim = l_gain.shape[1]
-    v.add("gamma_v > 0, gamma_v^2 I - L^T P L >= 0", gv > 0 and is_positive_semidefinite(
+    v.add("gamma_v >= 0, gamma_v^2 I - L^T P L >= 0", gv >= 0 and is_positive_semidefinite(
         identity(p_dim) * qq(gv * gv) - symmetric_part(l_gain.transpose() * p * l_gain)), f"gamma_v = {gv}")
     if "Bd" in s:
         bd, gd = s["Bd"], w["gamma_d"]

@@ -277,8 +277,8 @@ ROWS = [
         implied_by=("px_lo <= lambda_min(Px) <= lambda_max(Px) <= px_hi, px_lo > 0",
                     "pe_lo <= lambda_min(Pe) <= lambda_max(Pe) <= pe_hi, pe_lo > 0")),
     # --- observer-robust (theorems/noise_iss.py) --------------------------------------------------------
-    Row("gamma_v > 0, gamma_v^2 I - L^T P L >= 0", edit(section6_robust, ("witness", "gamma_v", "1/10"))),   # 1/100 < 1/50
-    Row("gamma_v > 0, gamma_v^2 I - L^T P L >= 0", edit(section6_robust, ("witness", "gamma_v", "-3/20"))),  # sign alone
+    Row("gamma_v >= 0, gamma_v^2 I - L^T P L >= 0", edit(section6_robust, ("witness", "gamma_v", "1/10"))),   # 1/100 < 1/50
+    Row("gamma_v >= 0, gamma_v^2 I - L^T P L >= 0", edit(section6_robust, ("witness", "gamma_v", "-3/20"))),  # sign alone
     Row("gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0", edit(section6_robust, ("witness", "gamma_d", "99/100"))),
     Row("gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0", edit(section6_robust, ("witness", "gamma_d", "-1"))),
     Row("decay_rate_lower stated (the envelope's nu)", nomargins(section6_robust)),

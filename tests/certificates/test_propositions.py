@@ -137,3 +137,32 @@ def test_direct_route_assumption_depends_on_the_map():
     sign = proposition_for("closed-loop", "certificate", canon("lure", SIGN), "direct")
     assert lcs.assumptions == ()
     assert lure.assumptions == sign.assumptions == ("rho is maximal monotone with 0 in rho(F)",)
+
+
+def test_observer_robust_states_its_own_proposition_and_jumps_only_for_polyhedra():
+    """The robust certificate proves the envelope (N2), not the basic observer's bound; the jump sentence (P-projections
+    onto one set) belongs to the polyhedral maps, where jumps exist."""
+    from corpus import section6_robust
+    v = verify_certificate(section6_robust())
+    assert v.holds and v.proposition.key == "observer-robust/(30)" and "gamma_v v_max" in v.proposition.statement
+    assert "nonexpansive" in v.proposition.statement                       # Section 6 is an LCS: polyhedral
+    assert "nonexpansive" not in proposition_for("observer-robust", "certificate", canon("lure")).statement
+
+
+@pytest.mark.parametrize("where", ["gamma_v", "gamma_d"])
+def test_a_zero_gain_is_a_gain(where):
+    """gamma = 0 proves the envelope when the channel is zero (L = 0, or Bd = 0): the claims are >= 0, not > 0."""
+    from corpus import section6_robust
+    c = section6_robust()
+    if where == "gamma_v":
+        # A - LC with L = 0 is A, not Hurwitz here: keep the witness, drop only what the channel claim reads
+        c["witness"]["L"] = [["0"], ["0"]]
+        c["witness"].pop("Q")
+        c.pop("margins")
+    else:
+        c["system"]["Bd"] = [["0"], ["0"]]
+    c["witness"][where] = "0"
+    names = {cl.name: cl.holds for cl in verify_certificate(c).claims}
+    claim = {"gamma_v": "gamma_v >= 0, gamma_v^2 I - L^T P L >= 0",
+             "gamma_d": "gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0"}[where]
+    assert names[claim] is True
