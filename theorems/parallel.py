@@ -129,11 +129,12 @@ def merge(parts: list[CampaignResult], seed: int, asked: int) -> CampaignResult:
     first = parts[0]
     out = replace(first, examples=0, violations=0, worst_ratio=None, worst_continuous_ratio=None, seed=seed,
                   counterexample=None, hypothesis_failures=0, notes=[], worst_continuous_over_allowance=None,
-                  asked=asked, shrink_calls=0, ratios=[], jumps_checked=0, vacuous=0, worst_accuracy=None,
+                  asked=asked, shrink_calls=0, ratios=[], jumps_checked=0, jumps_changing_e=0, vacuous=0,
+                  worst_accuracy=None,
                   worst_exact_bound=None, worst_scheme=None, accuracy_checked=0, interrupted=False)
     for p in parts:
-        for key in ("examples", "violations", "hypothesis_failures", "shrink_calls", "jumps_checked", "vacuous",
-                    "accuracy_checked"):
+        for key in ("examples", "violations", "hypothesis_failures", "shrink_calls", "jumps_checked",
+                    "jumps_changing_e", "vacuous", "accuracy_checked"):
             setattr(out, key, getattr(out, key) + getattr(p, key))
         for key in ("worst_ratio", "worst_continuous_ratio", "worst_continuous_over_allowance", "worst_accuracy",
                     "worst_exact_bound", "worst_scheme"):

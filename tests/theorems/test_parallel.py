@@ -127,3 +127,14 @@ def test_the_command_line_reports_an_interrupted_campaign_with_exit_130(monkeypa
     assert json.loads(capsys.readouterr().out)["interrupted"] is True
     monkeypatch.setattr(parallel, "run_parallel", real)      # control: the same run, not interrupted
     assert main(["theorem", "theorem6", "--examples", "4"]) == 0
+
+
+@pytest.mark.theorem5
+def test_merged_counts_add_up_over_chunks():
+    """The merged result sums the chunks' counts: 200 examples (two chunks) count more e-changing jumps than 100
+    (the first chunk alone; before the merge summed them the two were equal), never more than the jumps checked."""
+    from theorems import module
+    one = module("theorem5").campaign(examples=100, seed=1)
+    two = module("theorem5").campaign(examples=200, seed=1)
+    assert one.jumps_changing_e < two.jumps_changing_e <= two.jumps_checked
+    assert two.jumps_checked > one.jumps_checked and two.examples == 200
