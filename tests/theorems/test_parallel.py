@@ -131,10 +131,14 @@ def test_the_command_line_reports_an_interrupted_campaign_with_exit_130(monkeypa
 
 @pytest.mark.theorem5
 def test_merged_counts_add_up_over_chunks():
-    """The merged result sums the chunks' counts: 200 examples (two chunks) count more e-changing jumps than 100
-    (the first chunk alone; before the merge summed them the two were equal), never more than the jumps checked."""
-    from theorems import module
-    one = module("theorem5").campaign(examples=100, seed=1)
-    two = module("theorem5").campaign(examples=200, seed=1)
-    assert one.jumps_changing_e < two.jumps_changing_e <= two.jumps_checked
-    assert two.jumps_checked > one.jumps_checked and two.examples == 200
+    """The merged result of a chunked campaign sums every count of its chunks once (jumps_changing_e was kept
+    from the first chunk only, and counted twice after a first fix): two chunks run alone, merged, and the same
+    campaign run chunked give the same counts."""
+    from theorems.parallel import chunk_seed, merge, run_chunk
+    parts = [run_chunk("theorem5", 4, chunk_seed(1, c), False)[0] for c in range(2)]
+    merged = merge(parts, 1, 8)
+    for key in ("jumps_checked", "jumps_changing_e", "vacuous", "examples"):
+        assert getattr(merged, key) == sum(getattr(p, key) for p in parts), key
+    assert sum(p.jumps_changing_e for p in parts) > max(p.jumps_changing_e for p in parts) > 0
+    whole = run_parallel("theorem5", examples=8, seed=1, workers=1, chunk=4)
+    assert (whole.jumps_checked, whole.jumps_changing_e) == (merged.jumps_checked, merged.jumps_changing_e)
