@@ -66,13 +66,13 @@ from hypothesis import strategies as st
 
 from certificates import Claim, exact
 
-from workbench.errors import StepError
 from workbench.model.signals import PiecewiseAffine, bounded_noise, constant
 from workbench.simulation import Trajectory, simulate
 from workbench.synthesis.certificate import Certificate
 
 from .bounds import observer_bound
 from .campaigns import Outcome, campaign_for
+from .conclusions import simulate_or_outcome
 from .instances import T_END, ObserverInstance, observer_instances
 
 NAME = "noise_iss"
@@ -247,11 +247,8 @@ def check(inst: NoiseInstance):
     theorems.campaigns.Outcome
     """
     hyps = hypotheses(inst)
-    try:
-        traj = inst.simulate()
-    except StepError as exc:
-        return Outcome(False, float("inf"), float("inf"), f"no unique solution of a step: {exc}", hyps)
-    return conclusion(traj, inst, hyps)
+    traj, fail = simulate_or_outcome(inst, hyps)
+    return fail if fail else conclusion(traj, inst, hyps)
 
 
 def conclusion(traj, inst: NoiseInstance, hyps=()):
@@ -278,8 +275,7 @@ def conclusion(traj, inst: NoiseInstance, hyps=()):
     start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
     c = inst.forcing()
     bound = observer_bound(traj, P, nu, lam_max, inst.system.num("H"), start=start, forcing=c)
-    e = traj.e[start:]
-    norms = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", e, P, e), 0.0))
+    norms = bound.norms[start:]
     env = envelope(traj.tf[start:] - traj.tf[start], norms[0], nu, c)
     tols = np.cumsum(bound.tolerances[start:])
     with np.errstate(divide="ignore", invalid="ignore"):

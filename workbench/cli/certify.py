@@ -167,7 +167,7 @@ def gains_text(cert, where, *, full: bool = False) -> str:
     """
     import numpy as np
 
-    parts = []
+    parts, summarized = [], False
     for k in ("L", "K", "M"):
         if k not in cert.witness:
             continue
@@ -175,10 +175,11 @@ def gains_text(cert, where, *, full: bool = False) -> str:
         if full or g.size <= SMALL_GAIN:
             parts.append(f"{k} = {g.round(6).tolist()}")
         else:
+            summarized = True
             parts.append(f"{k}: {g.shape[0]} x {g.shape[1]}, ||{k}||_2 = {np.linalg.norm(g, 2):.4g}, "
                          f"max |entry| = {np.max(np.abs(g)):.4g}")
     text = "   ".join(parts)
-    if not full and any(k in cert.witness and cert.float(k).size > SMALL_GAIN for k in ("L", "K", "M")):
+    if summarized:
         text += (f"  (exact values in {where}" if where and where != "<stdout>" else "  (write them with -o FILE")
         text += "; --show-gains prints them)"
     return text

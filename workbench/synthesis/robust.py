@@ -110,7 +110,6 @@ def certify_observer_robust(system: System, design: str = "observer-robust", *, 
         for r in rates:
             at(r)
         if nu is None:                          # refine around the best grid point (golden-section steps)
-            lo, hi = 0.0, top
             cand = min(tried.values(), key=score)
             grid = sorted(tried)
             i = grid.index(cand.nu)
