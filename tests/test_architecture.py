@@ -204,3 +204,37 @@ def test_the_tolerance_scanner_has_teeth(tmp_path):
     f = tmp_path / "lemma9.py"
     f.write_text("from workbench.simulation.stepsolver import SOLVER_TOL, StepSolver\n")
     assert _integrator_constants({"theorems.lemma9": f}) == [("theorems.lemma9", 1, "SOLVER_TOL")]
+
+
+# issue 24: the oracle builds maps and inputs by its own code; from the model it may take the file parser only
+ORACLE_MAY_TAKE = {"workbench.model.mappings": {"mapping_parameters", "component_specs"},
+                   "workbench.model.numbers": {"exact_number"}}
+
+
+def _oracle_model_imports(modules):
+    """(module, line, what) for every name the oracle (and the scheme check) takes from workbench.model beyond
+    the parser."""
+    out = []
+    for name, path in modules.items():
+        if not (name.startswith("workbench.oracle") or name == "theorems.scheme"):
+            continue
+        for mod, names, line in _imports(name, path):
+            if not mod or not _is_package_of("workbench.model", mod):
+                continue
+            allowed = ORACLE_MAY_TAKE.get(mod, set())
+            out += [(name, line, f"{mod}.{n}") for n in names if n not in allowed] if names else [(name, line, mod)]
+    return out
+
+
+def test_the_oracle_shares_only_the_parser_with_the_model():
+    """A wrong map constructor or input helper must not reach the oracle: its graphs come from the formats'
+    definitions (workbench.oracle.reading), its inputs from their data."""
+    assert _oracle_model_imports(MODULES) == []
+
+
+def test_the_oracle_boundary_scanner_has_teeth(tmp_path):
+    """Negative control: importing a map constructor into the oracle is found."""
+    f = tmp_path / "bad.py"
+    f.write_text("from ..model.mappings import sign, mapping_parameters\nimport workbench.model.signals\n")
+    found = _oracle_model_imports({"workbench.oracle.bad": f})
+    assert sorted(w for _, _, w in found) == ["workbench.model.mappings.sign", "workbench.model.signals"]

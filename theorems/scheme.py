@@ -36,6 +36,8 @@ from fractions import Fraction
 
 import numpy as np
 
+from workbench.oracle.reading import OracleInput
+
 from .bounds import ACCEPTANCE, EPS
 
 __all__ = ["SchemeCheck", "scheme_check", "graph_distance", "graph_distances"]
@@ -90,7 +92,7 @@ def graph_distance(graph, z: float, p: float, h: float) -> float:
 
     Parameters
     ----------
-    graph : workbench.model.mappings.ScalarGraph
+    graph : tuple of pieces (workbench.oracle.reading) or workbench.model.mappings.ScalarGraph
         rho_i.
     z, p : float
         The pair.
@@ -101,12 +103,11 @@ def graph_distance(graph, z: float, p: float, h: float) -> float:
     -------
     float
     """
-    from workbench.model.mappings import Slope
-
+    pieces = _pieces(graph)
     best = np.inf
     if h == 0.0:
-        los = [pc.z_lo if isinstance(pc, Slope) else pc.z0 for pc in graph.pieces]
-        his = [pc.z_hi if isinstance(pc, Slope) else pc.z0 for pc in graph.pieces]
+        los = [pc.z0 if _wall(pc) else pc.z_lo for pc in pieces]
+        his = [pc.z0 if _wall(pc) else pc.z_hi for pc in pieces]
         lo, hi = min(los), max(his)
         # graph of N([lo, hi]; .): {(z, 0): lo <= z <= hi} U {(lo, p <= 0)} U {(hi, p >= 0)}
         cands = [max(max(lo - z, z - hi, 0.0), abs(p))]
@@ -115,8 +116,8 @@ def graph_distance(graph, z: float, p: float, h: float) -> float:
         if np.isfinite(hi):
             cands.append(max(abs(z - hi), max(-p, 0.0)))
         return min(cands)
-    for pc in graph.pieces:
-        if isinstance(pc, Slope):
+    for pc in pieces:
+        if not _wall(pc):
             # nearest point of the segment {(zz, h (a zz + b)) : zz in [z_lo, z_hi]} in the max norm: checked at the
             # clamp of z and at the clamp of the z that matches p
             pts = [min(max(z, pc.z_lo), pc.z_hi)]
@@ -136,7 +137,7 @@ def graph_distances(graph, z: np.ndarray, p: np.ndarray, h: np.ndarray) -> np.nd
 
     Parameters
     ----------
-    graph : workbench.model.mappings.ScalarGraph
+    graph : tuple of pieces (workbench.oracle.reading) or workbench.model.mappings.ScalarGraph
         rho_i.
     z, p, h : numpy.ndarray
         The pairs and the steps, one per row.
@@ -145,12 +146,10 @@ def graph_distances(graph, z: np.ndarray, p: np.ndarray, h: np.ndarray) -> np.nd
     -------
     numpy.ndarray
     """
-    from workbench.model.mappings import Slope
-
     best = np.full(z.shape, np.inf)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        for pc in graph.pieces:
-            if isinstance(pc, Slope):
+        for pc in _pieces(graph):
+            if not _wall(pc):
                 cands = [np.clip(z, pc.z_lo, pc.z_hi)]
                 if pc.a != 0:
                     cands.append(np.clip((p / h - pc.b) / pc.a, pc.z_lo, pc.z_hi))
@@ -163,8 +162,14 @@ def graph_distances(graph, z: np.ndarray, p: np.ndarray, h: np.ndarray) -> np.nd
     return best
 
 
-def _fl(v) -> np.ndarray:
-    return np.array([float(x) for x in v], dtype=float)
+def _pieces(graph):
+    """The pieces of a graph: the oracle's tuple (workbench.oracle.reading) or an engine graph's ``pieces``."""
+    return graph.pieces if hasattr(graph, "pieces") else graph
+
+
+def _wall(pc) -> bool:
+    """A vertical piece (z = z0, w in [w_lo, w_hi]) of either reading."""
+    return hasattr(pc, "z0")
 
 
 def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeCheck:
@@ -177,8 +182,8 @@ def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeC
         Rows with exact times (``t_int`` over ``denom``) and post-jump flags.
     data : workbench.oracle.LureData
         The system as the harness reads it (plant, stacked plant and observer, or the loop).
-    u : workbench.model.signals.PiecewiseAffine
-        The input the integrator was given (for the loop: its zero channel).
+    u : workbench.oracle.reading.OracleInput or an engine input
+        The input the integrator was given (for the loop: its zero channel), as the harness reads it.
     theta : rational
         The theta that was asked for (not the trajectory's own report).
     states, impulses : numpy.ndarray, optional
@@ -205,14 +210,11 @@ def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeC
     ints = [int(t) for t in traj.t_int]
     post = np.asarray(traj.post_jump, bool)
     jump_ints = {0}
+    u = OracleInput.of(u)           # the harness's own reading of the input (its data, in closed form)
     for tj in u.jumps(Fraction(ints[-1], D)):
         if (tj.numerator * D) % tj.denominator == 0:
             jump_ints.add(tj.numerator * D // tj.denominator)
-    try:
-        right, left = u.floats_on_grid(ints, D)
-    except ValueError:          # the rows' denominator is not the input's (a trajectory of another grid)
-        right = np.array([_fl(u.right(Fraction(t, D))) for t in ints])
-        left = np.array([_fl(u.left(Fraction(t, D))) for t in ints])
+    right, left = u.on_grid(ints, D)
 
     def note(kind, k):
         if not out.first_bad:

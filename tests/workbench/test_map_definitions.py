@@ -129,6 +129,22 @@ def test_every_kind_is_its_definition(spec):
         assert _close(constructor_interval(graph, z), f(z)), (kind, params, z, constructor_interval(graph, z), f(z))
 
 
+@settings(max_examples=300, deadline=None)
+@given(SPECS)
+def test_the_oracles_own_reading_is_the_definition(spec):
+    """The oracle's second implementation (workbench.oracle.reading) against the same definitions: the engine
+    and the oracle agree because each is the definition, not because one is the other."""
+    kind, params = spec
+    from workbench.model.mappings import mapping_parameters
+    from workbench.oracle.reading import graph_of_table
+
+    pieces = graph_of_table(*mapping_parameters({"kind": kind, **params}))
+    f = definition(kind, params)
+    for z in _points(params):
+        got = constructor_interval(type("G", (), {"pieces": pieces}), z)
+        assert _close(got, f(z)), (kind, params, z, got, f(z))
+
+
 def test_the_definitions_can_fail():
     """Negative control: the relay with dead zone built with width and amplitude swapped differs from its
     definition (the bug the campaigns cannot see, being monotone)."""

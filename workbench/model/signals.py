@@ -375,7 +375,8 @@ class SineInput:
     irrational).  The integrator reads it through the same interface as :class:`PiecewiseAffine`; its step
     average enters by the trapezoid rule (u(t_k) + u(t_{k+1})) / 2, whose error ``h^2 max |u''| / 12`` per step is
     of the order of the scheme's own local error (the scheme stays first order; engine docstring).  The exact
-    event-driven reference and the theorem campaigns take piecewise-affine inputs only.
+    event-driven reference integrates sines in closed form (workbench.oracle.reading) and the theorem4 campaign
+    draws them.
 
     Parameters
     ----------

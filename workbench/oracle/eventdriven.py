@@ -5,20 +5,23 @@ or a wrong input timing in the integrator cannot reappear here.
 System (the internal Lur'e form, written here again from the paper rather than imported):
 
     x' = A x - G w + B u,   z = H x + E u + F,   w in rho(z),   rho separable, each component a maximal
-    monotone piecewise-linear graph made of Slope pieces (w = a z + b on [z_lo, z_hi]) and Vertical pieces
-    (z = z0, w in [w_lo, w_hi]).
+    monotone piecewise-linear graph made of Line pieces (w = a z + b on [z_lo, z_hi]) and Wall pieces
+    (z = z0, w in [w_lo, w_hi]), built by the oracle's own reading of the ``[mapping]`` table
+    (:mod:`workbench.oracle.reading`: the engine's map constructors are not used).
 
 An LCS (21), x' = A x + G lam + B u, 0 <= lam _|_ z >= 0, is this with w = -lam and rho = N(R_+; .);
 a polyhedral normal cone N(S(t); .) at z = H x + E u + F, S(t) = {z : M z + N u + F_S >= 0}, is complementarity
-on M H x + (M E + N) u + M F + F_S with G M^T (Lemma 1).  u is affine on each piece [t_i, t_{i+1}) of a PiecewiseAffine input.
+on M H x + (M E + N) u + M F + F_S with G M^T (Lemma 1).  On each piece [t_i, t_{i+1}) the input is
+u = U xi with xi' = Ae xi (:meth:`~workbench.oracle.reading.OracleInput.exosystem`: xi = (sine pairs, tau, 1),
+so affine pieces and sine terms alike), read by the oracle from the input's data.
 
 A mode chooses one piece per component.  With S the slope components and V the vertical ones, the mode's
 dynamics are linear: w_S = a_S z_S + b_S, and z_V = z0_V for all time in the mode, so
 H_V x' + E_V u' = 0 fixes w_V = (H_V G_V)^-1 (H_V (A1 x + c1(u)) + E_V u') with A1 = A - G_S diag(a_S) H_S and
 c1(u) = B u - G_S (diag(a_S)(E_S u + F_S) + b_S); then x' = Pi (A1 x + c1(u)) - G_V (H_V G_V)^-1 E_V u' with
 Pi = I - G_V (H_V G_V)^-1 H_V.  (H_V G_V must be invertible: true when H G is positive definite, as for every
-strictly passive triple, G^T P = H.)  With u = u0 + s tau on the piece, x' = A_m x + f0 + f1 tau, solved exactly:
-X = (x, tau, 1), X(tau) = expm(Aaug tau) X(0).
+strictly passive triple, G^T P = H.)  With u = U xi (u' = U Ae xi) the mode is the linear system in
+X = (x, xi), solved exactly: X(tau) = expm(Aaug tau) X(0).
 
 Events: a slope component's z leaves [z_lo, z_hi], or a vertical component's w leaves [w_lo, w_hi].  Each is an
 affine function of X(tau); its crossings are bracketed on a grid fine enough for the mode's time scale and
@@ -49,12 +52,16 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from ..blas import single_blas_thread
-from ..model.mappings import ScalarGraph, SeparableMap, Slope, Vertical, complementarity
-from ..model.signals import PiecewiseAffine
+from .reading import Line, OracleInput, graph_of_pieces, graph_of_table, graphs_of_table
 
 __all__ = ["LureData", "ExactTrajectory", "OracleError", "exact_trajectory", "lure_data", "observer_data",
            "loop_data", "EVENT_TOL"]
 
+# the most piece combinations the enumerations try (the modes and the one-step problem enumerate every one, the
+# latter as one batched solve of combinations x (n + l)^2 numbers): beyond these (e.g. an observer of l = 11
+# complementarity pairs, 2^22 combinations) the oracle declines rather than run for hours or take gigabytes
+MAX_COMBINATIONS = 65536
+MAX_BATCH_ENTRIES = 30_000_000
 EVENT_TOL = 1e-13          # events located to this (absolute, in time), and constraint slack
 _FEAS = 1e-10              # relative slack of the mode and jump enumerations
 
@@ -112,16 +119,28 @@ def _polyhedron(system):
     return M, N, Fm
 
 
-def _graphs_of(system, rho: SeparableMap | None):
+def _graphs_of(system, rho):
+    """The oracle's own pieces of the map (:mod:`workbench.oracle.reading`): from a ``[mapping]`` table (the
+    campaigns pass the table they drew), from each engine graph's table, or, for a graph built without one (a
+    negative control's), from its pieces read as data."""
+    from ..model.mappings import mapping_parameters
+
+    if isinstance(rho, dict):
+        return graphs_of_table(rho, system.l)
     if rho is not None:
-        return tuple(rho.graphs)
+        out = []
+        for g in rho.graphs:
+            if g.spec is not None:
+                out.append(graph_of_table(*mapping_parameters(g.spec)))
+            else:
+                out.append(graph_of_pieces(g.pieces))
+        return tuple(out)
     if system.form == "lcs":
-        return tuple(complementarity() for _ in range(system.l))
-    from ..model.mappings import mapping_from_spec
-    return tuple(mapping_from_spec(dict(system.mapping), system.l, source=system.source).graphs)
+        return tuple(graph_of_table("complementarity", {}) for _ in range(system.l))
+    return graphs_of_table(dict(system.mapping), system.l, source=system.source)
 
 
-def lure_data(system, rho: SeparableMap | None = None) -> LureData:
+def lure_data(system, rho=None) -> LureData:
     """The plant in the internal Lur'e form (module docstring), from the exact data.
 
     Parameters
@@ -148,12 +167,12 @@ def lure_data(system, rho: SeparableMap | None = None) -> LureData:
     if poly is not None:    # z = H x + E u + F in S = {M z + N u + Fm >= 0}: the file's E and F enter through M
         M, N, Fm = poly
         return LureData(A, B, G @ M.T, M @ H, M @ E + N, M @ F + Fm,
-                        tuple(complementarity() for _ in range(M.shape[0])))
+                        tuple(graph_of_table("complementarity", {}) for _ in range(M.shape[0])))
     return LureData(A, B, G, H, E, F, _graphs_of(system, rho))
 
 
-def observer_data(system, L, K=None, rho: SeparableMap | None = None,
-                  observer_rho: SeparableMap | None = None) -> LureData:
+def observer_data(system, L, K=None, rho=None,
+                  observer_rho=None) -> LureData:
     """Plant and observer (18)/(19) stacked in (x, x_hat): x_hat' = (A - LC) x_hat - G w_hat + B u + L C x,
     z_hat = (H - KC) x_hat + K C x + E u + F (and the polyhedral case through M as in :func:`lure_data`).
 
@@ -174,7 +193,7 @@ def observer_data(system, L, K=None, rho: SeparableMap | None = None,
         2n states, 2l' multipliers (plant's first).
     """
     p = lure_data(system, rho)
-    ograph = p.graphs if observer_rho is None else tuple(observer_rho.graphs)
+    ograph = p.graphs if observer_rho is None else _graphs_of(system, observer_rho)
     n = system.n
     C = _f(system.C)
     Lf = np.array([[float(Fraction(v)) for v in row] for row in L], dtype=float).reshape(n, -1)
@@ -195,7 +214,7 @@ def observer_data(system, L, K=None, rho: SeparableMap | None = None,
                     p.graphs + ograph)
 
 
-def loop_data(system, M, L, K=None, rho: SeparableMap | None = None) -> LureData:
+def loop_data(system, M, L, K=None, rho=None) -> LureData:
     """The certainty-equivalence loop u = M x_hat in (x, x_hat): the stacked plant and observer with the input
     fed back (no exogenous input left: B = 0, one zero input column).
 
@@ -225,30 +244,38 @@ def loop_data(system, M, L, K=None, rho: SeparableMap | None = None) -> LureData
 # modes
 
 def _piece_kind(pc) -> str:
-    return "slope" if isinstance(pc, Slope) else "vertical"
+    return "slope" if isinstance(pc, Line) else "vertical"
 
 
 @dataclass
 class _Mode:
-    """The linear dynamics of one mode on one input piece, and its constraints as rows c of X = (x, tau, 1)."""
+    """The linear dynamics of one mode on one input piece, X = (x, xi) with xi the input's exosystem state
+    (sine pairs, tau, 1; :meth:`OracleInput.exosystem`), and its constraints as rows c of X."""
     combo: tuple
     Aaug: np.ndarray
     cons: list            # (row c, lower, upper): lower <= c^T X <= upper
-    wrow: np.ndarray      # rows giving w (l x (n+2)) as functions of X
+    wrow: np.ndarray      # rows giving w (l x (n + len(xi))) as functions of X
 
 
-def _mode(d: LureData, combo: tuple, u0: np.ndarray, s: np.ndarray) -> _Mode:
+def _mode(d: LureData, combo: tuple, Ae: np.ndarray, U: np.ndarray) -> _Mode:
+    """Mode ``combo`` with the input u = U xi, xi' = Ae xi (so u' = U Ae xi; module docstring's formulas with
+    u0 + s tau replaced by U xi and s by U Ae xi)."""
     n, l_dim = d.n, d.l
-    pcs = [d.graphs[i].pieces[k] for i, k in enumerate(combo)]
-    S = [i for i, pc in enumerate(pcs) if isinstance(pc, Slope)]
-    V = [i for i, pc in enumerate(pcs) if not isinstance(pc, Slope)]
+    ne = Ae.shape[0]
+    one = np.zeros(ne)
+    one[-1] = 1.0                               # the exosystem's constant component
+    pcs = [d.graphs[i][k] for i, k in enumerate(combo)]
+    S = [i for i, pc in enumerate(pcs) if isinstance(pc, Line)]
+    V = [i for i, pc in enumerate(pcs) if not isinstance(pc, Line)]
     a = np.array([pcs[i].a for i in S]); b = np.array([pcs[i].b for i in S])
     GS, GV, HS, HV = d.G[:, S], d.G[:, V], d.H[S], d.H[V]
     ES, EV, FS = d.E[S], d.E[V], d.F[S]
     A1 = d.A - GS @ (a[:, None] * HS)
-    # c1(u) = B u - GS (a (ES u + FS) + b) = C1 u + c10
+    # c1(u) = B u - GS (a (ES u + FS) + b) = C1 u + c10, as rows of xi: C1 U + c10 one^T
     C1 = d.B - GS @ (a[:, None] * ES)
     c10 = -GS @ (a * FS + b)
+    Cxi = C1 @ U + np.outer(c10, one)
+    UAe = U @ Ae                                # u' as rows of xi
     if V:
         HG = HV @ GV
         if abs(np.linalg.det(HG)) < 1e-12 * max(1.0, np.max(np.abs(HG))) ** len(V):
@@ -257,35 +284,29 @@ def _mode(d: LureData, combo: tuple, u0: np.ndarray, s: np.ndarray) -> _Mode:
         Pi = np.eye(n) - GV @ R @ HV
     else:
         R = np.zeros((0, 0)); Pi = np.eye(n)
-    Am = Pi @ A1
-    f0 = Pi @ (C1 @ u0 + c10) - (GV @ R @ (EV @ s) if V else 0.0)
-    f1 = Pi @ (C1 @ s)
-    Aaug = np.zeros((n + 2, n + 2))
-    Aaug[:n, :n] = Am
-    Aaug[:n, n] = f1
-    Aaug[:n, n + 1] = f0
-    Aaug[n, n + 1] = 1.0
-    # z as a row of X: z_i = H_i x + E_i (u0 + s tau) + F_i
-    zrow = np.zeros((l_dim, n + 2))
+    Aaug = np.zeros((n + ne, n + ne))
+    Aaug[:n, :n] = Pi @ A1
+    Aaug[:n, n:] = Pi @ Cxi - (GV @ R @ (EV @ UAe) if V else 0.0)
+    Aaug[n:, n:] = Ae
+    # z as a row of X: z_i = H_i x + E_i U xi + F_i
+    zrow = np.zeros((l_dim, n + ne))
     zrow[:, :n] = d.H
-    zrow[:, n] = d.E @ s
-    zrow[:, n + 1] = d.E @ u0 + d.F
-    wrow = np.zeros((l_dim, n + 2))
+    zrow[:, n:] = d.E @ U + np.outer(d.F, one)
+    wrow = np.zeros((l_dim, n + ne))
     for j, i in enumerate(S):
         wrow[i] = a[j] * zrow[i]
-        wrow[i, n + 1] += b[j]
+        wrow[i, n:] += b[j] * one
     if V:
-        # w_V = R (H_V (A1 x + C1 u + c10) + E_V s), u = u0 + s tau
-        base = np.zeros((len(V), n + 2))
+        # w_V = R (H_V (A1 x + C1 u + c10) + E_V u')
+        base = np.zeros((len(V), n + ne))
         base[:, :n] = HV @ A1
-        base[:, n] = HV @ (C1 @ s)
-        base[:, n + 1] = HV @ (C1 @ u0 + c10) + EV @ s
+        base[:, n:] = HV @ Cxi + EV @ UAe
         wv = R @ base
         for j, i in enumerate(V):
             wrow[i] = wv[j]
     cons = []
     for i, pc in enumerate(pcs):
-        if isinstance(pc, Slope):
+        if isinstance(pc, Line):
             cons.append((zrow[i], pc.z_lo, pc.z_hi))
         else:     # on a vertical piece z stays at z0 (the mode's dynamics keep it) and w must stay in range
             cons.append((zrow[i], pc.z0, pc.z0))
@@ -331,9 +352,9 @@ def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale
     rows, rhs, bounds = [], [], []      # per component: the rows, right sides and (lo, hi, kind) of its pieces
     for i, g in enumerate(d.graphs):
         ri, bi, ci = [], [], []
-        for pc in g.pieces:
+        for pc in g:
             row = np.zeros(n + l_dim)
-            if isinstance(pc, Slope):        # w_i - a H_i x1 = a (E_i u + F_i) + b
+            if isinstance(pc, Line):        # w_i - a H_i x1 = a (E_i u + F_i) + b
                 row[n + i] = 1.0
                 row[:n] = -pc.a * d.H[i]
                 bi.append(pc.a * (d.E[i] @ u + d.F[i]) + pc.b)
@@ -345,7 +366,7 @@ def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale
             ri.append(row)
         rows.append(ri), rhs.append(bi), bounds.append(ci)
     best = None
-    combos = list(itertools.product(*(range(len(g.pieces)) for g in d.graphs)))
+    combos = list(itertools.product(*(range(len(g)) for g in d.graphs)))
     mats = np.array([np.vstack([top] + [rows[i][k] for i, k in enumerate(combo)]) for combo in combos])
     rhss = np.array([np.concatenate([rhs_top, [rhs[i][k] for i, k in enumerate(combo)]]) for combo in combos])
     try:                                 # every combination in one batched solve
@@ -373,22 +394,23 @@ def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale
     return None if best is None else (best[1], best[2])
 
 
-def _choose_mode(d: LureData, x: np.ndarray, u0: np.ndarray, s: np.ndarray, tscale: float, scale: float) -> _Mode:
-    X = np.concatenate([x, [0.0, 1.0]])
+def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: np.ndarray, tscale: float,
+                 scale: float) -> _Mode:
+    X = np.concatenate([x, xi])
     h = 1e-9 * tscale
-    guess = _small_step_combo(d, x, u0 + s * h, h, scale)
+    guess = _small_step_combo(d, x, U @ (xi + h * (Ae @ xi)), h, scale)
     tried = set()
     if guess is not None:
-        m = _mode(d, guess[0], u0, s)
+        m = _mode(d, guess[0], Ae, U)
         tried.add(guess[0])
         if _valid(m, X, scale):
             return m
     candidates = []
-    for combo in itertools.product(*(range(len(g.pieces)) for g in d.graphs)):
+    for combo in itertools.product(*(range(len(g)) for g in d.graphs)):
         if combo in tried:
             continue
         try:
-            m = _mode(d, combo, u0, s)
+            m = _mode(d, combo, Ae, U)
         except OracleError:
             continue
         if _valid(m, X, scale):
@@ -407,8 +429,8 @@ def _jump(d: LureData, x: np.ndarray, u: np.ndarray, scale: float):
     z = d.H @ x + d.E @ u + d.F
     doms = []
     for g in d.graphs:
-        los = [pc.z_lo if isinstance(pc, Slope) else pc.z0 for pc in g.pieces]
-        his = [pc.z_hi if isinstance(pc, Slope) else pc.z0 for pc in g.pieces]
+        los = [pc.z_lo if isinstance(pc, Line) else pc.z0 for pc in g]
+        his = [pc.z_hi if isinstance(pc, Line) else pc.z0 for pc in g]
         doms.append((min(los), max(his)))
     tol = _FEAS * (scale + float(np.max(np.abs(z))) if z.size else scale)
     if all(lo - tol <= zi <= hi + tol for zi, (lo, hi) in zip(z, doms)):
@@ -672,15 +694,17 @@ def _locate(mode: _Mode, X0: np.ndarray, a: float, b: float, scale: float) -> fl
 
 
 @single_blas_thread
-def exact_trajectory(data: LureData, u: PiecewiseAffine, t_end, x0, *, max_events: int = 20000) -> ExactTrajectory:
+def exact_trajectory(data: LureData, u, t_end, x0, *, max_events: int = 20000) -> ExactTrajectory:
     """The exact solution of ``data`` with input ``u`` from ``x0`` on [0, t_end] (module docstring).
 
     Parameters
     ----------
     data : LureData
         The system (:func:`lure_data`, :func:`observer_data`, :func:`loop_data`).
-    u : PiecewiseAffine
-        The input (its dimension must match data.B; the loop's is one zero channel).
+    u : OracleInput or PiecewiseAffine or SineInput
+        The input (its dimension must match data.B; the loop's is one zero channel): the oracle's own
+        :class:`~workbench.oracle.reading.OracleInput` built from the data that made it, or an engine input
+        object read as data.
     t_end : rational
         The horizon.
     x0 : array_like
@@ -697,20 +721,24 @@ def exact_trajectory(data: LureData, u: PiecewiseAffine, t_end, x0, *, max_event
     OracleError
         When a mode or a projection cannot be found, or events accumulate.
     """
+    u = OracleInput.of(u)
+    combos = math.prod(len(g) for g in data.graphs)
+    if combos > MAX_COMBINATIONS or combos * (data.n + data.l) ** 2 > MAX_BATCH_ENTRIES or 3 ** data.l > MAX_COMBINATIONS:
+        raise OracleError(f"too many pairs for the oracle's enumeration ({data.l} components, {combos} piece "
+                          f"combinations; at most {MAX_COMBINATIONS})")
     t_end = Fraction(t_end)
+    n = data.n
     x = np.asarray(x0, dtype=float).reshape(-1).copy()
-    starts = [Fraction(0)] + [b for b in u.breakpoints(t_end) if 0 < b < t_end] + [t_end]
+    starts = [Fraction(0)] + u.breakpoints(t_end) + [t_end]
     segs: list[_Segment] = []
     out = ExactTrajectory(data, segs, t_end=t_end)
     scale = 1.0 + float(np.max(np.abs(x))) if x.size else 1.0
     tscale = float(t_end)
     nevents = 0
     for a, b in zip(starts, starts[1:]):
-        ua = np.array([float(v) for v in u.right(a)])
-        piece = u.pieces[bisect.bisect_right(u.starts, a) - 1]
-        s = np.array([float(v) for v in piece.slope])
+        Ae, U, xi = u.exosystem(a)
         scale = max(scale, 1.0 + float(np.max(np.abs(x))))
-        xp, p = _jump(data, x, ua, scale)
+        xp, p = _jump(data, x, U @ xi, scale)
         if np.any(np.abs(xp - x) > 1e-14 * scale):
             out.jumps.append((a, x.copy(), xp.copy()))
             x = xp
@@ -718,14 +746,13 @@ def exact_trajectory(data: LureData, u: PiecewiseAffine, t_end, x0, *, max_event
         tau = 0.0
         guard = 0
         while tau < length:
-            mode = _choose_mode(data, x, ua + s * tau, s, tscale, scale)
-            X0 = np.concatenate([x, [tau, 1.0]])
-            # the mode's constraints are written for u = u0 + s tau with u0 = u(a): re-anchor X's tau
-            mode = _mode(data, mode.combo, ua, s)
-            hit = _crossing(_shifted(mode, tau), np.concatenate([x, [0.0, 1.0]]), length - tau, scale)
+            mode = _choose_mode(data, x, xi, Ae, U, tscale, scale)
+            X0 = np.concatenate([x, xi])
+            hit = _crossing(mode, X0, length - tau, scale)
             tau1 = length if hit is None else tau + max(hit, 0.0)
             segs.append(_Segment(a, tau, tau1, mode.Aaug, X0, mode.combo))
-            x = (scipy.linalg.expm(mode.Aaug * (tau1 - tau)) @ X0)[:data.n]
+            X1 = scipy.linalg.expm(mode.Aaug * (tau1 - tau)) @ X0
+            x, xi = X1[:n], X1[n:]
             scale = max(scale, 1.0 + float(np.max(np.abs(x))))
             if hit is not None:
                 nevents += 1
@@ -735,14 +762,3 @@ def exact_trajectory(data: LureData, u: PiecewiseAffine, t_end, x0, *, max_event
                     raise OracleError(f"events accumulate near t = {float(a) + tau1:.6g} (Zeno?)")
             tau = tau1
     return out
-
-
-def _shifted(mode: _Mode, tau0: float) -> _Mode:
-    """The mode with time measured from tau0 (X = (x, tau - tau0, 1)): u0 + s tau = (u0 + s tau0) + s (tau - tau0)."""
-    n2 = mode.Aaug.shape[0]
-    T = np.eye(n2)
-    T[n2 - 2, n2 - 1] = tau0                 # X_abs = T X_rel
-    Tinv = np.linalg.inv(T)
-    Aaug = Tinv @ mode.Aaug @ T
-    cons = [(c @ T, lo, hi) for c, lo, hi in mode.cons]
-    return _Mode(mode.combo, Aaug, cons, mode.wrow @ T)
