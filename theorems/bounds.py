@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["ACCEPTANCE", "EPS", "DiscreteBound", "step_allowance", "discrete_bound", "observer_bound",
-           "continuous_ratio"]
+           "continuous_ratio", "p_norm"]
 
 EPS = float(np.finfo(float).eps)
 ACCEPTANCE = 1e-12
@@ -70,10 +70,11 @@ class DiscreteBound:
 
 
 def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate: float, tolerances: np.ndarray,
-                   *, start: int = 0, forcing: float = 0.0) -> DiscreteBound:
-    """Check ||v_{k+1}||_W <= (||v_k||_W + h_k c) / (1 + h_k nu) + tol_k on steps and ||v(t+)||_W <= ||v(t-)||_W +
-    tol_k at jumps, for the rows after ``start`` (c = ``forcing``: 0 for the paper's bounds, gamma_v v_max +
-    gamma_d d_max under noise, theorems/noise_iss.py).
+                   *, start: int = 0, forcing: float = 0.0, theta: float = 1.0, growth: float = 0.0) -> DiscreteBound:
+    """Check ||v_{k+1}||_W <= (||v_k||_W (1 + h_k (1 - theta) a) + h_k c) / (1 + h_k theta nu) + tol_k on steps and
+    ||v(t+)||_W <= ||v(t-)||_W + tol_k at jumps, for the rows after ``start`` (c = ``forcing``: 0 for the paper's
+    bounds, gamma_v v_max + gamma_d d_max under noise, theorems/noise_iss.py; a = ``growth``, the W-norm of the
+    error dynamics, which enters only for theta < 1: theorems/theorem4.py derives the bound).
 
     Parameters
     ----------
@@ -91,6 +92,10 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
         The first row the bound starts from (e.g. the post-jump row of an inadmissible initial state).
     forcing : float
         c, the bound on the forcing term's P-norm.
+    theta : float
+        The scheme's theta (1: the implicit scheme of the paper's analogue).
+    growth : float
+        a, an upper bound of ||A_L||_W (used only when theta < 1).
 
     Returns
     -------
@@ -102,7 +107,7 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
     if len(t) > start + 1:
         k = np.arange(start + 1, len(t))
         dt = np.where(post[k], 0.0, t[k] - t[k - 1])
-        allowed = (norms[k - 1] + dt * forcing) / (1.0 + dt * rate)
+        allowed = (norms[k - 1] * (1.0 + dt * (1.0 - theta) * growth) + dt * forcing) / (1.0 + dt * theta * rate)
         with np.errstate(divide="ignore", invalid="ignore"):
             r = norms[k] / (allowed + tolerances[k])
         r = np.where(np.isnan(r), 0.0, r)
@@ -115,7 +120,7 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
 
 
 def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarray, *, start: int = 0,
-                   forcing: float = 0.0) -> DiscreteBound:
+                   forcing: float = 0.0, theta: float = 1.0, growth: float = 0.0) -> DiscreteBound:
     """The discrete analogue of (36)/(50) for the error e = x - x_hat of a trajectory with an observer.
 
     Parameters
@@ -134,6 +139,8 @@ def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarr
         First row of the bound.
     forcing : float
         c of :func:`discrete_bound` (0 without noise).
+    theta, growth : float
+        The scheme's theta and a bound of ||A_L||_P (:func:`discrete_bound`, :func:`p_norm`).
 
     Returns
     -------
@@ -152,7 +159,30 @@ def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarr
     tols = np.zeros(len(norms))
     for k in range(start + 1, len(norms)):
         tols[k] = step_allowance(n, lam_max, max(scale_x[k], scale_x[k - 1]) + 1.0, max(zq[k], zq[k - 1]), dp[k])
-    return discrete_bound(traj.tf, norms, traj.post_jump, rate, tols, start=start, forcing=forcing)
+    return discrete_bound(traj.tf, norms, traj.post_jump, rate, tols, start=start, forcing=forcing, theta=theta,
+                          growth=growth)
+
+
+# a float spectral norm is within a few ulps of the true one (LAPACK's SVD is backward stable); 1e-10 of room
+# covers that and the Cholesky factor's rounding with a margin, and loosens the bound by 1e-10 h |e| only
+P_NORM_ROOM = 1e-10
+
+
+def p_norm(A: np.ndarray, P: np.ndarray) -> float:
+    """An upper bound of ||A||_P = max ||A v||_P / ||v||_P = ||R A R^-1||_2 with P = R^T R.
+
+    Parameters
+    ----------
+    A, P : numpy.ndarray
+        The matrix and the (positive definite) storage.
+
+    Returns
+    -------
+    float
+    """
+    R = np.linalg.cholesky(P).T
+    M = R @ A @ np.linalg.inv(R)
+    return float(np.linalg.norm(M, 2)) * (1.0 + P_NORM_ROOM)
 
 
 def continuous_ratio(traj, rate: float, kappa: float, lam_min: float, *, start: int = 0,

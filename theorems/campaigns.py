@@ -58,6 +58,7 @@ class CampaignResult:
     worst_scheme: float | None = None
     accuracy_checked: int = 0
     interrupted: bool = False            # stopped by Ctrl-C: the counts are those of the examples finished
+    paths: dict = field(default_factory=dict)   # path label -> examples on it (map kinds, l > 10, theta, inputs)
 
     @property
     def too_vacuous(self) -> bool:
@@ -91,7 +92,7 @@ class CampaignResult:
                 "max_vacuous_share": self.max_vacuous_share,
                 "seed": self.seed, "negative_control": self.negative_control, "passed": self.passed,
                 "hypothesis_failures": self.hypothesis_failures, "counterexample": self.counterexample,
-                "notes": self.notes, "interrupted": self.interrupted}
+                "notes": self.notes, "interrupted": self.interrupted, "paths": dict(sorted(self.paths.items()))}
 
 
 def _worst(a, b):
@@ -109,8 +110,7 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
                  counterexample_dir: str | Path | None = None, max_vacuous_share: float = 1.0) -> CampaignResult:
     """Drive ``check(instance) -> Outcome`` over ``strategy`` with hypothesis.
 
-    0 violations are expected, or (negative control) a violation that hypothesis must find and shrink;
-    ``hypothesis.target`` pushes toward the worst discrete-bound ratio.
+    0 violations are expected, or (negative control) a violation that hypothesis must find and shrink.
 
     Parameters
     ----------
@@ -137,7 +137,7 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
     -------
     CampaignResult
     """
-    from hypothesis import HealthCheck, Phase, given, settings, target
+    from hypothesis import HealthCheck, Phase, given, settings
     from hypothesis import seed as hseed
 
     from workbench.blas import single_blas_thread
@@ -147,8 +147,12 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
                          max_vacuous_share=max_vacuous_share)
     state = {"last_fail": None}
 
+    # no Phase.target: hypothesis's targeted phase breeds variants of its best-scoring example, which kept the
+    # paths of one example for half a campaign (theorem4, 300 examples: 157 relays, 170 with n = 1) and made the
+    # vacuous share swing with the seed; the paths are drawn evenly instead (theorems/instances.py), and the
+    # tightness controls (tests/theorems/test_tightness.py) show the bound checked is the theorem's
     @settings(max_examples=examples, deadline=None, database=None, derandomize=False,
-              suppress_health_check=list(HealthCheck), phases=[Phase.generate, Phase.target, Phase.shrink],
+              suppress_health_check=list(HealthCheck), phases=[Phase.generate, Phase.shrink],
               report_multiple_bugs=False)
     @hseed(seed)
     @given(strategy)
@@ -175,9 +179,10 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
         res.jumps_checked += out.jumps
         res.jumps_changing_e += out.jumps_changing_e
         res.vacuous += bool(out.vacuous)
+        for label in getattr(inst, "paths", ()):
+            res.paths[label] = res.paths.get(label, 0) + 1
         if out.discrete_ratio is not None:
             res.ratios.append(float(out.discrete_ratio))
-        target(float(min(out.discrete_ratio or 0.0, 1e6)), label="discrete bound ratio")
         if not out.holds:
             state["last_fail"] = (inst, out)
             raise _Violation(out.detail)

@@ -2,11 +2,13 @@
 along a simulated trajectory (tolerances: :mod:`theorems.bounds`)."""
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 
 from workbench.errors import StepError
 
-from .bounds import continuous_ratio, observer_bound, step_allowance
+from .bounds import continuous_ratio, observer_bound, p_norm, step_allowance
 from .campaigns import Outcome
 from .instances import ObserverInstance, hypotheses_of_observer
 
@@ -82,12 +84,11 @@ def with_integrator_checks(out: Outcome, traj, inst: ObserverInstance, *, jumps_
 
     ic = observer_integrator_check(traj, inst)
     out.jumps = sum(1 for j in traj.jumps if j.t > 0)
-    # a jump that moves x and x_hat by the same vector leaves ||e||_P as it was and checks nothing of (47): counted
-    # and reported (jumps_changing_e); the vacuity rule still counts every jump at t > 0, because with e-changing
-    # jumps only, hypothesis's targeted phase (it breeds variants of its best-scoring examples) made the share of
-    # vacuous examples swing from 5% to 50% with the seed (issue 24, left open)
+    # a jump that moves x and x_hat by the same vector leaves ||e||_P as it was and checks nothing of (47): only
+    # jumps that change e make an instance of a result about jumps non-vacuous (issue 24; the campaigns draw their
+    # paths evenly and without hypothesis's targeted phase, which had made this share swing from 5% to 50%)
     out.jumps_changing_e = error_changing_jumps(traj)
-    out.vacuous = jumps_expected and out.jumps == 0
+    out.vacuous = jumps_expected and out.jumps_changing_e == 0
     out.accuracy, out.exact_bound, out.scheme = ic.accuracy, ic.exact_bound, ic.scheme.worst
     if not ic.holds:
         out.holds = False
@@ -145,7 +146,13 @@ def decay_conclusion(traj, inst: ObserverInstance, hyps=()) -> Outcome:
     """
     start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
     rate, lam_max, kappa, lam_min = _constants(inst)
-    bound = observer_bound(traj, inst.certificate.float("P"), rate, lam_max, inst.system.num("H"), start=start)
+    P = inst.certificate.float("P")
+    theta = float(inst.theta)
+    growth = 0.0
+    if theta < 1:          # the theta-scheme's analogue (theorems/theorem4.py) needs ||A - L C||_P
+        L = np.array([[float(Fraction(v)) for v in row] for row in inst.used_gains[0]], dtype=float).reshape(inst.system.n, -1)
+        growth = p_norm(inst.system.num("A") - L @ inst.system.num("C"), P)
+    bound = observer_bound(traj, P, rate, lam_max, inst.system.num("H"), start=start, theta=theta, growth=growth)
     cr = continuous_ratio(traj, rate, kappa, lam_min, start=start)
     cra = continuous_ratio(traj, rate, kappa, lam_min, start=start, tolerances=bound.tolerances)
     bad = bound.violations

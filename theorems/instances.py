@@ -2,6 +2,7 @@
 certificate of their constructed witness; negative controls break exactly one hypothesis and say which."""
 from __future__ import annotations
 
+import random
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -10,17 +11,23 @@ from hypothesis import strategies as st
 
 from certificates import Claim, exact
 from certificates.checks import lyapunov_q
-from workbench.model.mappings import SeparableMap, complementarity, is_monotone_graph, normal_cone_interval
-from workbench.model.signals import PiecewiseAffine
+from workbench.model.mappings import SeparableMap, is_monotone_graph, mapping_from_spec
+from workbench.model.signals import Piece, PiecewiseAffine, SineInput
 from workbench.model.systems import System, system_from_arrays
+from workbench.oracle.reading import OracleInput
 from workbench.simulation import Trajectory, simulate
-from workbench.strategies import (admissible_state, domain_points, monotone_maps, non_monotone_maps, observer_problems,
-                                  pac_inputs, step_sizes)
+from workbench.strategies import (MAP_TABLE_KINDS, admissible_state, domain_points, monotone_map_tables, non_monotone_maps,
+                                  observer_problems, pac_input_pieces, sine_channels, step_sizes)
 from workbench.synthesis.certificate import Certificate, margins_of
 
-__all__ = ["ObserverInstance", "observer_certificate", "hypotheses_of_observer", "observer_instances", "T_END"]
+__all__ = ["ObserverInstance", "observer_certificate", "hypotheses_of_observer", "observer_instances", "T_END",
+           "THETAS", "WIDE_L"]
 
 T_END = Fraction(2)
+# the thetas a campaign draws where the discrete bound is derived for them (theorems/theorem4.py)
+THETAS = (Fraction(1, 2), Fraction(2, 3), Fraction(1))
+# the multiplier counts of the "wide" instances: beyond the engine's enumeration (10), its pivoting LCP path
+WIDE_L = tuple(range(11, 25))
 
 
 @dataclass
@@ -41,6 +48,31 @@ class ObserverInstance:
     broken: str = ""                       # the hypothesis a negative control breaks
     observer_rho: SeparableMap | None = None
     gains: tuple | None = None             # (L, K) actually used, when they differ from the certificate's
+    theta: Fraction = Fraction(1)          # the scheme's theta (theorems/theorem4.py: the bound for theta < 1)
+    rho_table: dict | None = None          # the [mapping] table drawn (the oracle reads it by its own code)
+    u_data: object | None = None           # the input's data as drawn (workbench.oracle.reading.OracleInput)
+
+    @property
+    def paths(self) -> tuple:
+        """The paths this instance runs (the campaign report's shares): n, each map kind, l > 10 (the engine's
+        pivoting LCP path, docs/simulation.md), theta and the input kind.
+
+        Returns
+        -------
+        tuple of str
+        """
+        out = [f"n={self.system.n}", f"theta={self.theta}"]
+        if self.rho_table is None:
+            out.append("map:hand-built")
+        elif "component" in self.rho_table:
+            out += sorted({f"map:{c['kind']}" for c in self.rho_table["component"]})
+        else:
+            out.append(f"map:{self.rho_table.get('kind', 'complementarity')}")
+        if self.system.l > 10:
+            out.append("l>10 (pivoting)")
+        sines = isinstance(self.u_data, OracleInput) and self.u_data.sines
+        out.append("input:sine" if sines else ("input:affine, jumps" if self.u.jumps(self.t_end) else "input:affine"))
+        return tuple(out)
 
     @property
     def used_gains(self) -> tuple:
@@ -82,7 +114,8 @@ class ObserverInstance:
         -------
         workbench.simulation.Trajectory
         """
-        return simulate(self.system, self.u, self.t_end, h, x0=self.x0, xhat0=self.xhat0, rho=self.rho,
+        return simulate(self.system, self.u, self.t_end, h, theta=self.theta, x0=self.x0, xhat0=self.xhat0,
+                        rho=self.rho,
                         observer=self.used_gains, observer_rho=self.observer_rho,
                         y_at_jumps=self.y_at_jumps, observer_uses_D=self.observer_uses_D)
 
@@ -142,7 +175,8 @@ def _rows(m):
 @st.composite
 def observer_instances(draw, *, form: str = "lure", extended: bool = False, jumps: bool = False,
                        maps: str = "monotone", max_dim: int = 4, with_D: bool = False, broken: str = "",
-                       accumulating: bool = False, hard: bool = False):
+                       accumulating: bool = False, hard: bool = False, thetas: tuple = (Fraction(1),),
+                       smooth_inputs: bool = False, wide_share: int = 0):
     """Observer instances valid by construction.
 
     Parameters
@@ -165,15 +199,32 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
         Breakpoints accumulating like the Section 6 input.
     hard : bool
         l up to n, margins down to 1e-6, scaled states.
+    thetas : tuple of Fraction
+        The scheme's thetas to draw from (evenly).
+    smooth_inputs : bool
+        Half the inputs are sines (no jumps: not with ``jumps``).
+    wide_share : int
+        0, or k: one instance in k (on average) has l = n in WIDE_L with complementarity (the pivoting path).
 
     Returns
     -------
     hypothesis.strategies.SearchStrategy of ObserverInstance
     """
     need_k = broken in ("y(t-)", "K")
-    prob = draw(observer_problems(min_dim=1, max_dim=max_dim, extended=extended or need_k,
-                                  max_multipliers=max_dim if hard else 2, max_scale_exponent=1 if hard else 0,
-                                  tiny_margin_exponent=6 if hard else 0,
+    # the paths (n, l, map kinds, theta, input kind) are chosen by one seeded random per instance, so that they
+    # are drawn evenly: hypothesis's own draws favour the first choices and its targeted phase breeds variants of
+    # its best examples (60 of 100 theorem4 examples had n = 1, 0 of 123 components a relay with dead zone)
+    rnd = random.Random(draw(st.integers(0, 2 ** 64 - 1)))
+    wide = bool(wide_share) and maps == "monotone" and rnd.randrange(wide_share) == 0
+    if wide:
+        n_dim = l_wide = rnd.choice(WIDE_L)
+    else:
+        n_dim = rnd.randint(1, max_dim)
+        l_wide = rnd.randint(1, min(n_dim, max_dim if hard else 2))
+    prob = draw(observer_problems(min_dim=n_dim, max_dim=n_dim, extended=extended or need_k,
+                                  min_multipliers=l_wide, max_multipliers=l_wide,
+                                  max_scale_exponent=1 if hard and not wide else 0,
+                                  tiny_margin_exponent=6 if hard and not wide else 0,
                                   nonzero_k=need_k, nonzero_c=broken in ("L", "K", "y(t-)")))
     s0 = prob.system
     n, l_dim = s0.n, s0.l
@@ -198,22 +249,28 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
         H_rows = _rows(exact.matrix(_rows(s0.G)).transpose() * exact.matrix(prob.P0) + k_m * exact.matrix(_rows(s0.C)))
     system = system_from_arrays(_rows(s0.A), _rows(s0.G), H_rows, _rows(s0.C), B=_rows(s0.B), E=E, F=F, D=D,
                                 form="lcs" if form == "lcs" else "lure", name=s0.name)
-    if form == "lcs":
-        rho = SeparableMap(tuple(complementarity() for _ in range(l_dim)))
+    # the map as a user writes it ([mapping] table), built by the engine's reader; the oracle reads the same table
+    table = None
+    if form == "lcs" or wide:
+        table = {"kind": "complementarity"}
     elif maps == "polyhedral":
-        gs = []
+        comps = []
         for _ in range(l_dim):
             lo = -draw(st.integers(1, 4))
-            gs.append(normal_cone_interval(float(lo), float(lo + draw(st.integers(1, 6)))))
-        rho = SeparableMap(tuple(gs))
-    elif maps == "non-monotone":
-        rho = draw(non_monotone_maps(l_dim))
-    else:
-        rho = draw(monotone_maps(l_dim))
+            comps.append({"kind": "normal-cone-interval", "lo": lo, "hi": lo + draw(st.integers(1, 6))})
+        table = {"component": comps}
+    elif maps != "non-monotone":
+        table = draw(monotone_map_tables(l_dim, component_kinds=[rnd.choice(MAP_TABLE_KINDS) for _ in range(l_dim)]))
+    rho = mapping_from_spec(table, l_dim) if table is not None else draw(non_monotone_maps(l_dim))
     design = "observer-extended" if (extended or need_k) else "observer-basic"
     cert = observer_certificate(system, prob.P0, prob.L0, K, design)
-    u = draw(pac_inputs(dim=1, t_end=T_END, jumps=jumps, accumulating=accumulating,
-                        max_amplitude=5 if form == "lcs" else 2))
+    if smooth_inputs and not jumps and rnd.random() < 0.5:
+        channels = draw(sine_channels(dim=1, max_amplitude=2))
+        u, u_data = SineInput(channels), OracleInput(sines=[(0, *c) for c in channels], dim=1)
+    else:
+        pieces = draw(pac_input_pieces(dim=1, t_end=T_END, jumps=jumps, accumulating=accumulating,
+                                       max_amplitude=5 if form == "lcs" else 2))
+        u, u_data = PiecewiseAffine([Piece(*p) for p in pieces]), OracleInput(pieces)
     fr = lambda: draw(st.integers(0, 8)) / 8
     x0 = admissible_state(system, rho, u, [fr() for _ in range(l_dim)])
     x0 = (np.array(x0) + _null_part(system, draw, n)).tolist()
@@ -221,10 +278,17 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     if jumps and form == "lcs":
         xhat0 = _separated_observer_state(system, K, xhat0, draw)
     h = draw(step_sizes())
+    theta = rnd.choice(thetas)
+    if wide:
+        h, theta = _pivoting_step(system, prob.L0, K, h, theta)
     if jumps and form == "lcs":
-        u = _with_forced_jump(system, rho, u, x0, h, draw, observer=(prob.L0, K), xhat0=xhat0)
+        extra = _forced_jump(system, rho, u, x0, h, draw, observer=(prob.L0, K), xhat0=xhat0,
+                             taken={p[0] for p in pieces}, theta=theta)
+        pieces = pieces + [extra]           # both readings from the same data (the engine's merges come after)
+        u, u_data = PiecewiseAffine([Piece(*p) for p in pieces]), OracleInput(pieces)
     inst = ObserverInstance(system=system, rho=rho, certificate=cert, u=u, x0=x0, xhat0=xhat0, h=h, t_end=T_END,
-                            extended=design == "observer-extended", broken=broken)
+                            extended=design == "observer-extended", broken=broken,
+                            theta=theta, rho_table=table, u_data=u_data)
     if broken == "L":
         c = draw(st.integers(2, 6))
         bad_l = exact.matrix(prob.L0) - exact.matrix(_rows(s0.C)).transpose() * exact.qq(Fraction(c))
@@ -242,37 +306,63 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     return inst
 
 
-def _with_forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None):
-    """``u`` with one more breakpoint t_j in (0, T) where it drops far enough that z(t_j+) < 0 at x(t_j-): the
+def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(), theta=1):
+    """The piece (t_j, value, slope) that gives ``u`` one more breakpoint t_j in (0, T) where it drops far enough that z(t_j+) < 0 at x(t_j-): the
     plant is simulated to t_j to measure z(t_j-), and E > 0 (entries 1 to 3) gives the drop.  Lemma 6 and
     Theorem 5 are about jumps; without a real jump at t > 0 an instance checks nothing of them.
 
     A jump changes e only where z(t_j-) != z_hat(t_j-): where both sit on the constraint (z = z_hat = 0, sliding)
     the drop moves x and x_hat by the same vector.  So with an ``observer`` (L, K) the run without the extra drop
-    is simulated first and t_j is drawn among the candidate times where |z - z_hat| is not roundoff (all of them
-    when there is none)."""
-    from workbench.model.signals import Piece
-
-    existing = set(u.starts)
-    free = [T_END * Fraction(j, 64) for j in range(8, 57) if T_END * Fraction(j, 64) not in existing]
+    is simulated first and t_j is drawn among the candidate times (from T/32 on: sliding of both, which pins e to
+    null(H - K C), often starts early) where |z - z_hat| is not roundoff, or is the time where it is largest."""
+    existing = set(u.starts) | set(taken)      # the data's starts too (a continuation the engine merged away)
+    free = [T_END * Fraction(j, 64) for j in range(1, 57) if T_END * Fraction(j, 64) not in existing]
     if observer is not None:
-        run = simulate(system, u, T_END, h, x0=x0, rho=rho, observer=observer, xhat0=xhat0)
+        run = simulate(system, u, T_END, h, theta=theta, x0=x0, rho=rho, observer=observer, xhat0=xhat0)
         H, C, E, F = system.num("H"), system.num("C"), system.num("E"), system.num("F").reshape(-1)
         Kf = np.array([[float(v) for v in row] for row in observer[1]])
         z = run.x @ H.T + run.u @ E.T + F
         zh = run.xhat @ (H - Kf @ C).T + run.x @ (Kf @ C).T + run.u @ E.T + F
-        apart = np.max(np.abs(z - zh), axis=1) > 1e-6 * (1 + np.max(np.abs(z), axis=1))
+        gap = np.max(np.abs(z - zh), axis=1) / (1 + np.max(np.abs(z), axis=1))
         tf = run.tf
-        separated = [t for t in free if apart[min(int(np.searchsorted(tf, float(t))), len(tf) - 1)]]
-        free = separated or free
+        at = [gap[min(int(np.searchsorted(tf, float(t))), len(tf) - 1)] for t in free]
+        separated = [t for t, g in zip(free, at) if g > 1e-6]
+        # none apart (both slide on the constraint, e in null(H - K C)): the time where they are farthest apart
+        free = separated or [free[int(np.argmax(at))]]
     tj = draw(st.sampled_from(free))
-    traj = simulate(system, u, tj, h, x0=x0, rho=rho)
+    traj = simulate(system, u, tj, h, theta=theta, x0=x0, rho=rho)
     E, H, F = system.num("E").reshape(-1), system.num("H"), system.num("F").reshape(-1)
     um = np.array([float(v) for v in u.left(tj)])
     z = H @ traj.x[-1] + E * um[0] + F
     drop = int(np.ceil(float(np.max((z + 1.0) / E)))) + draw(st.integers(0, 3))
     before = u.right(tj)
-    return PiecewiseAffine(list(u.pieces) + [Piece(tj, tuple(v - drop for v in before), (Fraction(0),))])
+    return (tj, tuple(v - drop for v in before), (Fraction(0),))
+
+
+def _pivoting_step(system, L, K, h, theta):
+    """(h, theta) for which the pivoting LCP path applies to plant and observer: sym(H W G) > 0 with
+    W = (I - h theta A)^-1 (docs/simulation.md; without it the integrator refuses the step, a limitation of the
+    scheme and not of the theorem).  The drawn pair if it does, else the smallest step with theta = 1; an
+    instance where neither does is rejected (rare: large |A| at n >= 11)."""
+    from hypothesis import assume
+
+    A, G, H, C = system.num("A"), system.num("G"), system.num("H"), system.num("C")
+    Lf = np.array([[float(Fraction(v)) for v in row] for row in L], dtype=float).reshape(system.n, -1)
+    Kf = np.array([[float(Fraction(v)) for v in row] for row in K], dtype=float).reshape(system.l, -1)
+
+    def ok(hh, th):
+        for a, hk in ((A, H), (A - Lf @ C, H - Kf @ C)):
+            W = np.linalg.inv(np.eye(system.n) - float(hh) * float(th) * a)
+            S = hk @ W @ G
+            if np.min(np.linalg.eigvalsh(S + S.T)) <= 1e-9 * (1 + np.max(np.abs(S))):
+                return False
+        return True
+
+    for hh, th in ((h, theta), (Fraction(1, 500), Fraction(1))):
+        if ok(hh, th):
+            return hh, th
+    assume(False)
+    return h, theta
 
 
 def _separated_observer_state(system, K, xhat0, draw):

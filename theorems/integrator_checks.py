@@ -12,6 +12,19 @@ that graze a kink converge late, measured at e(h/16) / e(h) up to ~0.2 in the ca
 oracle's own accuracy (events to 1e-13 in time, expm to roundoff).  The ratio reported is
 e(h/16) / (e(h) / 2 + floor); <= 1 passes.
 
+When it exceeds 1 the instance runs once more at h' = 9 h / 32, on a grid not nested in h's, and the ratio
+becomes e(h/16) / (max(e(h), e(h')) / 2 + floor), with e(h') over all of that run's rows.  The reason: the
+error a first-order scheme makes at an event is the event's offset in its step times the jump of the
+velocity (the step takes the new piece for the whole step), so on nested grids that share the grid point just
+before the event the error is the same at every h larger than the offset.  A theorem4 instance at theta = 1/2
+(smooth error O(h^2), so the event dominates): an event 2.44e-5 after t = 0.002, a velocity jump of 3, error
+7.3e-5 at h = 1/500, 1/2000, 1/8000 and 1/32000 alike, and 1.3e-5 at h = 1e-5.  Local errors of both signs
+can also cancel at one h (e(h), e(h/4), e(h/16) = 0.041, 0.139, 0.040 on another).  If the ratio still exceeds 1
+the last level is h/64: e(h/64) / (max(e(h), e(h'), e(h/16)) / 2 + floor), for trajectories that converge late
+(theta = 1/2 on a plant growing to |x| = 126 across a jump and eight events: e = 0.0176, 0.0174, 0.0093, 0.0022
+at h = 1/100, 9/3200, 1/1600, 1/6400).  A defect that does not shrink with h keeps every level alike, the
+shifted grid included, and still fails; the extra levels run only for the few instances that need them.
+
 Continuous bounds on the exact trajectory: ||e(t)||_P <= exp(-nu (t - t0)) ||e(t0+)||_P at every segment end
 and 8 interior points per segment, and ||e(t+)||_P <= ||e(t-)||_P at every jump, each to a relative 1e-10
 (the oracle's accuracy), with t0 the first time the bound applies (after an inadmissible start's jump).
@@ -35,6 +48,8 @@ __all__ = ["IntegratorCheck", "observer_integrator_check", "CONTINUOUS_RTOL", "A
 CONTINUOUS_RTOL = 1e-10
 ACCURACY_FLOOR = 1e-9
 REFINE = 16
+MIDDLE = Fraction(9, 32)     # the second level's step, h * 9/32: its grid meets h's only at multiples of 9 h
+FINEST = 64                  # the last level, h / 64
 
 
 @dataclass
@@ -120,7 +135,7 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
     Parameters
     ----------
     traj : workbench.simulation.Trajectory
-        The campaign's trajectory (plant and observer, step inst.h, theta 1).
+        The campaign's trajectory (plant and observer, step inst.h, theta inst.theta).
     inst : theorems.instances.ObserverInstance
         The instance.
     accuracy : bool
@@ -131,21 +146,24 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
     IntegratorCheck
     """
     L, K = inst.used_gains
+    u_read = inst.u_data if inst.u_data is not None else inst.u      # the input as drawn, read by the harness
     try:
-        data = observer_data(inst.system, L, K, rho=inst.rho, observer_rho=inst.observer_rho)
+        data = observer_data(inst.system, L, K, rho=inst.rho_table if inst.rho_table is not None else inst.rho,
+                             observer_rho=inst.observer_rho)
     except OracleError as exc:
         return IntegratorCheck(SchemeCheck(), note=f"unchecked: {exc}")
     if inst.y_at_jumps != "post" or not inst.observer_uses_D:
         # a negative control's observer is not the stacked system's: check the plant's rows only
         from workbench.oracle import lure_data
-        sc = scheme_check(traj, lure_data(inst.system, inst.rho), inst.u, 1, states=traj.x, impulses=traj.p)
+        sc = scheme_check(traj, lure_data(inst.system, inst.rho_table if inst.rho_table is not None else inst.rho),
+                          u_read, inst.theta, states=traj.x, impulses=traj.p)
         return IntegratorCheck(sc, note="observer unchecked (negative control)")
-    sc = scheme_check(traj, data, inst.u, 1)
+    sc = scheme_check(traj, data, u_read, inst.theta)
     if not accuracy:
         return IntegratorCheck(sc)
     x0 = np.concatenate([np.asarray(inst.x0, float), np.asarray(inst.xhat0, float)])
     try:
-        ex = exact_trajectory(data, inst.u, inst.t_end, x0)
+        ex = exact_trajectory(data, u_read, inst.t_end, x0)
     except OracleError as exc:
         return IntegratorCheck(sc, note=f"accuracy unchecked: {exc}")
     try:
@@ -155,6 +173,16 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
     e_h, e_f = _exact_error(ex, traj), _exact_error(ex, fine, on=traj)     # on the coarse rows' times
     floor = ACCURACY_FLOOR * (1.0 + float(np.max(np.abs(traj.x))))
     acc = e_f / (e_h / 2 + floor)
+    if acc > 1:
+        # a second coarse level, on a grid that is not nested in h's, then a finer one (module docstring)
+        try:
+            e_m = _exact_error(ex, inst.simulate_with(h=Fraction(inst.h) * MIDDLE))
+            acc = e_f / (max(e_h, e_m) / 2 + floor)
+            if acc > 1:
+                e_ff = _exact_error(ex, inst.simulate_with(h=Fraction(inst.h) / FINEST), on=traj)
+                acc = e_ff / (max(e_h, e_m, e_f) / 2 + floor)
+        except StepError:
+            pass
     cert = inst.certificate
     exact_bound = None
     if cert.margins.get("decay_rate_lower") is not None and inst.broken == "":

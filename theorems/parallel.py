@@ -131,7 +131,7 @@ def merge(parts: list[CampaignResult], seed: int, asked: int) -> CampaignResult:
                   counterexample=None, hypothesis_failures=0, notes=[], worst_continuous_over_allowance=None,
                   asked=asked, shrink_calls=0, ratios=[], jumps_checked=0, jumps_changing_e=0, vacuous=0,
                   worst_accuracy=None,
-                  worst_exact_bound=None, worst_scheme=None, accuracy_checked=0, interrupted=False)
+                  worst_exact_bound=None, worst_scheme=None, accuracy_checked=0, interrupted=False, paths={})
     for p in parts:
         for key in ("examples", "violations", "hypothesis_failures", "shrink_calls", "jumps_checked",
                     "jumps_changing_e", "vacuous", "accuracy_checked"):
@@ -140,6 +140,8 @@ def merge(parts: list[CampaignResult], seed: int, asked: int) -> CampaignResult:
                     "worst_exact_bound", "worst_scheme"):
             setattr(out, key, _worst(getattr(out, key), getattr(p, key)))
         out.ratios.extend(p.ratios)
+        for label, count in p.paths.items():
+            out.paths[label] = out.paths.get(label, 0) + count
         out.notes.extend(n for n in p.notes if n not in out.notes)
         if p.counterexample is not None and out.counterexample is None:
             out.counterexample = dict(p.counterexample)

@@ -29,6 +29,16 @@ Since prod (1 + h mu)^{-1} <= exp(-mu t + mu^2 h t / 2), the continuous-time rat
 ||e(t)|| / bound (36) of a discrete trajectory is at most exp(mu^2 h t / 2), which tends to 1
 as h -> 0; the campaign reports it.
 
+The theta-scheme (theta in [1/2, 1), issue 24).  With x_{k+theta} = theta x_{k+1} + (1 - theta) x_k in the
+linear part (the observer reads y the same way) and the impulses still at z_{k+1},
+    e_{k+1} = e_k + h A_L (theta e_{k+1} + (1 - theta) e_k) - G (p - p_hat).
+The same product with e_{k+1}^T P now leaves the cross term h (1 - theta) e_{k+1}^T P A_L e_k, bounded by
+Cauchy-Schwarz in the P inner product by h (1 - theta) a ||e_{k+1}||_P ||e_k||_P with a = ||A_L||_P
+(= ||R A_L R^-1||_2, P = R^T R); with -e_{k+1}^T P A_L e_{k+1} = e_{k+1}^T Q e_{k+1} / 2 >= mu ||e_{k+1}||_P^2:
+    (1 + h theta mu) ||e_{k+1}||_P <= (1 + h (1 - theta) a) ||e_k||_P.
+At theta = 1 this is the bound above; for theta < 1 it need not decay (a can exceed mu), but it is what the
+scheme guarantees, and a trajectory whose state and observer use different thetas breaks it.
+
 Conclusion checked: the discrete bound on every step, to the derived roundoff allowance of
 theorems.bounds (no hand-picked slack).
 Negative control: an observer gain L - c C^T (c = 2..6) that no longer renders the triple
@@ -37,17 +47,19 @@ strictly passive, while the bound is claimed with the original P and mu.
 from __future__ import annotations
 
 from .campaigns import campaign_for
-from .instances import ObserverInstance, hypotheses_of_observer, observer_instances
+from .instances import THETAS, ObserverInstance, hypotheses_of_observer, observer_instances
 from .conclusions import decay_outcome, decay_conclusion
 
 NAME = "theorem4"
+# one instance in WIDE_SHARE has l in 11..24 (the engine's pivoting LCP path; the oracle declines it)
+WIDE_SHARE = 10
 NEGATIVE = "an L that does not render (A - LC, G, H) strictly passive"
 
 
 def instances(*, negative: bool = False, extended: bool = False, max_dim: int = 4):
     """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return observer_instances(form="lure", extended=extended, jumps=False, maps="monotone", max_dim=max_dim,
-                              broken="L" if negative else "")
+                              broken="L" if negative else "", thetas=THETAS, smooth_inputs=True, wide_share=WIDE_SHARE)
 
 
 def hypotheses(inst: ObserverInstance):

@@ -22,17 +22,20 @@ from __future__ import annotations
 from hypothesis import strategies as st
 
 from .campaigns import campaign_for
-from .instances import ObserverInstance, hypotheses_of_observer, observer_instances
+from .instances import THETAS, ObserverInstance, hypotheses_of_observer, observer_instances
 from .conclusions import decay_outcome, decay_conclusion
 
 NAME = "theorem5"
+# one instance in WIDE_SHARE has l in 11..24 (the engine's pivoting LCP path; the oracle declines it)
+WIDE_SHARE = 10
 NEGATIVE = "an observer that uses y(t-) instead of y(t+) at jumps"
 
 
 def instances(*, negative: bool = False):
     """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return st.booleans().flatmap(lambda acc: observer_instances(
-        form="lcs", extended=True, jumps=True, accumulating=acc, broken="y(t-)" if negative else ""))
+        form="lcs", extended=True, jumps=True, accumulating=acc, broken="y(t-)" if negative else "", thetas=THETAS,
+        wide_share=WIDE_SHARE))
 
 
 def hypotheses(inst: ObserverInstance):
@@ -50,5 +53,7 @@ def conclusion(trajectory, instance):
     return decay_conclusion(trajectory, instance, hypotheses(instance))
 
 
-# at most 10% of the instances may pass without a jump at t > 0 (they would check nothing of the result)
-campaign = campaign_for(NAME, instances, check, max_vacuous_share=0.1)
+# at most 25% of the instances may pass without a jump at t > 0 that changes e (they would check nothing of the
+# result); measured at 300 examples, seeds 1-3: 12% to 16% (both sliding on the constraint pins e to null(H - K C),
+# or the jump's active components are those where z = z_hat)
+campaign = campaign_for(NAME, instances, check, max_vacuous_share=0.25)

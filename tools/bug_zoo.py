@@ -42,6 +42,7 @@ SOLVER = "workbench/simulation/stepsolver.py"
 MAPS = "workbench/model/mappings.py"
 SIGNALS = "workbench/model/signals.py"
 BOUNDS = "theorems/bounds.py"
+LCP = "workbench/simulation/lcp.py"
 
 
 @dataclass(frozen=True)
@@ -85,15 +86,22 @@ BUGS = (
     # issue 24: bugs in what the oracle shares with the model, paths the campaigns did not enter, a weaker harness
     Bug("relay-dead-zone-swapped", "the relay with dead zone built with width and amplitude swapped (still monotone)",
         ((MAPS, 'lambda p: relay_with_dead_zone(p["width"], p["amplitude"])',
-          'lambda p: relay_with_dead_zone(p["amplitude"], p["width"])'),), campaigns_apply=False),
+          'lambda p: relay_with_dead_zone(p["amplitude"], p["width"])'),)),
     Bug("merge-loses-jump", "input pieces with equal slopes merged even when the value jumps (a step loses its jump)",
         ((SIGNALS, "if prev.slope == p.slope and prev.at(p.start) == p.value:", "if prev.slope == p.slope:"),)),
-    Bug("theta-observer-only", "theta reaches the observer but the plant steps with theta = 1 (campaigns run theta = 1)",
-        ((ENGINE, "plant = Stepper(plant_part, theta_f, n_avg=u.dim)", "plant = Stepper(plant_part, 1.0, n_avg=u.dim)"),),
-        campaigns_apply=False),
+    Bug("theta-observer-only", "theta reaches the observer but the plant steps with theta = 1",
+        ((ENGINE, "plant = Stepper(plant_part, theta_f, n_avg=u.dim)", "plant = Stepper(plant_part, 1.0, n_avg=u.dim)"),)),
     Bug("harness-rate-halved", "the harness checks ||e_{k+1}|| <= ||e_k|| / (1 + h nu / 2): a weaker bound than (36)",
-        ((BOUNDS, "allowed = (norms[k - 1] + dt * forcing) / (1.0 + dt * rate)",
-          "allowed = (norms[k - 1] + dt * forcing) / (1.0 + dt * rate / 2)"),), campaigns_apply=False),
+        ((BOUNDS, "/ (1.0 + dt * theta * rate)", "/ (1.0 + dt * theta * rate / 2)"),), campaigns_apply=False),
+    Bug("pivot-drops-F", "the pivoting path (l > 10) forms the step's LCP without F (z = H x + E u only there)",
+        ((STEPPER, "q = self.part.H @ x_free + self.part.E @ v_minus + self.part.F",
+          "q = self.part.H @ x_free + self.part.E @ v_minus + (self.part.F if self.solver.m <= 10 else 0.0)"),)),
+    Bug("stale-warm-start", "the pivoting LCP solver trusts the warm start: one Murty pass, no final residual check",
+        ((LCP, "code = murty(M, q, active, lam, tol, MURTY_MAX_ITER)\n    if code >= 0 and lcp_residual(M, q, lam) <= tol:",
+          "code = murty(M, q, active, lam, tol, 1)\n    if True:"),)),
+    Bug("sine-midpoint", "a sine input read at the step's midpoint for u(t_{k+1}-) (average and constraint), not the "
+        "documented trapezoid", ((SIGNALS, "        return v, v.copy()\n", "        tm = np.asarray(ints, dtype=np.float64) / D\n"
+                                  "        tm[1:] = (tm[1:] + tm[:-1]) / 2\n        return v, self.sample(tm)\n"),)),
     Bug("noise-not-read", "the observer's widened input drops the noise: it reads y = C x, not C x + v",
         ((ENGINE, "obs_part = replace(obs_part, B=np.hstack([B, np.zeros((n, q)), Ly, Ly]),",
           "obs_part = replace(obs_part, B=np.hstack([B, np.zeros((n, q)), 0 * Ly, Ly]),"),), campaigns_apply=False),

@@ -57,6 +57,20 @@ class _RateColumn:
         return Rate()
 
 
+def _paths_line(paths: dict, examples: int) -> str:
+    """The share of examples on each path, grouped (n, theta, maps, l > 10, inputs), as one line."""
+    groups: dict = {}
+    for label, count in paths.items():
+        key = label.split("=")[0].split(":")[0]
+        groups.setdefault(key, []).append((label, count))
+    order = lambda lab: (len(lab), lab) if lab.startswith("n=") else (0, lab)
+    parts = []
+    for key in sorted(groups):
+        items = sorted(groups[key], key=lambda lc: order(lc[0]))
+        parts.append(", ".join(f"{lab} {100 * c / examples:.0f}%" for lab, c in items))
+    return "; ".join(parts)
+
+
 def _ratio(v) -> str:
     return "n/a" if v is None else f"{v:.9g}"
 
@@ -139,6 +153,8 @@ def cmd_theorem(args) -> int:
             print(f"  integrator: scheme residual {_ratio(res.worst_scheme)} x tolerance{acc} (<= 1 passes)")
         print(f"  jumps checked: {res.jumps_checked} ({res.jumps_changing_e} change e); vacuous examples: {res.vacuous}"
               + (f" (limit {res.max_vacuous_share:.0%}: TOO MANY)" if res.too_vacuous else ""))
+        if res.paths and res.examples:
+            print("  paths: " + _paths_line(res.paths, res.examples))
         if res.hypothesis_failures:
             print(f"  {res.hypothesis_failures} generated instance(s) failed a hypothesis (a generator bug)")
         if res.counterexample:

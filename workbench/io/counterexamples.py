@@ -82,16 +82,22 @@ def write_counterexample(inst, out: Path) -> dict:
             lines += mapping_toml(spec)
     (out / "system.toml").write_text("\n".join(lines) + "\n")
     pieces = []
-    for p in inst.u.pieces:
-        pieces += ["[[piece]]", f'start = "{p.start}"', "value = [" + ", ".join(f'"{v}"' for v in p.value) + "]",
-                   "slope = [" + ", ".join(f'"{v}"' for v in p.slope) + "]", ""]
+    if hasattr(inst.u, "channels"):          # a sine input: one [[channel]] per input channel
+        for a, w, ph in inst.u.channels:
+            pieces += ["[[channel]]", 'kind = "sine"', f'amplitude = "{a}"', f'omega = "{w}"', f'phase = "{ph}"', ""]
+    else:
+        for p in inst.u.pieces:
+            pieces += ["[[piece]]", f'start = "{p.start}"', "value = [" + ", ".join(f'"{v}"' for v in p.value) + "]",
+                       "slope = [" + ", ".join(f'"{v}"' for v in p.slope) + "]", ""]
     (out / "input.toml").write_text("\n".join(pieces))
     cert = inst.certificate_of_run()        # of the gains the campaign ran (a negative control's: refuted)
     cert.save(out / "observer.cert.json")
+    th = getattr(inst, "theta", 1)
+    theta = f" --theta {th}" if th != 1 else ""
     cmds = {"certify": f"workbench certify {out / 'system.toml'} --design "
                        f"{'observer-extended' if inst.extended else 'observer-basic'}",
             "verify": f"workbench verify {out / 'observer.cert.json'}",
             "simulate": f"workbench simulate {out / 'system.toml'} --input {out / 'input.toml'} --t-end {inst.t_end} "
-                        f"--h {inst.h} --observer {out / 'observer.cert.json'} -o {out / 'trajectory.csv'}"}
+                        f"--h {inst.h}{theta} --observer {out / 'observer.cert.json'} -o {out / 'trajectory.csv'}"}
     (out / "REPLAY.md").write_text("# Replay\n\n" + "\n".join(f"    {c}" for c in cmds.values()) + "\n")
     return {"dir": str(out), **cmds}

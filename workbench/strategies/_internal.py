@@ -24,6 +24,7 @@ from ..model.systems import System, system_from_arrays
 
 __all__ = ["integer_rows", "full_column_rank_rows", "positive_definite_matrix", "ObserverProblem", "observer_problems", "infeasible_observer_problems", "strictly_passive_triples",
            "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs", "step_sizes",
+           "pac_input_pieces", "sine_channels", "monotone_map_tables", "MAP_TABLE_KINDS",
            "grid_observer_problem", "decimal_observer_problem", "many_contact_lcs", "admissible_state", "domain_points"]
 
 
@@ -98,7 +99,8 @@ def positive_definite_matrix(draw, n: int):
 @st.composite
 def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: bool = False,
                       max_outputs: int = 2, max_multipliers: int = 2, max_scale_exponent: int = 0,
-                      nonzero_k: bool = False, nonzero_c: bool = False, tiny_margin_exponent: int = 0):
+                      nonzero_k: bool = False, nonzero_c: bool = False, tiny_margin_exponent: int = 0,
+                      min_multipliers: int = 1):
     """Observer problems with LMI (30) feasible by construction (module docstring).
 
     Parameters
@@ -109,6 +111,8 @@ def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: boo
         K0 != 0 allowed (the extended observer).
     max_outputs, max_multipliers : int
         Bounds on p and l.
+    min_multipliers : int
+        Lower bound on l (<= min(min_dim, max_multipliers)).
     max_scale_exponent : int
         State scaling x -> diag(10^k) x with |k| <= this (cond(P) up to ~10^(4 e) cond(P0)).
     nonzero_k, nonzero_c : bool
@@ -129,8 +133,9 @@ def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: boo
         raise ValueError(f"min_dim={min_dim}, max_dim={max_dim} must satisfy 1 <= min_dim <= max_dim")
     if max_outputs < 1 or max_multipliers < 1 or max_scale_exponent < 0:
         raise ValueError("max_outputs and max_multipliers must be >= 1, max_scale_exponent >= 0")
-    n = draw(st.integers(min_dim, max_dim))
-    l_dim = draw(st.integers(1, min(n, max_multipliers)))
+    # sampled_from draws evenly; st.integers favours the lower end (60 of 100 theorem4 examples had n = 1)
+    n = draw(st.sampled_from(range(min_dim, max_dim + 1)))
+    l_dim = draw(st.sampled_from(range(min(min_multipliers, n), min(n, max_multipliers) + 1)))
     p = draw(st.integers(1, min(n, max_outputs)))
     p0 = positive_definite_matrix(draw, n)
     q0 = positive_definite_matrix(draw, n)
@@ -462,9 +467,11 @@ def non_monotone_maps(draw, dim: int):
 
 
 @st.composite
-def pac_inputs(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pieces: int = 6,
+def pac_input_pieces(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pieces: int = 6,
                jumps: bool = True, accumulating: bool = False, max_amplitude: int = 5):
-    """Locally piecewise-AC inputs on [0, t_end] with random exact breakpoints, values and slopes.
+    """The data of a locally piecewise-AC input on [0, t_end]: random exact breakpoints, values and slopes, as
+    (start, value, slope) tuples (what :func:`pac_inputs` builds its input from; the oracle reads this data by
+    its own code).
 
     Parameters
     ----------
@@ -483,9 +490,10 @@ def pac_inputs(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pieces: 
 
     Returns
     -------
-    hypothesis.strategies.SearchStrategy of PiecewiseAffine
+    hypothesis.strategies.SearchStrategy of list
+        (start, value, slope) per piece, Fractions.
     """
-    from ..model.signals import Piece, PiecewiseAffine
+    from ..model.signals import Piece
 
     if min_pieces < 1 or max_pieces < min_pieces:
         raise ValueError(f"min_pieces={min_pieces}, max_pieces={max_pieces} must satisfy 1 <= min <= max")
@@ -505,8 +513,107 @@ def pac_inputs(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pieces: 
         else:
             value = prev.at(s)
         prev = Piece(s, value, slope)
-        pieces.append(prev)
-    return PiecewiseAffine(pieces)
+        pieces.append((s, value, slope))
+    return pieces
+
+
+@st.composite
+def pac_inputs(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pieces: int = 6,
+               jumps: bool = True, accumulating: bool = False, max_amplitude: int = 5):
+    """Locally piecewise-AC inputs on [0, t_end] with random exact breakpoints, values and slopes
+    (:func:`pac_input_pieces`, built).
+
+    Parameters
+    ----------
+    dim, t_end, min_pieces, max_pieces, jumps, accumulating, max_amplitude
+        As :func:`pac_input_pieces`.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy of PiecewiseAffine
+    """
+    from ..model.signals import Piece, PiecewiseAffine
+
+    data = draw(pac_input_pieces(dim=dim, t_end=t_end, min_pieces=min_pieces, max_pieces=max_pieces, jumps=jumps,
+                                 accumulating=accumulating, max_amplitude=max_amplitude))
+    return PiecewiseAffine([Piece(*p) for p in data])
+
+
+@st.composite
+def sine_channels(draw, *, dim: int = 1, max_amplitude: int = 3):
+    """Sine inputs' channels (amplitude, omega, phase), exact rationals (contract v1.1 ``[[channel]]``).
+
+    Parameters
+    ----------
+    dim : int
+        m.
+    max_amplitude : int
+        Bound on the amplitude.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy of list
+    """
+    return [(Fraction(draw(st.integers(1, max_amplitude))), Fraction(draw(st.sampled_from([1, 2, 3, 5]))),
+             Fraction(draw(st.integers(0, 7)), 4)) for _ in range(dim)]
+
+
+# every scalar [mapping] kind of the formats (docs/formats.md), drawn evenly by monotone_map_tables
+MAP_TABLE_KINDS = ("complementarity", "sign", "relay", "coulomb", "saturation", "dead-zone", "normal-cone-interval",
+                   "relay-dead-zone", "piecewise-linear")
+
+
+@st.composite
+def monotone_map_tables(draw, dim: int, *, kinds: tuple = MAP_TABLE_KINDS, component_kinds=None):
+    """A ``[mapping]`` table with one ``[[mapping.component]]`` per multiplier, each of a kind drawn evenly
+    (``sampled_from``) with random parameters (halves, exact as decimals): what a user writes in a file.
+
+    Parameters
+    ----------
+    dim : int
+        l.
+    kinds : tuple of str
+        The kinds.
+    component_kinds : sequence of str, optional
+        The kind of each component, chosen by the caller (e.g. evenly by a seeded random: hypothesis's own
+        draws favour the first choices); the parameters are still drawn.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy of dict
+    """
+    if component_kinds is not None and len(component_kinds) != dim:
+        raise ValueError(f"component_kinds has {len(component_kinds)} entries, expected dim={dim}")
+    if dim < 1 or not kinds:
+        raise ValueError(f"dim={dim} must be >= 1 and kinds non-empty")
+    pos = st.integers(1, 4)
+    comps = []
+    for i in range(dim):
+        kind = draw(st.sampled_from(kinds)) if component_kinds is None else component_kinds[i]
+        if kind in ("sign", "relay"):
+            c = {"amplitude": draw(pos)}
+        elif kind == "coulomb":
+            c = {"mu": draw(pos)}
+        elif kind == "saturation":
+            c = {"slope": draw(pos), "limit": draw(pos)}
+        elif kind == "dead-zone":
+            c = {"width": draw(pos) / 2, "slope": draw(pos)}
+        elif kind == "normal-cone-interval":
+            lo = -draw(pos) / 2
+            c = {"lo": lo, "hi": lo + draw(pos)}
+        elif kind == "relay-dead-zone":
+            c = {"width": draw(pos) / 2, "amplitude": draw(pos)}
+        elif kind == "piecewise-linear":
+            k = draw(st.integers(1, 3))
+            breaks = sorted(set(draw(st.lists(st.integers(-4, 4), min_size=k, max_size=k, unique=True))))
+            c = {"breaks": breaks, "slopes": [draw(st.integers(0, 3)) / 2 for _ in range(len(breaks) + 1)],
+                 "jumps": [draw(st.integers(0, 2)) for _ in breaks], "w0": draw(st.integers(-2, 2))}
+        elif kind == "complementarity":
+            c = {}
+        else:
+            raise ValueError(f"kind={kind!r} is not a scalar [mapping] kind")
+        comps.append({"kind": kind, **c})
+    return {"component": comps}
 
 
 def domain_points(rho, fractions):
