@@ -87,7 +87,7 @@ def json_depth(obj) -> int:
 
 _ESCAPES = re.compile(r"\\.", re.DOTALL)
 _STRINGS = re.compile(r'"[^"]*"')
-_STRUCTURE = {ord(c): None for c in map(chr, range(128)) if c not in "[]{},"}
+_NOT_STRUCTURE = re.compile(r"[^\[\]{},]+")      # everything but brackets and commas (any character, ASCII or not)
 _DEPTH_STEP = {"[": 1, "{": 1, "]": -1, "}": -1}
 
 
@@ -96,7 +96,7 @@ def _prescan(text: str) -> None:
     read outside its strings (escape pairs removed first, so that every string is a plain "..." run; a linear
     pass in C), against ``MAX_CONTAINERS``, ``MAX_VALUES`` and ``MAX_DEPTH``."""
     from itertools import accumulate
-    structure = _STRINGS.sub("", _ESCAPES.sub("", text)).translate(_STRUCTURE)
+    structure = _NOT_STRUCTURE.sub("", _STRINGS.sub("", _ESCAPES.sub("", text)))
     containers = structure.count("[") + structure.count("{")
     if containers > MAX_CONTAINERS:
         raise LimitError(f"{containers} arrays and objects exceed the limit MAX_CONTAINERS = {MAX_CONTAINERS}")

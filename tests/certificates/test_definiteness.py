@@ -149,6 +149,19 @@ def test_the_flint_rank_is_the_rank(r, c, k, rng):
     assert exact.rank(exact.matrix(rows)) == sympy.Matrix(rows).rank()
 
 
+@given(st.integers(1, 6), st.integers(1, 6), st.integers(0, 3), st.randoms(use_true_random=False))
+def test_rank_and_pivots_without_flint_are_the_same(r, c, k, rng):
+    """The pure-sympy path (a matrix whose representation has no FLINT matrix under it, as on a machine
+    without python-flint) gives the rank and the pivot columns of sympy's own rref."""
+    base = [[Fr(rng.randint(-5, 5), rng.randint(1, 4)) for _ in range(c)] for _ in range(k)] or [[Fr(0)] * c]
+    rows = [[sum(Fr(rng.randint(-2, 2)) * b[j] for b in base) for j in range(c)] for _ in range(r)]
+    sparse = exact.matrix(rows).to_sparse()
+    assert getattr(sparse.rep, "rep", None) is None          # the fallback path is the one taken
+    _, pivots = sympy.Matrix(rows).rref()
+    assert exact.rank(sparse) == len(pivots)
+    assert exact._pivot_columns(sparse) == list(pivots) == exact._pivot_columns(exact.matrix(rows))
+
+
 BOUNDED = {"MAX_CONTAINERS": lambda: "[" + "[]," * 100_001 + "[]]",
            "MAX_VALUES": lambda: "[" + '"0",' * 4_000_001 + '"0"]',
            "MAX_DEPTH": lambda: "[" * 33 + "]" * 33}

@@ -333,3 +333,59 @@ def test_prescan_values_boundary_pair(monkeypatch):
     assert parse_json("[1, 2, 3]") == [1, 2, 3]
     with pytest.raises(LimitError, match="4 values exceed the limit MAX_VALUES = 3"):
         parse_json("[1, 2, 3, 4]")
+
+
+def test_characters_outside_strings_are_a_format_error_not_a_crash():
+    """Any character outside the JSON strings (non-ASCII included) reaches the parser's own refusal: the prescan
+    keeps only brackets and commas (it once kept non-ASCII characters and failed with a KeyError)."""
+    for text in ['{"a": 1 \u00e9}', "[1, \u0080]", '{"a": [1, 2] \u2028}', "[1, 2]\u00a0x"]:
+        with pytest.raises(CertificateFormatError, match="malformed JSON"):
+            parse_json(text)
+    assert parse_json('{"\u00e9": ["\u2028", 1]}') == {"\u00e9": ["\u2028", 1]}
+
+
+def test_depth_of_objects_alone_is_bounded():
+    """The prescan counts braces as well as brackets (test_depth_boundary_pair nests arrays): a text nested in
+    objects only, on the limit and one past it."""
+    def nested(depth):
+        return '{"a":' * (depth - 1) + "{}" + "}" * (depth - 1)
+
+    assert parse_json(nested(MAX_DEPTH)) is not None
+    with pytest.raises(LimitError, match="MAX_DEPTH"):
+        parse_json(nested(MAX_DEPTH + 1))
+
+
+def test_parse_system_refuses_what_is_not_an_object():
+    from certificates.files import parse_system
+
+    for bad in (None, 5, [], "system"):
+        with pytest.raises(CertificateFormatError, match="system: missing or not an object"):
+            parse_system(bad)
+
+
+def test_map_list_parameters_boundary_pair():
+    """A piecewise-linear map's lists: MAX_MAP_PIECES entries are read, one more is refused naming the limit."""
+    from certificates.limits import MAX_MAP_PIECES
+
+    def pwl(k):
+        return {"kind": "piecewise-linear", "breaks": [str(i) for i in range(k)], "slopes": ["0"] * (k + 1),
+                "jumps": ["0"] * k, "w0": "0"}
+
+    ok = pwl(MAX_MAP_PIECES - 1)
+    ok["slopes"] = ["0"] * MAX_MAP_PIECES                        # the longest list at the limit
+    parse_certificate(_lure(ok))
+    with pytest.raises(CertificateFormatError, match=f"at most {MAX_MAP_PIECES}"):
+        parse_certificate(_lure(pwl(MAX_MAP_PIECES)))             # slopes has MAX_MAP_PIECES + 1 entries
+
+
+def test_an_infeasible_status_needs_a_design_with_a_dual(monkeypatch):
+    """The guard for a design without an exact infeasibility certificate (none of today's designs: each has a
+    dual kind) refuses such a file instead of reading a dual nobody defined."""
+    import dataclasses
+
+    from certificates import designs
+
+    c = example1_basic_infeasible()
+    monkeypatch.setitem(designs.DESIGNS, c["design"], dataclasses.replace(designs.DESIGNS[c["design"]], dual_kind=None))
+    with pytest.raises(CertificateFormatError, match="no exact infeasibility certificate exists"):
+        parse_certificate(c)
