@@ -330,10 +330,15 @@ def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(
         # none apart (both slide on the constraint, e in null(H - K C)): the time where they are farthest apart
         free = separated or [free[int(np.argmax(at))]]
     tj = draw(st.sampled_from(free))
-    traj = simulate(system, u, tj, h, theta=theta, x0=x0, rho=rho)
     E, H, F = system.num("E").reshape(-1), system.num("H"), system.num("F").reshape(-1)
-    um = np.array([float(v) for v in u.left(tj)])
-    z = H @ traj.x[-1] + E * um[0] + F
+    if observer is not None:
+        # z(t_j-) from the run already made: the largest z on the rows within a step of t_j (t_j is off the grid;
+        # x moves by O(h |x'|) in between, and the drop below has a margin of 1 in z on top)
+        near = np.flatnonzero(np.abs(run.tf - float(tj)) <= float(h))
+        z = np.max(run.x[near] @ H.T + run.u[near] * E + F, axis=0)
+    else:
+        traj = simulate(system, u, tj, h, theta=theta, x0=x0, rho=rho)
+        z = H @ traj.x[-1] + E * float(u.left(tj)[0]) + F
     drop = int(np.ceil(float(np.max((z + 1.0) / E)))) + draw(st.integers(0, 3))
     before = u.right(tj)
     return (tj, tuple(v - drop for v in before), (Fraction(0),))
