@@ -104,3 +104,67 @@ def test_noise_spec_forms():
     v = noise_from_spec("random:1/2:1/4:7", t_end=1, dim=1)
     assert len(v.pieces) == 4 and sup_norm(v, 1) <= Fr(1, 2) + Fr(1, 10 ** 6)
     assert noise_from_spec("random:1/2:1/4:7", t_end=1, dim=1).pieces == v.pieces        # seeded: the same noise
+
+
+LOOP = """name = "a loop that never touches its constraint"
+form = "lcs"
+[matrices]
+A = [[-1, 1], [0, -2]]
+B = [[0], [1]]
+C = [[1, 0]]
+G = [[1], [0]]
+H = [[1, 0]]
+E = [[0]]
+F = [100]
+[initial]
+x0 = [1, -1]
+xhat0 = [0, 0]
+[noise]
+v_max = "1/2"
+[disturbance]
+Bd = [[0], [1]]
+d_max = "1/4"
+"""
+
+
+def _loop_equilibrium(s, M, L, d0, v0, noise_sign=1.0):
+    """(x*, x_hat*) of the linear loop with constant d and v, from the equations written here: x' = A x + B M x_hat
+    + Bd d, x_hat' = A x_hat + B M x_hat + L (C x + noise_sign v - C x_hat) (z = x1 + 100 > 0: no contact)."""
+    A, B, C, Bd = s.num("A"), s.num("B"), s.num("C"), s.num("Bd")
+    M, L = np.array(M, float), np.array(L, float)
+    lhs = np.vstack([np.hstack([A, B @ M]), np.hstack([L @ C, A + B @ M - L @ C])])
+    forcing = np.concatenate([Bd @ [d0], noise_sign * (L @ [v0])])
+    return np.linalg.solve(lhs, -forcing)
+
+
+def test_the_loop_reads_noise_and_disturbance(tmp_path):
+    """simulate --controller with noise: the loop settles where its equations put it under constant d and v (the
+    implicit scheme's fixed point is the continuous one), and noise 0 changes nothing; a negative control with
+    the noise's sign flipped is far from the run."""
+    from workbench.simulation import simulate_loop
+
+    f = tmp_path / "loop.toml"
+    f.write_text(LOOP)
+    s = load_system(f)
+    M, L = [[Fr(-1), Fr(0)]], [[Fr(1)], [Fr(0)]]
+    d0, v0 = Fr(1, 4), Fr(-1, 2)
+    tr = simulate_loop(s, M, L, None, 40, Fr(1, 50), noise=constant([v0]), disturbance=constant([d0]))
+    got = np.concatenate([tr.x[-1], tr.xhat[-1]])
+    want = _loop_equilibrium(s, M, L, float(d0), float(v0))
+    assert np.allclose(got, want, atol=1e-9), (got, want)
+    assert np.max(np.abs(got - _loop_equilibrium(s, M, L, float(d0), float(v0), noise_sign=-1.0))) > 0.1
+    quiet = simulate_loop(s, M, L, None, 2, Fr(1, 50))
+    zero = simulate_loop(s, M, L, None, 2, Fr(1, 50), noise=constant([0]), disturbance=constant([0]))
+    assert np.array_equal(quiet.x, zero.x) and np.array_equal(quiet.xhat, zero.xhat)
+
+
+def test_the_loop_noise_is_a_cli_option(noisy, tmp_path, capsys):
+    """simulate --controller accepts --noise and --disturbance (it refused them) and says the loop bound is not
+    drawn under them."""
+    cert = tmp_path / "loop.cert.json"
+    assert main(["certify", str(noisy), "--design", "closed-loop", "-o", str(cert)]) == 0
+    out = tmp_path / "loop.csv"
+    code = main(["simulate", str(noisy), "--controller", str(cert), "--noise", "random:0.1:0.5:3", "--disturbance",
+                 "random:0.05:0.5:4", "--t-end", "2", "--h", "1/100", "-o", str(out)])
+    assert code == 0 and out.exists()
+    assert "not drawn under noise" in capsys.readouterr().err

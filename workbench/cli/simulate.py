@@ -245,25 +245,6 @@ def _simulate(args) -> int:
     theta = rational_option(args.theta, "--theta")
     x0 = vector_option(args.x0, "--x0") if args.x0 else None
     xhat0 = vector_option(args.xhat0, "--xhat0") if args.xhat0 else None
-    if args.controller:
-        if args.noise or args.disturbance:
-            raise InputError("noise and disturbance are simulated with an observer (--observer), not yet in the loop "
-                             "u = M x_hat", key="--noise" if args.noise else "--disturbance")
-        if args.observer or (args.input not in (None, "zero")):
-            raise InputError("the loop u = M x_hat has no exogenous input and its own observer: give --controller "
-                             "without --input and --observer", key="--controller")
-        from ..simulation import simulate_loop
-        M, L, K, verdict = controller_from_certificate(args.controller, system)
-        if not verdict.holds:
-            print(f"workbench simulate: warning: {printable(args.controller)} does not verify "
-                  f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
-        traj = _kept_on_overflow(lambda: simulate_loop(system, M, L, K, t_end, h, theta=theta, x0=x0, xhat0=xhat0,
-                                                       max_steps=args.max_steps), args, " (loop u = M x_hat)")
-        return _write(traj, args, " (loop u = M x_hat)", loop_bound=_loop_bound(args.controller) if verdict.holds
-                      else None)
-    if args.input is None:
-        raise InputError("--input is required (without --controller)", key="--input")
-    u = parse_input_spec(args.input, t_end=t_end, dim=system.m)
     from ..model.signals import noise_from_spec
     noise = noise_from_spec(args.noise, t_end=t_end, dim=system.p) if args.noise else None
     if args.disturbance and system.Bd is None:
@@ -276,6 +257,28 @@ def _simulate(args) -> int:
             if sup_norm(sig, t_end) > bound * (1 + Fraction(1, 10 ** 5)):
                 print(f"workbench simulate: warning: {key} reaches |.| = {float(sup_norm(sig, t_end)):.6g} above the "
                       f"file's bound {float(bound):.6g}: a certified envelope does not cover this run", file=sys.stderr)
+    if args.controller:
+        if args.observer or (args.input not in (None, "zero")):
+            raise InputError("the loop u = M x_hat has no exogenous input and its own observer: give --controller "
+                             "without --input and --observer", key="--controller")
+        from ..simulation import simulate_loop
+        M, L, K, verdict = controller_from_certificate(args.controller, system)
+        if not verdict.holds:
+            print(f"workbench simulate: warning: {printable(args.controller)} does not verify "
+                  f"({'; '.join(c.name for c in verdict.failed)}); simulating anyway", file=sys.stderr)
+        perturbed = noise is not None or dist is not None
+        what = " (loop u = M x_hat" + (", with noise/disturbance)" if perturbed else ")")
+        traj = _kept_on_overflow(lambda: simulate_loop(system, M, L, K, t_end, h, theta=theta, x0=x0, xhat0=xhat0,
+                                                       max_steps=args.max_steps, noise=noise, disturbance=dist),
+                                 args, what)
+        if perturbed and verdict.holds:
+            print("workbench simulate: note: the certificate's loop bound is for the unperturbed loop; it is not "
+                  "drawn under noise or a disturbance", file=sys.stderr)
+        return _write(traj, args, what, loop_bound=_loop_bound(args.controller) if verdict.holds and not perturbed
+                      else None)
+    if args.input is None:
+        raise InputError("--input is required (without --controller)", key="--input")
+    u = parse_input_spec(args.input, t_end=t_end, dim=system.m)
     observer, bound = None, None
     if args.observer:
         L, K, verdict = observer_gains_from_certificate(args.observer, system)

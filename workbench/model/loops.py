@@ -30,7 +30,7 @@ def system_matrices(system: System) -> dict:
     return {**{key: getattr(system, key) for key in ("A", "B", "C", "G", "H", "F")}, "E": system.effective_E}
 
 
-def closed_loop_system(system: System, M, L, K=None) -> System:
+def closed_loop_system(system: System, M, L, K=None, *, perturbed: bool = False) -> System:
     """The closed loop of the plant and its observer under u = M x_hat, in (x, e), as a plain system.
 
     On the canonical data (:mod:`certificates.canonical`).  A polyhedral map (the LCS included) is the LCS on
@@ -50,6 +50,12 @@ def closed_loop_system(system: System, M, L, K=None) -> System:
         The feedback and observer gains.
     K : array_like or DomainMatrix, optional
         The extended observer's gain (0 by default).
+    perturbed : bool
+        Give the loop the exogenous input (d, v): a disturbance x' = ... + B_d d (the file's [disturbance] Bd;
+        none without it) and measurement noise y = C x + v read by the observer.  In (x, e), e = x - x_hat:
+        x' gets B_d d; e' = (A - L C) e - G (w - w_hat) + B_d d - L v; z_hat = (H - K C) x_hat + K (C x + v) + ...
+        gets K v (M_S K v for a polyhedral map).  So B = [[B_d, 0], [B_d, -L]] and E = [[0, 0], [0, K']] on (d, v)
+        (on v alone without B_d).
 
     Returns
     -------
@@ -85,7 +91,15 @@ def closed_loop_system(system: System, M, L, K=None) -> System:
             comps = [dict(c) for c in component_specs(spec, system.l, source=system.source)]
             mapping = {"component": comps + comps}
     a_cl, g_cl, h_cl = closed_loop_matrices(data, l_gain, k, m)
-    n2 = 2 * system.n
-    return System(form=form, A=a_cl, G=g_cl, H=h_cl, C=exact.zeros(1, n2), B=exact.zeros(n2, 1),
-                  E=exact.zeros(g_cl.shape[1], 1), F=exact.blocks([[f], [f]]), name=f"closed loop of {system.name}",
-                  mapping=mapping, source=system.source)
+    n, n2, rows = system.n, 2 * system.n, g_cl.shape[1] // 2
+    b, e = exact.zeros(n2, 1), exact.zeros(g_cl.shape[1], 1)
+    if perturbed:
+        p = system.p
+        b = exact.blocks([[exact.zeros(n, p)], [-l_gain]])
+        e = exact.blocks([[exact.zeros(rows, p)], [k]])
+        if system.Bd is not None:             # the disturbance columns come first: the input is (d, v)
+            q = system.Bd.shape[1]
+            b = exact.blocks([[system.Bd, exact.zeros(n, p)], [system.Bd, -l_gain]])
+            e = exact.blocks([[exact.zeros(rows, q), exact.zeros(rows, p)], [exact.zeros(rows, q), k]])
+    return System(form=form, A=a_cl, G=g_cl, H=h_cl, C=exact.zeros(1, n2), B=b, E=e, F=exact.blocks([[f], [f]]),
+                  name=f"closed loop of {system.name}", mapping=mapping, source=system.source)

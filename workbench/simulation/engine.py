@@ -462,7 +462,8 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
 
 @single_blas_thread
 def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=None,
-                  rho: SeparableMap | None = None, engine: str = "auto", max_steps: int | None = None) -> Trajectory:
+                  rho: SeparableMap | None = None, engine: str = "auto", max_steps: int | None = None,
+                  noise=None, disturbance=None) -> Trajectory:
     """Simulate the certainty-equivalence loop u = M x_hat: the plant and its observer (gains L, K) coupled
     through the feedback, as one system in xi = (x, e) (:func:`workbench.model.loops.closed_loop_system`, the
     E M terms kept).  The implicit step then uses u_{k+1} = M x_hat_{k+1}: the scheme of the discrete bound
@@ -486,6 +487,9 @@ def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=
         As in :func:`simulate`.
     max_steps : int, optional
         As in :func:`simulate`.
+    noise, disturbance : PiecewiseAffine, optional
+        Measurement noise v (the observer reads y = C x + v) and a disturbance d (x' = ... + B_d d), as in
+        :func:`simulate` (the loop's exogenous input (d, v), :func:`workbench.model.loops.closed_loop_system`).
 
     Returns
     -------
@@ -499,7 +503,22 @@ def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=
     from .parts import mapping_of
 
     m = exact.matrix(M) if isinstance(M, list) else M
-    loop = closed_loop_system(system, M, L, K)
+    perturbed = noise is not None or disturbance is not None
+    loop = closed_loop_system(system, M, L, K, perturbed=perturbed)
+    exogenous = constant([0])
+    if perturbed:
+        from ..model.signals import stacked
+        if disturbance is not None and system.Bd is None:
+            raise InputError("a disturbance needs the system's disturbance channel Bd ([disturbance] Bd)",
+                             key="disturbance")
+        if noise is not None and noise.dim != system.p:
+            raise InputError(f"the noise has {noise.dim} components, the output has p = {system.p}", key="noise")
+        if disturbance is not None and disturbance.dim != system.Bd.shape[1]:
+            raise InputError(f"the disturbance has {disturbance.dim} components, Bd has {system.Bd.shape[1]} "
+                             "columns", key="disturbance")
+        parts = [] if system.Bd is None else [disturbance if disturbance is not None
+                                              else constant([0] * system.Bd.shape[1])]
+        exogenous = stacked(*parts, noise if noise is not None else constant([0] * system.p))
     base = rho or mapping_of(system)         # r complementarity rows for a polyhedral map, else the graphs
     x0 = [float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))]
     xh0 = [float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))]
@@ -507,7 +526,7 @@ def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=
         raise InputError(f"x0 and xhat0 need n = {system.n} entries", key="x0")
     xi0 = x0 + [a - b for a, b in zip(x0, xh0)]
     try:
-        tr = simulate(loop, constant([0]), t_end, h, theta=theta, x0=xi0, rho=SeparableMap(base.graphs + base.graphs),
+        tr = simulate(loop, exogenous, t_end, h, theta=theta, x0=xi0, rho=SeparableMap(base.graphs + base.graphs),
                       engine=engine, max_steps=max_steps)
     except NonFiniteTrajectory as exc:
         raise NonFiniteTrajectory(str(exc), _loop_rows(exc.trajectory, system, m, len(base.graphs))) from None
