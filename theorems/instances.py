@@ -2,7 +2,6 @@
 certificate of their constructed witness; negative controls break exactly one hypothesis and say which."""
 from __future__ import annotations
 
-import random
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -211,16 +210,15 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     hypothesis.strategies.SearchStrategy of ObserverInstance
     """
     need_k = broken in ("y(t-)", "K")
-    # the paths (n, l, map kinds, theta, input kind) are chosen by one seeded random per instance, so that they
-    # are drawn evenly: hypothesis's own draws favour the first choices and its targeted phase breeds variants of
-    # its best examples (60 of 100 theorem4 examples had n = 1, 0 of 123 components a relay with dead zone)
-    rnd = random.Random(draw(st.integers(0, 2 ** 64 - 1)))
-    wide = bool(wide_share) and maps == "monotone" and rnd.randrange(wide_share) == 0
+    # each path (n, l, map kind, theta, input kind) is its own sampled_from draw (even over its choices): one
+    # seeded random for all of them was worse, hypothesis's mutations copy the seed and with it every path at once
+    pick = lambda options: draw(st.sampled_from(tuple(options)))
+    wide = bool(wide_share) and maps == "monotone" and pick(range(wide_share)) == 0
     if wide:
-        n_dim = l_wide = rnd.choice(WIDE_L)
+        n_dim = l_wide = pick(WIDE_L)
     else:
-        n_dim = rnd.randint(1, max_dim)
-        l_wide = rnd.randint(1, min(n_dim, max_dim if hard else 2))
+        n_dim = pick(range(1, max_dim + 1))
+        l_wide = pick(range(1, min(n_dim, max_dim if hard else 2) + 1))
     prob = draw(observer_problems(min_dim=n_dim, max_dim=n_dim, extended=extended or need_k,
                                   min_multipliers=l_wide, max_multipliers=l_wide,
                                   max_scale_exponent=1 if hard and not wide else 0,
@@ -260,11 +258,11 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
             comps.append({"kind": "normal-cone-interval", "lo": lo, "hi": lo + draw(st.integers(1, 6))})
         table = {"component": comps}
     elif maps != "non-monotone":
-        table = draw(monotone_map_tables(l_dim, component_kinds=[rnd.choice(MAP_TABLE_KINDS) for _ in range(l_dim)]))
+        table = draw(monotone_map_tables(l_dim, component_kinds=[pick(MAP_TABLE_KINDS) for _ in range(l_dim)]))
     rho = mapping_from_spec(table, l_dim) if table is not None else draw(non_monotone_maps(l_dim))
     design = "observer-extended" if (extended or need_k) else "observer-basic"
     cert = observer_certificate(system, prob.P0, prob.L0, K, design)
-    if smooth_inputs and not jumps and rnd.random() < 0.5:
+    if smooth_inputs and not jumps and pick((False, True)):
         channels = draw(sine_channels(dim=1, max_amplitude=2))
         u, u_data = SineInput(channels), OracleInput(sines=[(0, *c) for c in channels], dim=1)
     else:
@@ -278,7 +276,7 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     if jumps and form == "lcs":
         xhat0 = _separated_observer_state(system, K, xhat0, draw)
     h = draw(step_sizes())
-    theta = rnd.choice(thetas)
+    theta = pick(thetas)
     if wide:
         h, theta = _pivoting_step(system, prob.L0, K, h, theta)
     if jumps and form == "lcs":

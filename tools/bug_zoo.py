@@ -32,8 +32,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SUITE = ("tests/simulation/test_accuracy.py", "tests/workbench/test_integrate.py",
-         "tests/workbench/test_map_definitions.py", "tests/theorems/test_tightness.py", "tests/workbench/test_noise.py")
+SUITE = ("tests/simulation/test_accuracy.py", "tests/simulation/test_lcp.py", "tests/workbench/test_integrate.py",
+         "tests/workbench/test_sine_inputs.py", "tests/workbench/test_map_definitions.py",
+         "tests/theorems/test_tightness.py", "tests/workbench/test_noise.py")
 CAMPAIGNS = ("theorem4", "theorem5", "lemma6", "noise_iss")
 ENGINE = "workbench/simulation/engine.py"
 FAST = "workbench/simulation/fastloop.py"
@@ -93,9 +94,10 @@ BUGS = (
         ((ENGINE, "plant = Stepper(plant_part, theta_f, n_avg=u.dim)", "plant = Stepper(plant_part, 1.0, n_avg=u.dim)"),)),
     Bug("harness-rate-halved", "the harness checks ||e_{k+1}|| <= ||e_k|| / (1 + h nu / 2): a weaker bound than (36)",
         ((BOUNDS, "/ (1.0 + dt * theta * rate)", "/ (1.0 + dt * theta * rate / 2)"),), campaigns_apply=False),
-    Bug("pivot-drops-F", "the pivoting path (l > 10) forms the step's LCP without F (z = H x + E u only there)",
+    Bug("pivot-drops-F", "the Python loop's pivoting path (l > 10) forms the step's LCP without F (only there)",
         ((STEPPER, "q = self.part.H @ x_free + self.part.E @ v_minus + self.part.F",
-          "q = self.part.H @ x_free + self.part.E @ v_minus + (self.part.F if self.solver.m <= 10 else 0.0)"),)),
+          "q = self.part.H @ x_free + self.part.E @ v_minus + (self.part.F if self.solver.m <= 10 else 0.0)"),),
+        campaigns_apply=False),
     Bug("stale-warm-start", "the pivoting LCP solver trusts the warm start: one Murty pass, no final residual check",
         ((LCP, "code = murty(M, q, active, lam, tol, MURTY_MAX_ITER)\n    if code >= 0 and lcp_residual(M, q, lam) <= tol:",
           "code = murty(M, q, active, lam, tol, 1)\n    if True:"),)),

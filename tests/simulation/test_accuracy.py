@@ -185,3 +185,24 @@ def test_the_piece_systems_lu_solves_like_lapack():
             ref_lu, _ = scipy.linalg.lu_factor(S)
             assert np.allclose(p, np.linalg.solve(S, r), rtol=1e-9, atol=1e-12)
             assert np.allclose(np.abs(np.diag(lu)), np.abs(np.diag(ref_lu)), rtol=1e-9)
+
+
+def test_a_sine_input_against_the_exact_reference():
+    """A sine-forced LCS that makes and breaks contact: both loops converge to the oracle's closed form (the
+    oracle integrates the sine as an exosystem, workbench.oracle.reading) at first order, and every row satisfies
+    the documented scheme with the trapezoid step average as the harness reads the input itself."""
+    from workbench.model.signals import SineInput
+
+    s = system_from_arrays([["-0.1", 1], [-1, "-0.1"]], [[1], [0]], [[1, 0]], [[1, 0]], B=[[0], [1]], E=[[1]],
+                           form="lcs")
+    u = SineInput([(F(3, 2), F(2), F(1, 3))])
+    ex = exact_trajectory(lure_data(s), u, 6, [1, 0])
+    assert len(ex.events) >= 2                                  # contact made and broken
+    for engine in ("fast", "reference"):
+        e = {}
+        for h in (F(1, 100), F(1, 1000)):
+            tr = simulate(s, u, 6, h, x0=[1, 0], engine=engine)
+            e[h] = float(np.max(np.abs(tr.x - ex.on_rows(tr))))
+            sc = scheme_check(tr, lure_data(s), u, 1)
+            assert sc.holds, (engine, h, sc.detail())
+        assert np.log10(e[F(1, 100)] / e[F(1, 1000)]) >= 0.9, (engine, e)
