@@ -389,3 +389,9 @@ def test_an_infeasible_status_needs_a_design_with_a_dual(monkeypatch):
     monkeypatch.setitem(designs.DESIGNS, c["design"], dataclasses.replace(designs.DESIGNS[c["design"]], dual_kind=None))
     with pytest.raises(CertificateFormatError, match="no exact infeasibility certificate exists"):
         parse_certificate(c)
+
+
+def test_wide_shallow_texts_are_not_deep():
+    """Closing brackets and braces count down: many siblings are not nesting (a 40 x 1 matrix, 40 objects)."""
+    assert len(parse_json("[" + "[1], " * 40 + "[1]]")) == 41
+    assert len(parse_json("[" + '{"a": 1}, ' * 40 + "{}]")) == 41
