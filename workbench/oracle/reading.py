@@ -259,6 +259,12 @@ class OracleInput:
             out[c] += a * math.sin(w * t + ph)
         return out
 
+    def _value(self, t: Fraction, i: int) -> np.ndarray:
+        """u(t) on piece i (exact affine part, then floats) plus the sines."""
+        dt = t - self.starts[i]
+        aff = np.array([float(v + k * dt) for v, k in zip(self.values[i], self.slopes[i])])
+        return aff + self._sine(float(t))
+
     def right(self, t) -> np.ndarray:
         """u(t+) as floats.
 
@@ -271,10 +277,7 @@ class OracleInput:
         numpy.ndarray
         """
         t = Fraction(t)
-        i = self._index(t)
-        dt = t - self.starts[i]
-        aff = np.array([float(v + k * dt) for v, k in zip(self.values[i], self.slopes[i])])
-        return aff + self._sine(float(t))
+        return self._value(t, self._index(t))
 
     def left(self, t) -> np.ndarray:
         """u(t-) as floats (u(0-) = u(0)).
@@ -289,11 +292,7 @@ class OracleInput:
         """
         t = Fraction(t)
         i = self._index(t)
-        if i > 0 and self.starts[i] == t:
-            i -= 1
-        dt = t - self.starts[i]
-        aff = np.array([float(v + k * dt) for v, k in zip(self.values[i], self.slopes[i])])
-        return aff + self._sine(float(t))
+        return self._value(t, i - 1 if i > 0 and self.starts[i] == t else i)
 
     def on_grid(self, ints, D: int) -> tuple[np.ndarray, np.ndarray]:
         """(u(t+), u(t-)) at the times ints[k] / D: the piece of each row by exact integer comparison, the
