@@ -87,7 +87,8 @@ def json_depth(obj) -> int:
 
 _ESCAPES = re.compile(r"\\.", re.DOTALL)
 _STRINGS = re.compile(r'"[^"]*"')
-_NOT_STRUCTURE = re.compile(r"[^\[\]{},]+")      # everything but brackets and commas (any character, ASCII or not)
+_STRUCTURE = {ord(c): None for c in map(chr, range(128)) if c not in "[]{},"}    # ASCII non-structure, deleted
+_NOT_STRUCTURE = re.compile(r"[^\[\]{},]+")      # any other character (non-ASCII outside strings: invalid JSON)
 _DEPTH_STEP = {"[": 1, "{": 1, "]": -1, "}": -1}
 
 
@@ -96,7 +97,10 @@ def _prescan(text: str) -> None:
     read outside its strings (escape pairs removed first, so that every string is a plain "..." run; a linear
     pass in C), against ``MAX_CONTAINERS``, ``MAX_VALUES`` and ``MAX_DEPTH``."""
     from itertools import accumulate
-    structure = _NOT_STRUCTURE.sub("", _STRINGS.sub("", _ESCAPES.sub("", text)))
+    outside = _STRINGS.sub("", _ESCAPES.sub("", text))
+    # translate is fast on ASCII; a character beyond ASCII outside the strings (invalid JSON, which the parser then
+    # refuses) goes through the regex, which keeps only brackets and commas whatever the characters
+    structure = outside.translate(_STRUCTURE) if outside.isascii() else _NOT_STRUCTURE.sub("", outside)
     containers = structure.count("[") + structure.count("{")
     if containers > MAX_CONTAINERS:
         raise LimitError(f"{containers} arrays and objects exceed the limit MAX_CONTAINERS = {MAX_CONTAINERS}")
