@@ -2,7 +2,7 @@
 certificate of their constructed witness; negative controls break exactly one hypothesis and say which."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 
 import numpy as np
@@ -162,6 +162,10 @@ def hypotheses_of_observer(inst: ObserverInstance) -> list[Claim]:
     list of certificates.Claim
     """
     claims = list(inst.certificate_of_run().verdict.claims)
+    if inst.rho is None:                      # rho = N_S of the system's polyhedron S (F_S > 0: 0 in S)
+        fs = inst.rho_table["F"]
+        claims.append(Claim("rho = N_S maximal monotone (S closed convex, nonempty: F_S > 0)", min(fs) > 0))
+        return claims
     claims.append(Claim("rho maximal monotone (declared; sampled)",
                         inst.rho.monotone and all(is_monotone_graph(g) for g in inst.rho.graphs)))
     return claims
@@ -175,7 +179,7 @@ def _rows(m):
 def observer_instances(draw, *, form: str = "lure", extended: bool = False, jumps: bool = False,
                        maps: str = "monotone", max_dim: int = 4, with_D: bool = False, broken: str = "",
                        accumulating: bool = False, hard: bool = False, thetas: tuple = (Fraction(1),),
-                       smooth_inputs: bool = False, wide_share: int = 0):
+                       smooth_inputs: bool = False, wide_share: int = 0, polyhedral_share: int = 0):
     """Observer instances valid by construction.
 
     Parameters
@@ -204,6 +208,9 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
         Half the inputs are sines (no jumps: not with ``jumps``).
     wide_share : int
         0, or k: one instance in k (on average) has l = n in WIDE_L with complementarity (the pivoting path).
+    polyhedral_share : int
+        0, or k: one instance in k (of the others) has the polyhedral map rho = N_S, S = {z : M_S z + F_S >= 0}
+        (the ``normal-cone`` kind with a matrix M_S; F_S > 0 puts 0 inside S), carried by the system itself.
 
     Returns
     -------
@@ -257,9 +264,17 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
             lo = -draw(st.integers(1, 4))
             comps.append({"kind": "normal-cone-interval", "lo": lo, "hi": lo + draw(st.integers(1, 6))})
         table = {"component": comps}
+    elif maps != "non-monotone" and polyhedral_share and not wide and pick(range(polyhedral_share)) == 0:
+        r = pick((1, 2, 3))
+        table = {"kind": "normal-cone", "M": ints(r, l_dim), "F": [pick((1, 2, 3)) for _ in range(r)]}
+        system = replace(system, mapping=table)
     elif maps != "non-monotone":
         table = draw(monotone_map_tables(l_dim, component_kinds=[pick(MAP_TABLE_KINDS) for _ in range(l_dim)]))
-    rho = mapping_from_spec(table, l_dim) if table is not None else draw(non_monotone_maps(l_dim))
+    polyhedral = table is not None and table.get("kind") == "normal-cone"
+    if polyhedral:
+        rho = None                            # the system carries the map (engine and oracle read it there)
+    else:
+        rho = mapping_from_spec(table, l_dim) if table is not None else draw(non_monotone_maps(l_dim))
     design = "observer-extended" if (extended or need_k) else "observer-basic"
     cert = observer_certificate(system, prob.P0, prob.L0, K, design)
     if smooth_inputs and not jumps and pick((False, True)):
@@ -270,9 +285,13 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
                                        max_amplitude=5 if form == "lcs" else 2))
         u, u_data = PiecewiseAffine([Piece(*p) for p in pieces]), OracleInput(pieces)
     fr = lambda: draw(st.integers(0, 8)) / 8
-    x0 = admissible_state(system, rho, u, [fr() for _ in range(l_dim)])
-    x0 = (np.array(x0) + _null_part(system, draw, n)).tolist()
-    xhat0 = _admissible_observer_state(system, rho, u, x0, K, [fr() for _ in range(l_dim)], draw)
+    if polyhedral:                            # z = H x in S: x0 with z = 0 (inside: F_S > 0), x_hat0 with a small z
+        x0 = _null_part(system, draw, n).tolist()
+        xhat0 = _inside_polyhedron(system, table, [fr() - 0.5 for _ in range(l_dim)])
+    else:
+        x0 = admissible_state(system, rho, u, [fr() for _ in range(l_dim)])
+        x0 = (np.array(x0) + _null_part(system, draw, n)).tolist()
+        xhat0 = _admissible_observer_state(system, rho, u, x0, K, [fr() for _ in range(l_dim)], draw)
     if jumps and form == "lcs":
         xhat0 = _separated_observer_state(system, K, xhat0, draw)
     h = draw(step_sizes())
@@ -377,6 +396,18 @@ def _separated_observer_state(system, K, xhat0, draw):
     shift = draw(st.sampled_from([0.5, 1.0, 2.0]))
     d, *_ = np.linalg.lstsq(H - Kf @ C, shift * np.ones(H.shape[0]), rcond=None)
     return (np.array(xhat0) + d).tolist()
+
+
+def _inside_polyhedron(system, table, direction):
+    """x with z = H x = c d inside S = {z : M_S z + F_S >= 0}: c = min(F_S) / (2 (1 + |M_S| |d|)) keeps
+    M_S z + F_S >= F_S / 2 > 0."""
+    H = system.num("H")
+    M = np.array(table["M"], dtype=float)
+    Fs = np.array(table["F"], dtype=float)
+    d = np.array(direction, dtype=float)
+    c = float(np.min(Fs)) / (2.0 * (1.0 + float(np.max(np.abs(M) @ np.abs(d)))))
+    x, *_ = np.linalg.lstsq(H, c * d, rcond=None)
+    return x.tolist()
 
 
 def _null_part(system, draw, n):

@@ -53,13 +53,16 @@ from .conclusions import decay_outcome, decay_conclusion
 NAME = "theorem4"
 # one instance in WIDE_SHARE has l in 11..24 (the engine's pivoting LCP path; the oracle declines it)
 WIDE_SHARE = 10
+# one instance in POLYHEDRAL_SHARE of the others has a polyhedral normal cone N_S (the normal-cone kind, a matrix M)
+POLYHEDRAL_SHARE = 10
 NEGATIVE = "an L that does not render (A - LC, G, H) strictly passive"
 
 
 def instances(*, negative: bool = False, extended: bool = False, max_dim: int = 4):
     """Instances valid by construction (with ``negative``: breaking the hypothesis named in NEGATIVE)."""
     return observer_instances(form="lure", extended=extended, jumps=False, maps="monotone", max_dim=max_dim,
-                              broken="L" if negative else "", thetas=THETAS, smooth_inputs=True, wide_share=WIDE_SHARE)
+                              broken="L" if negative else "", thetas=THETAS, smooth_inputs=True, wide_share=WIDE_SHARE,
+                              polyhedral_share=POLYHEDRAL_SHARE)
 
 
 def hypotheses(inst: ObserverInstance):

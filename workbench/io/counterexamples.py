@@ -73,9 +73,13 @@ def write_counterexample(inst, out: Path) -> dict:
         lines.append(f"D = {_toml_matrix(s.D)}")
     lines += ["", "[initial]", "x0 = [" + ", ".join(repr(float(v)) for v in inst.x0) + "]",
               "xhat0 = [" + ", ".join(repr(float(v)) for v in inst.xhat0) + "]"]
-    lines += ["", "# the map of the campaign (per component): " + ", ".join(g.name for g in inst.rho.graphs)]
-    if s.form == "lure":
+    if inst.rho is None:                       # the system's own map (a polyhedral normal cone)
+        lines += ["", "# the map of the campaign: the system's own"]
+        spec = dict(s.mapping)
+    else:
+        lines += ["", "# the map of the campaign (per component): " + ", ".join(g.name for g in inst.rho.graphs)]
         spec = spec_of(inst.rho)
+    if s.form == "lure":
         if spec is None:
             lines.append("# (a negative control's map: not expressible as a [mapping] table)")
         else:

@@ -119,6 +119,12 @@ def _polyhedron(system):
     return M, N, Fm
 
 
+def _system_map(rho):
+    """None for a polyhedral ``[mapping]`` table (``normal-cone``, a matrix M): that map is the system's own, read
+    by :func:`_polyhedron`; any other map as given."""
+    return None if isinstance(rho, dict) and rho.get("kind") == "normal-cone" else rho
+
+
 def _graphs_of(system, rho):
     """The oracle's own pieces of the map (:mod:`workbench.oracle.reading`): from a ``[mapping]`` table (the
     campaigns pass the table they drew), from each engine graph's table, or, for a graph built without one (a
@@ -159,6 +165,7 @@ def lure_data(system, rho=None) -> LureData:
     OracleError
         For D != 0.
     """
+    rho = _system_map(rho)
     if system.D is not None and np.any(_f(system.D)):
         raise OracleError("the oracle does not model D != 0")
     A, B, G, H, E, F = (_f(getattr(system, k)) for k in ("A", "B", "G", "H", "E", "F"))
@@ -192,6 +199,7 @@ def observer_data(system, L, K=None, rho=None,
     LureData
         2n states, 2l' multipliers (plant's first).
     """
+    rho = _system_map(rho)
     p = lure_data(system, rho)
     ograph = p.graphs if observer_rho is None else _graphs_of(system, observer_rho)
     n = system.n
