@@ -55,7 +55,10 @@ def test_other_campaigns(benchmark, name):
 
 
 def test_a_busy_core_beside_the_campaign(benchmark):
-    """theorem5 at 300 examples, quiet and beside a process spinning on one core: wall time ratio (goal <= 1.5)."""
+    """theorem5 at 300 examples, quiet and beside a process spinning on one core: wall time ratio (goal <= 1.5).
+    A short run first loads (or, in a fresh clone, compiles) numba's cached loop, which would otherwise be charged
+    to the quiet run alone (measured: 36.4 s quiet against 18.7 s loaded in a fresh clone)."""
+    _campaign("theorem5", 5)
     quiet = _campaign("theorem5", 300)
     burner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
