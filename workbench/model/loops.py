@@ -30,7 +30,7 @@ def system_matrices(system: System) -> dict:
     return {**{key: getattr(system, key) for key in ("A", "B", "C", "G", "H", "F")}, "E": system.effective_E}
 
 
-def closed_loop_system(system: System, M, L, K=None, *, perturbed: bool = False) -> System:
+def closed_loop_system(system: System, M, L, K=None, *, perturbed: bool = False, disturbance: bool = False) -> System:
     """The closed loop of the plant and its observer under u = M x_hat, in (x, e), as a plain system.
 
     On the canonical data (:mod:`certificates.canonical`).  A polyhedral map (the LCS included) is the LCS on
@@ -54,8 +54,9 @@ def closed_loop_system(system: System, M, L, K=None, *, perturbed: bool = False)
         Give the loop the exogenous input (d, v): a disturbance x' = ... + B_d d (the file's [disturbance] Bd;
         none without it) and measurement noise y = C x + v read by the observer.  In (x, e), e = x - x_hat:
         x' gets B_d d; e' = (A - L C) e - G (w - w_hat) + B_d d - L v; z_hat = (H - K C) x_hat + K (C x + v) + ...
-        gets K v (M_S K v for a polyhedral map).  So B = [[B_d, 0], [B_d, -L]] and E = [[0, 0], [0, K']] on (d, v)
-        (on v alone without B_d).
+        gets K v (M_S K v for a polyhedral map).  So B = [[B_d, 0], [B_d, -L]] and E = [[0, 0], [0, K']] on (d, v).
+    disturbance : bool
+        With ``perturbed``: include the d columns (the system's Bd); without, the input is v alone.
 
     Returns
     -------
@@ -93,13 +94,14 @@ def closed_loop_system(system: System, M, L, K=None, *, perturbed: bool = False)
     a_cl, g_cl, h_cl = closed_loop_matrices(data, l_gain, k, m)
     n, n2, rows = system.n, 2 * system.n, g_cl.shape[1] // 2
     b, e = exact.zeros(n2, 1), exact.zeros(g_cl.shape[1], 1)
-    if perturbed:
+    if perturbed:                             # columns (d, v): the disturbance's first, when there is one
         p = system.p
-        b = exact.blocks([[exact.zeros(n, p)], [-l_gain]])
-        e = exact.blocks([[exact.zeros(rows, p)], [k]])
-        if system.Bd is not None:             # the disturbance columns come first: the input is (d, v)
+        top_b, low_b = [exact.zeros(n, p)], [-l_gain]
+        top_e, low_e = [exact.zeros(rows, p)], [k]
+        if disturbance:
             q = system.Bd.shape[1]
-            b = exact.blocks([[system.Bd, exact.zeros(n, p)], [system.Bd, -l_gain]])
-            e = exact.blocks([[exact.zeros(rows, q), exact.zeros(rows, p)], [exact.zeros(rows, q), k]])
+            top_b, low_b = [system.Bd] + top_b, [system.Bd] + low_b
+            top_e, low_e = [exact.zeros(rows, q)] + top_e, [exact.zeros(rows, q)] + low_e
+        b, e = exact.blocks([top_b, low_b]), exact.blocks([top_e, low_e])
     return System(form=form, A=a_cl, G=g_cl, H=h_cl, C=exact.zeros(1, n2), B=b, E=e, F=exact.blocks([[f], [f]]),
                   name=f"closed loop of {system.name}", mapping=mapping, source=system.source)

@@ -190,6 +190,8 @@ class OracleInput:
         self.starts = [p[0] for p in ps]
         self.values = [p[1] for p in ps]
         self.slopes = [p[2] for p in ps]
+        self._fvalues = [[float(v) for v in val] for val in self.values]      # on_grid's per-row floats, once
+        self._fslopes = [[float(k) for k in sl] for sl in self.slopes]
         self.sines = tuple((int(c), float(a), float(w), float(ph)) for c, a, w, ph in sines)
         if any(not 0 <= c < self.dim for c, _, _, _ in self.sines):
             raise ValueError("a sine term names a channel the input does not have")
@@ -321,7 +323,7 @@ class OracleInput:
             for out, idx in ((right, i), (left, j)):
                 p, q = starts[idx]
                 off = (ti * q - p) / (D * q)
-                out[k] = [float(v) + float(s) * off for v, s in zip(self.values[idx], self.slopes[idx])]
+                out[k] = [v + s * off for v, s in zip(self._fvalues[idx], self._fslopes[idx])]
         if self.sines:
             tf = np.array([ti / D for ti in ints])
             for c, a, w, ph in self.sines:

@@ -332,27 +332,40 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     return traj
 
 
+def _exogenous(system: System, noise, disturbance) -> tuple[list, int]:
+    """The perturbation's inputs, checked against the system: ([d] when a disturbance is given, then v, zeros
+    without noise) and q, the disturbance's columns (0 without one).  The observer's widened input
+    (:func:`_perturbed`) and the loop's (:func:`simulate_loop`) both put them in this order.
+
+    Raises
+    ------
+    InputError
+        A disturbance without the system's Bd, or a signal of the wrong dimension.
+    """
+    from ..model.signals import constant
+
+    if disturbance is not None and system.Bd is None:
+        raise InputError("a disturbance needs the system's disturbance channel Bd ([disturbance] Bd)", key="disturbance")
+    q = 0 if disturbance is None else system.Bd.shape[1]
+    if disturbance is not None and disturbance.dim != q:
+        raise InputError(f"the disturbance has {disturbance.dim} components, Bd has {q} columns", key="disturbance")
+    if noise is not None and noise.dim != system.p:
+        raise InputError(f"the noise has {noise.dim} components, the output has p = {system.p}", key="noise")
+    parts = [] if disturbance is None else [disturbance]
+    return parts + [noise if noise is not None else constant([0] * system.p)], q
+
+
 def _perturbed(system: System, u, t_end, noise, disturbance, plant_part, obs_part):
     """The input (u, d, v) and both parts with their input matrices widened for it: the plant gets Bd d and
     ignores v, the observer reads v beside y (B_o = [B, 0, L, L], E_o = [E, 0, K', K'] on (u, d, v, y), K' the
     constraint's K), so x_hat' = A x_hat + B u + L (C x + v - C x_hat) and z_hat reads K (C x + v)."""
     from dataclasses import replace
 
-    from ..model.signals import constant, stacked
+    from ..model.signals import stacked
 
     n, m, p = system.n, system.m, system.p
-    if disturbance is not None and system.Bd is None:
-        raise InputError("a disturbance needs the system's disturbance channel Bd ([disturbance] Bd)", key="disturbance")
-    q = 0 if disturbance is None else system.Bd.shape[1]
-    if disturbance is not None and disturbance.dim != q:
-        raise InputError(f"the disturbance has {disturbance.dim} components, Bd has {q} columns", key="disturbance")
-    if noise is not None and noise.dim != p:
-        raise InputError(f"the noise has {noise.dim} components, the output has p = {p}", key="noise")
-    parts = [u]
-    if disturbance is not None:
-        parts.append(disturbance)
-    parts.append(noise if noise is not None else constant([0] * p))
-    wide = stacked(*parts)
+    parts, q = _exogenous(system, noise, disturbance)
+    wide = stacked(u, *parts)
     Bd = system.num("Bd") if q else np.zeros((n, 0))
     r = plant_part.E.shape[0]
     plant_part = replace(plant_part, B=np.hstack([plant_part.B, Bd, np.zeros((n, p))]),
@@ -503,22 +516,12 @@ def simulate_loop(system: System, M, L, K, t_end, h, *, theta=1, x0=None, xhat0=
     from .parts import mapping_of
 
     m = exact.matrix(M) if isinstance(M, list) else M
-    perturbed = noise is not None or disturbance is not None
-    loop = closed_loop_system(system, M, L, K, perturbed=perturbed)
-    exogenous = constant([0])
-    if perturbed:
+    if noise is None and disturbance is None:
+        loop, exogenous = closed_loop_system(system, M, L, K), constant([0])
+    else:
         from ..model.signals import stacked
-        if disturbance is not None and system.Bd is None:
-            raise InputError("a disturbance needs the system's disturbance channel Bd ([disturbance] Bd)",
-                             key="disturbance")
-        if noise is not None and noise.dim != system.p:
-            raise InputError(f"the noise has {noise.dim} components, the output has p = {system.p}", key="noise")
-        if disturbance is not None and disturbance.dim != system.Bd.shape[1]:
-            raise InputError(f"the disturbance has {disturbance.dim} components, Bd has {system.Bd.shape[1]} "
-                             "columns", key="disturbance")
-        parts = [] if system.Bd is None else [disturbance if disturbance is not None
-                                              else constant([0] * system.Bd.shape[1])]
-        exogenous = stacked(*parts, noise if noise is not None else constant([0] * system.p))
+        parts, q = _exogenous(system, noise, disturbance)
+        loop, exogenous = closed_loop_system(system, M, L, K, perturbed=True, disturbance=q > 0), stacked(*parts)
     base = rho or mapping_of(system)         # r complementarity rows for a polyhedral map, else the graphs
     x0 = [float(v) for v in (x0 if x0 is not None else (system.x0 or [0] * system.n))]
     xh0 = [float(v) for v in (xhat0 if xhat0 is not None else (system.xhat0 or [0] * system.n))]
