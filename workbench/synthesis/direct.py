@@ -184,8 +184,11 @@ def direct_candidate(system: System, *, solvers=("CLARABEL", "SCS"), iterations:
             st = lmi.loop_storage_step(A, B, C, G, H, E, M, L, nu, solvers=solvers)
             if st.Pcl is None:
                 break
+            # the gain step's box must hold the current gains, or the point it should keep is cut off
+            bound = max(1e3, 2 * max(np.linalg.norm(M), np.linalg.norm(L), np.linalg.norm(st.K)))
             if st.t > 1e-9:
-                step = lmi.loop_gain_step(A, B, C, G, H, E, st.Pcl, margin=st.t / 2, solvers=solvers)
+                step = lmi.loop_gain_step(A, B, C, G, H, E, st.Pcl, margin=st.t / 2, bound=bound,
+                                          solvers=solvers)
                 if step.M is None or not np.isfinite(step.nu):
                     got = {"M": M, "L": L, "K": st.K, "Pcl": st.Pcl, "nu": nu, "t": st.t}
                     break
@@ -196,7 +199,7 @@ def direct_candidate(system: System, *, solvers=("CLARABEL", "SCS"), iterations:
                     break
                 M, L, nu = step.M, step.L, 0.99 * step.nu
             else:                      # phase 1: raise the margin
-                step = lmi.loop_gain_step(A, B, C, G, H, E, st.Pcl, nu=nu, solvers=solvers)
+                step = lmi.loop_gain_step(A, B, C, G, H, E, st.Pcl, nu=nu, bound=bound, solvers=solvers)
                 if step.M is None or not (step.t > st.t + 1e-9):
                     break
                 M, L = step.M, step.L
