@@ -6,6 +6,7 @@ import sys
 from fractions import Fraction as F
 from pathlib import Path
 
+import numpy as np
 import pytest
 import sympy
 
@@ -141,3 +142,40 @@ def test_asking_for_the_direct_route_does_not_call_separation_inapplicable():
     routes = certify(s, "closed-loop", route="direct").provenance["routes"]
     assert routes["separation"] == {"status": "not run", "why": "route=direct was asked"}
     assert certify(s, "closed-loop").provenance["routes"]["separation"]["status"] == "verified"
+
+
+def _floats(dm):
+    return np.array([[float(v) for v in row] for row in dm.to_Matrix().tolist()], dtype=float)
+
+
+def test_the_storage_step_solves_the_loops_equality_and_keeps_a_certified_point():
+    """At the gains of Section 6's verified direct certificate the storage step (its equality eliminated in G_cl's
+    orthogonal coordinates) finds Pcl > 0 with a positive margin, and G_cl^T Pcl = H_cl(M, K) holds for its K."""
+    from workbench import certify, load_system
+    from workbench.synthesis import lmi
+
+    s = load_system(EXAMPLES / "section6.toml")
+    cert = certify(s, "closed-loop", route="direct")
+    assert cert.status == "verified"
+    A, B, C, G, H, E = (s.num(k) for k in ("A", "B", "C", "G", "H", "effective_E"))
+    M, L = _floats(cert.witness["M"]), _floats(cert.witness["L"])
+    st = lmi.loop_storage_step(A, B, C, G, H, E, M, L, 0.0)
+    assert st.status in ("optimal", "optimal-inaccurate") and st.t > 0
+    assert np.linalg.eigvalsh(st.Pcl)[0] > 0
+    _, g_cl, h_cl = lmi._loop_blocks(A, B, C, G, H, E, M, L, st.K)
+    assert np.linalg.norm(g_cl.T @ st.Pcl - h_cl) <= 1e-6 * np.linalg.norm(h_cl)
+
+
+def test_a_storage_step_at_gains_that_admit_no_storage_says_so():
+    """Users' data (n = 10) at the starting gains of the outer search: the homogenized optimum has t* <= 0 with s
+    at its floor, reported as ``no-storage`` without a Pcl (a Pcl divided by s ~ 0 is noise), where the test
+    above (gains that admit one) gets a Pcl."""
+    from workbench.strategies.users_data import users_problem
+    from workbench.synthesis import lmi
+
+    s = users_problem(10, design="closed-loop", seed=10).system
+    A, B, C, G, H, E = (s.num(k) for k in ("A", "B", "C", "G", "H", "effective_E"))
+    sf = lmi.solve_state_feedback_lmi(A, B, G, H, E)
+    ob = lmi.solve_observer_lmi(A, G, H, C, extended=True)
+    st = lmi.loop_storage_step(A, B, C, G, H, E, sf.M, ob.L, 0.0)
+    assert st.status == "no-storage" and st.Pcl is None and st.t < 0
