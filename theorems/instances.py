@@ -15,8 +15,8 @@ from workbench.model.signals import Piece, PiecewiseAffine, SineInput
 from workbench.model.systems import System, system_from_arrays
 from workbench.oracle.reading import OracleInput
 from workbench.simulation import Trajectory, simulate
-from workbench.strategies import (MAP_TABLE_KINDS, admissible_state, domain_points, monotone_map_tables, non_monotone_maps,
-                                  observer_problems, pac_input_pieces, sine_channels, step_sizes)
+from workbench.strategies import (MAP_TABLE_KINDS, admissible_state, domain_points, integer_rows, monotone_map_tables,
+                                  non_monotone_maps, observer_problems, pac_input_pieces, sine_channels, step_sizes)
 from workbench.synthesis.certificate import Certificate, margins_of
 
 __all__ = ["ObserverInstance", "observer_certificate", "hypotheses_of_observer", "observer_instances", "T_END",
@@ -233,7 +233,7 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
                                   nonzero_k=need_k, nonzero_c=broken in ("L", "K", "y(t-)")))
     s0 = prob.system
     n, l_dim = s0.n, s0.l
-    ints = lambda r, c, lo=-2, hi=2: [[draw(st.integers(lo, hi)) for _ in range(c)] for _ in range(r)]
+    ints = lambda r, c, lo=-2, hi=2: integer_rows(draw, r, c, lo, hi)
     E = ints(l_dim, 1, 1, 3) if form == "lcs" else [[0] for _ in range(l_dim)]
     F = [draw(st.integers(0, 2)) for _ in range(l_dim)] if form == "lcs" else [0] * l_dim
     D = None
