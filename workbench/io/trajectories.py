@@ -16,7 +16,6 @@ CSV columns, in order:
 from __future__ import annotations
 
 from fractions import Fraction
-from math import gcd
 
 import numpy as np
 
@@ -75,7 +74,7 @@ def write_csv(traj, path) -> None:
         The file to write (or an open text stream, e.g. sys.stdout).
     """
     arr = value_columns(traj)
-    exact = exact_time_strings(traj.t_int, traj.denom)
+    exact = exact_time_strings(traj.t_int, traj.denom, getattr(traj, "grid_k", None), getattr(traj, "grid_h", None))
     row_fmt = "%r,%s," + ",".join(["%.17g"] * arr.shape[1]) + ",%d\n"
     tf = traj.tf.tolist()
     post = traj.post_jump.astype(int).tolist()
@@ -101,7 +100,7 @@ def write_csv(traj, path) -> None:
 CSV_CHUNK = 4096
 
 
-def exact_time_strings(t_int, denom: int) -> list[str]:
+def exact_time_strings(t_int, denom: int, grid_k=None, grid_h=None) -> list[str]:
     """The exact times ``t_int / denom`` in lowest terms as ``p/q`` strings (``p`` when q = 1).
 
     Parameters
@@ -110,19 +109,15 @@ def exact_time_strings(t_int, denom: int) -> list[str]:
         Numerators over the common denominator.
     denom : int
         The common denominator.
+    grid_k, grid_h : optional
+        The rows' multiples of h (``Trajectory.grid_k``, ``grid_h``): the strings of those rows in int64.
 
     Returns
     -------
     list of str
     """
-    if denom < 2 ** 62 and (not len(t_int) or max(t_int) < 2 ** 62):   # int64 gcd, vectorized
-        ti = np.asarray(t_int, dtype=np.int64)
-        g = np.gcd(ti, np.int64(denom))
-        num, den = (ti // g).tolist(), (np.int64(denom) // g).tolist()
-    else:                                                           # big integers (accumulating breakpoints)
-        gs = [gcd(i, denom) for i in t_int]
-        num, den = [i // g for i, g in zip(t_int, gs)], [denom // g for g in gs]
-    return [f"{a}" if b == 1 else f"{a}/{b}" for a, b in zip(num, den)]
+    from ..simulation.grid import time_strings
+    return time_strings(t_int, denom, grid_k, grid_h)
 
 
 def read_csv(path) -> dict:
@@ -167,7 +162,7 @@ def trajectory_table(traj) -> dict:
     """
     cols = csv_columns(traj)
     arr = value_columns(traj)
-    exact = exact_time_strings(traj.t_int, traj.denom)
+    exact = exact_time_strings(traj.t_int, traj.denom, getattr(traj, "grid_k", None), getattr(traj, "grid_h", None))
     out = {"t": np.asarray(traj.tf, dtype=float), "t_exact": np.array(exact, dtype=object)}
     for j, name in enumerate(cols[2:-1]):
         out[name] = arr[:, j]

@@ -211,12 +211,15 @@ class PiecewiseAffine:
         i = self._index(t_exact)
         return self._vals[i] + self._slopes[i] * float(t_exact - self.starts[i])
 
-    def floats_on_grid(self, ints: Sequence[int], D: int) -> tuple[np.ndarray, np.ndarray]:
+    def floats_on_grid(self, ints: Sequence[int], D: int, k=None, h=None) -> tuple[np.ndarray, np.ndarray]:
         """(u(t+), u(t-)) at the exact sorted times t = ints[i] / D, as float arrays.
 
         Times are integers over the common denominator D: the piece search is an integer merge, and each offset
         t - t_i is an exact integer that ``int / int`` rounds once.  u(t-) differs from u(t+) only at piece
-        starts, where it is the previous piece's end.
+        starts, where it is the previous piece's end.  With ``k`` (the rows' multiples of ``h``, -1 where none:
+        :class:`workbench.simulation.grid.Grid`) and D beyond the doubles, a row t = k h of a piece whose start
+        t_i = a / b has small terms gets its offset (k hn b - a hd) / (hd b) in int64: the same exact rational,
+        rounded once.
 
         Parameters
         ----------
@@ -224,6 +227,10 @@ class PiecewiseAffine:
             Sorted numerators.
         D : int
             A common denominator of the grid and of every breakpoint.
+        k : numpy.ndarray, optional
+            Per row, the multiple of ``h`` its time is, or -1.
+        h : Fraction, optional
+            The step.
 
         Returns
         -------
@@ -251,6 +258,8 @@ class PiecewiseAffine:
                 prev = idx[at] - 1
                 left[at] = self._vals[prev] + self._slopes[prev] * ((ti[at] - st[prev]) / D)[:, None]
             return right, left
+        if k is not None and h is not None and len(k) == len(ints):
+            return self._on_multiples(ints, D, starts, np.asarray(k, np.int64), Fraction(h))
         idx = np.empty(len(ints), np.int64)
         off = np.empty(len(ints))
         j, last = 0, len(starts) - 1
@@ -266,6 +275,44 @@ class PiecewiseAffine:
         left = right.copy()
         for k, i, o in left_fix:
             left[k] = self._vals[i] + self._slopes[i] * o
+        return right, left
+
+    def _on_multiples(self, ints, D: int, starts: list[int], k: np.ndarray, h: Fraction):
+        """floats_on_grid for a grid whose rows are mostly multiples k h (its docstring)."""
+        n_rows = len(ints)
+        idx = np.empty(n_rows, np.int64)
+        off = np.empty(n_rows)
+        mult = k >= 0
+        # piece of a multiple: the last start s_j <= k h, i.e. k >= ceil(s_j / h)
+        first_k = np.array([-(-s // h) for s in self.starts], dtype=object)
+        fits = all(abs(int(v)) < 2 ** 62 for v in first_k)
+        exact_rows = np.flatnonzero(~mult)
+        if fits:
+            idx[mult] = np.searchsorted(np.asarray(first_k, np.int64), k[mult], side="right") - 1
+            idx[mult] = np.maximum(idx[mult], 0)
+        else:
+            exact_rows = np.arange(n_rows)
+        hn, hd = h.numerator, h.denominator
+        slow = list(exact_rows)
+        if fits:
+            for j in np.unique(idx[mult]):
+                rows = np.flatnonzero(mult & (idx == j))
+                a, b = self.starts[j].numerator, self.starts[j].denominator
+                top = int(k[rows].max()) * hn * b
+                if hd * b < 2 ** 53 and top < 2 ** 53 and abs(a * hd) < 2 ** 53:
+                    off[rows] = (k[rows] * np.int64(hn * b) - np.int64(a * hd)).astype(np.float64) / float(hd * b)
+                else:
+                    slow.extend(rows.tolist())
+        for r in slow:
+            j = max(bisect.bisect_right(starts, ints[r]) - 1, 0)
+            idx[r] = j
+            off[r] = (ints[r] - starts[j]) / D
+        right = self._vals[idx] + self._slopes[idx] * off[:, None]
+        left = right.copy()
+        for j in range(1, len(starts)):                 # u(t-) at a start on the grid: the previous piece's end
+            r = bisect.bisect_left(ints, starts[j])
+            if r < n_rows and ints[r] == starts[j]:
+                left[r] = self._vals[j - 1] + self._slopes[j - 1] * ((starts[j] - starts[j - 1]) / D)
         return right, left
 
     def sample(self, ts: Sequence[float]) -> np.ndarray:
@@ -493,7 +540,7 @@ class SineInput:
 
     left = right
 
-    def floats_on_grid(self, ints, D: int) -> tuple[np.ndarray, np.ndarray]:
+    def floats_on_grid(self, ints, D: int, k=None, h=None) -> tuple[np.ndarray, np.ndarray]:
         """(u(t+), u(t-)) at the times ints[i] / D (equal: the input is continuous).
 
         Parameters
@@ -502,12 +549,15 @@ class SineInput:
             Numerators.
         D : int
             Common denominator.
+        k, h : optional
+            The rows' multiples of h (-1 where none), as :meth:`PiecewiseAffine.floats_on_grid`.
 
         Returns
         -------
         tuple of numpy.ndarray
         """
-        v = self.sample(np.asarray(ints, dtype=np.float64) / D if D < 2 ** 53 else [i / D for i in ints])
+        from ..simulation.grid import float_times
+        v = self.sample(float_times(ints, D, k, Fraction(h) if h is not None else None))
         return v, v.copy()
 
 

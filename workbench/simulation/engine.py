@@ -62,6 +62,7 @@ from ..model.signals import PiecewiseAffine
 from ..model.systems import System
 from .parts import observer_of, plant_of
 from .stepper import Stepper
+from .grid import Grid, build_grid
 from .trajectory import Jump, Stage, StepFailure, Trajectory
 
 __all__ = ["simulate", "simulate_loop", "compiled_loop_preferred", "MAX_STEPS", "MAX_VALUES", "MAX_GRID_BITS"]
@@ -99,14 +100,17 @@ class _Rows:
     def __init__(self, with_observer: bool):
         self.obs = with_observer
         self.t, self.u, self.x, self.xh, self.p, self.ph, self.post = [], [], [], [], [], [], []
+        self.k = []          # per row: the multiple of h its time is, -1 where not known (grid.py)
 
-    def __call__(self, t_int, uu, xx, xhh, pp, php, post):
+    def __call__(self, t_int, uu, xx, xhh, pp, php, post, k=-1):
+        self.k.append(np.array([k], np.int64))
         self.t.append(t_int); self.u.append(np.atleast_2d(uu)); self.x.append(np.atleast_2d(xx))
         self.p.append(np.atleast_2d(pp)); self.post.append(np.atleast_1d(post))
         if self.obs:
             self.xh.append(np.atleast_2d(xhh)); self.ph.append(np.atleast_2d(php))
 
-    def bulk(self, t_ints, uu, xx, xhh, pp, php, post):
+    def bulk(self, t_ints, uu, xx, xhh, pp, php, post, k):
+        self.k.append(k)
         self.t.extend(t_ints); self.u.append(uu); self.x.append(xx); self.p.append(pp); self.post.append(post)
         if self.obs:
             self.xh.append(xhh); self.ph.append(php)
@@ -114,12 +118,12 @@ class _Rows:
     def arrays(self):
         cat = lambda parts: np.concatenate(parts) if parts else None
         return (self.t, cat(self.u), cat(self.x), cat(self.xh) if self.obs else None, cat(self.p),
-                cat(self.ph) if self.obs else None, cat(self.post).astype(bool))
+                cat(self.ph) if self.obs else None, cat(self.post).astype(bool), cat(self.k))
 
 
-def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction], starts=()) -> tuple[list[int], int]:
-    """The step grid {k h} U breakpoints U {t_end}, as integers over a common denominator D
-    (so that sorting and searching are integer operations)."""
+def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction], starts=()) -> Grid:
+    """The step grid {k h} U breakpoints U {t_end}, as integers over a common denominator D (so that sorting and
+    searching are integer operations), with each row's multiple of h beside them (:mod:`.grid`)."""
     D = math.lcm(h.denominator, t_end.denominator)
     for b in (*breakpoints, *starts):
         D = math.lcm(D, b.denominator)
@@ -127,9 +131,7 @@ def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction], starts=
             raise InputError(f"the exact grid's common denominator (of h, t_end and the input's breakpoints) exceeds "
                              f"{MAX_GRID_BITS} bits (limit MAX_GRID_BITS): write the breakpoints with smaller "
                              "denominators", key="input")
-    hi, ti = int(h * D), int(t_end * D)
-    pts = set(range(0, ti + 1, hi)) | {int(b * D) for b in breakpoints if 0 < b <= t_end} | {ti}
-    return sorted(pts), D
+    return build_grid(t_end, h, breakpoints, D)
 
 
 def _check_size(system: System, u, t_end: Fraction, h: Fraction, with_observer: bool, max_steps: int | None) -> None:
@@ -253,7 +255,8 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         if xh.shape != (system.n,):
             raise InputError(f"xhat0 has {xh.size} entries, expected n = {system.n}", key="xhat0")
     bps = u.breakpoints(t_end)
-    grid_ints, denom = _grid(t_end, h, bps, u.starts)
+    grid = _grid(t_end, h, bps, u.starts)
+    grid_ints, denom = grid.ints, grid.D
     jump_times = set(u.jumps(t_end))
     jumps: list[Jump] = []
     m_l = plant.part.G.shape[1]          # multipliers of the internal form (r rows for a polyhedron)
@@ -265,7 +268,7 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
     # t = 0: project an inadmissible initial state and log the jump (never absorb it into a step)
     u0p = u.float_right(Fraction(0))
     x = x0
-    record(0, u0p, x, xh if obs else None, np.zeros(m_l), np.zeros(m_l), False)
+    record(0, u0p, x, xh if obs else None, np.zeros(m_l), np.zeros(m_l), False, 0)
     x_new, pj = plant.jump(x, u0p)
     xh_new, pjh = None, np.zeros(m_l)
     if obs is not None:
@@ -275,7 +278,7 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         x = x_new
         if obs is not None:
             xh = xh_new
-        record(0, u0p, x, xh if obs else None, pj, pjh, True)
+        record(0, u0p, x, xh if obs else None, pj, pjh, True, 0)
     if engine not in ("auto", "fast", "reference"):
         raise InputError(f"engine={engine!r} must be auto, fast or reference", key="engine")
     has_d = plant.part.D is not None or (obs is not None and obs.part.D is not None)
@@ -285,8 +288,7 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
                                      and _numba_available())) \
         and not has_d
     if use_fast:
-        _fast_loop(plant, obs, grid_ints, denom, jump_times, u, x, xh, C, theta_f, y_at_jumps == "post",
-                   record, jumps)
+        _fast_loop(plant, obs, grid, jump_times, u, x, xh, C, theta_f, y_at_jumps == "post", record, jumps)
     else:
         if len(grid_ints) > 20_000:
             from ..progress import note
@@ -315,13 +317,13 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
                         xh = xh_post
                     record(i_next, upl, x, xh if obs else None, pj, pjh, True)
     below = sum(1 for a, b in zip(bps, bps[1:]) if float(a) == float(b))
-    T, U, X, XH, P, PH, POST = record.arrays()
+    T, U, X, XH, P, PH, POST, KS = record.arrays()
     q_dim = 0 if disturbance is None else disturbance.dim
     traj = Trajectory(t_int=T, denom=denom, u=U[:, :m_user], x=X, xhat=XH, p=P, phat=PH, post_jump=POST, jumps=jumps,
                       h=float(h), theta=theta_f,
                       residual=max(plant.residual, obs.residual if obs else 0.0), breakpoints_below_double=below,
                       d=U[:, m_user:m_user + q_dim] if disturbance is not None else None,
-                      v=U[:, m_user + q_dim:] if noise is not None else None)
+                      v=U[:, m_user + q_dim:] if noise is not None else None, grid_k=KS, grid_h=h)
     bad = _first_nonfinite(X, XH, P, PH, U)
     if bad is not None:
         kept = traj.head(bad)
@@ -387,10 +389,11 @@ def _numba_available() -> bool:
     return True
 
 
-def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post, record, jumps):
+def _fast_loop(plant, obs, grid: Grid, jump_times, u, x, xh, C, theta, y_post, record, jumps):
     """Run the compiled loop over ``grid`` and append its rows through ``record``."""
     from .fastloop import PartTables, Schedule, is_lcp, pack_pieces, run_loop
 
+    grid_ints, D = grid.ints, grid.D
     K = len(grid_ints) - 1
     if K == 0:
         return
@@ -400,11 +403,8 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
         dts, step_idx = np.unique(np.diff(gi), return_inverse=True)
         step_idx = step_idx.astype(np.int64)
         order = [Fraction(int(dt), D) for dt in dts]
-    else:
-        uniq_dt = {}
-        step_idx = np.fromiter((uniq_dt.setdefault(b - a, len(uniq_dt)) for a, b in zip(grid_ints, grid_ints[1:])),
-                               np.int64, K)
-        order = [Fraction(dt, D) for dt in sorted(uniq_dt, key=uniq_dt.get)]
+    else:                                     # big integers: the multiples of h carry the bookkeeping (grid.py)
+        step_idx, order = grid.steps()
 
     def tables(st, l_dim, nv):
         data = [st.step_tables(dt) for dt in order]
@@ -416,13 +416,9 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
                           st.part.H, st.part.E, st.part.F, st.part.G, M0, pd and st.monotone, ptype, pv, npieces,
                           is_lcp(st.part.rho))
 
-    right, left = u.floats_on_grid(grid_ints, D)
+    right, left = u.floats_on_grid(grid_ints, D, grid.k, grid.h)
     u_plus, u_minus = right[:-1], left[1:]
-    jump_ints = {int(t * D) for t in jump_times}
-    if small:
-        jump_after = np.isin(gi[1:], np.array(sorted(jump_ints), dtype=np.int64))
-    else:
-        jump_after = np.array([t in jump_ints for t in grid_ints[1:]], dtype=np.bool_)
+    jump_after = grid.rows_at(jump_times)[1:]
     u_jump = np.where(jump_after[:, None], right[1:], 0.0)
     n, l_dim = x.shape[0], plant.part.G.shape[1]
     hs = np.array([float(h) for h in order])
@@ -458,19 +454,23 @@ def _fast_loop(plant, obs, grid_ints, D, jump_times, u, x, xh, C, theta, y_post,
         rows_t[pos] = gi[1:]
         rows_t[post_pos] = gi[1:][ks]
         t_rows = rows_t.tolist()
-    else:
-        t_rows = [0] * total
-        for k, pi in enumerate(pos):
-            t_rows[pi] = grid_ints[k + 1]
-        for k, pi in zip(ks, post_pos):
-            t_rows[pi] = grid_ints[k + 1]
+    else:                                     # the grid's list with each jump time repeated: slices, no row loop
+        t_rows, prev = [], 1
+        for k in ks:
+            t_rows.extend(grid_ints[prev:k + 2])
+            t_rows.append(grid_ints[k + 1])
+            prev = k + 2
+        t_rows.extend(grid_ints[prev:])
+    rows_k = np.empty(total, dtype=np.int64)
+    rows_k[pos] = grid.k[1:]
+    rows_k[post_pos] = grid.k[1:][ks]
     for k in ks:
         jt = Fraction(grid_ints[k + 1], D)
         jumps.append(Jump(jt, X[k], XJ[k], XH[k] if has_obs else None, XHJ[k] if has_obs else None))
     flags = np.zeros(total, bool)
     flags[post_pos] = True
     record.bulk(t_rows, merged(u_minus, u_jump), merged(X, XJ), merged(XH, XHJ) if has_obs else None,
-                merged(P, PJ), merged(PH, PHJ) if has_obs else None, flags)
+                merged(P, PJ), merged(PH, PHJ) if has_obs else None, flags, rows_k)
 
 
 @single_blas_thread
@@ -547,4 +547,4 @@ def _loop_rows(tr: Trajectory, system: System, m, l_dim: int) -> Trajectory:
              for j in tr.jumps]
     return Trajectory(t_int=tr.t_int, denom=tr.denom, u=u, x=x, xhat=xh, p=tr.p[:, :l_dim], phat=tr.p[:, l_dim:],
                       post_jump=tr.post_jump, jumps=jumps, h=tr.h, theta=tr.theta, residual=tr.residual,
-                      breakpoints_below_double=0)
+                      breakpoints_below_double=0, grid_k=tr.grid_k, grid_h=tr.grid_h)

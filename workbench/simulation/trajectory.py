@@ -98,6 +98,8 @@ class Trajectory:
     breakpoints_below_double: int = 0
     d: np.ndarray | None = None   # the plant's disturbance d(t) at each row (simulate(..., disturbance=))
     v: np.ndarray | None = None   # the measurement noise v(t) at each row (simulate(..., noise=)): y = C x + v
+    grid_k: np.ndarray | None = None   # per row: the multiple k of grid_h its time is (-1: not known); lets the
+    grid_h: Fraction | None = None     # readers of t_int / denom skip per-row big integers (simulation/grid.py)
 
     def __repr__(self) -> str:
         rows = len(self.t_int)
@@ -121,11 +123,8 @@ class Trajectory:
         """The row times as floats."""
         cached = self.__dict__.get("_tf")
         if cached is None:
-            d = self.denom
-            if d < 2 ** 53 and (not self.t_int or max(self.t_int) < 2 ** 53):   # exact in float64: one division
-                cached = np.asarray(self.t_int, dtype=np.float64) / d
-            else:
-                cached = np.array([i / d for i in self.t_int])
+            from .grid import float_times
+            cached = float_times(self.t_int, self.denom, self.grid_k, self.grid_h)
             self.__dict__["_tf"] = cached
         return cached
 
@@ -152,7 +151,7 @@ class Trajectory:
         jumps = [j for j in self.jumps if j.t < t_last or (j.t == t_last and bool(self.post_jump[rows - 1]))]
         return replace(self, t_int=self.t_int[:rows], u=cut(self.u), x=cut(self.x), xhat=cut(self.xhat),
                        p=cut(self.p), phat=cut(self.phat), post_jump=cut(self.post_jump), jumps=jumps,
-                       d=cut(self.d), v=cut(self.v))
+                       d=cut(self.d), v=cut(self.v), grid_k=cut(self.grid_k))
 
     def to_control(self, system=None):
         """A python-control ``TimeResponseData`` view: ``time`` (floats, a jump's two rows at the same time),

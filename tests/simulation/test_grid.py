@@ -1,0 +1,82 @@
+"""The exact grid and its int64 readings (workbench.simulation.grid) against the definitions they replace: the
+grid as the sorted set {k h} U breakpoints U {t_end} over D, the float times as ``int / int``, the strings as
+gcd-reduced fractions, the step lengths as exact differences, the input's values on the grid without ``k``.
+Breakpoints with denominators 2^40 .. 2^100 put D beyond int64, the case the readings exist for."""
+import math
+from fractions import Fraction as F
+
+import numpy as np
+from hypothesis import given, settings, strategies as st
+
+from workbench.model.signals import Piece, PiecewiseAffine, section6_input
+from workbench.simulation.grid import build_grid, float_times, time_strings
+
+steps = st.sampled_from([F(1, 1000), F(1, 300), F(1, 7), F(3, 20), F(1, 2)])
+horizons = st.fractions(F(1, 2), F(12), max_denominator=40)
+breakpoint_sets = st.lists(st.one_of(st.fractions(F(0), F(13), max_denominator=1000),
+                                     st.builds(lambda a, e: F(a, 2 ** e), st.integers(1, 12 * 2 ** 10),
+                                               st.integers(40, 100))), max_size=12)
+
+
+def _definition(t_end, h, bps):
+    D = math.lcm(h.denominator, t_end.denominator, *(b.denominator for b in bps))
+    pts = set(range(0, int(t_end * D) + 1, int(h * D))) | {int(b * D) for b in bps if 0 < b <= t_end} | {int(t_end * D)}
+    return sorted(pts), D
+
+
+@settings(max_examples=150, deadline=None)
+@given(horizons, steps, breakpoint_sets)
+def test_the_grid_is_the_sorted_union_and_k_names_the_multiples(t_end, h, bps):
+    ints, D = _definition(t_end, h, bps)
+    g = build_grid(t_end, h, bps, D)
+    assert g.ints == ints
+    for i, k in zip(g.ints, g.k.tolist()):
+        assert (k >= 0) == ((F(i, D) / h).denominator == 1)
+        assert k < 0 or i == k * int(h * D)
+    idx, order = g.steps()
+    assert [order[j] for j in idx.tolist()] == [F(b - a, D) for a, b in zip(ints, ints[1:])]
+
+
+@settings(max_examples=150, deadline=None)
+@given(horizons, steps, breakpoint_sets)
+def test_float_times_and_strings_are_the_exact_values(t_end, h, bps):
+    ints, D = _definition(t_end, h, bps)
+    g = build_grid(t_end, h, bps, D)
+    assert float_times(g.ints, D, g.k, h).tolist() == [i / D for i in ints]
+    want = [str(F(i, D)) for i in ints]
+    assert time_strings(g.ints, D, g.k, h) == want
+    assert time_strings(g.ints, D) == want
+
+
+@settings(max_examples=100, deadline=None)
+@given(horizons, steps, breakpoint_sets, st.lists(st.integers(-9, 9), min_size=2, max_size=26))
+def test_the_inputs_values_on_the_grid_do_not_depend_on_k(t_end, h, bps, coefs):
+    starts = sorted({F(0)} | set(bps))
+    pieces = [Piece(s, (F(coefs[i % len(coefs)], 3),), (F(coefs[(i + 1) % len(coefs)], 7),))
+              for i, s in enumerate(starts)]
+    u = PiecewiseAffine(pieces)
+    ints, D = _definition(t_end, h, u.starts)
+    g = build_grid(t_end, h, u.starts, D)
+    right, left = u.floats_on_grid(g.ints, D)
+    right_k, left_k = u.floats_on_grid(g.ints, D, g.k, h)
+    assert np.array_equal(right, right_k) and np.array_equal(left, left_k)
+
+
+def test_section6s_grid_beyond_int64_and_a_wrong_k_is_seen():
+    """Section 6 (D = lcm(1000, 2^100)): the readings agree with the definitions; the negative control, k off by one
+    on the rows after t = 3, changes the float times, the strings and the input's values."""
+    u = section6_input(100, t_end=20)
+    h = F(1, 1000)
+    ints, D = _definition(F(20), h, u.starts)
+    assert D.bit_length() > 64
+    g = build_grid(F(20), h, u.starts, D)
+    assert g.ints == ints
+    assert float_times(g.ints, D, g.k, h).tolist() == [i / D for i in ints]
+    assert time_strings(g.ints, D, g.k, h) == [str(F(i, D)) for i in ints]
+    assert all(np.array_equal(a, b) for a, b in zip(u.floats_on_grid(g.ints, D), u.floats_on_grid(g.ints, D, g.k, h)))
+    bad = g.k.copy()
+    late = np.flatnonzero(bad > 3000)
+    bad[late] += 1
+    assert float_times(g.ints, D, bad, h).tolist() != [i / D for i in ints]
+    assert time_strings(g.ints, D, bad, h) != [str(F(i, D)) for i in ints]
+    assert not np.array_equal(u.floats_on_grid(g.ints, D)[0], u.floats_on_grid(g.ints, D, bad, h)[0])
