@@ -57,10 +57,15 @@ def value_columns(traj) -> np.ndarray:
     -------
     numpy.ndarray
     """
+    return np.hstack(value_blocks(traj))
+
+
+def value_blocks(traj) -> list:
+    """The blocks of :func:`value_columns` (u, x, (x_hat, e), p, (p_hat)), each rows x its width, not copied."""
     blocks = [traj.u, traj.x] + ([traj.xhat, traj.e] if traj.xhat is not None else []) + [traj.p]
     if traj.xhat is not None:
         blocks.append(traj.phat)
-    return np.hstack(blocks)
+    return blocks
 
 
 def write_csv(traj, path) -> None:
@@ -98,6 +103,7 @@ def write_csv(traj, path) -> None:
 
 
 CSV_CHUNK = 4096
+NPY_CHUNK = 65536
 
 
 def exact_time_strings(t_int, denom: int, grid_k=None, grid_h=None) -> list[str]:
@@ -160,12 +166,12 @@ def trajectory_table(traj) -> dict:
     dict
         Column name -> numpy array.
     """
-    cols = csv_columns(traj)
-    arr = value_columns(traj)
+    names = iter(csv_columns(traj)[2:-1])
     exact = exact_time_strings(traj.t_int, traj.denom, getattr(traj, "grid_k", None), getattr(traj, "grid_h", None))
     out = {"t": np.asarray(traj.tf, dtype=float), "t_exact": np.array(exact, dtype=object)}
-    for j, name in enumerate(cols[2:-1]):
-        out[name] = arr[:, j]
+    for block in value_blocks(traj):          # columns taken from each block: no copy of the whole table first
+        for j in range(block.shape[1]):
+            out[next(names)] = block[:, j]
     out["jump"] = np.asarray(traj.post_jump, dtype=np.int8)
     return out
 
@@ -176,7 +182,8 @@ def write_npz(traj, path) -> None:
     The archive is what ``numpy.savez_compressed`` writes (a zip of ``.npy`` files, read by ``numpy.load``)
     but deflated at level 1: on Section 6 (150 101 rows) 0.26 s and 6.7 MB against 0.65 s and 6.2 MB at
     savez_compressed's level 6, and 0.10 s but 50 MB uncompressed (the fixed-width unicode ``t_exact``
-    is most of it).
+    is most of it).  ``t_exact`` is written NPY_CHUNK rows at a time: at 1.5M rows its fixed-width unicode array
+    would be 378 MB (the width is that of the longest time, 63 characters for Section 6's breakpoints).
 
     Parameters
     ----------
@@ -188,11 +195,20 @@ def write_npz(traj, path) -> None:
     import zipfile
 
     table = trajectory_table(traj)
-    table["t_exact"] = table["t_exact"].astype(str)
+    exact = table["t_exact"]
+    width = max(1, max(map(len, exact), default=1))
     with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as archive:
         for name, column in table.items():
             with archive.open(f"{name}.npy", "w", force_zip64=True) as fh:
-                np.lib.format.write_array(fh, column, allow_pickle=False)
+                if name != "t_exact":
+                    np.lib.format.write_array(fh, column, allow_pickle=False)
+                    continue
+                dtype = np.dtype(f"<U{width}")
+                np.lib.format.write_array_header_1_0(fh, {"descr": np.lib.format.dtype_to_descr(dtype),
+                                                          "fortran_order": False, "shape": (len(exact),)})
+                for a in range(0, len(exact), NPY_CHUNK):
+                    # numpy's own width for the chunk, then widened: faster than asking for the width at once
+                    fh.write(np.array(exact[a:a + NPY_CHUNK].tolist()).astype(dtype, copy=False).tobytes())
 
 
 def write_parquet(traj, path) -> None:
