@@ -135,9 +135,9 @@ def float_times(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fra
     -------
     numpy.ndarray
     """
-    if D < INT53 and (not len(ints) or max(abs(min(ints)), abs(max(ints))) < INT53):
+    if _ints_below(ints, D, INT53):
         return np.asarray(ints, dtype=np.float64) / D
-    if k is not None and h is not None and h.denominator < INT53 and len(k) and int(k.max()) * h.numerator < INT53:
+    if _multiples_below(k, h, INT53):
         out = (np.maximum(k, 0) * np.int64(h.numerator)).astype(np.float64) / h.denominator   # exact / exact: one rounding
         for i in np.flatnonzero(k < 0):
             out[i] = ints[i] / D
@@ -146,25 +146,16 @@ def float_times(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fra
 
 
 def time_strings(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fraction | None = None) -> list[str]:
-    """The exact times ``ints / D`` in lowest terms as ``p/q`` strings (``p`` when q = 1).
-
-    Parameters
-    ----------
-    ints : sequence of int
-        Numerators.
-    D : int
-        Denominator.
-    k, h : optional
-        The rows' multiples of h (-1 where none), from :class:`Grid`.
+    """The exact times ``ints / D`` in lowest terms as ``p/q`` strings (``p`` when q = 1); the parameters are
+    :func:`float_times`'s.
 
     Returns
     -------
     list of str
     """
-    if D < 2 ** 62 and (not len(ints) or max(abs(min(ints)), abs(max(ints))) < 2 ** 62):
+    if _ints_below(ints, D, 2 ** 62):
         num, den = _lowest(np.asarray(ints, dtype=np.int64), np.int64(D))
-    elif k is not None and h is not None and h.denominator < 2 ** 62 and len(k) and \
-            int(k.max()) * h.numerator < 2 ** 62:
+    elif _multiples_below(k, h, 2 ** 62):
         num, den = _lowest(np.maximum(k, 0) * np.int64(h.numerator), np.int64(h.denominator))
         for i in np.flatnonzero(k < 0):
             g = math.gcd(ints[i], D)
@@ -173,6 +164,15 @@ def time_strings(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fr
         gs = [math.gcd(i, D) for i in ints]
         num, den = [i // g for i, g in zip(ints, gs)], [D // g for g in gs]
     return [f"{a}" if b == 1 else f"{a}/{b}" for a, b in zip(num, den)]
+
+
+def _ints_below(ints, D: int, bound: int) -> bool:
+    return D < bound and (not len(ints) or max(abs(min(ints)), abs(max(ints))) < bound)
+
+
+def _multiples_below(k, h, bound: int) -> bool:
+    return k is not None and h is not None and h.denominator < bound and len(k) > 0 and \
+        int(k.max()) * h.numerator < bound
 
 
 def _lowest(num: np.ndarray, den: np.int64) -> tuple[list, list]:
