@@ -1,4 +1,4 @@
-"""The exact grid and its int64 readings (workbench.simulation.grid) against the definitions they replace: the
+"""The exact grid and its int64 readings (workbench.model.grid) against the definitions they replace: the
 grid as the sorted set {k h} U breakpoints U {t_end} over D, the float times as ``int / int``, the strings as
 gcd-reduced fractions, the step lengths as exact differences, the input's values on the grid without ``k``.
 Breakpoints with denominators 2^40 .. 2^100 put D beyond int64, the case the readings exist for."""
@@ -9,7 +9,7 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from workbench.model.signals import Piece, PiecewiseAffine, section6_input
-from workbench.simulation.grid import build_grid, float_times, time_strings
+from workbench.model.grid import build_grid, float_times, time_strings
 
 steps = st.sampled_from([F(1, 1000), F(1, 300), F(1, 7), F(3, 20), F(1, 2)])
 horizons = st.fractions(F(1, 2), F(12), max_denominator=40)

@@ -122,7 +122,7 @@ def exact_time_strings(t_int, denom: int, grid_k=None, grid_h=None) -> list[str]
     -------
     list of str
     """
-    from ..simulation.grid import time_strings
+    from ..model.grid import time_strings
     return time_strings(t_int, denom, grid_k, grid_h)
 
 

@@ -23,6 +23,7 @@ import numpy as np
 from certificates.rationals import RationalParseError, parse_rational
 
 from ..errors import InputError
+from .grid import float_times
 
 __all__ = ["Piece", "PiecewiseAffine", "SineInput", "constant", "step", "square_wave", "section6_input",
            "piecewise_linear", "parse_input_spec", "MAX_BREAKPOINTS", "MAX_SECTION6_N", "check_input_range",
@@ -217,7 +218,7 @@ class PiecewiseAffine:
         Times are integers over the common denominator D: the piece search is an integer merge, and each offset
         t - t_i is an exact integer that ``int / int`` rounds once.  u(t-) differs from u(t+) only at piece
         starts, where it is the previous piece's end.  With ``k`` (the rows' multiples of ``h``, -1 where none:
-        :class:`workbench.simulation.grid.Grid`) and D beyond the doubles, a row t = k h of a piece whose start
+        :class:`workbench.model.grid.Grid`) and D beyond the doubles, a row t = k h of a piece whose start
         t_i = a / b has small terms gets its offset (k hn b - a hd) / (hd b) in int64: the same exact rational,
         rounded once.
 
@@ -556,7 +557,6 @@ class SineInput:
         -------
         tuple of numpy.ndarray
         """
-        from ..simulation.grid import float_times
         v = self.sample(float_times(ints, D, k, Fraction(h) if h is not None else None))
         return v, v.copy()
 

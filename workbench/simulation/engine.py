@@ -62,7 +62,7 @@ from ..model.signals import PiecewiseAffine
 from ..model.systems import System
 from .parts import observer_of, plant_of
 from .stepper import Stepper
-from .grid import Grid, build_grid
+from ..model.grid import Grid, build_grid
 from .trajectory import Jump, Stage, StepFailure, Trajectory
 
 __all__ = ["simulate", "simulate_loop", "compiled_loop_preferred", "MAX_STEPS", "MAX_VALUES", "MAX_GRID_BITS"]
@@ -100,7 +100,7 @@ class _Rows:
     def __init__(self, with_observer: bool):
         self.obs = with_observer
         self.t, self.u, self.x, self.xh, self.p, self.ph, self.post = [], [], [], [], [], [], []
-        self.k = []          # per row: the multiple of h its time is, -1 where not known (grid.py)
+        self.k = []          # per row: the multiple of h its time is, -1 where not known (model/grid.py)
 
     def __call__(self, t_int, uu, xx, xhh, pp, php, post, k=-1):
         self.k.append(np.array([k], np.int64))
@@ -403,7 +403,7 @@ def _fast_loop(plant, obs, grid: Grid, jump_times, u, x, xh, C, theta, y_post, r
         dts, step_idx = np.unique(np.diff(gi), return_inverse=True)
         step_idx = step_idx.astype(np.int64)
         order = [Fraction(int(dt), D) for dt in dts]
-    else:                                     # big integers: the multiples of h carry the bookkeeping (grid.py)
+    else:                                     # big integers: the multiples of h carry the bookkeeping (model/grid.py)
         step_idx, order = grid.steps()
 
     def tables(st, l_dim, nv):

@@ -99,7 +99,7 @@ class Trajectory:
     d: np.ndarray | None = None   # the plant's disturbance d(t) at each row (simulate(..., disturbance=))
     v: np.ndarray | None = None   # the measurement noise v(t) at each row (simulate(..., noise=)): y = C x + v
     grid_k: np.ndarray | None = None   # per row: the multiple k of grid_h its time is (-1: not known); lets the
-    grid_h: Fraction | None = None     # readers of t_int / denom skip per-row big integers (simulation/grid.py)
+    grid_h: Fraction | None = None     # readers of t_int / denom skip per-row big integers (model/grid.py)
 
     def __repr__(self) -> str:
         rows = len(self.t_int)
@@ -123,7 +123,7 @@ class Trajectory:
         """The row times as floats."""
         cached = self.__dict__.get("_tf")
         if cached is None:
-            from .grid import float_times
+            from ..model.grid import float_times
             cached = float_times(self.t_int, self.denom, self.grid_k, self.grid_h)
             self.__dict__["_tf"] = cached
         return cached
