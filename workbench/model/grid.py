@@ -146,8 +146,16 @@ def float_times(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fra
 
 
 def time_strings(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fraction | None = None) -> list[str]:
-    """The exact times ``ints / D`` in lowest terms as ``p/q`` strings (``p`` when q = 1); the parameters are
-    :func:`float_times`'s.
+    """The exact times ``ints / D`` in lowest terms as ``p/q`` strings (``p`` when q = 1).
+
+    Parameters
+    ----------
+    ints : sequence of int
+        Numerators over ``D``.
+    D : int
+        The common denominator.
+    k, h : numpy.ndarray and Fraction, optional
+        As for :func:`float_times`.
 
     Returns
     -------
