@@ -149,8 +149,9 @@ def _floats(dm):
 
 
 def test_the_storage_step_solves_the_loops_equality_and_keeps_a_certified_point():
-    """At the gains of Section 6's verified direct certificate the storage step (its equality eliminated in G_cl's
-    orthogonal coordinates) finds Pcl > 0 with a positive margin, and G_cl^T Pcl = H_cl(M, K) holds for its K."""
+    """At the gains of Section 6's verified direct certificate the storage step (its Clarabel stopped at a primal
+    residual of 1e-6) finds Pcl > 0 with a positive margin, and G_cl^T Pcl = H_cl(M, K) holds for its K (it fails
+    when K is returned without undoing the homogenization)."""
     from workbench import certify, load_system
     from workbench.synthesis import lmi
 

@@ -505,12 +505,10 @@ def loop_storage_step(A, B, C, G, H, E, M, L, nu, *, solvers=("CLARABEL", "SCS")
     G_cl^T Pcl = H_cl(M, K), homogenized like (30) (G_cl^T Pcl = s H_cl(M, 0) + [[0, 0], [0, K~ C]], trace Pcl = 1,
     K = K~ / s), so that the scale of Pcl is free.  Convex: K enters the equality only, linearly.
 
-    The equality is eliminated as the observer's is (:func:`_equality_basis`): [[0, 0], [0, K~ C]] is K_cl C_cl with
-    K_cl = [0; K~] and C_cl = [0, C], so in the coordinates of G_cl = T [R; 0] the first 2 l rows of T^T Pcl T are
-    s R^-T H_cl(M, 0) T + R^-T K_cl C_cl T and only the symmetry of their 2 l x 2 l corner (linear in s, K~) stays an
-    equality.  Kept as 4 l n equalities, the problem left Clarabel's primal residual stalled near 1e-7 on
-    users'-data loops (n = 20, l = p = 2: 125 iterations and 19 s for one step, "almost solved"); G_cl without full
-    column rank keeps the equality as it is.
+    At gains that admit no Pcl the homogenized optimum has t* <= 0 with s at its floor; the step then reports
+    ``no-storage`` (a Pcl = P / s with s ~ 0 would be noise).  (Eliminating the equality in G_cl's orthogonal
+    coordinates, as the observer's is, was tried: no faster at n = 20, and twice as slow on Section 6, where
+    cvxpy's compilation of the eliminated form dominates; FINDINGS 19.)
 
     Parameters
     ----------
@@ -532,40 +530,23 @@ def loop_storage_step(A, B, C, G, H, E, M, L, nu, *, solvers=("CLARABEL", "SCS")
 
     A, B, C, G, H, E = (np.asarray(x, dtype=float) for x in (A, B, C, G, H, E))
     n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
+    P = cp.Variable((2 * n, 2 * n), symmetric=True)
     Kt = cp.Variable((l_dim, p))
     s, t = cp.Variable(), cp.Variable()
     a_cl, g_cl, _ = _loop_blocks(A, B, C, G, H, E, M, L, np.zeros((l_dim, p)))
-    h0 = np.block([[H + E @ M, -(E @ M)], [H + E @ M, -(H + E @ M)]])
-    basis = _equality_basis(g_cl, h0, extended=True)
-    T = None
-    if basis is None:
-        P = cp.Variable((2 * n, 2 * n), symmetric=True)
-        z = np.zeros((l_dim, n))
-        eqs = [g_cl.T @ P == s * h0 + cp.bmat([[z, z], [z, Kt @ C]])]
-    else:
-        T, fixed, rt_inv = basis
-        a_cl = T.T @ a_cl @ T
-        top = s * fixed + rt_inv[:, l_dim:] @ Kt @ (C @ T[n:, :])       # the first 2 l rows of T^T Pcl T
-        corner = top[:, :2 * l_dim]
-        eqs = [cp.upper_tri(corner) == cp.upper_tri(corner.T)]
-        corner = (corner + corner.T) / 2
-        free = 2 * (n - l_dim)
-        X = cp.Variable((free, free), symmetric=True) if free else None
-        P = corner if X is None else cp.bmat([[corner, top[:, 2 * l_dim:]], [top[:, 2 * l_dim:].T, X]])
     Q = -(a_cl.T @ P + P @ a_cl)
     Q = (Q + Q.T) / 2
-    Ps = (P + P.T) / 2
-    cons = [Ps - t * np.eye(2 * n) >> 0, Q - 2 * nu * Ps - t * np.eye(2 * n) >> 0, *eqs, cp.trace(P) == 1,
-            s >= 1e-9, t <= 1]
+    h0 = np.block([[H + E @ M, -(E @ M)], [H + E @ M, -(H + E @ M)]])
+    z = np.zeros((l_dim, n))
+    eq = g_cl.T @ P == s * h0 + cp.bmat([[z, z], [z, Kt @ C]])
+    cons = [P - t * np.eye(2 * n) >> 0, Q - 2 * nu * P - t * np.eye(2 * n) >> 0, eq, cp.trace(P) == 1, s >= 1e-9, t <= 1]
     status, _ = _solve(cp.Problem(cp.Maximize(t), cons), solvers, defaults=_ALTERNATION_CLARABEL)
-    if status not in ("optimal", "optimal-inaccurate") or t.value is None or s.value is None or s.value <= 0:
+    if status not in ("optimal", "optimal-inaccurate") or t.value is None or s.value is None:
         return LoopStep(status, float("nan"), nu)
-    sv = float(s.value)
-    if sv < 1e-6 and float(t.value) <= 0:     # s at its floor: these gains admit no Pcl; P / s would be noise
-        return LoopStep("no-storage", float(t.value) / sv, nu)
-    Pv = np.asarray(P.value, dtype=float) / sv
-    if T is not None:
-        Pv = T @ Pv @ T.T
+    sv, tv = float(s.value), float(t.value)
+    if sv < 1e-6 and (tv <= 0 or sv <= 0):    # s at its floor 1e-9 (to the solver's tolerance): no Pcl at these gains
+        return LoopStep("no-storage", tv / 1e-9, nu)
+    Pv = P.value / sv
     return LoopStep(status, float(t.value) / sv, nu, (Pv + Pv.T) / 2, np.asarray(M, float), np.asarray(L, float),
                     Kt.value / sv)
 
