@@ -1,6 +1,6 @@
 """The exact grid and its int64 readings (workbench.model.grid) against the definitions they replace: the
 grid as the sorted set {k h} U breakpoints U {t_end} over D, the float times as ``int / int``, the strings as
-gcd-reduced fractions, the step lengths as exact differences, the input's values on the grid without ``k``.
+gcd-reduced fractions, the step lengths as exact differences, the input's values on the grid as its pieces define them.
 Breakpoints with denominators 2^40 .. 2^100 put D beyond int64, the case the readings exist for."""
 import math
 from fractions import Fraction as F
@@ -48,18 +48,35 @@ def test_float_times_and_strings_are_the_exact_values(t_end, h, bps):
     assert time_strings(g.ints, D) == want
 
 
+def _values_by_definition(u, ints, D):
+    """u(t+), u(t-) at t = ints / D from the pieces: the piece of t by an exact search, its offset rounded once."""
+    import bisect
+
+    vals = [np.array([float(v) for v in p.value]) for p in u.pieces]
+    slopes = [np.array([float(v) for v in p.slope]) for p in u.pieces]
+    right, left = [], []
+    for i in ints:
+        t = F(i, D)
+        j = max(bisect.bisect_right(u.starts, t) - 1, 0)
+        right.append(vals[j] + slopes[j] * float(t - u.starts[j]))
+        left.append(vals[j - 1] + slopes[j - 1] * float(t - u.starts[j - 1]) if j > 0 and t == u.starts[j]
+                    else right[-1])
+    return np.array(right), np.array(left)
+
+
 @settings(max_examples=100, deadline=None)
 @given(horizons, steps, breakpoint_sets, st.lists(st.integers(-9, 9), min_size=2, max_size=26))
-def test_the_inputs_values_on_the_grid_do_not_depend_on_k(t_end, h, bps, coefs):
+def test_the_inputs_values_on_the_grid_are_its_pieces(t_end, h, bps, coefs):
+    """With and without the rows' multiples (the int64 and the exact readings), as the pieces define them."""
     starts = sorted({F(0)} | set(bps))
     pieces = [Piece(s, (F(coefs[i % len(coefs)], 3),), (F(coefs[(i + 1) % len(coefs)], 7),))
               for i, s in enumerate(starts)]
     u = PiecewiseAffine(pieces)
     ints, D = _definition(t_end, h, u.starts)
     g = build_grid(t_end, h, u.starts, D)
-    right, left = u.floats_on_grid(g.ints, D)
-    right_k, left_k = u.floats_on_grid(g.ints, D, g.k, h)
-    assert np.array_equal(right, right_k) and np.array_equal(left, left_k)
+    want = _values_by_definition(u, g.ints, D)
+    for got in (u.floats_on_grid(g.ints, D), u.floats_on_grid(g.ints, D, g.k, h)):
+        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
 
 
 def test_section6s_grid_beyond_int64_and_a_wrong_k_is_seen():
@@ -73,10 +90,11 @@ def test_section6s_grid_beyond_int64_and_a_wrong_k_is_seen():
     assert g.ints == ints
     assert float_times(g.ints, D, g.k, h).tolist() == [i / D for i in ints]
     assert time_strings(g.ints, D, g.k, h) == [str(F(i, D)) for i in ints]
-    assert all(np.array_equal(a, b) for a, b in zip(u.floats_on_grid(g.ints, D), u.floats_on_grid(g.ints, D, g.k, h)))
+    want = _values_by_definition(u, g.ints, D)
+    assert all(np.array_equal(a, b) for a, b in zip(u.floats_on_grid(g.ints, D, g.k, h), want))
     bad = g.k.copy()
     late = np.flatnonzero(bad > 3000)
     bad[late] += 1
     assert float_times(g.ints, D, bad, h).tolist() != [i / D for i in ints]
     assert time_strings(g.ints, D, bad, h) != [str(F(i, D)) for i in ints]
-    assert not np.array_equal(u.floats_on_grid(g.ints, D)[0], u.floats_on_grid(g.ints, D, bad, h)[0])
+    assert not np.array_equal(u.floats_on_grid(g.ints, D, bad, h)[0], want[0])

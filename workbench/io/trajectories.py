@@ -19,6 +19,8 @@ from fractions import Fraction
 
 import numpy as np
 
+from ..model.grid import time_strings
+
 __all__ = ["write_csv", "read_csv", "exact_time_strings", "value_columns", "csv_columns", "trajectory_table", "write_npz", "write_parquet", "write_trajectory",
            "read_trajectory", "WRITERS"]
 
@@ -79,7 +81,7 @@ def write_csv(traj, path) -> None:
         The file to write (or an open text stream, e.g. sys.stdout).
     """
     arr = value_columns(traj)
-    exact = exact_time_strings(traj.t_int, traj.denom, getattr(traj, "grid_k", None), getattr(traj, "grid_h", None))
+    exact = exact_time_strings(traj.t_int, traj.denom, traj.grid_k, traj.grid_h)
     row_fmt = "%r,%s," + ",".join(["%.17g"] * arr.shape[1]) + ",%d\n"
     tf = traj.tf.tolist()
     post = traj.post_jump.astype(int).tolist()
@@ -122,7 +124,6 @@ def exact_time_strings(t_int, denom: int, grid_k=None, grid_h=None) -> list[str]
     -------
     list of str
     """
-    from ..model.grid import time_strings
     return time_strings(t_int, denom, grid_k, grid_h)
 
 
@@ -167,7 +168,7 @@ def trajectory_table(traj) -> dict:
         Column name -> numpy array.
     """
     names = iter(csv_columns(traj)[2:-1])
-    exact = exact_time_strings(traj.t_int, traj.denom, getattr(traj, "grid_k", None), getattr(traj, "grid_h", None))
+    exact = exact_time_strings(traj.t_int, traj.denom, traj.grid_k, traj.grid_h)
     out = {"t": np.asarray(traj.tf, dtype=float), "t_exact": np.array(exact, dtype=object)}
     for block in value_blocks(traj):          # columns taken from each block: no copy of the whole table first
         for j in range(block.shape[1]):

@@ -259,52 +259,32 @@ class PiecewiseAffine:
                 prev = idx[at] - 1
                 left[at] = self._vals[prev] + self._slopes[prev] * ((ti[at] - st[prev]) / D)[:, None]
             return right, left
-        if k is not None and h is not None and len(k) == len(ints):
-            return self._on_multiples(ints, D, starts, np.asarray(k, np.int64), Fraction(h))
-        idx = np.empty(len(ints), np.int64)
-        off = np.empty(len(ints))
-        j, last = 0, len(starts) - 1
-        left_fix = []
-        for k, ti in enumerate(ints):
-            while j < last and starts[j + 1] <= ti:
-                j += 1
-            idx[k] = j
-            off[k] = (ti - starts[j]) / D
-            if ti == starts[j] and j > 0:
-                left_fix.append((k, j - 1, (ti - starts[j - 1]) / D))
-        right = self._vals[idx] + self._slopes[idx] * off[:, None]
-        left = right.copy()
-        for k, i, o in left_fix:
-            left[k] = self._vals[i] + self._slopes[i] * o
-        return right, left
+        known = k is not None and h is not None and len(k) == len(ints)
+        return self._on_big_grid(ints, D, starts, np.asarray(k, np.int64) if known else np.full(len(ints), -1),
+                                 Fraction(h) if known else None)
 
-    def _on_multiples(self, ints, D: int, starts: list[int], k: np.ndarray, h: Fraction):
-        """floats_on_grid for a grid whose rows are mostly multiples k h (its docstring)."""
-        n_rows = len(ints)
-        idx = np.empty(n_rows, np.int64)
-        off = np.empty(n_rows)
+    def _on_big_grid(self, ints, D: int, starts: list[int], k: np.ndarray, h: Fraction | None):
+        """floats_on_grid beyond the doubles (its docstring): rows that are multiples k h (k >= 0) in int64 where
+        their piece's start has small terms, every other row exactly, by a merge over the big integers."""
+        idx = np.zeros(len(ints), np.int64)
+        off = np.empty(len(ints))
         mult = k >= 0
-        # piece of a multiple: the last start s_j <= k h, i.e. k >= ceil(s_j / h)
-        first_k = np.array([-(-s // h) for s in self.starts], dtype=object)
-        fits = all(abs(int(v)) < 2 ** 62 for v in first_k)
-        exact_rows = np.flatnonzero(~mult)
-        if fits:
-            idx[mult] = np.searchsorted(np.asarray(first_k, np.int64), k[mult], side="right") - 1
-            idx[mult] = np.maximum(idx[mult], 0)
-        else:
-            exact_rows = np.arange(n_rows)
-        hn, hd = h.numerator, h.denominator
-        slow = list(exact_rows)
-        if fits:
+        exact_rows = np.flatnonzero(~mult).tolist()
+        # the piece of a multiple: the last start s_j <= k h, i.e. k >= ceil(s_j / h)
+        first_k = [-(-s // h) for s in self.starts] if mult.any() else []
+        if mult.any() and all(abs(v) < 2 ** 62 for v in first_k):
+            idx[mult] = np.maximum(np.searchsorted(np.asarray(first_k, np.int64), k[mult], side="right") - 1, 0)
+            hn, hd = h.numerator, h.denominator
             for j in np.unique(idx[mult]):
                 rows = np.flatnonzero(mult & (idx == j))
                 a, b = self.starts[j].numerator, self.starts[j].denominator
-                top = int(k[rows].max()) * hn * b
-                if hd * b < 2 ** 53 and top < 2 ** 53 and abs(a * hd) < 2 ** 53:
+                if hd * b < 2 ** 53 and int(k[rows].max()) * hn * b < 2 ** 53 and abs(a * hd) < 2 ** 53:
                     off[rows] = (k[rows] * np.int64(hn * b) - np.int64(a * hd)).astype(np.float64) / float(hd * b)
                 else:
-                    slow.extend(rows.tolist())
-        for r in slow:
+                    exact_rows.extend(rows.tolist())
+        else:
+            exact_rows = range(len(ints))
+        for r in exact_rows:
             j = max(bisect.bisect_right(starts, ints[r]) - 1, 0)
             idx[r] = j
             off[r] = (ints[r] - starts[j]) / D
@@ -312,8 +292,9 @@ class PiecewiseAffine:
         left = right.copy()
         for j in range(1, len(starts)):                 # u(t-) at a start on the grid: the previous piece's end
             r = bisect.bisect_left(ints, starts[j])
-            if r < n_rows and ints[r] == starts[j]:
+            while r < len(ints) and ints[r] == starts[j]:
                 left[r] = self._vals[j - 1] + self._slopes[j - 1] * ((starts[j] - starts[j - 1]) / D)
+                r += 1
         return right, left
 
     def sample(self, ts: Sequence[float]) -> np.ndarray:

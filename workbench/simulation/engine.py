@@ -58,11 +58,11 @@ import numpy as np
 from ..blas import single_blas_thread
 from ..errors import InputError, NonFiniteTrajectory, StepError
 from ..model.mappings import SeparableMap
+from ..model.grid import Grid, build_grid
 from ..model.signals import PiecewiseAffine
 from ..model.systems import System
 from .parts import observer_of, plant_of
 from .stepper import Stepper
-from ..model.grid import Grid, build_grid
 from .trajectory import Jump, Stage, StepFailure, Trajectory
 
 __all__ = ["simulate", "simulate_loop", "compiled_loop_preferred", "MAX_STEPS", "MAX_VALUES", "MAX_GRID_BITS"]
@@ -103,7 +103,7 @@ class _Rows:
         self.k = []          # per row: the multiple of h its time is, -1 where not known (model/grid.py)
 
     def __call__(self, t_int, uu, xx, xhh, pp, php, post, k=-1):
-        self.k.append(np.array([k], np.int64))
+        self.k.append((k,))
         self.t.append(t_int); self.u.append(np.atleast_2d(uu)); self.x.append(np.atleast_2d(xx))
         self.p.append(np.atleast_2d(pp)); self.post.append(np.atleast_1d(post))
         if self.obs:
@@ -118,7 +118,7 @@ class _Rows:
     def arrays(self):
         cat = lambda parts: np.concatenate(parts) if parts else None
         return (self.t, cat(self.u), cat(self.x), cat(self.xh) if self.obs else None, cat(self.p),
-                cat(self.ph) if self.obs else None, cat(self.post).astype(bool), cat(self.k))
+                cat(self.ph) if self.obs else None, cat(self.post).astype(bool), cat(self.k).astype(np.int64))
 
 
 def _grid(t_end: Fraction, h: Fraction, breakpoints: Sequence[Fraction], starts=()) -> Grid:
@@ -397,14 +397,7 @@ def _fast_loop(plant, obs, grid: Grid, jump_times, u, x, xh, C, theta, y_post, r
     K = len(grid_ints) - 1
     if K == 0:
         return
-    small = grid_ints[-1] < 2 ** 62           # every grid time an int64: the bookkeeping in numpy
-    if small:
-        gi = np.asarray(grid_ints, dtype=np.int64)
-        dts, step_idx = np.unique(np.diff(gi), return_inverse=True)
-        step_idx = step_idx.astype(np.int64)
-        order = [Fraction(int(dt), D) for dt in dts]
-    else:                                     # big integers: the multiples of h carry the bookkeeping (model/grid.py)
-        step_idx, order = grid.steps()
+    step_idx, order = grid.steps()           # in int64 through the rows' multiples of h (model/grid.py)
 
     def tables(st, l_dim, nv):
         data = [st.step_tables(dt) for dt in order]
@@ -449,18 +442,12 @@ def _fast_loop(plant, obs, grid: Grid, jump_times, u, x, xh, C, theta, y_post, r
         out[pos] = pre
         out[post_pos] = postv[ks]
         return out
-    if small:
-        rows_t = np.empty(total, dtype=np.int64)
-        rows_t[pos] = gi[1:]
-        rows_t[post_pos] = gi[1:][ks]
-        t_rows = rows_t.tolist()
-    else:                                     # the grid's list with each jump time repeated: slices, no row loop
-        t_rows, prev = [], 1
-        for k in ks:
-            t_rows.extend(grid_ints[prev:k + 2])
-            t_rows.append(grid_ints[k + 1])
-            prev = k + 2
-        t_rows.extend(grid_ints[prev:])
+    t_rows, prev = [], 1                      # the grid's list with each jump time repeated: slices, no row loop
+    for k in ks:
+        t_rows.extend(grid_ints[prev:k + 2])
+        t_rows.append(grid_ints[k + 1])
+        prev = k + 2
+    t_rows.extend(grid_ints[prev:])
     rows_k = np.empty(total, dtype=np.int64)
     rows_k[pos] = grid.k[1:]
     rows_k[post_pos] = grid.k[1:][ks]

@@ -8,6 +8,8 @@ from fractions import Fraction
 
 import numpy as np
 
+from ..model.grid import float_times
+
 __all__ = ["Jump", "Trajectory", "StepFailure", "Stage"]
 
 
@@ -123,7 +125,6 @@ class Trajectory:
         """The row times as floats."""
         cached = self.__dict__.get("_tf")
         if cached is None:
-            from ..model.grid import float_times
             cached = float_times(self.t_int, self.denom, self.grid_k, self.grid_h)
             self.__dict__["_tf"] = cached
         return cached
