@@ -27,7 +27,14 @@ shifted grid included, and still fails; the extra levels run only for the few in
 
 Continuous bounds on the exact trajectory: ||e(t)||_P <= exp(-nu (t - t0)) ||e(t0+)||_P at every segment end
 and 8 interior points per segment, and ||e(t+)||_P <= ||e(t-)||_P at every jump, each to a relative 1e-10
-(the oracle's accuracy), with t0 the first time the bound applies (after an inadmissible start's jump).
+(the oracle's accuracy), with t0 the first time the bound applies (after an inadmissible start's jump), and
+an absolute floor for roundoff, BOUND_FLOOR sqrt(lambda_max(P)) (1 + max |x|): the oracle integrates plant and
+observer as one stacked state, so e = x - x_hat carries the roundoff of both even when e(0) = 0 exactly and the
+bound allows nothing.  The floor is in ||.||_P's units (hence sqrt(lambda_max(P)): ||e||_P <= sqrt(lambda_max) |e|).
+Measured: a theorem4 instance with x_hat(0) = x(0) (campaign seed 1, its second chunk) reaches ||e||_P = 4.2e-14
+at t = 2 with max |x| = 0.96 and lambda_max(P) = 28, i.e. |e| of about 8e-15 |x|, 36 ulps after four segments;
+BOUND_FLOOR = 1e-12 leaves a factor of about 100 above that, and any defect the campaigns are to find moves e
+by far more (the bug zoo's smallest is of the order of h).
 Where the oracle does not apply (D != 0, singular H_V G_V, Zeno) the accuracy is reported as unchecked.
 """
 from __future__ import annotations
@@ -43,9 +50,10 @@ from workbench.oracle import OracleError, exact_trajectory, observer_data
 
 from .scheme import SchemeCheck, scheme_check
 
-__all__ = ["IntegratorCheck", "observer_integrator_check", "CONTINUOUS_RTOL", "ACCURACY_FLOOR"]
+__all__ = ["IntegratorCheck", "observer_integrator_check", "CONTINUOUS_RTOL", "BOUND_FLOOR", "ACCURACY_FLOOR"]
 
 CONTINUOUS_RTOL = 1e-10
+BOUND_FLOOR = 1e-12          # roundoff of e = x - x_hat on the oracle's stacked trajectory, relative to 1 + max |x|
 ACCURACY_FLOOR = 1e-9
 REFINE = 16
 MIDDLE = Fraction(9, 32)     # the second level's step, h * 9/32: its grid meets h's only at multiples of 9 h
@@ -111,14 +119,10 @@ def _bound_on_exact(ex, n: int, P: np.ndarray, nu: float) -> float:
     ts, xs = ex.sample(8)
     e = xs[:, :n] - xs[:, n:]
     norms = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", e, P, e), 0.0))
-    t0 = 0.0
-    start = 0
-    if ex.jumps and ex.jumps[0][0] == 0:
-        start = 0          # the first segment starts at 0+, after the initial jump
-    e0 = norms[start]
-    scale = 1e-14 * (1.0 + float(np.max(np.abs(xs))))
+    e0 = norms[0]          # the first segment starts at 0+, after an inadmissible start's jump
+    scale = BOUND_FLOOR * math.sqrt(max(float(np.linalg.eigvalsh(P)[-1]), 0.0)) * (1.0 + float(np.max(np.abs(xs))))
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = norms / (np.exp(-nu * (ts - t0)) * e0 * (1 + CONTINUOUS_RTOL) + scale)
+        ratio = norms / (np.exp(-nu * ts) * e0 * (1 + CONTINUOUS_RTOL) + scale)
     worst = float(np.max(ratio)) if len(ratio) else 0.0
     for t, xm, xp in ex.jumps:
         if t == 0:
