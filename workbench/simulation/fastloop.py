@@ -12,11 +12,14 @@ The status it returns is (:class:`~workbench.simulation.trajectory.StepFailure`,
 """
 from __future__ import annotations
 
+import hashlib
 from collections import namedtuple
+from pathlib import Path
 
 import numpy as np
 import numba as nb
 
+from . import lcp as _lcp
 from .lcp import gauss_solve, is_lcp, solve_lcp
 
 __all__ = ["run_loop", "pack_pieces", "is_lcp", "PartTables", "Schedule"]
@@ -363,3 +366,47 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
         XJ[k] = x
         XHJ[k] = xh
     return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
+
+
+def _dependency_stamp() -> str:
+    """A hash of the sources compiled into this module's functions: its own file and lcp.py's solvers."""
+    digest = hashlib.sha256()
+    for path in (Path(__file__), Path(_lcp.__file__)):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def flush_stale_cache() -> bool:
+    """Flush the compiled loop's on-disk cache when lcp.py changed since it was written.
+
+    numba keys a function's cache on its own file only ("cache invalidation fails to recognize changes in
+    functions defined in a different file", numba's documentation; numba/numba#1833), and run_loop inlines
+    lcp.py's solvers: an edit of lcp.py alone kept running the old compiled loop (the bug zoo's stale warm start
+    was invisible to the campaigns for that reason: the scratch copy's cache still held the correct solver).
+    The stamp of both sources is stored beside numba's cache; a different stamp flushes this module's cached
+    functions, which then compile again.
+
+    Returns
+    -------
+    bool
+        Whether a cache was flushed.
+    """
+    cache = getattr(run_loop, "_cache", None)
+    where = getattr(cache, "_cache_path", None)
+    if where is None:
+        return False
+    stamp_file = Path(where) / "fastloop.sources.sha256"
+    stamp = _dependency_stamp()
+    try:
+        if stamp_file.is_file() and stamp_file.read_text().strip() == stamp:
+            return False
+        for fn in (_try, _zero_solves, _solve, run_loop):
+            fn._cache.flush()
+        Path(where).mkdir(parents=True, exist_ok=True)
+        stamp_file.write_text(stamp + "\n")
+    except OSError:             # a read-only install: numba then cannot write its cache there either
+        return False
+    return True
+
+
+FLUSHED_AT_IMPORT = flush_stale_cache()
