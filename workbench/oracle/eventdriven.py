@@ -353,63 +353,84 @@ def _valid(mode: _Mode, X: np.ndarray, scale: float) -> bool:
 def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale: float):
     """The pieces active in the solution of one implicit Euler step of length h (the oracle's own enumeration):
     x1 = x + h (A x1 - G w + B u), w in rho(H x1 + E u + F).  Each component's row of the linear system and its
-    feasibility test are built once per piece; a piece combination stacks its rows."""
+    feasibility test are built once per piece; a piece combination stacks its rows, every combination is solved
+    in one batched solve and tested at once (the least violation wins, the first in product order on ties)."""
     n, l_dim = d.n, d.l
     top = np.hstack([np.eye(n) - h * d.A, h * d.G])
     rhs_top = x + h * d.B @ u
-    rows, rhs, bounds = [], [], []      # per component: the rows, right sides and (lo, hi, kind) of its pieces
+    rows, rhs, lo, hi, on_w, first = [], [], [], [], [], []     # per piece, all components' pieces in one list
     for i, g in enumerate(d.graphs):
-        ri, bi, ci = [], [], []
+        first.append(len(rows))
         for pc in g:
             row = np.zeros(n + l_dim)
             if isinstance(pc, Line):        # w_i - a H_i x1 = a (E_i u + F_i) + b
                 row[n + i] = 1.0
                 row[:n] = -pc.a * d.H[i]
-                bi.append(pc.a * (d.E[i] @ u + d.F[i]) + pc.b)
-                ci.append((pc.z_lo, pc.z_hi, 0))
+                rhs.append(pc.a * (d.E[i] @ u + d.F[i]) + pc.b)
+                lo.append(pc.z_lo), hi.append(pc.z_hi), on_w.append(False)
             else:                            # H_i x1 = z0 - E_i u - F_i
                 row[:n] = d.H[i]
-                bi.append(pc.z0 - d.E[i] @ u - d.F[i])
-                ci.append((pc.w_lo, pc.w_hi, 1))
-            ri.append(row)
-        rows.append(ri), rhs.append(bi), bounds.append(ci)
-    best = None
+                rhs.append(pc.z0 - d.E[i] @ u - d.F[i])
+                lo.append(pc.w_lo), hi.append(pc.w_hi), on_w.append(True)
+            rows.append(row)
     combos = list(itertools.product(*(range(len(g)) for g in d.graphs)))
-    mats = np.array([np.vstack([top] + [rows[i][k] for i, k in enumerate(combo)]) for combo in combos])
-    rhss = np.array([np.concatenate([rhs_top, [rhs[i][k] for i, k in enumerate(combo)]]) for combo in combos])
+    idx = np.array(combos, dtype=np.intp).reshape(len(combos), l_dim) + np.array(first, dtype=np.intp)
+    rows, rhs = np.array(rows).reshape(-1, n + l_dim), np.array(rhs, dtype=float)
+    mats = np.empty((len(combos), n + l_dim, n + l_dim))
+    mats[:, :n] = top
+    mats[:, n:] = rows[idx]
+    rhss = np.empty((len(combos), n + l_dim))
+    rhss[:, :n] = rhs_top
+    rhss[:, n:] = rhs[idx]
     try:                                 # every combination in one batched solve
         sols = np.linalg.solve(mats, rhss[:, :, None])[:, :, 0]
-    except np.linalg.LinAlgError:        # some combination is singular: one by one, skipping those
-        sols = []
-        for Mtx, b in zip(mats, rhss):
+    except np.linalg.LinAlgError:        # some combination is singular: one by one, skipping those (NaN rows)
+        sols = np.full((len(combos), n + l_dim), np.nan)
+        for j, (Mtx, b) in enumerate(zip(mats, rhss)):
             try:
-                sols.append(np.linalg.solve(Mtx, b))
+                sols[j] = np.linalg.solve(Mtx, b)
             except np.linalg.LinAlgError:
-                sols.append(None)
-    for combo, sol in zip(combos, sols):
-        if sol is None or not np.all(np.isfinite(sol)) or np.max(np.abs(sol)) > 1e12 * scale:
-            continue
-        x1, w = sol[:n], sol[n:]
-        z = d.H @ x1 + d.E @ u + d.F
-        worst = 0.0
-        for i, k in enumerate(combo):
-            lo, hi, on_w = bounds[i][k]
-            v = w[i] if on_w else z[i]
-            worst = max(worst, lo - v if np.isfinite(lo) else 0.0, v - hi if np.isfinite(hi) else 0.0)
-        if worst <= _FEAS * (scale + float(np.max(np.abs(sol)))):
-            if best is None or worst < best[0]:
-                best = (worst, combo, x1)
-    return None if best is None else (best[1], best[2])
+                pass
+    with np.errstate(invalid="ignore"):
+        size = np.max(np.abs(sols), axis=1)
+        usable = np.all(np.isfinite(sols), axis=1) & ~(size > 1e12 * scale)
+    sols_ok = np.where(usable[:, None], sols, 0.0)
+    z = np.array([d.H @ s[:n] + d.E @ u + d.F for s in sols_ok]).reshape(len(combos), l_dim)
+    lo_c, hi_c, w_c = np.array(lo, float)[idx], np.array(hi, float)[idx], np.array(on_w, bool)[idx]
+    v = np.where(w_c, sols_ok[:, n:], z)
+    below = np.where(np.isfinite(lo_c), lo_c - v, 0.0)
+    above = np.where(np.isfinite(hi_c), v - hi_c, 0.0)
+    worst = np.maximum(0.0, np.maximum(below, above).max(axis=1, initial=0.0))
+    feasible = usable & (worst <= _FEAS * (scale + size))
+    if not feasible.any():
+        return None
+    j = int(np.argmin(np.where(feasible, worst, np.inf)))
+    return combos[j], sols[j, :n]
 
 
 def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: np.ndarray, tscale: float,
-                 scale: float) -> _Mode:
+                 scale: float, modes: dict | None = None) -> _Mode:
+    """The mode the solution takes from x: the small implicit step's pieces when that mode is valid at x, else
+    the valid mode whose velocity is nearest the small step's.  ``modes`` caches the modes of one input piece
+    (a mode depends on its pieces, Ae and U only; a combination with singular H_V G_V keeps its error)."""
+    modes = {} if modes is None else modes
+
+    def mode_of(combo):
+        if combo not in modes:
+            try:
+                modes[combo] = _mode(d, combo, Ae, U)
+            except OracleError as exc:
+                modes[combo] = exc
+        return modes[combo]
+
     X = np.concatenate([x, xi])
     h = 1e-9 * tscale
     guess = _small_step_combo(d, x, U @ (xi + h * (Ae @ xi)), h, scale)
     tried = set()
     if guess is not None:
-        m = _mode(d, guess[0], Ae, U)
+        m = mode_of(guess[0])
+        if isinstance(m, OracleError):
+            raise m
         tried.add(guess[0])
         if _valid(m, X, scale):
             return m
@@ -417,11 +438,8 @@ def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: 
     for combo in itertools.product(*(range(len(g)) for g in d.graphs)):
         if combo in tried:
             continue
-        try:
-            m = _mode(d, combo, Ae, U)
-        except OracleError:
-            continue
-        if _valid(m, X, scale):
+        m = mode_of(combo)
+        if not isinstance(m, OracleError) and _valid(m, X, scale):
             candidates.append(m)
     if not candidates:
         raise OracleError(f"no consistent mode at x = {x.tolist()}")
@@ -745,6 +763,7 @@ def exact_trajectory(data: LureData, u, t_end, x0, *, max_events: int = 20000) -
     nevents = 0
     for a, b in zip(starts, starts[1:]):
         Ae, U, xi = u.exosystem(a)
+        modes: dict = {}                # the modes of this input piece, built as the events need them
         scale = max(scale, 1.0 + float(np.max(np.abs(x))))
         xp, p = _jump(data, x, U @ xi, scale)
         if np.any(np.abs(xp - x) > 1e-14 * scale):
@@ -754,7 +773,7 @@ def exact_trajectory(data: LureData, u, t_end, x0, *, max_events: int = 20000) -
         tau = 0.0
         guard = 0
         while tau < length:
-            mode = _choose_mode(data, x, xi, Ae, U, tscale, scale)
+            mode = _choose_mode(data, x, xi, Ae, U, tscale, scale, modes)
             X0 = np.concatenate([x, xi])
             hit = _crossing(mode, X0, length - tau, scale)
             tau1 = length if hit is None else tau + max(hit, 0.0)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import lru_cache
 
 from hypothesis import strategies as st
 
@@ -54,7 +55,15 @@ def integer_rows(draw, rows: int, cols: int, lo: int = -3, hi: int = 3):
     -------
     list of list of int
     """
-    return [[draw(st.integers(lo, hi)) for _ in range(cols)] for _ in range(rows)]
+    entry = _integers(lo, hi)
+    return [[draw(entry) for _ in range(cols)] for _ in range(rows)]
+
+
+@lru_cache(maxsize=None)
+def _integers(lo: int, hi: int):
+    """st.integers(lo, hi), built once: the same draws and spans, without hypothesis's per-call strategy lookup
+    (a campaign draws a few hundred matrix entries per example)."""
+    return st.integers(lo, hi)
 
 
 def full_column_rank_rows(draw, n: int, l_dim: int):
