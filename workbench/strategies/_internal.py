@@ -61,9 +61,11 @@ def integer_rows(draw, rows: int, cols: int, lo: int = -3, hi: int = 3):
 
 @lru_cache(maxsize=None)
 def _integers(lo: int, hi: int):
-    """st.integers(lo, hi), built once: the same draws and spans, without hypothesis's per-call strategy lookup
-    (a campaign draws a few hundred matrix entries per example)."""
-    return st.integers(lo, hi)
+    """st.integers(lo, hi), built once and unwrapped: the same draws and spans (a draw's span takes the
+    unwrapped strategy's label either way), without hypothesis's per-draw strategy lookup and unwrapping (a
+    campaign draws a few hundred matrix entries per example, 1500 for its wide instances)."""
+    strategy = st.integers(lo, hi)
+    return getattr(strategy, "wrapped_strategy", strategy)
 
 
 def full_column_rank_rows(draw, n: int, l_dim: int):
