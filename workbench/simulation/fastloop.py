@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 import numba as nb
 
-from . import lcp as _lcp
 from .lcp import gauss_solve, is_lcp, solve_lcp
 
 __all__ = ["run_loop", "pack_pieces", "is_lcp", "PartTables", "Schedule"]
@@ -368,10 +367,17 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
     return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
 
 
+def _compiled_here() -> list:
+    """This module's cached numba functions."""
+    return [f for f in globals().values() if isinstance(f, nb.core.registry.CPUDispatcher) and f.__module__ == __name__]
+
+
 def _dependency_stamp() -> str:
-    """A hash of the sources compiled into this module's functions: its own file and lcp.py's solvers."""
+    """A hash of the sources compiled into this module's functions: its own file and the files of the solvers it
+    calls (lcp.py), found from the functions themselves."""
+    files = {Path(__file__)} | {Path(f.py_func.__code__.co_filename) for f in (gauss_solve, solve_lcp)}
     digest = hashlib.sha256()
-    for path in (Path(__file__), Path(_lcp.__file__)):
+    for path in sorted(files):
         digest.update(path.read_bytes())
     return digest.hexdigest()
 
@@ -383,7 +389,7 @@ def flush_stale_cache() -> bool:
     functions defined in a different file", numba's documentation; numba/numba#1833), and run_loop inlines
     lcp.py's solvers: an edit of lcp.py alone kept running the old compiled loop (the bug zoo's stale warm start
     was invisible to the campaigns for that reason: the scratch copy's cache still held the correct solver).
-    The stamp of both sources is stored beside numba's cache; a different stamp flushes this module's cached
+    The stamp of the sources is stored beside numba's cache; a different stamp flushes this module's cached
     functions, which then compile again.
 
     Returns
@@ -391,8 +397,7 @@ def flush_stale_cache() -> bool:
     bool
         Whether a cache was flushed.
     """
-    cache = getattr(run_loop, "_cache", None)
-    where = getattr(cache, "_cache_path", None)
+    where = getattr(getattr(run_loop, "_cache", None), "_cache_path", None)
     if where is None:
         return False
     stamp_file = Path(where) / "fastloop.sources.sha256"
@@ -400,7 +405,7 @@ def flush_stale_cache() -> bool:
     try:
         if stamp_file.is_file() and stamp_file.read_text().strip() == stamp:
             return False
-        for fn in (_try, _zero_solves, _solve, run_loop):
+        for fn in _compiled_here():
             fn._cache.flush()
         Path(where).mkdir(parents=True, exist_ok=True)
         stamp_file.write_text(stamp + "\n")
