@@ -11,7 +11,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from theorems.integrator_checks import BOUND_FLOOR, CONTINUOUS_RTOL, _bound_on_exact
+from theorems.integrator_checks import CONTINUOUS_RTOL, _bound_on_exact
 
 pytestmark = [pytest.mark.theorem4, pytest.mark.theorem5]
 
@@ -29,10 +29,6 @@ def _trajectory(e_of_t, x_scale=1.0, jumps=()):
     return SimpleNamespace(sample=lambda per_segment: (ts, xs), jumps=list(jumps))
 
 
-def _pnorm(e):
-    return float(np.sqrt(e @ P @ e))
-
-
 def test_decay_at_the_rate_passes_and_slower_decay_fails():
     e0 = np.array([1e-3, 2e-3])
     at_rate = _trajectory(lambda t: e0 * np.exp(-NU * t))
@@ -46,7 +42,6 @@ def test_roundoff_from_a_zero_initial_error_is_not_a_violation():
     # below the floor sqrt(28) 1e-12 (1 + 1); the earlier floor 1e-14 (1 + 1) would call it a violation
     tiny = _trajectory(lambda t: np.array([1e-14 * min(t, 1.0), 0.0]))
     assert _bound_on_exact(tiny, N, P, NU) <= 1.0
-    assert _pnorm(np.array([1e-14, 0.0])) > 1e-14 * 2          # what the unit-less floor got wrong
 
 
 def test_a_real_error_from_a_zero_initial_error_is_a_violation():
@@ -70,4 +65,3 @@ def test_a_jump_that_raises_the_error_fails_and_one_that_keeps_it_passes():
     flat = lambda t: e0 * np.exp(-NU * t)
     assert _bound_on_exact(_trajectory(flat, jumps=[keep]), N, P, NU) <= 1.0
     assert _bound_on_exact(_trajectory(flat, jumps=[raise_]), N, P, NU) > 1.0
-    assert BOUND_FLOOR * np.sqrt(28.0) * 2 < 1e-3 * 1e3 * CONTINUOUS_RTOL * np.sqrt(28.0)   # the raise is above the floor

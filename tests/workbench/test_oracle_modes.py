@@ -87,7 +87,7 @@ def test_the_choice_is_the_definitions(case):
         return
     combo, x1 = got
     assert combo == want[1]
-    np.testing.assert_array_equal(x1, want[2])
+    np.testing.assert_allclose(x1, want[2], rtol=1e-13, atol=1e-13 * scale)     # one solve against a batch
     # the step's equations, and w on the chosen pieces
     w = want[3]
     np.testing.assert_allclose(x1 - h * (d.A @ x1 - d.G @ w + d.B @ u), x, atol=1e-12 * scale)

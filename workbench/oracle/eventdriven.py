@@ -395,6 +395,8 @@ def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale
         size = np.max(np.abs(sols), axis=1)
         usable = np.all(np.isfinite(sols), axis=1) & ~(size > 1e12 * scale)
     sols_ok = np.where(usable[:, None], sols, 0.0)
+    # z row by row, as one product per combination was before: a batched product may round differently, and a
+    # changed rounding could change a tie and the campaigns' examples' verdicts
     z = np.array([d.H @ s[:n] + d.E @ u + d.F for s in sols_ok]).reshape(len(combos), l_dim)
     lo_c, hi_c, w_c = np.array(lo, float)[idx], np.array(hi, float)[idx], np.array(on_w, bool)[idx]
     v = np.where(w_c, sols_ok[:, n:], z)
