@@ -57,7 +57,8 @@ from sympy.polys.matrices import DomainMatrix
 from . import exact
 from .exact import entrywise_nonnegative, equal, identity, is_zero, rows_of
 
-__all__ = ["Canonical", "canonical_of", "translation", "differences", "SEPARABLE_PARAMS", "NORMAL_CONE_KINDS"]
+__all__ = ["Canonical", "canonical_of", "translation", "differences", "range_widths", "SEPARABLE_PARAMS",
+           "NORMAL_CONE_KINDS"]
 
 # the separable kinds of a [mapping] table and their parameters (list-valued ones for piecewise-linear)
 SEPARABLE_PARAMS = {
@@ -131,6 +132,60 @@ class Canonical:
             if f < lo or (hi is not None and f > hi):
                 return False
         return True
+
+
+def _range_width(kind: str, params: dict) -> Fraction | None:
+    """The length of the range {w : w in rho_i(z) for some z} of one component, or None when it is unbounded.
+
+    The relay, sign and Coulomb graphs take every value in [-a, a] (a = amplitude, mu), the saturation every
+    value in [-limit, limit], the relay with dead zone every value in [-a, a]; a dead zone of slope 0 is w = 0.
+    A piecewise-linear graph (w = w0 left of breaks[0], then a vertical segment jumps[j] at breaks[j] and
+    slopes[j + 1] up to the next break) is bounded when its two outer slopes are 0, and its graph is then a
+    connected path through the node values below, so its range is [min, max] of them (for any signs: the
+    length is right even for a graph that is not monotone).
+    """
+    if kind in ("sign", "relay", "relay-dead-zone"):
+        return 2 * abs(params["amplitude"])
+    if kind == "coulomb":
+        return 2 * abs(params["mu"])
+    if kind == "saturation":
+        return 2 * abs(params["limit"])
+    if kind == "dead-zone":
+        return Fraction(0) if params["slope"] == 0 else None
+    if kind == "piecewise-linear":
+        breaks, slopes, jumps = params["breaks"], params["slopes"], params["jumps"]
+        if not slopes or slopes[0] != 0 or slopes[-1] != 0 or len(slopes) != len(breaks) + 1 \
+                or len(jumps) != len(breaks):
+            return None
+        nodes, w = [params["w0"]], params["w0"]
+        for j, b in enumerate(breaks):
+            w += jumps[j]
+            nodes.append(w)
+            if j + 1 < len(breaks):
+                w += slopes[j + 1] * (breaks[j + 1] - b)
+                nodes.append(w)
+        return max(nodes) - min(nodes)
+    return None                                   # complementarity, normal-cone-interval: unbounded
+
+
+def range_widths(c: Canonical) -> list[Fraction] | None:
+    """The range lengths of rho's components (delta^2 >= their sum of squares bounds |w - w_hat|^2 for any w,
+    w_hat in the range), or None when some component's range is unbounded, the map is a polyhedral normal cone
+    (unbounded: every normal cone is a cone) or the system does not state rho.
+
+    Parameters
+    ----------
+    c : Canonical
+        The canonical data.
+
+    Returns
+    -------
+    list of fractions.Fraction or None
+    """
+    if c.kind != "separable":
+        return None
+    out = [_range_width(kind, dict(params)) for kind, params in c.components]
+    return None if any(x is None for x in out) else out
 
 
 def translation(m: DomainMatrix, n: DomainMatrix) -> DomainMatrix | None:

@@ -18,6 +18,13 @@ Observer under noise and disturbance (``observer-robust``; its proposition and p
   every claim of the basic design, ``D == 0``, ``decay_rate_lower stated`` (the envelope's nu), and
   ``gamma_v >= 0, gamma_v^2 I - L^T P L >= 0``    then |P^(1/2) L v| <= gamma_v |v| for every v,
   ``gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0``  then |P^(1/2) Bd d| <= gamma_d |d| for every d.
+  On the route ``bounded-range`` (the extended observer, K free, witness also kappa and delta), ``K == 0`` is
+  not claimed and two claims are added:
+  ``kappa >= 0, kappa^2 I - K^T K >= 0``  then |K v| <= kappa |v| for every v;
+  ``rho has bounded range: delta >= 0, delta^2 >= sum of its components' squared range widths``  the widths
+  from the map the file states (:func:`certificates.canonical.range_widths`: None, so false, for
+  complementarity, a normal cone, a sloped dead zone or an unstated map); then |w - w_hat| <= delta for any
+  two values of rho, componentwise |w_i - w_hat_i| <= width_i.
 Margins of a pair (P, Q), each proved by an exact semidefinite test (contract v1.1):
   ``lambda_min(P) >= lambda_min_P_lower > 0``   P - lower I >= 0,
   ``lambda_max(P) <= lambda_max_P_upper``       upper I - P >= 0,
@@ -43,6 +50,7 @@ from fractions import Fraction
 from sympy.polys.matrices import DomainMatrix
 
 from . import exact
+from .canonical import range_widths
 from .exact import (equal, identity, is_positive_definite, is_positive_semidefinite, is_symmetric, is_zero, qq,
                     rank, symmetric_part)
 from .verdict import Ledger
@@ -188,10 +196,10 @@ def check_observer(v: Ledger, cert: dict) -> None:
     a, g, h, c = s["A"], s["G"], s["H"], s["C"]
     p, l_gain, k = w["P"], w["L"], w["K"]
     full_column_rank(v, g)
-    if design in ("observer-basic", "observer-robust"):
+    if design == "observer-basic" or (design == "observer-robust" and cert["route"] == "basic"):
         v.add("K == 0", is_zero(k))
     if design == "observer-robust":
-        check_noise_gains(v, s, w, cert["margins"])
+        check_noise_gains(v, s, w, cert["margins"], cert["route"])
     if s["has_d"]:
         q = w["Q"]
         v.add("P == P^T", is_symmetric(p))
@@ -205,9 +213,9 @@ def check_observer(v: Ledger, cert: dict) -> None:
     check_margins(v, p, q, cert["margins"])
 
 
-def check_noise_gains(v: Ledger, s: dict, w: dict, margins: dict) -> None:
+def check_noise_gains(v: Ledger, s: dict, w: dict, margins: dict, route: str = "basic") -> None:
     """The claims of ``observer-robust`` beyond the basic design's (module docstring): the noise and disturbance
-    gains, and the rate and the D the envelope needs.
+    gains, the rate and the D the envelope needs, and on the route ``bounded-range`` kappa and delta.
 
     Parameters
     ----------
@@ -215,6 +223,8 @@ def check_noise_gains(v: Ledger, s: dict, w: dict, margins: dict) -> None:
         Where the claims go.
     s, w, margins : dict
         The parsed system, witness and margins.
+    route : {"basic", "bounded-range"}
+        The certificate's route.
     """
     p, l_gain, gv = w["P"], w["L"], w["gamma_v"]
     v.add("D == 0 (the noise gain is proved for LMI (30), not for (43))", not s["has_d"])
@@ -226,6 +236,16 @@ def check_noise_gains(v: Ledger, s: dict, w: dict, margins: dict) -> None:
         bd, gd = s["Bd"], w["gamma_d"]
         v.add("gamma_d >= 0, gamma_d^2 I - Bd^T P Bd >= 0", gd >= 0 and is_positive_semidefinite(
             identity(bd.shape[1]) * qq(gd * gd) - symmetric_part(bd.transpose() * p * bd)), f"gamma_d = {gd}")
+    if route == "bounded-range":
+        k, kappa, delta = w["K"], w["kappa"], w["delta"]
+        v.add("kappa >= 0, kappa^2 I - K^T K >= 0", kappa >= 0 and is_positive_semidefinite(
+            identity(p_dim) * qq(kappa * kappa) - k.transpose() * k), f"kappa = {kappa}")
+        widths = range_widths(s["canonical"])
+        v.add("rho has bounded range: delta >= 0, delta^2 >= sum of its components' squared range widths",
+              widths is not None and delta >= 0 and delta * delta >= sum(x * x for x in widths),
+              f"delta = {delta}; " + ("rho's range is unbounded or not stated (complementarity, a normal cone, a "
+                                       "dead zone with a slope, an unstated map)" if widths is None else
+                                       f"squared widths sum to {sum(x * x for x in widths)}"))
 
 
 def check_observer_infeasible(v: Ledger, cert: dict) -> None:

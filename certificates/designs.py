@@ -45,8 +45,12 @@ DESIGNS = {
         {"": ("P", "L", "K")}, {"": ("Q",)}, "lmi30-farkas", {"": ("P", "Q")}),
     "observer-robust": Design(
         "observer-robust", "basic observer (17)/(19) under measurement noise y = C x + v and a disturbance Bd d: "
-        "LMI (30) with K = 0 and proved gains gamma_v, gamma_d (beyond the paper: theorems/noise_iss.py)",
-        {"": ("P", "L", "gamma_v")}, {"": ("K", "Q", "gamma_d")}, "lmi30-farkas", {"": ("P", "Q")}),
+        "LMI (30) with K = 0 and proved gains gamma_v, gamma_d (beyond the paper: theorems/noise_iss.py); route "
+        "bounded-range: the extended observer (18), K != 0, for a map of bounded range, with kappa >= ||K|| and "
+        "delta >= diam(range rho) proved",
+        {"basic": ("P", "L", "gamma_v"), "bounded-range": ("P", "L", "K", "gamma_v", "kappa", "delta")},
+        {"basic": ("K", "Q", "gamma_d", "route"), "bounded-range": ("Q", "gamma_d", "route")}, "lmi30-farkas",
+        {"basic": ("P", "Q"), "bounded-range": ("P", "Q")}),
     "state-feedback": Design(
         "state-feedback", "state feedback u = M x (Theorem 6): (A + BM, G, H + EM) strictly passive",
         {"": ("Px", "M")}, {"": ("Qx",)}, "state-feedback-farkas", {"": ("Px", "Qx")}),
@@ -116,7 +120,29 @@ def _observer(design: str, c) -> Proposition:
         (scope, _SOLUTIONS))
 
 
-def _robust(c) -> Proposition:
+def _robust_bounded_range() -> Proposition:
+    return Proposition(
+        "observer-robust/bounded-range", "The extended observer's error under noise, rho of bounded range (beyond "
+                                         "the paper)",
+        "(A - LC, G, H - KC) is strictly passive with P, Q (LMI (30)), G has full column rank, D = 0, Q - 2 nu P >= 0 "
+        "with nu = decay_rate_lower, gamma_v^2 I - L^T P L >= 0, (with a disturbance channel) gamma_d^2 I - Bd^T P Bd "
+        ">= 0, kappa^2 I - K^T K >= 0, and every component of rho has a bounded range, with delta^2 at least the "
+        "sum of their squared lengths (so |w - w_hat| <= delta for any two values of rho).  For the plant x' = A x + "
+        "B u + G w + Bd d, y = C x + v, with v and d measurable and essentially bounded by v_max and d_max, along "
+        "every solution of the plant and of the extended observer x_hat' = A x_hat + B u + G w_hat + L (y - C "
+        "x_hat), w_hat in rho(H x_hat + K (y - C x_hat) + E u + F), e = x - x_hat satisfies ||e(t)||_P^2 <= "
+        "exp(-nu t) ||e(0)||_P^2 + (g^2 / nu + 2 kappa delta v_max)(1 - exp(-nu t)) / nu with g = gamma_v v_max + "
+        "gamma_d d_max (z - z_hat = (H - KC) e - K v leaves 2 v^T K^T (w - w_hat) <= 2 kappa delta |v| in "
+        "d/dt e^T P e; a map of bounded range has full domain, so nothing jumps; proof line by line in "
+        "theorems/noise_iss.py, 'The extended observer').",
+        ("rho is maximal monotone and time-independent (shifted by E u(t) + F)",
+         "the plant and the extended observer have locally AC solutions for the given u, v, d: existence with noise "
+         "is assumed, not asserted", _SOLUTIONS))
+
+
+def _robust(c, route: str = "basic") -> Proposition:
+    if route == "bounded-range":
+        return _robust_bounded_range()
     jumps = ("; at a jump of the LCS or the sweeping process both x and x_hat are P-projected onto the same set "
              "{x : H x + E u(t+) + F in S} (K = 0: the observer's constraint does not read y, so not v), and a "
              "projection is nonexpansive in ||.||_P, so a jump never raises ||e||_P" if c.kind == "polyhedral" else "")
@@ -240,7 +266,7 @@ def proposition_for(design: str, kind: str, canonical, route: str = "") -> Propo
     if kind == "none":
         return NO_CLAIM
     if design == "observer-robust" and kind == "certificate":
-        return _robust(canonical)
+        return _robust(canonical, route or "basic")
     if design.startswith("observer"):
         return _observer_infeasible(design) if kind == "infeasibility" else _observer(design, canonical)
     if design == "state-feedback":

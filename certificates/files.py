@@ -398,11 +398,11 @@ def _margins(obj: dict) -> dict:
 def _witness(obj: dict, design: str, s: dict) -> tuple[dict, str]:
     wit = _object(obj, "witness")
     spec = DESIGNS[design]
-    route = ""
-    if design == "closed-loop":
-        route = wit.get("route", "separation")
-        if not isinstance(route, str) or route not in ("separation", "direct"):
-            raise CertificateFormatError(f"witness.route: {route!r} is not 'separation' or 'direct'")
+    routes = tuple(spec.witness_required)           # the first is the default
+    route = wit.get("route", routes[0])
+    if not isinstance(route, str) or route not in routes:
+        raise CertificateFormatError(f"witness.route: {str(route)[:40]!r} is not "
+                                     + (" or ".join(map(repr, routes)) if routes != ("",) else "allowed for " + design))
     required, optional = spec.witness_required[route], spec.witness_optional[route]
     _unknown(wit, required + optional, "witness.")
     for key in required:
@@ -418,7 +418,9 @@ def _witness(obj: dict, design: str, s: dict) -> tuple[dict, str]:
     if design in ("observer-basic", "observer-robust") and "K" not in w:
         w["K"] = exact.zeros(l_dim, p_dim)
     if design == "observer-robust":
-        w["gamma_v"] = _rational(wit, "witness", "gamma_v")
+        for key in ("gamma_v", "kappa", "delta"):
+            if key in wit:
+                w[key] = _rational(wit, "witness", key)
         if ("gamma_d" in wit) != ("Bd" in s):
             raise CertificateFormatError("witness.gamma_d: " + ("missing (the system has a disturbance channel Bd)"
                                          if "Bd" in s else "given, but the system has no disturbance channel Bd"))

@@ -47,6 +47,19 @@ def section6_robust():
     return c
 
 
+def relay_robust_extended():
+    """observer-robust, route bounded-range: n = l = p = 1, A = -1, G = C = 1, a relay of amplitude 1 (range
+    [-1, 1], length 2); P = 1, K = 1, so H = G^T P + K C = 2; L = 1: A - LC = -2, Q = 4, nu = 2 (Q - 2 nu P = 0);
+    L^T P L = 1 = gamma_v^2; K^T K = 1 = kappa^2; delta^2 = 4 = 2^2 (every claim on its boundary)."""
+    system = {"form": "lure", "A": _m([[-1]]), "G": _m([[1]]), "H": _m([[2]]), "C": _m([[1]]),
+              "mapping": {"kind": "relay", "amplitude": "1"}}
+    return _cert("observer-robust", "verified", system,
+                 {"P": _m([[1]]), "L": _m([[1]]), "K": _m([[1]]), "Q": _m([[4]]), "gamma_v": "1", "kappa": "1",
+                  "delta": "2", "route": "bounded-range"},
+                 {"lambda_min_P_lower": "1", "lambda_max_P_upper": "1", "lambda_min_Q_lower": "4",
+                  "decay_rate_lower": "2"})
+
+
 def example1_extended():
     """Paper, Example 1: L = (2, 0), K = -1, P = [[1, 1], [1, 2]]; A - LC = -I so Q = 2 P.
     P - I/3 has det 1/9 > 0; 3 I - P has det 1; Q - (2/3) I = 2 (P - I/3); Q - 2 nu P = (2 - 2 nu) P, nu = 1."""
@@ -173,7 +186,8 @@ def no_claim():
 
 CORPUS = {f.__name__: f for f in (section6_basic, example1_extended, remark5_feedthrough, example1_basic_infeasible,
                                   equality_infeasible_extended, state_feedback_with_E, no_state_feedback,
-                                  no_state_feedback_with_E, separation_lcs, separation_lure, direct_lcs)}
+                                  no_state_feedback_with_E, separation_lcs, separation_lure, direct_lcs,
+                                  relay_robust_extended)}
 
 
 # --- builders for the claim table: certificates made to fail exactly one claim -----------------------------

@@ -15,7 +15,7 @@ from certificates import verify_certificate
 
 from corpus import (CORPUS, direct_lcs, direct_n2, equality_infeasible_extended, example1_basic_infeasible,
                     example1_extended, no_state_feedback, no_state_feedback_E_binding, no_state_feedback_with_E,
-                    remark5_feedthrough, section6_basic, section6_robust, separation_lcs, separation_lcs_small_constants, separation_lure,
+                    relay_robust_extended, remark5_feedthrough, section6_basic, section6_robust, separation_lcs, separation_lcs_small_constants, separation_lure,
                     separation_n2, separation_n3, state_feedback_with_E)
 
 pytestmark = pytest.mark.kernel
@@ -284,6 +284,19 @@ ROWS = [
     Row("decay_rate_lower stated (the envelope's nu)", nomargins(section6_robust)),
     Row("D == 0 (the noise gain is proved for LMI (30), not for (43))",
         edit(R5, (None, "design", "observer-robust"), ("witness", "gamma_v", "1"))),
+    # --- observer-robust, route bounded-range (theorems/noise_iss.py, 'The extended observer') -------------
+    Row("kappa >= 0, kappa^2 I - K^T K >= 0", edit(relay_robust_extended, ("witness", "kappa", "99/100"))),
+    Row("kappa >= 0, kappa^2 I - K^T K >= 0", edit(relay_robust_extended, ("witness", "kappa", "-1"))),    # sign alone
+    Row("rho has bounded range: delta >= 0, delta^2 >= sum of its components' squared range widths",
+        edit(relay_robust_extended, ("witness", "delta", "199/100"))),
+    Row("rho has bounded range: delta >= 0, delta^2 >= sum of its components' squared range widths",
+        edit(relay_robust_extended, ("witness", "delta", "-2"))),
+    Row("rho has bounded range: delta >= 0, delta^2 >= sum of its components' squared range widths",   # unbounded
+        edit(relay_robust_extended, ("system", "mapping", {"kind": "dead-zone", "width": "1", "slope": "1"}))),
+    Row("rho has bounded range: delta >= 0, delta^2 >= sum of its components' squared range widths",   # lcs
+        edit(relay_robust_extended, ("system", "form", "lcs"), ("system", "mapping", {"kind": "complementarity"}),
+             ("system", "G", [["-1"]]), ("system", "H", [["-2"]]), ("witness", "K", [["-1"]]))),
+    Row("K == 0", edit(relay_robust_extended, drop=[("witness", "route"), ("witness", "kappa"), ("witness", "delta")])),
     Row("H_cl G_cl is a P-matrix (Theorem 9)", edit(sep_noextras(SEP), ("witness", "K", [["2"]]),
                                                     drop=[("witness", "Pbar"), ("witness", "H_cl_G_cl")]),
         implied_by=("G^T Pe == H - K C",)),
