@@ -122,9 +122,10 @@ class NoiseInstance:
         return float(self.gain_factor * (k["gamma_v"] * self.v_max + k.get("gamma_d", Fraction(0)) * self.d_max))
 
 
-def robust_certificate(system, P, L, *, judged: bool = True) -> Certificate:
-    """The observer-robust certificate of a witness (P, L): Q, the margins, and short rational gains above
-    sqrt(lambda_max(L^T P L)) and sqrt(lambda_max(Bd^T P Bd)) (the synthesis's own rounding of the gains).
+def robust_certificate(system, P, L, K=None) -> Certificate:
+    """The observer-robust certificate of a witness (P, L) (with K: the route bounded-range), as the synthesis
+    builds it (:func:`workbench.synthesis.robust.robust_certificate`: short rational gains above the float
+    norms, delta from the system's map), judged by the kernel, which alone decides.
 
     Parameters
     ----------
@@ -132,27 +133,17 @@ def robust_certificate(system, P, L, *, judged: bool = True) -> Certificate:
         The plant, with Bd.
     P, L : DomainMatrix or list
         The witness.
-    judged : bool
-        Ask the kernel.
+    K : DomainMatrix or list, optional
+        The extended observer's K (route bounded-range).
 
     Returns
     -------
     workbench.synthesis.Certificate
     """
-    from certificates.checks import lyapunov_q
-    from workbench.synthesis.certificate import margins_of
-    from workbench.synthesis.robust import gain_bound
+    from workbench.synthesis.robust import robust_certificate as build
 
-    p = P if not isinstance(P, list) else exact.matrix(P)
-    l_gain = L if not isinstance(L, list) else exact.matrix(L)
-    q = lyapunov_q(system.A - l_gain * system.C, p)
-    constants = {"gamma_v": gain_bound(l_gain.transpose() * p * l_gain)}
-    if system.Bd is not None:
-        constants["gamma_d"] = gain_bound(system.Bd.transpose() * p * system.Bd)
-    cert = Certificate(design="observer-robust", status="verified", system=system,
-                       witness={"P": p, "L": l_gain, "K": exact.zeros(system.l, system.p), "Q": q},
-                       margins=margins_of(p, q), constants=constants)
-    return cert.judged(failed_status="refuted") if judged else cert
+    as_matrix = lambda m: m if m is None or not isinstance(m, list) else exact.matrix(m)
+    return build(system, as_matrix(P), as_matrix(L), as_matrix(K), failed_status="refuted")
 
 
 def envelope(t, e0: float, nu: float, c: float):

@@ -168,3 +168,49 @@ def test_the_loop_noise_is_a_cli_option(noisy, tmp_path, capsys):
                  "random:0.05:0.5:4", "--t-end", "2", "--h", "1/100", "-o", str(out)])
     assert code == 0 and out.exists()
     assert "not drawn under noise" in capsys.readouterr().err
+
+
+EXAMPLE1_RELAY = """name = "Example 1 with a relay"
+form = "lure"
+[matrices]
+A = [[1, 0], [0, -1]]
+C = [[1, 0]]
+G = [[1], [0]]
+H = [[0, 1]]
+[mapping]
+kind = "relay"
+amplitude = "0.5"
+[noise]
+v_max = "0.1"
+"""
+
+
+def test_the_bounded_range_route_where_no_basic_observer_exists(tmp_path, capsys):
+    """Example 1 with a relay: LMI (30) with K = 0 is infeasible (the paper's Example 1), the extended observer
+    with K = -1 exists, and the map's range is [-1/2, 1/2]: observer-robust proves (N3) on the route bounded-range,
+    with delta >= 1 and kappa >= ||K|| recomputed by the kernel from the file."""
+    import json
+
+    f = tmp_path / "ex1r.toml"
+    f.write_text(EXAMPLE1_RELAY)
+    cert = tmp_path / "c.json"
+    assert main(["certify", str(f), "--design", "observer-robust", "-o", str(cert)]) == 0
+    out = capsys.readouterr().out
+    assert "route basic: infeasible" in out and "kappa delta v_max" in out
+    data = json.loads(cert.read_text())
+    assert data["witness"]["route"] == "bounded-range" and data["proposition"]["key"] == "observer-robust/bounded-range"
+    assert Fr(data["witness"]["delta"]) ** 2 >= 1 and Fr(data["witness"]["delta"]) < Fr(101, 100)
+    assert main(["verify", str(cert), "-q"]) == 0
+    # the same file with a map of twice the range: the stored delta no longer bounds it
+    wide = tmp_path / "wide.toml"
+    wide.write_text(EXAMPLE1_RELAY.replace('amplitude = "0.5"', 'amplitude = "1"'))
+    data["system"]["mapping"]["amplitude"] = "1"
+    (tmp_path / "wide.json").write_text(json.dumps(data))
+    assert main(["verify", str(tmp_path / "wide.json"), "-q"]) == 1
+
+
+def test_the_bounded_range_route_is_not_applicable_to_complementarity(noisy, capsys):
+    assert main(["certify", str(noisy), "--design", "observer-robust", "--route", "bounded-range"]) == 1
+    out = capsys.readouterr().out
+    assert "not-applicable" in out and "2 v^T K^T (w - w_hat)" in out
+    assert main(["certify", str(noisy), "--design", "state-feedback", "--route", "bounded-range", "-q"]) == 2

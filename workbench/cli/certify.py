@@ -124,7 +124,8 @@ def cmd_certify(args) -> int:
                       f"exp(-{decimal(c['mu'])} t), beta = {decimal(c['beta'])}")
         for name, r in cert.provenance.get("routes", {}).items():
             what = r.get("why") or (f"rate nu = {decimal(Fraction(r['decay_rate_lower']), rounding='down')}"
-                                    if r.get("decay_rate_lower")
+                                    if r.get("decay_rate_lower") else
+                                    f"asymptote {r['asymptote']:.6g}" if r.get("asymptote") is not None
                                     else "no certificate")
             con.print(f"route {name}: {r['status']}: {what}")
     if level >= Verbosity.VERBOSE:
@@ -193,10 +194,30 @@ def _robust_line(cert, nu) -> str:
     line = (f"verified: ||e(t)||_P <= exp(-nu t) ||e(0+)||_P + ({' + '.join(terms)}) (1 - exp(-nu t)) / nu with "
             f"nu = {decimal(nu, rounding='down')}, gamma_v = {decimal(gv, rounding='up')}"
             + (f", gamma_d = {decimal(gd, rounding='up')}" if gd is not None else ""))
+    if cert.route == "bounded-range":
+        return _bounded_range_line(cert, nu)
     if s.v_max is not None or s.d_max is not None:
         asym = (gv * (s.v_max or 0) + (gd or 0) * (s.d_max or 0)) / nu
         line += (f"; with v_max = {decimal(s.v_max or 0)}" + (f", d_max = {decimal(s.d_max or 0)}" if gd is not None
                                                               else "") + f": asymptote {decimal(asym, rounding='up')}")
+    return line
+
+
+def _bounded_range_line(cert, nu) -> str:
+    """The envelope (N3) of theorems/noise_iss.py (the extended observer, a map of bounded range)."""
+    from ..synthesis.robust import certified_asymptote
+
+    c, s = cert.constants, cert.system
+    gd = c.get("gamma_d")
+    g = "gamma_v v_max" + (" + gamma_d d_max" if gd is not None else "")
+    line = (f"verified: ||e(t)||_P^2 <= exp(-nu t) ||e(0)||_P^2 + (g^2 / nu + 2 kappa delta v_max) (1 - exp(-nu t)) "
+            f"/ nu, g = {g}, with nu = {decimal(nu, rounding='down')}, gamma_v = {decimal(c['gamma_v'], rounding='up')}"
+            + (f", gamma_d = {decimal(gd, rounding='up')}" if gd is not None else "")
+            + f", kappa = {decimal(c['kappa'], rounding='up')}, delta = {decimal(c['delta'], rounding='up')}")
+    if s.v_max is not None or s.d_max is not None:
+        line += (f"; with v_max = {decimal(s.v_max or 1)}" + (f", d_max = {decimal(s.d_max or 1)}" if gd is not None
+                                                              else "")
+                 + f": asymptote {certified_asymptote(cert):.6g}")
     return line
 
 
@@ -225,8 +246,10 @@ def register(sub) -> None:
                         "summarized: shape, norm, largest entry)")
     c.add_argument("--maximize-rate", action="store_true",
                    help="certify the largest P-norm rate nu (Q - 2 nu P >= 0) rather than the largest margin")
-    c.add_argument("--route", choices=("auto", "separation", "direct"), default="auto",
-                   help="closed-loop only: Theorems 7-9 (separation), Theorem 6 on the loop (direct), or both (auto)")
+    c.add_argument("--route", choices=("auto", "separation", "direct", "basic", "bounded-range"), default="auto",
+                   help="closed-loop: Theorems 7-9 (separation), Theorem 6 on the loop (direct); observer-robust: the "
+                        "basic observer (basic) or the extended observer for a map of bounded range (bounded-range); "
+                        "auto: every route that applies, the sharper certificate kept")
     c.add_argument("--solver", action="append", metavar="NAME",
                    help="cvxpy SDP solver to use (CLARABEL, SCS, MOSEK, ...; repeat to try several in order; "
                         "default CLARABEL then SCS)")

@@ -63,8 +63,10 @@ def certify(system: System, design: str = "observer-basic", *, solvers=None, sol
     maximize_rate : bool
         The largest certified P-norm rate nu (bisection or, for the loop, a longer search) instead of the
         largest margin.
-    route : {None, "separation", "direct"}
-        For ``closed-loop`` only: one route (None: both where they apply, the sharper one kept).
+    route : {None, "separation", "direct", "basic", "bounded-range"}
+        For ``closed-loop`` (separation, direct) and ``observer-robust`` (basic: K = 0; bounded-range: the
+        extended observer for a map of bounded range): one route (None: every route that applies, the sharper
+        certificate kept).
 
     Returns
     -------
@@ -95,9 +97,12 @@ def certify(system: System, design: str = "observer-basic", *, solvers=None, sol
 
 def _certify(system: System, design: str, solvers, solver_options, maximize_rate: bool, route) -> Certificate:
     lmi.check_synthesis_size(system.n)
-    extra = {"route": route} if design == "closed-loop" else {}
-    if route is not None and design != "closed-loop":
-        raise InputError(f"route={route!r} applies to the closed-loop design only", key="--route")
+    extra = {"route": route} if design in ("closed-loop", "observer-robust") else {}
+    allowed = {"closed-loop": ("separation", "direct"), "observer-robust": ("basic", "bounded-range")}
+    if route is not None and route not in allowed.get(design, ()):
+        raise InputError(f"route={route!r} does not apply to {design}" + (
+            f" (its routes: {', '.join(allowed[design])})" if design in allowed else
+            " (routes exist for closed-loop and observer-robust)"), key="--route")
     if solvers is None and not solver_options and design in ("observer-basic", "observer-extended") and \
             system.n >= SCS_FIRST_STATES and (system.D is None or exact.is_zero(system.D)):
         # large observers: SCS first (its equality residual does not matter here, the equality is eliminated

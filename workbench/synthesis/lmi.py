@@ -602,7 +602,7 @@ def loop_gain_step(A, B, C, G, H, E, P, *, nu=None, margin=0.0, bound=1e3, solve
 FEASIBLE_MARGIN = 1e-6
 
 
-def maximize_rate(solve_at, *, hi: float = 1.0, iterations: int = 24) -> float:
+def maximize_rate(solve_at, *, hi: float = 1.0, iterations: int = 24, cap: float = 1e6) -> float:
     """The largest rate nu at which ``solve_at(nu).margin > FEASIBLE_MARGIN``, by doubling then bisection (the
     problem is quasi-convex: feasible rates form an interval [0, nu*)).
 
@@ -614,6 +614,8 @@ def maximize_rate(solve_at, *, hi: float = 1.0, iterations: int = 24) -> float:
         A first guess of an infeasible rate (doubled until infeasible).
     iterations : int
         Bisection steps.
+    cap : float
+        The doubling stops above this rate (the answer is then at least cap / 2).
 
     Returns
     -------
@@ -626,7 +628,7 @@ def maximize_rate(solve_at, *, hi: float = 1.0, iterations: int = 24) -> float:
     if not ok(0.0):
         return 0.0
     lo = 0.0
-    while ok(hi) and hi < 1e6:
+    while ok(hi) and hi < cap:
         lo, hi = hi, 2 * hi
     for _ in range(iterations):
         mid = (lo + hi) / 2
@@ -644,10 +646,12 @@ class NoiseGainResult:
     P: np.ndarray | None = None
     L: np.ndarray | None = None
     solver: str = ""
+    K: np.ndarray | None = None         # route bounded-range: the extended observer's K, and kappa >= ||K||
+    kappa: float = 0.0
 
 
 def solve_noise_gain_lmi(A, G, H, C, Bd, *, nu: float, weights=(1.0, 1.0), solvers=("CLARABEL", "SCS"),
-                         margin: float = 1e-7) -> NoiseGainResult:
+                         margin: float = 1e-7, kappa_weight: float | None = None) -> NoiseGainResult:
     """The basic observer with the least noise gain at the rate nu (observer-robust, theorems/noise_iss.py):
     in (P, Y = P L, g_v, g_d),
 
@@ -657,6 +661,11 @@ def solve_noise_gain_lmi(A, G, H, C, Bd, *, nu: float, weights=(1.0, 1.0), solve
     the Schur complements of g_v I - L^T P L >= 0 and g_d I - Bd^T P Bd >= 0 (P > 0), linear in the unknowns.
     P >= I makes |e| <= ||e||_P, so the envelope's asymptote (gamma_v v_max + gamma_d d_max) / nu bounds the
     Euclidean error too and gains of different P compare.
+
+    With ``kappa_weight`` (the route bounded-range, the extended observer of theorems/noise_iss.py's (N3)):
+    K is free, the equality is G^T P = H - K C, [[kappa I, K^T], [K, kappa I]] >= 0 (kappa >= ||K||_2) and
+    the objective adds kappa_weight kappa: (N3)'s squared asymptote times nu^2 is g^2 + 2 nu kappa delta v_max,
+    so the caller passes 2 nu delta v_max (a convex surrogate: g^2 is weighted by its squared parts).
 
     Parameters
     ----------
@@ -685,9 +694,18 @@ def solve_noise_gain_lmi(A, G, H, C, Bd, *, nu: float, weights=(1.0, 1.0), solve
     Y = cp.Variable((n, p))
     gv = cp.Variable(nonneg=True)
     lyap = A.T @ P + P @ A - C.T @ Y.T - Y @ C + 2 * nu * P
-    cons = [P >> np.eye(n), -(lyap + lyap.T) / 2 >> margin * np.eye(n), G.T @ P == H,
+    K = kappa = None
+    if kappa_weight is None:
+        equality = G.T @ P == H
+    else:
+        K, kappa = cp.Variable((G.shape[1], p)), cp.Variable(nonneg=True)
+        equality = G.T @ P == H - K @ C
+    cons = [P >> np.eye(n), -(lyap + lyap.T) / 2 >> margin * np.eye(n), equality,
             cp.bmat([[gv * np.eye(p), Y.T], [Y, P]]) >> 0]
     objective = weights[0] * gv
+    if K is not None:
+        cons.append(cp.bmat([[kappa * np.eye(p), K.T], [K, kappa * np.eye(G.shape[1])]]) >> 0)
+        objective = objective + kappa_weight * kappa
     gd = None
     if Bd is not None:
         Bd = np.asarray(Bd, dtype=float)
@@ -701,4 +719,5 @@ def solve_noise_gain_lmi(A, G, H, C, Bd, *, nu: float, weights=(1.0, 1.0), solve
         return NoiseGainResult(status, nu, solver=name)
     Pv = (P.value + P.value.T) / 2
     return NoiseGainResult(status, nu, float(gv.value), float(gd.value) if gd is not None else 0.0, Pv,
-                           np.linalg.solve(Pv, Y.value), name)
+                           np.linalg.solve(Pv, Y.value), name, None if K is None else np.asarray(K.value),
+                           0.0 if kappa is None else float(kappa.value))
