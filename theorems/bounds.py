@@ -70,11 +70,17 @@ class DiscreteBound:
 
 
 def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate: float, tolerances: np.ndarray,
-                   *, start: int = 0, forcing: float = 0.0, theta: float = 1.0, growth: float = 0.0) -> DiscreteBound:
+                   *, start: int = 0, forcing: float = 0.0, theta: float = 1.0, growth: float = 0.0,
+                   spread: float = 0.0) -> DiscreteBound:
     """Check ||v_{k+1}||_W <= (||v_k||_W (1 + h_k (1 - theta) a) + h_k c) / (1 + h_k theta nu) + tol_k on steps and
     ||v(t+)||_W <= ||v(t-)||_W + tol_k at jumps, for the rows after ``start`` (c = ``forcing``: 0 for the paper's
     bounds, gamma_v v_max + gamma_d d_max under noise, theorems/noise_iss.py; a = ``growth``, the W-norm of the
     error dynamics, which enters only for theta < 1: theorems/theorem4.py derives the bound).
+
+    With ``spread`` s > 0 (the extended observer under noise, theorems/noise_extended.py: s = kappa delta v_max)
+    a step satisfies (1 + h theta nu) x^2 <= beta x + h s with x = ||v_{k+1}||_W and beta the numerator above, so
+    the bound is the quadratic's positive root (beta + sqrt(beta^2 + 4 (1 + h theta nu) h s)) / (2 (1 + h theta
+    nu)); at s = 0 it is the bound above (computed as before, so s = 0 changes no float).
 
     Parameters
     ----------
@@ -96,6 +102,8 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
         The scheme's theta (1: the implicit scheme of the paper's analogue).
     growth : float
         a, an upper bound of ||A_L||_W (used only when theta < 1).
+    spread : float
+        s, the constant term of the extended observer's step inequality (0 otherwise).
 
     Returns
     -------
@@ -107,7 +115,9 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
     if len(t) > start + 1:
         k = np.arange(start + 1, len(t))
         dt = np.where(post[k], 0.0, t[k] - t[k - 1])
-        allowed = (norms[k - 1] * (1.0 + dt * (1.0 - theta) * growth) + dt * forcing) / (1.0 + dt * theta * rate)
+        beta = norms[k - 1] * (1.0 + dt * (1.0 - theta) * growth) + dt * forcing
+        denom = 1.0 + dt * theta * rate
+        allowed = beta / denom if spread <= 0 else (beta + np.sqrt(beta * beta + 4 * denom * dt * spread)) / (2 * denom)
         with np.errstate(divide="ignore", invalid="ignore"):
             r = norms[k] / (allowed + tolerances[k])
         r = np.where(np.isnan(r), 0.0, r)
@@ -120,7 +130,7 @@ def discrete_bound(t: np.ndarray, norms: np.ndarray, post_jump: np.ndarray, rate
 
 
 def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarray, *, start: int = 0,
-                   forcing: float = 0.0, theta: float = 1.0, growth: float = 0.0) -> DiscreteBound:
+                   forcing: float = 0.0, theta: float = 1.0, growth: float = 0.0, spread: float = 0.0) -> DiscreteBound:
     """The discrete analogue of (36)/(50) for the error e = x - x_hat of a trajectory with an observer.
 
     Parameters
@@ -141,6 +151,8 @@ def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarr
         c of :func:`discrete_bound` (0 without noise).
     theta, growth : float
         The scheme's theta and a bound of ||A_L||_P (:func:`discrete_bound`, :func:`p_norm`).
+    spread : float
+        s of :func:`discrete_bound` (0 but for the extended observer under noise).
 
     Returns
     -------
@@ -160,7 +172,7 @@ def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarr
     for k in range(start + 1, len(norms)):
         tols[k] = step_allowance(n, lam_max, max(scale_x[k], scale_x[k - 1]) + 1.0, max(zq[k], zq[k - 1]), dp[k])
     return discrete_bound(traj.tf, norms, traj.post_jump, rate, tols, start=start, forcing=forcing, theta=theta,
-                          growth=growth)
+                          growth=growth, spread=spread)
 
 
 # a float spectral norm is within a few ulps of the true one (LAPACK's SVD is backward stable); 1e-10 of room

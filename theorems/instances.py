@@ -179,7 +179,8 @@ def _rows(m):
 def observer_instances(draw, *, form: str = "lure", extended: bool = False, jumps: bool = False,
                        maps: str = "monotone", max_dim: int = 4, with_D: bool = False, broken: str = "",
                        accumulating: bool = False, hard: bool = False, thetas: tuple = (Fraction(1),),
-                       smooth_inputs: bool = False, wide_share: int = 0, polyhedral_share: int = 0):
+                       smooth_inputs: bool = False, wide_share: int = 0, polyhedral_share: int = 0,
+                       map_kinds: tuple = MAP_TABLE_KINDS):
     """Observer instances valid by construction.
 
     Parameters
@@ -211,6 +212,8 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     polyhedral_share : int
         0, or k: one instance in k (of the others) has the polyhedral map rho = N_S, S = {z : M_S z + F_S >= 0}
         (the ``normal-cone`` kind with a matrix M_S; F_S > 0 puts 0 inside S), carried by the system itself.
+    map_kinds : tuple of str
+        The ``[mapping]`` kinds a monotone map's components are drawn from (evenly).
 
     Returns
     -------
@@ -269,7 +272,7 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
         table = {"kind": "normal-cone", "M": ints(r, l_dim), "F": [pick((1, 2, 3)) for _ in range(r)]}
         system = replace(system, mapping=table)
     elif maps != "non-monotone":
-        table = draw(monotone_map_tables(l_dim, component_kinds=[pick(MAP_TABLE_KINDS) for _ in range(l_dim)]))
+        table = draw(monotone_map_tables(l_dim, component_kinds=[pick(map_kinds) for _ in range(l_dim)]))
     polyhedral = table is not None and table.get("kind") == "normal-cone"
     if polyhedral:
         rho = None                            # the system carries the map (engine and oracle read it there)

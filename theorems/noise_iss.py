@@ -35,8 +35,9 @@ Proof.
    continuous in t, so (N2) holds across jumps (restart step 5 at every jump time from the smaller value).
    With K != 0 the observer's set reads K (C x + v): it moves with the noise, step 3 leaves 2 (w - w_hat)^T K v,
    bounded only for maps of bounded range (|w - w_hat| <= diam: an additive 2 |K| v_max diam in V' that (N2)
-   does not carry); for complementarity (unbounded range) this argument gives no noise gain.  So the design is
-   the basic observer only, and the certificate says K == 0.
+   does not carry); for complementarity (unbounded range) this argument gives no noise gain.  So this route is
+   the basic observer only, and its certificate says K == 0; the extended observer for maps of bounded range is
+   theorems/noise_extended.py's (N3) (the route bounded-range).
 Existence of the solutions with the extra input L v (bounded, measurable) is Lemmas 2-4 with the input B u + L v
 (the observer) and B u + Bd d (the plant); the proposition assumes it.
 
@@ -79,7 +80,7 @@ NAME = "noise_iss"
 NEGATIVE = "the envelope claimed with half the proved gains gamma_v, gamma_d"
 
 __all__ = ["NAME", "NEGATIVE", "NoiseInstance", "instances", "hypotheses", "check", "conclusion", "campaign",
-           "robust_certificate", "envelope"]
+           "robust_certificate", "envelope", "envelope_outcome", "noise_parts"]
 
 
 @dataclass
@@ -166,10 +167,26 @@ def envelope(t, e0: float, nu: float, c: float):
     return decay * e0 + c * (1 - decay) / nu
 
 
-@st.composite
-def _noise_instances(draw, *, negative: bool):
-    form = draw(st.sampled_from(["lure", "lcs"]))
-    base = draw(observer_instances(form=form, jumps=form == "lcs", max_dim=4))
+def noise_parts(draw, base: ObserverInstance, *, tight: bool | None = None):
+    """The noise side of an instance, drawn after its observer instance: a random Bd (q = 1, 2 columns), bounds
+    v_max, d_max, and either (``tight``, drawn when None) x_hat(0) = x(0) with constant noise and no disturbance,
+    where the envelopes are nearly tight at first, or seeded random piecewise-constant noise and disturbance
+    within the bounds.
+
+    Parameters
+    ----------
+    draw : callable
+        Hypothesis's draw.
+    base : ObserverInstance
+        The observer instance (its x_hat(0) is set to x(0) when tight).
+    tight : bool, optional
+        Force the tight case (None: drawn).
+
+    Returns
+    -------
+    tuple
+        (system with Bd, v_max, d_max, noise, disturbance).
+    """
     s = base.system
     n, p = s.n, s.p
     q = draw(st.integers(1, 2))
@@ -177,9 +194,8 @@ def _noise_instances(draw, *, negative: bool):
     system = replace(s, Bd=exact.matrix(bd))
     v_max = Fraction(draw(st.integers(1, 20)), 10)
     d_max = Fraction(draw(st.integers(0, 20)), 10)
-    c = base.certificate
-    cert = robust_certificate(system, c.witness["P"], c.witness["L"])
-    tight = negative or draw(st.booleans())
+    if tight is None:
+        tight = draw(st.booleans())
     if tight:   # from e(0) = 0 with constant full-amplitude noise, where (N2) is nearly tight at first
         base.xhat0 = list(base.x0)
         sign = draw(st.sampled_from([-1, 1]))
@@ -190,6 +206,16 @@ def _noise_instances(draw, *, negative: bool):
         dwell = Fraction(1, draw(st.sampled_from([5, 10, 20, 50])))
         noise = bounded_noise(v_max, p, T_END, dwell=dwell, seed=seed)
         dist = bounded_noise(d_max, q, T_END, dwell=dwell, seed=seed + 1)
+    return system, v_max, d_max, noise, dist
+
+
+@st.composite
+def _noise_instances(draw, *, negative: bool):
+    form = draw(st.sampled_from(["lure", "lcs"]))
+    base = draw(observer_instances(form=form, jumps=form == "lcs", max_dim=4))
+    system, v_max, d_max, noise, dist = noise_parts(draw, base, tight=True if negative else None)
+    c = base.certificate
+    cert = robust_certificate(system, c.witness["P"], c.witness["L"])
     return NoiseInstance(base, cert, noise, dist, v_max, d_max, Fraction(1, 2) if negative else Fraction(1))
 
 
@@ -260,14 +286,38 @@ def conclusion(traj, inst: NoiseInstance, hyps=()):
     -------
     theorems.campaigns.Outcome
     """
+    return envelope_outcome(traj, inst, hyps, inst.forcing(), 0.0, envelope)
+
+
+def envelope_outcome(traj, inst, hyps, c: float, spread: float, envelope_of) -> Outcome:
+    """The discrete analogue with forcing c and constant term ``spread`` (theorems.bounds.discrete_bound) on every
+    step and jump, and the worst ratio of ||e(t)||_P to ``envelope_of(t, e0, nu, c, ...)`` plus the accumulated
+    allowance (reported): :func:`conclusion` here, and the extended observer's in theorems/noise_extended.py.
+
+    Parameters
+    ----------
+    traj : workbench.simulation.Trajectory
+        Plant and observer under the noise.
+    inst : NoiseInstance
+        The instance (its certificate's P, nu, lambda_max(P)).
+    hyps : list of certificates.Claim
+        The hypotheses to report.
+    c, spread : float
+        The forcing bound and the constant term.
+    envelope_of : callable
+        (t, e0, nu, c) -> the continuous envelope.
+
+    Returns
+    -------
+    theorems.campaigns.Outcome
+    """
     m = inst.certificate.margins
     nu, lam_max = float(m["decay_rate_lower"]), float(m["lambda_max_P_upper"])
     P = inst.certificate.float("P")
     start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
-    c = inst.forcing()
-    bound = observer_bound(traj, P, nu, lam_max, inst.system.num("H"), start=start, forcing=c)
+    bound = observer_bound(traj, P, nu, lam_max, inst.system.num("H"), start=start, forcing=c, spread=spread)
     norms = bound.norms[start:]
-    env = envelope(traj.tf[start:] - traj.tf[start], norms[0], nu, c)
+    env = envelope_of(traj.tf[start:] - traj.tf[start], norms[0], nu, c)
     tols = np.cumsum(bound.tolerances[start:])
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(env + tols > 0, norms / (env + tols), 0.0)

@@ -35,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SUITE = ("tests/simulation/test_accuracy.py", "tests/simulation/test_lcp.py", "tests/workbench/test_integrate.py",
          "tests/workbench/test_sine_inputs.py", "tests/workbench/test_map_definitions.py",
          "tests/theorems/test_tightness.py", "tests/workbench/test_noise.py")
-CAMPAIGNS = ("theorem4", "theorem5", "lemma6", "noise_iss")
+CAMPAIGNS = ("theorem4", "theorem5", "lemma6", "noise_iss", "noise_extended")
 ENGINE = "workbench/simulation/engine.py"
 FAST = "workbench/simulation/fastloop.py"
 STEPPER = "workbench/simulation/stepper.py"
@@ -110,6 +110,15 @@ BUGS = (
     Bug("noise-gain-halved", "the noise campaign's forcing uses half the proved gains (a false envelope)",
         (("theorems/noise_iss.py", "        return float(self.gain_factor * (k[\"gamma_v\"]",
           "        return float(self.gain_factor / 2 * (k[\"gamma_v\"]"),)),
+    # the envelope (N3) bounds -2 (K v)^T (w - w_hat) by 2 kappa delta v_max, at least twice what an instance can
+    # reach (|w - w_hat| = a, not 2 a, when only the observer's relay switches): a doubled K v stays inside it, so
+    # only the suite's row-by-row test of z_hat sees this bug
+    Bug("noise-in-constraint-doubled", "the extended observer's constraint reads K (C x + 2 v): the noise enters z_hat "
+        "twice", ((ENGINE, "E=np.hstack([E, np.zeros((ro, q)), Ky, Ky]))", "E=np.hstack([E, np.zeros((ro, q)), 2 * Ky, Ky]))"),),
+        campaigns_apply=False),
+    Bug("spread-dropped", "the extended observer's campaign checks the envelope without the kappa delta v_max term",
+        (("theorems/noise_extended.py", "        return float(self.spread_factor * k[\"kappa\"]",
+          "        return 0 * float(self.spread_factor * k[\"kappa\"]"),)),
 )
 
 

@@ -9,7 +9,8 @@ from theorems.result import Result
 TITLES = {"example1": "Example 1", "lemma1": "Lemma 1", "lemma2": "Lemma 2", "lemma3": "Lemma 3",
           "theorem4": "Theorem 4", "lemma6": "Lemma 6", "theorem5": "Theorem 5", "remark5": "Remark 5",
           "theorem6": "Theorem 6", "theorem7": "Theorem 7", "theorem8": "Theorem 8", "theorem9": "Theorem 9",
-          "direct_loop": "Theorem 6 applied to", "noise_iss": "Beyond the paper: the basic observer under"}
+          "direct_loop": "Theorem 6 applied to", "noise_iss": "Beyond the paper: the basic observer under",
+          "noise_extended": "Beyond the paper: the extended observer under"}
 
 
 @pytest.mark.parametrize("name", RESULTS)

@@ -89,3 +89,43 @@ def test_noise_campaign_claims_exactly_the_proved_forcing():
     assert inst.forcing() == float(gv / 10 + gd / 20)
     assert NoiseInstance(None, cert, constant([0]), constant([0]), Fraction(1, 10), Fraction(1, 20),
                          Fraction(1, 2)).forcing() == float((gv / 10 + gd / 20) / 2)
+
+
+@pytest.mark.noise_extended
+def test_extended_noise_step_bound_is_the_quadratics_root():
+    """(1 + h nu) a^2 <= (b + h g) a + h s: from b = 0 the bound is the positive root, attained, and a smaller s
+    fails; s = 0 is the noise_iss bound (b + h g) / (1 + h nu), bit for bit."""
+    t, post = np.array([0.0, 0.1]), np.array([False, False])
+    g, nu, h, s = 2.0, 0.5, 0.1, 3.0
+    root = (h * g + np.sqrt((h * g) ** 2 + 4 * (1 + h * nu) * h * s)) / (2 * (1 + h * nu))
+    norms = np.array([0.0, root])
+    assert discrete_bound(t, norms, post, rate=nu, tolerances=np.zeros(2), forcing=g, spread=s).holds
+    assert not discrete_bound(t, norms, post, rate=nu, tolerances=np.zeros(2), forcing=g, spread=s / (1 + DELTA)).holds
+    norms = np.array([1.0, (1.0 + h * g) / (1 + h * nu)])
+    assert discrete_bound(t, norms, post, rate=nu, tolerances=np.zeros(2), forcing=g, spread=0.0).ratios[1] == 1.0
+
+
+@pytest.mark.noise_extended
+def test_extended_noise_campaign_claims_the_kappa_delta_term():
+    """An instance at rest (x = x_hat = 0, u = 0) with a relay of amplitude 1, K = 1 and constant noise v = 1/10:
+    z_hat = K v > 0 switches the observer's relay while the plant's stays at w = 0, so e leaves 0 pushed by G a,
+    beyond what the noise alone (g = gamma_v v_max) allows.  The campaign's conclusion holds with s = kappa delta
+    v_max and fails without it (a harness that drops the term checks a false envelope)."""
+    from dataclasses import replace as dc_replace
+
+    from theorems.instances import ObserverInstance
+    from theorems.noise_extended import ExtendedNoiseInstance, check, robust_certificate
+    from workbench.model.mappings import mapping_from_spec
+
+    table = {"kind": "relay", "amplitude": 1}
+    # A = -1, G = C = 1, P = 1, K = 1: H = 2; L = 1: A - LC = -2, Q = 4, nu = 2
+    s = dc_replace(system_from_arrays([[-1]], [[1]], [[2]], [[1]], B=[[1]], form="lure", Bd=[[0]], d_max=0), mapping=table)
+    cert = robust_certificate(s, [[1]], [[1]], [[1]])
+    assert cert.verdict.holds and cert.route == "bounded-range"
+    base = ObserverInstance(system=s, rho=mapping_from_spec(table, 1), certificate=cert, u=constant([0]), x0=[0],
+                            xhat0=[0], h=Fraction(1, 100), t_end=Fraction(1), extended=True)
+    make = lambda f: ExtendedNoiseInstance(base, cert, constant([Fraction(1, 10)]), constant([0]), Fraction(1, 10),
+                                           Fraction(0), spread_factor=f)
+    assert make(Fraction(1)).spread() == float(cert.constants["kappa"] * cert.constants["delta"] / 10)
+    assert check(make(Fraction(1))).holds
+    assert not check(make(Fraction(0))).holds

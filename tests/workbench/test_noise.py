@@ -1,6 +1,7 @@
 """Noise and disturbance (issue 23): the [noise]/[disturbance] tables read strictly, the seeded noise within its
 bound exactly, the simulation's noise reaching the observer only, the observer-robust design end to end."""
 from fractions import Fraction as Fr
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -170,19 +171,8 @@ def test_the_loop_noise_is_a_cli_option(noisy, tmp_path, capsys):
     assert "not drawn under noise" in capsys.readouterr().err
 
 
-EXAMPLE1_RELAY = """name = "Example 1 with a relay"
-form = "lure"
-[matrices]
-A = [[1, 0], [0, -1]]
-C = [[1, 0]]
-G = [[1], [0]]
-H = [[0, 1]]
-[mapping]
-kind = "relay"
-amplitude = "0.5"
-[noise]
-v_max = "0.1"
-"""
+# Example 1 with a relay of amplitude 1/2 as its map and v_max = 1/10 (shipped with the workbench)
+EXAMPLE1_RELAY = (Path(__file__).resolve().parents[2] / "examples" / "example1_relay.toml").read_text()
 
 
 def test_the_bounded_range_route_where_no_basic_observer_exists(tmp_path, capsys):
@@ -214,3 +204,23 @@ def test_the_bounded_range_route_is_not_applicable_to_complementarity(noisy, cap
     out = capsys.readouterr().out
     assert "not-applicable" in out and "2 v^T K^T (w - w_hat)" in out
     assert main(["certify", str(noisy), "--design", "state-feedback", "--route", "bounded-range", "-q"]) == 2
+
+
+def test_the_extended_observers_map_reads_the_noise_once():
+    """The scheme's observer constraint is z_hat_{k+1} = H x_hat_{k+1} + K (C x_{k+1} + v - C x_hat_{k+1}) (the
+    documented scheme with y = C x + v): on a saturation in its linear part p_hat_k / h = z_hat_{k+1}, checked
+    row by row from the trajectory's own states and noise.  A constraint that reads the noise twice (or not at
+    all) moves z_hat by K v and fails; the envelope (N3) has room for that, so only this test sees it."""
+    from workbench.model.mappings import SeparableMap, saturation
+    from workbench.model.systems import system_from_arrays
+
+    # n = l = p = 1: P = 1, K = 1, H = G^T P + K C = 2; L = 2; w = sat(z) with limit 100 (linear for |z| < 100)
+    s = system_from_arrays([[-1]], [[1]], [[2]], [[1]], B=[[1]], form="lure")
+    rho = SeparableMap((saturation(1.0, 100.0),))
+    v = 0.1
+    traj = simulate(s, constant([0]), Fr(1), Fr(1, 20), x0=[1], xhat0=[0], rho=rho, observer=([[2]], [[1]]),
+                    noise=constant([Fr(1, 10)]))
+    h = 1 / 20
+    z_hat = 2 * traj.xhat[1:, 0] + 1 * (traj.x[1:, 0] + v - traj.xhat[1:, 0])
+    assert np.allclose(traj.phat[1:, 0] / h, z_hat, rtol=1e-12, atol=1e-12)
+    assert not np.allclose(traj.phat[1:, 0] / h, z_hat + v, rtol=1e-3, atol=1e-6)    # the check sees K v

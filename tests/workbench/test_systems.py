@@ -26,7 +26,8 @@ def test_decimals_are_exact(tmp_path):
     assert exact.rows_of(s.A) == [[Fraction(1, 10), Fraction(1, 10)], [Fraction(3), Fraction(2, 7)]]
 
 
-@pytest.mark.parametrize("name", ["section6.toml", "example1.toml", "diode_circuit.toml", "relay_oscillator.json"])
+@pytest.mark.parametrize("name", ["section6.toml", "example1.toml", "diode_circuit.toml", "relay_oscillator.json",
+                                  "example1_relay.toml"])
 def test_examples_load(name):
     s = load_system(EXAMPLES / name)
     assert s.n >= 2 and s.l >= 1
