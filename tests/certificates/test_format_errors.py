@@ -10,8 +10,8 @@ from certificates import (CertificateFormatError, LimitError, exact, parse_certi
 from certificates.errors import KernelError, MatrixShapeError, RationalParseError
 from certificates.limits import MAX_CHANNELS, MAX_DEPTH, MAX_DIGITS, MAX_MULTIPLIERS, MAX_STATES
 
-from corpus import (direct_lcs, example1_basic_infeasible, remark5_feedthrough, section6_basic, section6_robust,
-                    separation_lcs, state_feedback_with_E)
+from corpus import (direct_lcs, example1_basic_infeasible, relay_robust_extended, remark5_feedthrough, section6_basic,
+                    section6_robust, separation_lcs, state_feedback_with_E)
 
 pytestmark = pytest.mark.kernel
 
@@ -93,6 +93,13 @@ ROWS = [
     (section6_basic, _set(["dual"], {}), CertificateFormatError, "dual: a certificate with status 'verified'"),
     (remark5_feedthrough, _pop("witness", "Q"), CertificateFormatError, "witness.Q: missing (with D != 0"),
     (separation_lcs, _set(["witness", "route"], "both"), CertificateFormatError, "witness.route: 'both'"),
+    (section6_basic, _set(["witness", "route"], "basic"), CertificateFormatError,
+     "witness.route: 'basic' is not allowed for observer-basic"),
+    (section6_robust, _set(["witness", "route"], "extended"), CertificateFormatError,
+     "witness.route: 'extended' is not 'basic' or 'bounded-range'"),
+    (relay_robust_extended, _pop("witness", "kappa"), CertificateFormatError,
+     "witness.kappa: missing (required by observer-robust route bounded-range"),
+    (relay_robust_extended, _set(["witness", "delta"], "1/0"), CertificateFormatError, "witness.delta"),
     (separation_lcs, _pop("witness", "mu"), CertificateFormatError, "witness.mu: missing (Theorem 7's constants"),
     (separation_lcs, _pop("witness", "beta"), CertificateFormatError, "witness.beta: missing"),
     (separation_lcs, _set(["witness", "beta"], "x"), CertificateFormatError, "witness.beta"),

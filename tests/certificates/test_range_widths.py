@@ -72,3 +72,23 @@ def test_delta_is_judged_on_the_sum_of_squares():
     assert names["rho has bounded range: delta >= 0, delta^2 >= sum of its components' squared range widths"]
     names = {c.name: c.holds for c in verify_certificate(cert("14/5")).claims}
     assert not names["rho has bounded range: delta >= 0, delta^2 >= sum of its components' squared range widths"]
+
+
+def test_zero_kappa_and_zero_delta_are_proofs_too():
+    """kappa = 0 with K = 0, and delta = 0 for a map whose range is one point (a dead zone of slope 0), are
+    valid bounds on their boundary: the claims are >= 0, not > 0 (nor >= 1)."""
+    from corpus import relay_robust_extended
+
+    c = relay_robust_extended()
+    c["system"]["H"] = [["1"]]                     # K = 0: H = G^T P = 1
+    c["witness"].update(K=[["0"]], kappa="0")
+    v = verify_certificate(c)
+    assert v.holds, v.failed
+    c["witness"]["kappa"] = "1/2"                  # and a kappa in (0, 1) with K = 1/2: H = 1 + 1/2
+    c["system"]["H"], c["witness"]["K"] = [["3/2"]], [["1/2"]]
+    v = verify_certificate(c)
+    assert v.holds, v.failed
+    c["system"]["mapping"] = {"kind": "dead-zone", "width": "1", "slope": "0"}
+    c["witness"]["delta"] = "0"
+    v = verify_certificate(c)
+    assert v.holds, v.failed
