@@ -191,6 +191,13 @@ def test_the_bounded_range_route_where_no_basic_observer_exists(tmp_path, capsys
     assert data["witness"]["route"] == "bounded-range" and data["proposition"]["key"] == "observer-robust/bounded-range"
     assert Fr(data["witness"]["delta"]) ** 2 >= 1 and Fr(data["witness"]["delta"]) < Fr(101, 100)
     assert main(["verify", str(cert), "-q"]) == 0
+    # simulate under noise draws (N3), not (N2): the plot's bound carries s = kappa delta v_max
+    from workbench.cli.simulate import _observer_bound
+    bound = _observer_bound(cert, load_system(f), noisy=True)
+    w = data["witness"]
+    assert len(bound) == 4 and bound[3] == float(Fr(w["kappa"]) * Fr(w["delta"]) / 10)
+    assert main(["simulate", str(f), "--input", "zero", "--t-end", "2", "--h", "1/100", "--observer", str(cert),
+                 "--noise", "random:0.1", "-o", str(tmp_path / "r.csv"), "--plot", str(tmp_path / "r.png"), "-q"]) == 0
     # the same file with a map of twice the range: the stored delta no longer bounds it
     wide = tmp_path / "wide.toml"
     wide.write_text(EXAMPLE1_RELAY.replace('amplitude = "0.5"', 'amplitude = "1"'))

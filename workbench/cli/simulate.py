@@ -309,7 +309,8 @@ def _kept_on_overflow(run, args, what: str):
 
 def _observer_bound(path, system=None, noisy: bool = False):
     """(P, nu) of a verified observer certificate, for the plot; (P, nu, c) for a noisy run of an observer-robust
-    one, c = gamma_v v_max + gamma_d d_max with the system file's bounds (the envelope (N2))."""
+    one, c = gamma_v v_max + gamma_d d_max with the system file's bounds (the envelope (N2)), and (P, nu, c, s) on
+    its route bounded-range, s = kappa delta v_max (the envelope (N3) of theorems/noise_extended.py)."""
     from certificates import read_certificate
     data = read_certificate(path)
     nu = data.get("margins", {}).get("decay_rate_lower")
@@ -321,6 +322,8 @@ def _observer_bound(path, system=None, noisy: bool = False):
     if noisy and data.get("design") == "observer-robust" and system is not None:
         c = Fraction(w["gamma_v"]) * (system.v_max or 0) + Fraction(w.get("gamma_d", "0")) * (system.d_max or 0)
         out = out + (float(c),)
+        if w.get("route") == "bounded-range":
+            out = out + (float(Fraction(w["kappa"]) * Fraction(w["delta"]) * (system.v_max or 0)),)
     return out
 
 

@@ -93,22 +93,27 @@ def plot_trajectory(traj, *, bound=None, title: str = "", loop_bound=None):
         elif bound is not None:
             P, nu = np.asarray(bound[0], dtype=float), float(bound[1])
             forcing = float(bound[2]) if len(bound) > 2 else 0.0      # observer-robust: the envelope (N2)
+            spread = float(bound[3]) if len(bound) > 3 else None      # its route bounded-range: (N3)
             norm = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", e, P, e), 0.0))
             what, bound_label = "$\\|e(t)\\|_P$", f"certified $e^{{-{nu:.4g} t}}\\|e(0^+)\\|_P$"
-            if forcing:
+            if spread is not None:
+                bound_label = (f"certified (N3): $\\sqrt{{e^{{-{nu:.4g} t}}\\|e(0)\\|_P^2 + ({forcing:.3g}^2/{nu:.4g} + "
+                               f"2 \\cdot {spread:.3g})(1 - e^{{-{nu:.4g} t}})/{nu:.4g}}}$")
+            elif forcing:
                 bound_label += f" $+ {forcing:.3g}(1 - e^{{-{nu:.4g} t}})/{nu:.4g}$"
         else:
             norm, nu = np.linalg.norm(e, axis=1), None
             what, bound_label = "$\\|e(t)\\|$", None
         if loop_bound is not None or bound is None:
-            forcing = 0.0
+            forcing, spread = 0.0, None
         keep = norm > 0
         if keep.any():
             axes[2].semilogy(t[keep], norm[keep], lw=1.0, label=what)
             if nu is not None and (norm[start] > 0 or forcing):
                 decay = np.exp(-nu * (t[start:] - t[start]))
-                axes[2].semilogy(t[start:], norm[start] * decay + forcing * (1 - decay) / nu, color="k",
-                                 ls=(0, (5, 3)), lw=1.3, label=bound_label)
+                env = (norm[start] * decay + forcing * (1 - decay) / nu if spread is None else
+                       np.sqrt(decay * norm[start] ** 2 + (forcing ** 2 / nu + 2 * spread) * (1 - decay) / nu))
+                axes[2].semilogy(t[start:], env, color="k", ls=(0, (5, 3)), lw=1.3, label=bound_label)
             axes[2].set_ylabel("error (log)")
         else:
             axes[2].text(0.5, 0.5, "e(t) = 0 on every row (the observer started on the state)", ha="center",
