@@ -231,3 +231,17 @@ def test_the_extended_observers_map_reads_the_noise_once():
     z_hat = 2 * traj.xhat[1:, 0] + 1 * (traj.x[1:, 0] + v - traj.xhat[1:, 0])
     assert np.allclose(traj.phat[1:, 0] / h, z_hat, rtol=1e-12, atol=1e-12)
     assert not np.allclose(traj.phat[1:, 0] / h, z_hat + v, rtol=1e-3, atol=1e-6)    # the check sees K v
+
+
+def test_an_unverified_bounded_range_certificate_can_be_read_again(tmp_path):
+    """A refuted witness keeps the scalars its file needs (kappa, delta: required on the route bounded-range), so
+    the file it writes is read again and refuted by verify (exit 1), not refused as malformed (exit 2)."""
+    from theorems.noise_iss import robust_certificate
+
+    f = tmp_path / "ex1r.toml"
+    f.write_text(EXAMPLE1_RELAY)
+    s = load_system(f)
+    cert = robust_certificate(s, [[1, 0], [0, 1]], [[2], [0]], [[-1]])     # P = I: G^T P = (1, 0) != H - K C
+    assert cert.status == "refuted" and "kappa" in cert.constants
+    cert.save(tmp_path / "bad.json")
+    assert main(["verify", str(tmp_path / "bad.json"), "-q"]) == 1

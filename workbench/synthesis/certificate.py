@@ -238,7 +238,8 @@ class Certificate:
             self.status = failed_status if claimed != "infeasible" else "unverified"
             self.margins = {}
             # witness scalars the file needs to be read again (not bounds proved: the status says nothing is)
-            self.constants = {k: v for k, v in self.constants.items() if k in ("beta", "gamma_v", "gamma_d")}
+            self.constants = {k: v for k, v in self.constants.items()
+                              if k in ("beta", "gamma_v", "gamma_d", "kappa", "delta")}
         return self
 
     def save(self, path: str | Path) -> None:
