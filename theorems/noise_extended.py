@@ -64,14 +64,11 @@ from fractions import Fraction
 import numpy as np
 from hypothesis import strategies as st
 
-from certificates import Claim
-
 from workbench.model.signals import constant
 
 from .campaigns import campaign_for
-from .conclusions import simulate_or_outcome
 from .instances import observer_instances
-from .noise_iss import NoiseInstance, envelope_outcome, noise_parts, robust_certificate
+from .noise_iss import NoiseInstance, check, envelope_outcome, hypotheses, noise_parts, robust_certificate
 
 NAME = "noise_extended"
 NEGATIVE = "the envelope claimed without the kappa delta v_max term (the noise read by the observer's map ignored)"
@@ -101,6 +98,10 @@ class ExtendedNoiseInstance(NoiseInstance):
         """
         k = self.certificate.constants
         return float(self.spread_factor * k["kappa"] * k["delta"] * self.v_max)
+
+    def conclusion(self, traj, hyps=()):
+        """The result's conclusion on this instance's trajectory (:func:`conclusion`, the envelope (N3))."""
+        return conclusion(traj, self, hyps)
 
 
 def envelope(t, e0: float, nu: float, c: float, s: float):
@@ -154,41 +155,6 @@ def instances(*, negative: bool = False):
     hypothesis.strategies.SearchStrategy of ExtendedNoiseInstance
     """
     return _instances(negative=negative)
-
-
-def hypotheses(inst: ExtendedNoiseInstance):
-    """The kernel's claims on the observer-robust certificate (route bounded-range), and the map's
-    monotonicity (declared).
-
-    Parameters
-    ----------
-    inst : ExtendedNoiseInstance
-        The instance.
-
-    Returns
-    -------
-    list of certificates.Claim
-    """
-    claims = list(inst.certificate.verdict.claims)
-    claims.append(Claim("rho maximal monotone (declared; sampled)", inst.base.rho.monotone))
-    return claims
-
-
-def check(inst: ExtendedNoiseInstance):
-    """Simulate under the noise, then :func:`conclusion`.
-
-    Parameters
-    ----------
-    inst : ExtendedNoiseInstance
-        The instance.
-
-    Returns
-    -------
-    theorems.campaigns.Outcome
-    """
-    hyps = hypotheses(inst)
-    traj, fail = simulate_or_outcome(inst, hyps)
-    return fail if fail else conclusion(traj, inst, hyps)
 
 
 def conclusion(traj, inst: ExtendedNoiseInstance, hyps=()):

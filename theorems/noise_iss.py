@@ -122,6 +122,10 @@ class NoiseInstance:
         k = self.certificate.constants
         return float(self.gain_factor * (k["gamma_v"] * self.v_max + k.get("gamma_d", Fraction(0)) * self.d_max))
 
+    def conclusion(self, traj, hyps=()):
+        """The result's conclusion on this instance's trajectory (:func:`conclusion`, the envelope (N2))."""
+        return conclusion(traj, self, hyps)
+
 
 def robust_certificate(system, P, L, K=None) -> Certificate:
     """The observer-robust certificate of a witness (P, L) (with K: the route bounded-range), as the synthesis
@@ -252,7 +256,8 @@ def hypotheses(inst: NoiseInstance):
 
 
 def check(inst: NoiseInstance):
-    """Simulate under the noise, then :func:`conclusion`.
+    """Simulate under the noise, then the instance's conclusion (:func:`conclusion` here; the extended observer's
+    instances carry theorems/noise_extended.py's).
 
     Parameters
     ----------
@@ -265,7 +270,7 @@ def check(inst: NoiseInstance):
     """
     hyps = hypotheses(inst)
     traj, fail = simulate_or_outcome(inst, hyps)
-    return fail if fail else conclusion(traj, inst, hyps)
+    return fail if fail else inst.conclusion(traj, hyps)
 
 
 def conclusion(traj, inst: NoiseInstance, hyps=()):
