@@ -93,7 +93,7 @@ BUGS = (
     Bug("theta-observer-only", "theta reaches the observer but the plant steps with theta = 1",
         ((ENGINE, "plant = Stepper(plant_part, theta_f, n_avg=u.dim)", "plant = Stepper(plant_part, 1.0, n_avg=u.dim)"),)),
     Bug("harness-rate-halved", "the harness checks ||e_{k+1}|| <= ||e_k|| / (1 + h nu / 2): a weaker bound than (36)",
-        ((BOUNDS, "/ (1.0 + dt * theta * rate)", "/ (1.0 + dt * theta * rate / 2)"),), campaigns_apply=False),
+        ((BOUNDS, "denom = 1.0 + dt * theta * rate\n", "denom = 1.0 + dt * theta * rate / 2\n"),), campaigns_apply=False),
     Bug("pivot-drops-F", "the Python loop's pivoting path (l > 10) forms the step's LCP without F (only there)",
         ((STEPPER, "q = self.part.H @ x_free + self.part.E @ v_minus + self.part.F",
           "q = self.part.H @ x_free + self.part.E @ v_minus + (self.part.F if self.solver.m <= 10 else 0.0)"),),
