@@ -100,7 +100,19 @@ class ExtendedNoiseInstance(NoiseInstance):
         return float(self.spread_factor * k["kappa"] * k["delta"] * self.v_max)
 
     def conclusion(self, traj, hyps=()):
-        """The result's conclusion on this instance's trajectory (:func:`conclusion`, the envelope (N3))."""
+        """The result's conclusion on this instance's trajectory (:func:`conclusion`, the envelope (N3)).
+
+        Parameters
+        ----------
+        traj : workbench.simulation.Trajectory
+            Plant and observer under the noise.
+        hyps : list of certificates.Claim
+            The hypotheses to report.
+
+        Returns
+        -------
+        theorems.campaigns.Outcome
+        """
         return conclusion(traj, self, hyps)
 
 

@@ -123,7 +123,19 @@ class NoiseInstance:
         return float(self.gain_factor * (k["gamma_v"] * self.v_max + k.get("gamma_d", Fraction(0)) * self.d_max))
 
     def conclusion(self, traj, hyps=()):
-        """The result's conclusion on this instance's trajectory (:func:`conclusion`, the envelope (N2))."""
+        """The result's conclusion on this instance's trajectory (:func:`conclusion`, the envelope (N2)).
+
+        Parameters
+        ----------
+        traj : workbench.simulation.Trajectory
+            Plant and observer under the noise.
+        hyps : list of certificates.Claim
+            The hypotheses to report.
+
+        Returns
+        -------
+        theorems.campaigns.Outcome
+        """
         return conclusion(traj, self, hyps)
 
 
