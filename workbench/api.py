@@ -164,9 +164,11 @@ def certify(system, design: str = "observer-basic", **options):
     system : System or path
         The plant, or its system file.
     design : str
-        A design of the registry (``observer-basic``, ``observer-extended``, ``state-feedback``, ``closed-loop``).
+        A design of the registry (``observer-basic``, ``observer-extended``, ``observer-robust``, ``state-feedback``,
+        ``closed-loop``).
     **options
-        As :func:`workbench.synthesis.certify` (``maximize_rate``, ``route``, ``solvers``, ``solver_options``).
+        As :func:`workbench.synthesis.certify` (``maximize_rate``, ``route``: ``separation``/``direct`` for the
+        loop, ``basic``/``bounded-range`` for ``observer-robust``; ``solvers``, ``solver_options``).
 
     Returns
     -------

@@ -173,8 +173,8 @@ def _certify_route(system: System, design: str, route: str, widths, *, digits, s
     if top > 0:
         # with K free the rate is often unbounded (K C moves P's action on range G) while the gains it takes grow:
         # the asymptote's minimum is at rates far below the top, so that grid is logarithmic
-        grid = EXTENDED_FRACTIONS if extended else FRACTIONS
-        rates = [float(nu)] if nu is not None else [f * top for f in grid]
+        shares = EXTENDED_FRACTIONS if extended else FRACTIONS
+        rates = [float(nu)] if nu is not None else [f * top for f in shares]
         tried = {}
 
         def at(r):
