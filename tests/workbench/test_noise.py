@@ -229,8 +229,10 @@ def test_the_extended_observers_map_reads_the_noise_once():
                     noise=constant([Fr(1, 10)]))
     h = 1 / 20
     z_hat = 2 * traj.xhat[1:, 0] + 1 * (traj.x[1:, 0] + v - traj.xhat[1:, 0])
-    assert np.allclose(traj.phat[1:, 0] / h, z_hat, rtol=1e-12, atol=1e-12)
-    assert not np.allclose(traj.phat[1:, 0] / h, z_hat + v, rtol=1e-3, atol=1e-6)    # the check sees K v
+    # the states are O(1) and z_hat is a sum of three of them: a few ulps of roundoff, so 1e-12 is room, not slack;
+    # a constraint reading K v twice or not at all is off by |K v| = 1/10 on every row, eleven orders above it
+    gap = np.abs(traj.phat[1:, 0] / h - z_hat)
+    assert np.max(np.abs(traj.x[1:]) + np.abs(traj.xhat[1:])) < 10 and np.max(gap) < 1e-12
 
 
 def test_an_unverified_bounded_range_certificate_can_be_read_again(tmp_path):
