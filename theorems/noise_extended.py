@@ -68,7 +68,7 @@ from workbench.model.signals import constant
 
 from .campaigns import campaign_for
 from .instances import observer_instances
-from .noise_iss import NoiseInstance, check, envelope_outcome, hypotheses, noise_parts, robust_certificate
+from .noise_iss import NoiseInstance, check, conclusion, hypotheses, noise_parts, robust_certificate
 
 NAME = "noise_extended"
 NEGATIVE = "the envelope claimed without the kappa delta v_max term (the noise read by the observer's map ignored)"
@@ -99,21 +99,21 @@ class ExtendedNoiseInstance(NoiseInstance):
         k = self.certificate.constants
         return float(self.spread_factor * k["kappa"] * k["delta"] * self.v_max)
 
-    def conclusion(self, traj, hyps=()):
-        """The result's conclusion on this instance's trajectory (:func:`conclusion`, the envelope (N3)).
+    def continuous_envelope(self, t, e0: float, nu: float, c: float):
+        """(N3), :func:`envelope` with s = :meth:`spread`.
 
         Parameters
         ----------
-        traj : workbench.simulation.Trajectory
-            Plant and observer under the noise.
-        hyps : list of certificates.Claim
-            The hypotheses to report.
+        t : numpy.ndarray
+            Times from the bound's start.
+        e0, nu, c : float
+            ||e(0)||_P, the rate and the forcing bound g.
 
         Returns
         -------
-        theorems.campaigns.Outcome
+        numpy.ndarray
         """
-        return conclusion(traj, self, hyps)
+        return envelope(t, e0, nu, c, self.spread())
 
 
 def envelope(t, e0: float, nu: float, c: float, s: float):
@@ -167,27 +167,6 @@ def instances(*, negative: bool = False):
     hypothesis.strategies.SearchStrategy of ExtendedNoiseInstance
     """
     return _instances(negative=negative)
-
-
-def conclusion(traj, inst: ExtendedNoiseInstance, hyps=()):
-    """The discrete analogue of (N3) on every step (tolerance: theorems.bounds), and the worst ratio of
-    ||e(t)||_P to (N3) plus the accumulated allowance (reported).
-
-    Parameters
-    ----------
-    traj : workbench.simulation.Trajectory
-        Plant and extended observer under the noise.
-    inst : ExtendedNoiseInstance
-        The instance.
-    hyps : list of certificates.Claim
-        The hypotheses to report.
-
-    Returns
-    -------
-    theorems.campaigns.Outcome
-    """
-    s = inst.spread()
-    return envelope_outcome(traj, inst, hyps, inst.forcing(), s, lambda t, e0, nu, c: envelope(t, e0, nu, c, s))
 
 
 # an instance is vacuous when its roundoff allowance exceeds a tenth of the envelope (theorems/noise_iss.py)

@@ -80,7 +80,7 @@ NAME = "noise_iss"
 NEGATIVE = "the envelope claimed with half the proved gains gamma_v, gamma_d"
 
 __all__ = ["NAME", "NEGATIVE", "NoiseInstance", "instances", "hypotheses", "check", "conclusion", "campaign",
-           "robust_certificate", "envelope", "envelope_outcome", "noise_parts"]
+           "robust_certificate", "envelope", "noise_parts"]
 
 
 @dataclass
@@ -122,21 +122,30 @@ class NoiseInstance:
         k = self.certificate.constants
         return float(self.gain_factor * (k["gamma_v"] * self.v_max + k.get("gamma_d", Fraction(0)) * self.d_max))
 
-    def conclusion(self, traj, hyps=()):
-        """The result's conclusion on this instance's trajectory (:func:`conclusion`, the envelope (N2)).
-
-        Parameters
-        ----------
-        traj : workbench.simulation.Trajectory
-            Plant and observer under the noise.
-        hyps : list of certificates.Claim
-            The hypotheses to report.
+    def spread(self) -> float:
+        """The constant term s of the step bound (theorems.bounds.discrete_bound): 0 for the basic observer.
 
         Returns
         -------
-        theorems.campaigns.Outcome
+        float
         """
-        return conclusion(traj, self, hyps)
+        return 0.0
+
+    def continuous_envelope(self, t, e0: float, nu: float, c: float):
+        """The continuous envelope this instance's result states: (N2), :func:`envelope`.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times from the bound's start.
+        e0, nu, c : float
+            ||e(0+)||_P, the rate and the forcing bound.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        return envelope(t, e0, nu, c)
 
 
 def robust_certificate(system, P, L, K=None) -> Certificate:
@@ -268,8 +277,7 @@ def hypotheses(inst: NoiseInstance):
 
 
 def check(inst: NoiseInstance):
-    """Simulate under the noise, then the instance's conclusion (:func:`conclusion` here; the extended observer's
-    instances carry theorems/noise_extended.py's).
+    """Simulate under the noise, then :func:`conclusion`.
 
     Parameters
     ----------
@@ -282,13 +290,14 @@ def check(inst: NoiseInstance):
     """
     hyps = hypotheses(inst)
     traj, fail = simulate_or_outcome(inst, hyps)
-    return fail if fail else inst.conclusion(traj, hyps)
+    return fail if fail else conclusion(traj, inst, hyps)
 
 
 def conclusion(traj, inst: NoiseInstance, hyps=()):
-    """The discrete analogue of (N2) on every step and jump (tolerance: theorems.bounds), and the ratio of
-    ||e(t)||_P to the continuous envelope (N2) plus the accumulated allowance (reported; the scheme's transient
-    may exceed (N2)'s by exp(nu^2 h t / 2)).
+    """The discrete analogue of the instance's envelope on every step and jump (tolerance: theorems.bounds; the
+    forcing c = ``inst.forcing()`` and the constant term ``inst.spread()``, 0 here), and the ratio of ||e(t)||_P to
+    its continuous envelope ((N2) here, (N3) for theorems/noise_extended.py's instances) plus the accumulated
+    allowance (reported; the scheme's transient may exceed (N2)'s by exp(nu^2 h t / 2)).
 
     Parameters
     ----------
@@ -303,38 +312,14 @@ def conclusion(traj, inst: NoiseInstance, hyps=()):
     -------
     theorems.campaigns.Outcome
     """
-    return envelope_outcome(traj, inst, hyps, inst.forcing(), 0.0, envelope)
-
-
-def envelope_outcome(traj, inst, hyps, c: float, spread: float, envelope_of) -> Outcome:
-    """The discrete analogue with forcing c and constant term ``spread`` (theorems.bounds.discrete_bound) on every
-    step and jump, and the worst ratio of ||e(t)||_P to ``envelope_of(t, e0, nu, c, ...)`` plus the accumulated
-    allowance (reported): :func:`conclusion` here, and the extended observer's in theorems/noise_extended.py.
-
-    Parameters
-    ----------
-    traj : workbench.simulation.Trajectory
-        Plant and observer under the noise.
-    inst : NoiseInstance
-        The instance (its certificate's P, nu, lambda_max(P)).
-    hyps : list of certificates.Claim
-        The hypotheses to report.
-    c, spread : float
-        The forcing bound and the constant term.
-    envelope_of : callable
-        (t, e0, nu, c) -> the continuous envelope.
-
-    Returns
-    -------
-    theorems.campaigns.Outcome
-    """
+    c = inst.forcing()
     m = inst.certificate.margins
     nu, lam_max = float(m["decay_rate_lower"]), float(m["lambda_max_P_upper"])
     P = inst.certificate.float("P")
     start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
-    bound = observer_bound(traj, P, nu, lam_max, inst.system.num("H"), start=start, forcing=c, spread=spread)
+    bound = observer_bound(traj, P, nu, lam_max, inst.system.num("H"), start=start, forcing=c, spread=inst.spread())
     norms = bound.norms[start:]
-    env = envelope_of(traj.tf[start:] - traj.tf[start], norms[0], nu, c)
+    env = inst.continuous_envelope(traj.tf[start:] - traj.tf[start], norms[0], nu, c)
     tols = np.cumsum(bound.tolerances[start:])
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(env + tols > 0, norms / (env + tols), 0.0)
