@@ -43,7 +43,7 @@ from .feedback import not_applicable
 from .infeasibility import observer_infeasibility
 from .rounding import project_symmetric_product, projected_storage, rational_above, round_matrix
 
-__all__ = ["certify_observer_robust", "asymptotic_gain", "certified_asymptote", "gain_bound", "range_bound",
+__all__ = ["certify_observer_robust", "envelope_limit", "certified_asymptote", "gain_bound", "range_bound",
            "robust_certificate", "UNBOUNDED"]
 
 DIGITS = (4, 6, 8, 10, 12)
@@ -52,23 +52,26 @@ EXTENDED_FRACTIONS = tuple(0.97 * 10 ** (-k / 3) for k in range(15, -1, -1))    
 RATE_CAP = 1e3
 
 
-def asymptotic_gain(gv: float, gd: float, nu: float, weights) -> float:
-    """The envelope's asymptote (gamma_v w_v + gamma_d w_d) / nu.
+def envelope_limit(g: float, nu: float, s: float | None = None) -> float:
+    """The limit of the proved envelope as t -> infinity: g / nu for (N2) (the basic route, ``s`` None),
+    sqrt(g^2 / nu^2 + 2 s / nu) for (N3) (the route bounded-range, s = kappa delta v_max).
 
     Parameters
     ----------
-    gv, gd : float
-        The gains.
+    g : float
+        gamma_v v_max + gamma_d d_max.
     nu : float
         The rate.
-    weights : tuple of float
-        (v_max, d_max), or (1, 1) per unit.
+    s : float, optional
+        kappa delta v_max.
 
     Returns
     -------
     float
     """
-    return (gv * weights[0] + gd * weights[1]) / nu if nu > 0 else float("inf")
+    if nu <= 0:
+        return float("inf")
+    return g / nu if s is None else float(np.sqrt(g * g / nu ** 2 + 2 * s / nu))
 
 
 def certify_observer_robust(system: System, design: str = "observer-robust", *, digits=DIGITS,
@@ -152,9 +155,7 @@ def certified_asymptote(cert: Certificate) -> float:
     v, d = float(s.v_max) if s.v_max else 1.0, float(s.d_max) if s.d_max else 1.0
     nu = float(cert.margins["decay_rate_lower"])
     g = float(k["gamma_v"]) * v + float(k.get("gamma_d", 0)) * d
-    if cert.route != "bounded-range":
-        return g / nu
-    return float(np.sqrt(g * g / nu ** 2 + 2 * float(k["kappa"]) * float(k["delta"]) * v / nu))
+    return envelope_limit(g, nu, float(k["kappa"]) * float(k["delta"]) * v if cert.route == "bounded-range" else None)
 
 
 def _certify_route(system: System, design: str, route: str, widths, *, digits, solvers, nu) -> Certificate:
@@ -189,9 +190,7 @@ def _certify_route(system: System, design: str, route: str, widths, *, digits, s
             if res.P is None:
                 return np.inf
             g = np.sqrt(res.gv2) * w[0] + np.sqrt(res.gd2) * w[1]
-            if not extended:
-                return g / res.nu
-            return float(np.sqrt(g * g / res.nu ** 2 + 2 * res.kappa * float(delta) * w[0] / res.nu))
+            return envelope_limit(g, res.nu, res.kappa * float(delta) * w[0] if extended else None)
 
         for r in rates:
             at(r)
