@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from workbench.oracle.eventdriven import LureData, _FEAS, _small_step_combo
+from workbench.oracle.eventdriven import LureData, OracleError, _FEAS, _mode, _pieces_holding_z, _small_step_combo, _valid
 from workbench.oracle.reading import Line, graph_of_table
 
 pytestmark = [pytest.mark.theorem4, pytest.mark.theorem5]
@@ -110,3 +110,51 @@ def test_the_slack_is_feas_relative_to_the_scale(offset, feasible):
                  np.zeros(1), ((Line(0.0, 0.0, offset * _FEAS, 1.0),),))
     got = _small_step_combo(d, np.zeros(1), np.zeros(1), 1e-3, 1.0)
     assert (got is not None) == feasible
+
+
+def _valid_combos(d, X, U, Ae, scale):
+    """Every combination whose mode is valid at X, by the full enumeration the filter replaces."""
+    out = []
+    for combo in itertools.product(*(range(len(g)) for g in d.graphs)):
+        try:
+            m = _mode(d, combo, Ae, U)
+        except OracleError:
+            continue
+        if _valid(m, X, scale):
+            out.append(combo)
+    return out
+
+
+def _missed(keep, valid):
+    return [c for c in valid if any(k not in ks for k, ks in zip(c, keep))]
+
+
+@settings(max_examples=300, deadline=None)
+@given(steps())
+def test_the_z_filter_keeps_every_valid_combination(case):
+    """_choose_mode enumerates only the pieces _pieces_holding_z keeps: no valid mode may be among those it drops
+    (x on a quarter grid and F in halves put z on the maps' kinks often, where the vertical pieces are valid)."""
+    d, x, u, _h = case
+    X, U, Ae = np.concatenate([x, [1.0]]), u.reshape(-1, 1), np.zeros((1, 1))
+    scale = 1.0 + float(np.max(np.abs(x)))
+    keep = _pieces_holding_z(d, X, U, 1)
+    assert _missed(keep, _valid_combos(d, X, U, Ae, scale)) == []
+
+
+def test_the_z_filter_drops_the_pieces_z_is_not_on_and_a_stricter_one_would_miss_a_mode():
+    """A relay (pieces: w = -a on z <= 0, the vertical z = 0, w = a on z >= 0) at z = 1/2 keeps only the upper
+    piece; at z = 0 it keeps all three.  Negative control of the property above: at z = 0 at rest the vertical
+    piece is the valid mode, and a filter asking z strictly inside a piece (dropping the pieces z is on the end
+    of) misses it."""
+    relay = GRAPHS["relay"]
+    d = LureData(np.zeros((1, 1)), np.zeros((1, 1)), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1)),
+                 np.zeros(1), (relay,))
+    U, Ae = np.zeros((1, 1)), np.zeros((1, 1))
+    upper = [k for k, pc in enumerate(relay) if isinstance(pc, Line) and pc.z_lo == 0.0]
+    assert _pieces_holding_z(d, np.array([0.5, 1.0]), U, 1) == [upper]
+    assert _pieces_holding_z(d, np.array([0.0, 1.0]), U, 1) == [list(range(len(relay)))]
+    valid = _valid_combos(d, np.array([0.0, 1.0]), U, Ae, 1.0)
+    vertical = [k for k, pc in enumerate(relay) if not isinstance(pc, Line)]
+    assert valid == [tuple(vertical)]
+    strict = [[k for k, pc in enumerate(relay) if isinstance(pc, Line) and pc.z_lo < 0.0 < pc.z_hi]]
+    assert _missed(strict, valid) == valid

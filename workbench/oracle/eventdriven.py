@@ -410,6 +410,29 @@ def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale
     return combos[j], sols[j, :n]
 
 
+def _pieces_holding_z(d: LureData, X: np.ndarray, U: np.ndarray, ne: int) -> list[list[int]]:
+    """Per component, the pieces whose own z-constraint holds at X: z_i in [z_lo, z_hi] for a slope, z_i = z0 for
+    a vertical piece.  That test does not depend on the other components' pieces (z = H x + E u + F is the same
+    in every mode), so a combination with a piece failing it is not valid, whatever the rest: :func:`_valid`
+    rejects it on that very constraint.  The filter's slack is twice :func:`_valid`'s, so that a rounding
+    difference can only keep a piece, never drop one; :func:`_valid` stays the judge of what is kept.  This turns
+    the enumeration of every combination (3^8 for four relays in plant and observer) into that of the few
+    combinations at X."""
+    one = np.zeros(ne)
+    one[-1] = 1.0
+    zrow = np.hstack([d.H, d.E @ U + np.outer(d.F, one)])
+    g, t0 = zrow @ X, 2 * _FEAS * (1.0 + np.abs(zrow) @ np.abs(X))
+    keep = []
+    for i, graph in enumerate(d.graphs):
+        ok = []
+        for k, pc in enumerate(graph):
+            lo, hi = (pc.z_lo, pc.z_hi) if isinstance(pc, Line) else (pc.z0, pc.z0)
+            if not (np.isfinite(lo) and g[i] - lo < -t0[i]) and not (np.isfinite(hi) and hi - g[i] < -t0[i]):
+                ok.append(k)
+        keep.append(ok)
+    return keep
+
+
 def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: np.ndarray, tscale: float,
                  scale: float, modes: dict | None = None) -> _Mode:
     """The mode the solution takes from x: the small implicit step's pieces when that mode is valid at x, else
@@ -437,7 +460,7 @@ def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: 
         if _valid(m, X, scale):
             return m
     candidates = []
-    for combo in itertools.product(*(range(len(g)) for g in d.graphs)):
+    for combo in itertools.product(*_pieces_holding_z(d, X, U, Ae.shape[0])):
         if combo in tried:
             continue
         m = mode_of(combo)
