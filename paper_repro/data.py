@@ -92,6 +92,7 @@ def _difference(fine, coarse) -> dict:
     for i, (t, post) in enumerate(zip(fine.t, fine.post_jump)):
         idx[(t, bool(post))] = i
     dx, de, rel = 0.0, 0.0, 0.0
+    e_fine, e_coarse = fine.e, coarse.e          # Trajectory.e is x - x_hat, computed on each reading
     for i, (t, post) in enumerate(zip(coarse.t, coarse.post_jump)):
         j = idx.get((t, bool(post)))
         if j is None:
@@ -99,7 +100,7 @@ def _difference(fine, coarse) -> dict:
         d = float(np.max(np.abs(fine.x[j] - coarse.x[i])))
         dx = max(dx, d)
         rel = max(rel, d / max(1.0, float(np.max(np.abs(fine.x[j])))))
-        de = max(de, float(np.max(np.abs(fine.e[j] - coarse.e[i]))))
+        de = max(de, float(np.max(np.abs(e_fine[j] - e_coarse[i]))))
     return {"h_fine": fine.h, "h_coarse": coarse.h, "max_state_difference": dx,
             "max_relative_state_difference": rel, "max_error_difference": de}
 

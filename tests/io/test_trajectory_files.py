@@ -44,11 +44,27 @@ def test_csv_is_the_format_definition_on_a_plain_grid(tmp_path):
     assert back["t_exact"] == tr.t and np.array_equal(back["x1"], tr.x[:, 0]) and np.array_equal(back["t"], tr.tf)
 
 
-def test_csv_with_denominators_beyond_int64():
+def test_csv_with_denominators_beyond_int64(tmp_path):
     s = load_system(EXAMPLES / "section6.toml")
     tr = simulate(s, section6_input(100, 4), 4, "1/100")
     assert tr.denom > 2 ** 64
     assert _written(tr) == _by_definition(tr)
+    buf = io.StringIO(_written(tr))
+    path = tmp_path / "t.csv"
+    path.write_text(buf.getvalue())
+    back = read_csv(path)
+    assert back["t_exact"] == tr.t and np.array_equal(back["t"], tr.tf) and np.array_equal(back["x2"], tr.x[:, 1])
+    assert np.array_equal(back["jump"], tr.post_jump.astype(bool))
+
+
+def test_read_csv_reads_each_time_exactly_however_it_is_spelled(tmp_path):
+    """t_exact in lowest terms whatever the file holds (2/4, -6/8, a decimal): what Fraction reads, exactly."""
+    path = tmp_path / "t.csv"
+    path.write_text("t,t_exact,x1,jump\n0.5,2/4,1.5,0\n-0.75,-6/8,-2,1\n3,3,0.1,0\n0.5,0.5,1e-300,0\n\n")
+    back = read_csv(path)
+    assert back["t_exact"] == [F(1, 2), F(-3, 4), F(3), F(1, 2)]
+    assert [(x.numerator, x.denominator) for x in back["t_exact"][:2]] == [(1, 2), (-3, 4)]
+    assert back["x1"].tolist() == [1.5, -2.0, 0.1, 1e-300] and back["jump"].tolist() == [False, True, False, False]
 
 
 def test_exact_time_strings_in_lowest_terms():

@@ -152,7 +152,8 @@ def test_observer_error_converges_at_first_order():
 
     def diff(fine, coarse):
         idx = {(t, bool(p)): i for i, (t, p) in enumerate(zip(fine.t, fine.post_jump))}
-        return max(np.max(np.abs(fine.e[idx[(t, bool(p))]] - coarse.e[i]))
+        e_fine, e_coarse = fine.e, coarse.e          # Trajectory.e is x - x_hat, computed on each reading
+        return max(np.max(np.abs(e_fine[idx[(t, bool(p))]] - e_coarse[i]))
                    for i, (t, p) in enumerate(zip(coarse.t, coarse.post_jump)) if (t, bool(p)) in idx)
 
     h3, h4, h5 = sorted(runs, reverse=True)

@@ -72,7 +72,8 @@ def test_verify_bad_input_is_exit_2_one_line(tmp_path, capsys, case):
 
 
 CERTIFY_CASES = {
-    "n = 2000": lambda p: _system(p, 'form = "lure"\n[matrices]\nA = [' + ",".join(["[" + ",".join(["0"] * 2000) + "]"] * 2000)
+    # one state beyond certificates.limits.MAX_STATES = 512 (the boundary; 2000 took 30 s of TOML parsing)
+    "n = 513": lambda p: _system(p, 'form = "lure"\n[matrices]\nA = [' + ",".join(["[" + ",".join(["0"] * 513) + "]"] * 513)
                                   + "]\nG = [[1]]\nH = [[1]]\nC = [[1]]\n"),
     "entry over 4300 digits": lambda p: _system(p, S6.replace('"0.3"', "1" + "0" * 5000)),
     "entry 1e-9999": lambda p: _system(p, S6.replace('"0.3"', '"1e-9999"')),

@@ -131,7 +131,8 @@ class Trajectory:
 
     @property
     def e(self) -> np.ndarray | None:
-        """e = x - x_hat per row, or None without an observer."""
+        """e = x - x_hat per row, or None without an observer: a new array on each reading (read it once
+        before a loop over rows)."""
         return None if self.xhat is None else self.x - self.xhat
 
     def head(self, rows: int) -> "Trajectory":
