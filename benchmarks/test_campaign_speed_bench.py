@@ -70,3 +70,28 @@ def test_a_busy_core_beside_the_campaign(benchmark):
     print(f"\n  theorem5, 300 examples: quiet {quiet['wall']:.1f} s, beside a busy core {loaded['wall']:.1f} s: "
           f"{ratio:.2f}x (goal <= 1.5) {'MET' if ratio <= 1.5 else 'NOT MET'}")
     assert loaded["result"] == quiet["result"]          # the same seed: the same campaign, loaded or not
+
+
+HARD = """
+import json, resource, sys, time
+from theorems import theorem4
+from theorems.campaigns import run_campaign
+from theorems.instances import observer_instances
+t = time.process_time()
+res = run_campaign("theorem4-hard", observer_instances(form="lure", hard=True), theorem4.check,
+                   examples=int(sys.argv[1]), seed=4)
+print(json.dumps({"cpu": time.process_time() - t, "examples": res.examples, "passed": res.passed}))
+"""
+
+
+def test_the_hard_observer_instances(benchmark):
+    """The test suite's hard theorem4 campaign (l up to n = 4, so up to 8 multipliers in plant and observer): the
+    oracle's mode choice enumerates only the pieces whose z-constraint holds at the state, where it enumerated
+    every one of up to 3^8 combinations before (the figures before and after: docs/benchmarks.md)."""
+    r = benchmark.pedantic(lambda: subprocess.run([sys.executable, "-c", HARD, "100"], capture_output=True,
+                                                   text=True, timeout=3600), rounds=1, iterations=1)
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    print(f"\n  theorem4, hard instances: {out['examples']} examples in {out['cpu']:.1f} CPU s "
+          f"({out['examples'] / out['cpu']:.1f} examples per CPU second)")
+    assert out["passed"]
