@@ -57,8 +57,8 @@ from .reading import Line, OracleInput, graph_of_pieces, graph_of_table, graphs_
 __all__ = ["LureData", "ExactTrajectory", "OracleError", "exact_trajectory", "lure_data", "observer_data",
            "loop_data", "EVENT_TOL"]
 
-# the most piece combinations the enumerations try (the modes and the one-step problem enumerate every one, the
-# latter as one batched solve of combinations x (n + l)^2 numbers): beyond these (e.g. an observer of l = 11
+# the most piece combinations the enumerations try (the one-step problem enumerates every one, as one batched
+# solve of combinations x (n + l)^2 numbers; the modes those of the pieces holding z, _pieces_holding_z): beyond these (e.g. an observer of l = 11
 # complementarity pairs, 2^22 combinations) the oracle declines rather than run for hours or take gigabytes
 MAX_COMBINATIONS = 65536
 MAX_BATCH_ENTRIES = 30_000_000
@@ -296,10 +296,7 @@ def _mode(d: LureData, combo: tuple, Ae: np.ndarray, U: np.ndarray) -> _Mode:
     Aaug[:n, :n] = Pi @ A1
     Aaug[:n, n:] = Pi @ Cxi - (GV @ R @ (EV @ UAe) if V else 0.0)
     Aaug[n:, n:] = Ae
-    # z as a row of X: z_i = H_i x + E_i U xi + F_i
-    zrow = np.zeros((l_dim, n + ne))
-    zrow[:, :n] = d.H
-    zrow[:, n:] = d.E @ U + np.outer(d.F, one)
+    zrow = _z_rows(d, U, ne)
     wrow = np.zeros((l_dim, n + ne))
     for j, i in enumerate(S):
         wrow[i] = a[j] * zrow[i]
@@ -320,6 +317,14 @@ def _mode(d: LureData, combo: tuple, Ae: np.ndarray, U: np.ndarray) -> _Mode:
             cons.append((zrow[i], pc.z0, pc.z0))
             cons.append((wrow[i], pc.w_lo, pc.w_hi))
     return _Mode(combo, Aaug, cons, wrow)
+
+
+def _z_rows(d: LureData, U: np.ndarray, ne: int) -> np.ndarray:
+    """z as rows of X = (x, xi): z_i = H_i x + E_i U xi + F_i, xi's last component the constant 1 (l x (n + ne));
+    the same in every mode."""
+    one = np.zeros(ne)
+    one[-1] = 1.0
+    return np.hstack([d.H, d.E @ U + np.outer(d.F, one)])
 
 
 def _valid(mode: _Mode, X: np.ndarray, scale: float) -> bool:
@@ -418,9 +423,7 @@ def _pieces_holding_z(d: LureData, X: np.ndarray, U: np.ndarray, ne: int) -> lis
     difference can only keep a piece, never drop one; :func:`_valid` stays the judge of what is kept.  This turns
     the enumeration of every combination (3^8 for four relays in plant and observer) into that of the few
     combinations at X."""
-    one = np.zeros(ne)
-    one[-1] = 1.0
-    zrow = np.hstack([d.H, d.E @ U + np.outer(d.F, one)])
+    zrow = _z_rows(d, U, ne)
     g, t0 = zrow @ X, 2 * _FEAS * (1.0 + np.abs(zrow) @ np.abs(X))
     keep = []
     for i, graph in enumerate(d.graphs):
