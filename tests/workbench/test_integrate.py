@@ -3,11 +3,13 @@ from fractions import Fraction as Fr
 from pathlib import Path
 
 import numpy as np
+import pytest
 from certificates import exact
 from hypothesis import given, settings, strategies as st
 
 from workbench.model import mappings as mp
-from workbench.simulation import simulate
+from workbench.errors import StepError
+from workbench.simulation import StepFailure, simulate
 from workbench.model.mappings import SeparableMap
 from workbench.model.signals import constant, piecewise_linear, section6_input, step
 from workbench.model.systems import load_system, system_from_arrays
@@ -190,3 +192,36 @@ def test_compiled_loop_uses_the_reference_tolerance():
     """numba needs its own module constant: it must stay the reference loop's SOLVER_TOL."""
     from workbench.simulation import fastloop, stepsolver as integrate
     assert fastloop.SOLVER_TOL == integrate.SOLVER_TOL
+    assert fastloop.JUMP_WITH_D == StepFailure.JUMP_WITH_D
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.data())
+def test_fast_engine_is_the_reference_loop_with_feedthrough_D(data):
+    """Remark 5's systems (D != 0 in (41), observer (42), and the observer that ignores D): the compiled loop
+    gives the reference trajectory to roundoff (its one-step matrix H W G + D / h comes from the same step
+    tables)."""
+    from theorems import remark5
+    inst = data.draw(remark5.instances(negative=data.draw(st.booleans())))
+    assert inst.system.D is not None
+    kw = dict(theta=inst.theta, x0=inst.x0, xhat0=inst.xhat0, rho=inst.rho, observer=inst.used_gains,
+              observer_rho=inst.observer_rho, y_at_jumps=inst.y_at_jumps, observer_uses_D=inst.observer_uses_D)
+    ref = simulate(inst.system, inst.u, inst.t_end, inst.h, engine="reference", **kw)
+    fast = simulate(inst.system, inst.u, inst.t_end, inst.h, engine="fast", **kw)
+    assert ref.t == fast.t and (ref.post_jump == fast.post_jump).all()
+    steps = len(ref.t)
+    scale = 1 + np.max(np.abs(ref.x)) + np.max(np.abs(ref.xhat))
+    assert np.max(np.abs(ref.x - fast.x)) <= ROUNDOFF * steps * scale
+    assert np.max(np.abs(ref.xhat - fast.xhat)) <= ROUNDOFF * steps * scale
+
+
+@pytest.mark.parametrize("engine", ["reference", "fast"])
+def test_a_state_jump_with_D_is_refused_by_both_loops(engine):
+    """With D != 0 a jump is outside (41)'s framework (Remark 5): u stepping to -5 makes z = x + u < 0
+    inadmissible for the complementarity map, and both loops stop with Remark 5 in the message; the step
+    to +5 stays admissible and runs (the control that the refusal is about the jump)."""
+    s = system_from_arrays([[-1]], [[1]], [[1]], [[1]], B=[[0]], E=[[1]], D=[["1"]], form="lure")
+    rho = SeparableMap((mp.complementarity(),))
+    assert simulate(s, step("1/2", 5), 1, "1/10", engine=engine, x0=[0], rho=rho).jumps == []
+    with pytest.raises(StepError, match=r"D != 0 in \(41\).*Remark 5"):
+        simulate(s, step("1/2", -5), 1, "1/10", engine=engine, x0=[0], rho=rho)

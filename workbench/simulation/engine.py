@@ -281,12 +281,9 @@ def simulate(system: System, u: PiecewiseAffine, t_end, h, *, theta=1, x0=None, 
         record(0, u0p, x, xh if obs else None, pj, pjh, True, 0)
     if engine not in ("auto", "fast", "reference"):
         raise InputError(f"engine={engine!r} must be auto, fast or reference", key="engine")
-    has_d = plant.part.D is not None or (obs is not None and obs.part.D is not None)
-    # the compiled loop's jump step does not model D (Remark 5): systems with D use the reference loop
     # auto: short runs stay in Python (loading numba and its cached loop costs about 0.6 s, 2000 reference steps)
-    use_fast = (engine == "fast" or (engine == "auto" and (len(grid_ints) > AUTO_FAST_STEPS or _PREFER_COMPILED.get())
-                                     and _numba_available())) \
-        and not has_d
+    use_fast = engine == "fast" or (engine == "auto" and (len(grid_ints) > AUTO_FAST_STEPS or _PREFER_COMPILED.get())
+                                    and _numba_available())
     if use_fast:
         _fast_loop(plant, obs, grid, jump_times, u, x, xh, C, theta_f, y_at_jumps == "post", record, jumps)
     else:
@@ -407,7 +404,7 @@ def _fast_loop(plant, obs, grid: Grid, jump_times, u, x, xh, C, theta, y_post, r
         return PartTables(np.array([d[1] for d in data]), np.array([d[2] for d in data]),
                           np.array([d[3] for d in data]), np.array([d[4] for d in data]), np.array([d[5] for d in data]),
                           st.part.H, st.part.E, st.part.F, st.part.G, M0, pd and st.monotone, ptype, pv, npieces,
-                          is_lcp(st.part.rho))
+                          is_lcp(st.part.rho), not (st.part.D is not None and np.any(st.part.D)))
 
     right, left = u.floats_on_grid(grid_ints, D, grid.k, grid.h)
     u_plus, u_minus = right[:-1], left[1:]

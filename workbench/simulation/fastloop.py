@@ -28,8 +28,10 @@ SOLVER_TOL = 1e-12   # = workbench.simulation.stepsolver.SOLVER_TOL (numba needs
 JUMP_TOL = 1e-12     # = workbench.simulation.stepper.JUMP_TOL
 ENUMERATION_MAX = 10  # = workbench.simulation.trajectory.ENUMERATION_MAX
 
+# jump_ok: the part may jump (False with D != 0 in (41): an inadmissible state there is a failure, Stepper.jump)
 PartTables = namedtuple("PartTables", ["Phi", "Gam", "WG", "M", "uniq", "H", "E", "F", "G", "M0", "uniq0",
-                                       "ptype", "pv", "npieces", "lcp"])
+                                       "ptype", "pv", "npieces", "lcp", "jump_ok"])
+JUMP_WITH_D = 4      # = StepFailure.JUMP_WITH_D
 Schedule = namedtuple("Schedule", ["step_idx", "hs", "jump_after", "u_plus", "u_minus", "u_jump"])
 
 
@@ -309,6 +311,8 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
             if _zero_solves(q, pt.ptype, pt.pv, pt.npieces, pt.H, x, pt.E, u_jump[k], pt.F):
                 code = 0
                 p[:] = 0.0
+            elif not pt.jump_ok:
+                code = JUMP_WITH_D
             else:
                 code = _solve(pt.M0, q, 0.0, pt.uniq0, pt.G, pt.ptype, pt.pv, pt.npieces, last, p, S, r, res, pt.lcp)
             if code != 0:
@@ -330,6 +334,8 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                 if _zero_solves(q, ob.ptype, ob.pv, ob.npieces, ob.H, xh, ob.E, vp, ob.F):
                     code = 0
                     p[:] = 0.0
+                elif not ob.jump_ok:
+                    code = JUMP_WITH_D
                 else:
                     code = _solve(ob.M0, q, 0.0, ob.uniq0, ob.G, ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res, ob.lcp)
                 if code != 0:

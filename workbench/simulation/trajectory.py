@@ -20,6 +20,7 @@ class StepFailure(IntEnum):
     NO_SOLUTION = 1
     DIFFERENT_STATES = 2
     TOO_MANY_PIECES = 3
+    JUMP_WITH_D = 4
 
     def describe(self) -> str:
         """The failure in words.
@@ -31,7 +32,9 @@ class StepFailure(IntEnum):
         return {1: "has no solution", 2: "has solutions giving different states",
                 3: f"has more than {ENUMERATION_MAX} components and no pivoting solver applies (the pivoting LCP "
                    "solver needs every component complementarity and H W G + (H W G)^T > 0; the piece "
-                   "enumeration would try every combination)"}.get(int(self), "was solved")
+                   "enumeration would try every combination)",
+                4: "needs a state jump, and a state jump with D != 0 in (41) is outside the paper's framework "
+                   "(Remark 5)"}.get(int(self), "was solved")
 
 
 # Above this many components the one-step problem is not solved by enumerating piece combinations (2^l and
