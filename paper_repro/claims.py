@@ -54,13 +54,15 @@ def _jumps(tr, P):
     return rows
 
 
-def claims(out) -> dict:
+def claims(out, tr=None) -> dict:
     """The report of the reproduction (module docstring); also written as report.json and report.md.
 
     Parameters
     ----------
     out : str or pathlib.Path
         The reproduction's folder.
+    tr : types.SimpleNamespace, optional
+        ``out``'s trajectory.csv as :func:`paper_repro.inputs.trajectory` reads it (read here if not given).
 
     Returns
     -------
@@ -72,7 +74,7 @@ def claims(out) -> dict:
         When the kernel does not verify certificate.json.
     """
     cert, verdict = checked_certificate(out)
-    tr = trajectory(out)
+    tr = trajectory(out) if tr is None else tr
     meta = data(out)
     m = margins(cert)
     mu = float(m["decay_rate_lower"])

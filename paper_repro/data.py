@@ -6,6 +6,7 @@ observer simulated (trajectory.csv), a run at 10 h for the convergence check, th
 """
 from __future__ import annotations
 
+import bisect
 import json
 import shutil
 import sys
@@ -88,21 +89,63 @@ def make(out, *, h="1/1000", t_end=15, theta=1, N=100, compare=True, progress=No
 
 def _difference(fine, coarse) -> dict:
     """max |x_fine - x_coarse| over the coarse grid's (exact) times, pre-jump rows."""
-    idx = {}
-    for i, (t, post) in enumerate(zip(fine.t, fine.post_jump)):
-        idx[(t, bool(post))] = i
-    dx, de, rel = 0.0, 0.0, 0.0
+    i, j = _matched_rows(coarse, fine)
     e_fine, e_coarse = fine.e, coarse.e          # Trajectory.e is x - x_hat, computed on each reading
-    for i, (t, post) in enumerate(zip(coarse.t, coarse.post_jump)):
-        j = idx.get((t, bool(post)))
-        if j is None:
+    d = np.max(np.abs(fine.x[j] - coarse.x[i]), axis=1) if len(i) else np.zeros(0)
+    rel = d / np.maximum(1.0, np.max(np.abs(fine.x[j]), axis=1)) if len(i) else d
+    de = np.max(np.abs(e_fine[j] - e_coarse[i]), axis=1) if len(i) else d
+    top = lambda a: float(np.max(a)) if len(a) else 0.0
+    return {"h_fine": fine.h, "h_coarse": coarse.h, "max_state_difference": top(d),
+            "max_relative_state_difference": top(rel), "max_error_difference": top(de)}
+
+
+def _multiples(traj, h: Fraction) -> np.ndarray:
+    """Per row, the integer k with t = k h exactly, or -1 where t is no multiple of h.
+
+    The compiled loop records each row's multiple of its own step (``grid_k``; -1 where it does not know: the
+    input's breakpoints, and every row of the Python reference loop); a multiple of that step is one of h when
+    the step is an integer multiple of h, so only the rows it does not know cost a Fraction.
+    """
+    k = np.full(len(traj.t_int), -1, np.int64)
+    known = np.zeros(len(k), bool)
+    ratio = traj.grid_h / h if traj.grid_h is not None and traj.grid_k is not None else Fraction(1, 2)
+    if ratio.denominator == 1:
+        known = traj.grid_k >= 0
+        k[known] = traj.grid_k[known] * int(ratio)
+    for i in np.flatnonzero(~known).tolist():
+        q = Fraction(traj.t_int[i], traj.denom) / h
+        if q.denominator == 1:
+            k[i] = int(q)
+    return k
+
+
+def _matched_rows(a, b) -> tuple[np.ndarray, np.ndarray]:
+    """(i, j): the rows i of trajectory ``a`` that ``b`` has at the same exact time with the same jump flag,
+    and j, the last such row of ``b``.
+
+    Exact without a Fraction per row: rows at multiples k of b's step are matched by the integer key
+    2 k + post (:func:`_multiples`), the few others (the input's breakpoints) by their exact times.
+    """
+    h = b.grid_h
+    post_a, post_b = a.post_jump.astype(np.int64), b.post_jump.astype(np.int64)
+    ka, kb = _multiples(a, h), _multiples(b, h)
+    on_b = np.flatnonzero(kb >= 0)
+    keys_b = 2 * kb[on_b] + post_b[on_b]          # nondecreasing: rows are sorted by time, pre before post
+    on_a = np.flatnonzero(ka >= 0)
+    keys_a = 2 * ka[on_a] + post_a[on_a]
+    pos = np.searchsorted(keys_b, keys_a, side="right") - 1
+    hit = (pos >= 0) & (keys_b[np.maximum(pos, 0)] == keys_a)
+    pairs = dict(zip(on_a[hit].tolist(), on_b[pos[hit]].tolist()))
+    for i in np.flatnonzero(ka < 0).tolist():         # at no multiple of h: b holds such a time only off its grid
+        t = Fraction(a.t_int[i], a.denom) * b.denom
+        if t.denominator != 1:
             continue
-        d = float(np.max(np.abs(fine.x[j] - coarse.x[i])))
-        dx = max(dx, d)
-        rel = max(rel, d / max(1.0, float(np.max(np.abs(fine.x[j])))))
-        de = max(de, float(np.max(np.abs(e_fine[j] - e_coarse[i]))))
-    return {"h_fine": fine.h, "h_coarse": coarse.h, "max_state_difference": dx,
-            "max_relative_state_difference": rel, "max_error_difference": de}
+        lo, hi = bisect.bisect_left(b.t_int, int(t)), bisect.bisect_right(b.t_int, int(t))
+        same = [r for r in range(lo, hi) if post_b[r] == post_a[i]]
+        if same:
+            pairs[i] = same[-1]
+    i = np.array(sorted(pairs), dtype=np.int64)
+    return i, np.array([pairs[r] for r in i.tolist()], dtype=np.int64)
 
 
 def siconos_crosscheck(h, t_end, theta, N, traj, progress=None) -> dict:
@@ -140,16 +183,21 @@ def siconos_crosscheck(h, t_end, theta, N, traj, progress=None) -> dict:
     # with our post-jump row: the last row we hold at that time.
     # At t = 0 Siconos holds the unprojected x(0), our first row.  Rows are matched by exact time:
     # Siconos's row k is t = k h.
-    ours = {t: traj.x[i] for i, t in enumerate(traj.t)}
-    ours[Fraction(0)] = traj.x[0]
-    diffs, rels, tt = [], [], []
-    for k, x in enumerate(xs):
-        t = k * Fraction(h)
-        if t in ours:
-            d = float(np.max(np.abs(ours[t] - x[:2])))
-            diffs.append(d)
-            rels.append(d / max(1.0, float(np.max(np.abs(x[:2])))))
-            tt.append(float(t))
+    # Rows are matched through their multiples k of h (exact, see _multiples): our row at k h is the last one
+    # at that multiple, except at k = 0 (the first).
+    k_rows = _multiples(traj, Fraction(h))
+    on = np.flatnonzero(k_rows >= 0)
+    ks = k_rows[on]
+    last = np.flatnonzero(np.append(ks[1:] != ks[:-1], True))    # the last row of each multiple
+    ours = dict(zip(ks[last].tolist(), on[last].tolist()))
+    ours[0] = 0
+    k_sic = [k for k in range(len(xs)) if k in ours]
+    rows = np.array([ours[k] for k in k_sic], dtype=np.int64)
+    sx = xs[k_sic, :2] if k_sic else np.zeros((0, 2))
+    d = np.max(np.abs(traj.x[rows] - sx), axis=1) if k_sic else np.zeros(0)
+    diffs = d.tolist()
+    rels = (d / np.maximum(1.0, np.max(np.abs(sx), axis=1))).tolist() if k_sic else []
+    tt = traj.tf[rows].tolist()                  # the correctly rounded k h, as float(k * h) gives
     return {"available": True, "t": tt, "diff": np.array(diffs), "rel": np.array(rels),
             "max_difference": float(max(diffs)) if diffs else None,
             "max_relative_difference": float(max(rels)) if rels else None,

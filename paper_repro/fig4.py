@@ -55,7 +55,7 @@ def figure4(t, u, x, xh, early=5.0):
     return fig
 
 
-def main(out, formats=("png",)) -> list[Path]:
+def main(out, formats=("png",), tr=None) -> list[Path]:
     """Draw Figure 4 from the data in ``out`` (after the kernel rechecks certificate.json).
 
     Parameters
@@ -64,13 +64,15 @@ def main(out, formats=("png",)) -> list[Path]:
         The reproduction's folder.
     formats : sequence of str
         File formats (png, pdf, svg).
+    tr : types.SimpleNamespace, optional
+        ``out``'s trajectory.csv as :func:`paper_repro.inputs.trajectory` reads it (read here if not given).
 
     Returns
     -------
     list of pathlib.Path
     """
     checked_certificate(out)
-    tr = trajectory(out)
+    tr = trajectory(out) if tr is None else tr
     fig = figure4(tr.tf, tr.u, tr.x, tr.xhat)
     paths = [Path(out) / f"fig4.{fmt}" for fmt in formats]
     for p in paths:

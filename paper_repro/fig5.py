@@ -98,7 +98,7 @@ def bounds_50(tr, cert: dict) -> dict:
             "bound (50) from e(0-)": (t, math.sqrt(kappa) * e0m * np.exp(-mu * t))}
 
 
-def main(out, formats=("png",)) -> list[Path]:
+def main(out, formats=("png",), tr=None) -> list[Path]:
     """Draw Figure 5 from the data in ``out`` (after the kernel rechecks certificate.json).
 
     Parameters
@@ -107,13 +107,15 @@ def main(out, formats=("png",)) -> list[Path]:
         The reproduction's folder.
     formats : sequence of str
         File formats.
+    tr : types.SimpleNamespace, optional
+        ``out``'s trajectory.csv as :func:`paper_repro.inputs.trajectory` reads it (read here if not given).
 
     Returns
     -------
     list of pathlib.Path
     """
     cert, _ = checked_certificate(out)
-    tr = trajectory(out)
+    tr = trajectory(out) if tr is None else tr
     sic = None
     f = Path(out) / "siconos.csv"
     if f.exists():

@@ -30,6 +30,7 @@ from . import claims, data, fig4, fig5
 from .data import PAPER_CERTIFICATE, SYSTEM_FILE, siconos_crosscheck
 from .fig4 import figure4
 from .fig5 import figure5
+from .inputs import trajectory
 
 __all__ = ["run", "figure4", "figure5", "siconos_crosscheck", "PAPER_CERTIFICATE", "SYSTEM_FILE"]
 
@@ -61,6 +62,7 @@ def run(out: str | Path, *, h="1/1000", t_end=15, theta=1, N=100, compare=True, 
     data.make(out, h=h, t_end=t_end, theta=theta, N=N, compare=compare, progress=progress)
     if progress:
         progress("drawing the figures")
-    fig4.main(out, formats)
-    fig5.main(out, formats)
-    return claims.claims(out)
+    tr = trajectory(out)             # read once for the three (150 100 rows at h = 1e-4: about 3 s per reading)
+    fig4.main(out, formats, tr)
+    fig5.main(out, formats, tr)
+    return claims.claims(out, tr)
