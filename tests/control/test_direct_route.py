@@ -180,3 +180,38 @@ def test_a_storage_step_at_gains_that_admit_no_storage_says_so():
     ob = lmi.solve_observer_lmi(A, G, H, C, extended=True)
     st = lmi.loop_storage_step(A, B, C, G, H, E, sf.M, ob.L, 0.0)
     assert st.status == "no-storage" and st.Pcl is None and st.t < 0
+
+
+def test_the_alternations_cached_problems_answer_as_fresh_ones():
+    """The storage and gain steps keep one compiled problem per plant (cvxpy Parameters) and only substitute the
+    numbers: calls interleaved over two plants of the same shapes, each step asked twice with other numbers, give
+    exactly what a freshly built problem gives (the controls: the two plants' answers differ, and so do a step's
+    two answers, so a problem kept for the wrong plant or with stale numbers would show)."""
+    from workbench.strategies.users_data import users_problem
+    from workbench.synthesis import lmi
+
+    plants = [users_problem(3, design="closed-loop", l_dim=1, p=1, seed=k).system for k in (2, 3)]
+
+    def steps(s, fresh):
+        A, B, C, G, H, E = (s.num(k) for k in ("A", "B", "C", "G", "H", "effective_E"))
+        M = lmi.solve_state_feedback_lmi(A, B, G, H, E).M
+        L = lmi.solve_observer_lmi(A, G, H, C, extended=True).L
+        out = []
+        for scale in (1.0, 0.5):
+            if fresh:
+                lmi._STEP_CACHE.__dict__.clear()
+            st = lmi.loop_storage_step(A, B, C, G, H, E, scale * M, L, 0.0)
+            if fresh:
+                lmi._STEP_CACHE.__dict__.clear()
+            by_rate = lmi.loop_gain_step(A, B, C, G, H, E, st.Pcl, margin=st.t / 2)
+            if fresh:
+                lmi._STEP_CACHE.__dict__.clear()
+            by_margin = lmi.loop_gain_step(A, B, C, G, H, E, st.Pcl, nu=by_rate.nu / 2)
+            out.append((st.t, by_rate.nu, by_margin.t))
+        return out
+
+    fresh = [steps(s, True) for s in plants]
+    lmi._STEP_CACHE.__dict__.clear()
+    assert [steps(plants[0], False), steps(plants[1], False), steps(plants[0], False)] == [fresh[0], fresh[1], fresh[0]]
+    assert np.all(np.isfinite(fresh[0])) and fresh[0] != fresh[1]
+    assert all(a != b for a, b in zip(*fresh[0]))

@@ -28,6 +28,7 @@ trace(W1 + W2) = 1, minimizing <Y, H>.
 """
 from __future__ import annotations
 
+import threading
 import warnings
 from dataclasses import dataclass
 
@@ -127,7 +128,10 @@ def _solve(problem, solvers, defaults: dict | None = None) -> tuple[str, str]:
         try:
             with warnings.catch_warnings(), phase(f"solving an SDP with {name} ({size} unknowns)"):
                 warnings.simplefilter("ignore")
-                problem.solve(solver=name, **{**(defaults or {}).get(name, {}), **choice.options_for(name)})
+                # warm_start=False: a problem solved again (the alternation's, with new parameters) gets a fresh
+                # solver, so its answer does not depend on what it solved before
+                problem.solve(solver=name, warm_start=False,
+                              **{**(defaults or {}).get(name, {}), **choice.options_for(name)})
         except (TypeError, ValueError) as exc:
             if "setting" in str(exc) or "keyword" in str(exc) or "option" in str(exc):
                 raise InputError(f"{name}: {exc}", key="--solver-opt") from None
@@ -526,21 +530,13 @@ def loop_storage_step(A, B, C, G, H, E, M, L, nu, *, solvers=("CLARABEL", "SCS")
     LoopStep
         Pcl and K rescaled so that G_cl^T Pcl = H_cl(M, K) holds.
     """
-    import cvxpy as cp
-
     A, B, C, G, H, E = (np.asarray(x, dtype=float) for x in (A, B, C, G, H, E))
     n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
-    P = cp.Variable((2 * n, 2 * n), symmetric=True)
-    Kt = cp.Variable((l_dim, p))
-    s, t = cp.Variable(), cp.Variable()
-    a_cl, g_cl, _ = _loop_blocks(A, B, C, G, H, E, M, L, np.zeros((l_dim, p)))
-    Q = -(a_cl.T @ P + P @ a_cl)
-    Q = (Q + Q.T) / 2
+    a_cl, _, _ = _loop_blocks(A, B, C, G, H, E, M, L, np.zeros((l_dim, p)))
     h0 = np.block([[H + E @ M, -(E @ M)], [H + E @ M, -(H + E @ M)]])
-    z = np.zeros((l_dim, n))
-    eq = g_cl.T @ P == s * h0 + cp.bmat([[z, z], [z, Kt @ C]])
-    cons = [P - t * np.eye(2 * n) >> 0, Q - 2 * nu * P - t * np.eye(2 * n) >> 0, eq, cp.trace(P) == 1, s >= 1e-9, t <= 1]
-    status, _ = _solve(cp.Problem(cp.Maximize(t), cons), solvers, defaults=_ALTERNATION_CLARABEL)
+    prob, par, (P, Kt, s, t) = _step_problem("storage", (C, G), lambda: _storage_problem(C, G))
+    par["a_cl"].value, par["h0"].value, par["nu"].value = a_cl, h0, float(nu)
+    status, _ = _solve(prob, solvers, defaults=_ALTERNATION_CLARABEL)
     if status not in ("optimal", "optimal-inaccurate") or t.value is None or s.value is None:
         return LoopStep(status, float("nan"), nu)
     sv, tv = float(s.value), float(t.value)
@@ -575,26 +571,84 @@ def loop_gain_step(A, B, C, G, H, E, P, *, nu=None, margin=0.0, bound=1e3, solve
     -------
     LoopStep
     """
-    import cvxpy as cp
-
     A, B, C, G, H, E, P = (np.asarray(x, dtype=float) for x in (A, B, C, G, H, E, P))
-    n, l_dim, p, m = A.shape[0], G.shape[1], C.shape[0], B.shape[1]
-    M, L, K = cp.Variable((m, n)), cp.Variable((n, p)), cp.Variable((l_dim, p))
-    a_cl, g_cl, h_cl = _loop_blocks(A, B, C, G, H, E, M, L, K)
-    Q = -(a_cl.T @ P + P @ a_cl)
-    Q = (Q + Q.T) / 2
-    box = [cp.norm(M, "fro") <= bound, cp.norm(L, "fro") <= bound, cp.norm(K, "fro") <= bound]
+    form = "rate" if nu is None else "margin"
+    prob, par, (M, L, K, x) = _step_problem(f"gain-{form}", (A, B, C, G, H, E),
+                                            lambda: _gain_problem(A, B, C, G, H, E, form))
+    P = (P + P.T) / 2                         # the parameter is declared symmetric (so is Qcl's expression)
+    par["P"].value, par["bound"].value = P, float(bound)
     if nu is None:
-        nuv = cp.Variable()
-        prob = cp.Problem(cp.Maximize(nuv), [Q - 2 * nuv * P - margin * np.eye(2 * n) >> 0, g_cl.T @ P == h_cl] + box)
+        nuv = x
+        par["margin"].value = float(margin)
     else:
-        t = cp.Variable()
-        prob = cp.Problem(cp.Maximize(t), [Q - 2 * nu * P - t * np.eye(2 * n) >> 0, g_cl.T @ P == h_cl, t <= 1] + box)
+        t = x
+        par["twonuP"].value = 2 * float(nu) * P
     status, _ = _solve(prob, solvers)
     if status not in ("optimal", "optimal-inaccurate") or M.value is None:
         return LoopStep(status, float("nan"), float("nan") if nu is None else nu)
     return LoopStep(status, margin if nu is None else float(t.value), float(nuv.value) if nu is None else nu, P,
                     M.value, L.value, K.value)
+
+
+# The alternation solves the same two problems up to 80 times per start with new numbers: they are built once per
+# plant with cvxpy Parameters (DPP), so that cvxpy compiles each once and then only substitutes the numbers (its
+# compilation was 28 s of the 30 s of 403 solves on a 3-state users'-data loop, measured).  One cache per thread:
+# a Problem holds its parameters' values.
+_STEP_CACHE = threading.local()
+
+
+def _step_problem(kind: str, plant: tuple, build):
+    """(problem, parameters, variables) of ``kind`` for this plant, built by ``build`` on first use."""
+    key = (kind,) + tuple((x.shape, x.tobytes()) for x in plant)
+    cache = _STEP_CACHE.__dict__.setdefault("problems", {})
+    if key not in cache:
+        if len(cache) >= 8:
+            cache.clear()
+        cache[key] = build()
+    return cache[key]
+
+
+def _storage_problem(C, G):
+    """The storage step's problem (:func:`loop_storage_step`) with A_cl, H_cl(M, 0) and nu as parameters."""
+    import cvxpy as cp
+
+    n, l_dim, p = G.shape[0], G.shape[1], C.shape[0]
+    a_cl = cp.Parameter((2 * n, 2 * n))
+    h0 = cp.Parameter((2 * l_dim, 2 * n))
+    nu = cp.Parameter()
+    P = cp.Variable((2 * n, 2 * n), symmetric=True)
+    Kt = cp.Variable((l_dim, p))
+    s, t = cp.Variable(), cp.Variable()
+    g_cl = np.block([[G, np.zeros((n, l_dim))], [G, -G]])
+    Q = -(a_cl.T @ P + P @ a_cl)
+    Q = (Q + Q.T) / 2
+    z = np.zeros((l_dim, n))
+    eq = g_cl.T @ P == s * h0 + cp.bmat([[z, z], [z, Kt @ C]])
+    cons = [P - t * np.eye(2 * n) >> 0, Q - 2 * nu * P - t * np.eye(2 * n) >> 0, eq, cp.trace(P) == 1, s >= 1e-9,
+            t <= 1]
+    return cp.Problem(cp.Maximize(t), cons), {"a_cl": a_cl, "h0": h0, "nu": nu}, (P, Kt, s, t)
+
+
+def _gain_problem(A, B, C, G, H, E, form: str):
+    """The gain step's problem (:func:`loop_gain_step`) with Pcl, the bound and the margin (``rate``: nu is
+    maximized) or 2 nu Pcl (``margin``: t is) as parameters."""
+    import cvxpy as cp
+
+    n, l_dim, p, m = A.shape[0], G.shape[1], C.shape[0], B.shape[1]
+    P = cp.Parameter((2 * n, 2 * n), symmetric=True)
+    bound = cp.Parameter(nonneg=True)
+    M, L, K = cp.Variable((m, n)), cp.Variable((n, p)), cp.Variable((l_dim, p))
+    a_cl, g_cl, h_cl = _loop_blocks(A, B, C, G, H, E, M, L, K)
+    Q = -(a_cl.T @ P + P @ a_cl)
+    Q = (Q + Q.T) / 2
+    box = [cp.norm(M, "fro") <= bound, cp.norm(L, "fro") <= bound, cp.norm(K, "fro") <= bound]
+    if form == "rate":
+        nuv, margin = cp.Variable(), cp.Parameter()
+        prob = cp.Problem(cp.Maximize(nuv), [Q - 2 * nuv * P - margin * np.eye(2 * n) >> 0, g_cl.T @ P == h_cl] + box)
+        return prob, {"P": P, "bound": bound, "margin": margin}, (M, L, K, nuv)
+    t, twonuP = cp.Variable(), cp.Parameter((2 * n, 2 * n), symmetric=True)
+    prob = cp.Problem(cp.Maximize(t), [Q - twonuP - t * np.eye(2 * n) >> 0, g_cl.T @ P == h_cl, t <= 1] + box)
+    return prob, {"P": P, "bound": bound, "twonuP": twonuP}, (M, L, K, t)
 
 
 # A homogenized problem (trace P = 1, t <= 1) reports margins relative to its normalization: below this the
