@@ -31,11 +31,10 @@ def test_values_on_the_grid_are_the_pieces_as_drawn(rest, v0, k0, D):
     u = OracleInput(pieces)
     ints = list(range(0, 2 * D + 1))
     right, left = u.on_grid(ints, D)
-    for i, t in enumerate(ints):
-        tt = F(t, D)
-        assert np.allclose(right[i], _direct(pieces, tt, "+"), rtol=1e-15, atol=1e-15)
-        assert np.allclose(left[i], _direct(pieces, tt, "-"), rtol=1e-15, atol=1e-15)
-        assert np.allclose(right[i], u.right(tt)) and np.allclose(left[i], u.left(tt))
+    times = [F(t, D) for t in ints]            # every row at once (np.allclose on the stack is the rows' and)
+    assert np.allclose(right, [_direct(pieces, tt, "+") for tt in times], rtol=1e-15, atol=1e-15)
+    assert np.allclose(left, [_direct(pieces, tt, "-") for tt in times], rtol=1e-15, atol=1e-15)
+    assert np.allclose(right, [u.right(tt) for tt in times]) and np.allclose(left, [u.left(tt) for tt in times])
 
 
 def test_a_jump_between_pieces_of_equal_slope_is_kept():
