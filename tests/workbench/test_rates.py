@@ -88,3 +88,30 @@ def test_maximize_rate_is_never_below_the_default():
     base = certify(s6, "observer-basic")
     best = certify(s6, "observer-basic", maximize_rate=True)
     assert best.verified and best.decay_rate >= base.decay_rate
+
+
+def test_the_rate_search_reuses_one_compiled_problem_per_plant_with_fresh_answers():
+    """maximize_rate's solves (``reuse=True``) keep one compiled problem per plant with the rate a Parameter:
+    calls interleaved over two plants and several rates give exactly what a freshly built problem gives (the
+    controls: the plants' margins differ and so do a plant's margins at two rates, so a problem kept for the
+    wrong plant or at a stale rate would show)."""
+    from workbench.strategies.users_data import users_problem
+    from workbench.synthesis import lmi
+
+    plants = [users_problem(6, design="observer-basic", seed=k).system for k in (1, 2)]
+    data = [tuple(s.num(k) for k in "AGHC") for s in plants]
+
+    def margins(i, fresh):
+        out = []
+        for rate in (0.0, 0.05):
+            if fresh:
+                lmi._STEP_CACHE.__dict__.clear()
+            r = lmi.solve_observer_lmi(*data[i], extended=False, rate=rate, reuse=True)
+            out.append((r.margin, None if r.P is None else r.P.tobytes()))
+        return out
+
+    fresh = [margins(0, True), margins(1, True)]
+    lmi._STEP_CACHE.__dict__.clear()
+    assert [margins(0, False), margins(1, False), margins(0, False)] == [fresh[0], fresh[1], fresh[0]]
+    assert fresh[0] != fresh[1] and fresh[0][0] != fresh[0][1]
+    assert all(np.isfinite(m) for m, _ in fresh[0] + fresh[1])

@@ -148,7 +148,7 @@ def _solve(problem, solvers, defaults: dict | None = None) -> tuple[str, str]:
 
 
 def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"), rate: float = 0.0,
-                       like: "LmiResult | None" = None) -> LmiResult:
+                       like: "LmiResult | None" = None, reuse: bool = False) -> LmiResult:
     """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin (module docstring): one solve.
 
     ``like`` is a previous candidate whose rounding did not verify: the data are then scaled by its Jacobi
@@ -167,6 +167,9 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
         The rate nu asked for (Q - 2 nu P >= t I).
     like : LmiResult, optional
         A previous candidate to scale by.
+    reuse : bool
+        Keep the problem compiled for this plant and re-solve it at the new rate (the rate a cvxpy Parameter):
+        for :func:`maximize_rate`'s many solves of one plant (compiling was two thirds of Section 6's).
 
     Returns
     -------
@@ -175,10 +178,11 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
     d = None
     if like is not None and like.P is not None:
         d = 1.0 / np.sqrt(np.clip(np.diag(like.P), 1e-300, None))
-    return _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d, rate=rate)
+    return _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d, rate=rate, reuse=reuse)
 
 
-def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: float = 0.0) -> LmiResult:
+def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: float = 0.0,
+                        reuse: bool = False) -> LmiResult:
     import cvxpy as cp
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
@@ -188,33 +192,13 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     A, G, H, C = A * (1 / d)[:, None] * d[None, :], G / d[:, None], H * d[None, :], C * d[None, :]
     na, ng, nh, nc = _norm(A), _norm(G), _norm(H), _norm(C)
     As, Gs, Hs, Cs = A / na, G / ng, H / nh, C / nc
-    Z = cp.Variable((n, p))
-    t = cp.Variable()
-    s = cp.Variable()
-    K = cp.Variable((l_dim, p)) if extended else None
-    basis = _equality_basis(Gs, Hs, extended=extended)
-    T = None
-    if basis is None:
-        P = cp.Variable((n, n), symmetric=True)
-        eqs = [Gs.T @ P + (K @ Cs if extended else 0) == s * Hs]
-    else:                                     # G^T P = s H - K C solved exactly, in orthogonal coordinates (below)
-        T, fixed, rt_inv = basis
-        As, Cs = T.T @ As @ T, Cs @ T
-        top = s * fixed if not extended else s * fixed - rt_inv @ K @ Cs     # the first l rows of T^T P T
-        corner = top[:, :l_dim]
-        eqs = []
-        if extended and l_dim > 1:            # (s H - K C) G symmetric: the equality's solvability, linear in K
-            eqs = [cp.upper_tri(corner) == cp.upper_tri(corner.T)]
-        corner = (corner + corner.T) / 2
-        free = n - l_dim
-        X = cp.Variable((free, free), symmetric=True) if free else None
-        P = corner if X is None else cp.bmat([[corner, top[:, l_dim:]], [top[:, l_dim:].T, X]])
-    Qx = -(As.T @ P + P @ As) + Cs.T @ Z.T + Z @ Cs
-    Q = (Qx + Qx.T) / 2
-    Ps = (P + P.T) / 2
-    cons = [Ps - t * np.eye(n) >> 0, Q - 2 * (rate / na) * Ps - t * np.eye(n) >> 0, *eqs, cp.trace(P) == 1,
-            s >= t, t <= 1]
-    prob = cp.Problem(cp.Maximize(t), cons)
+    if reuse:      # the same problem at many rates (maximize_rate): built once, the rate a cvxpy Parameter
+        prob, rate_par, (t, s, P, Z, K, T) = _step_problem(
+            f"observer-{extended}", (As, Gs, Hs, Cs),
+            lambda: _observer_problem(As, Gs, Hs, Cs, extended, cp.Parameter(nonneg=True)))
+        rate_par.value = rate / na
+    else:
+        prob, _, (t, s, P, Z, K, T) = _observer_problem(As, Gs, Hs, Cs, extended, rate / na)
     status, solver = _solve(prob, solvers)
     if status not in ("optimal", "optimal-inaccurate") or t.value is None:
         return LmiResult(status=status, margin=float("nan"), solver=solver)
@@ -242,6 +226,42 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     Pv = Pv / d[:, None] / d[None, :]        # back to the original coordinates
     Lv = Lv * d[:, None]
     return LmiResult(status=status, margin=tv, P=(Pv + Pv.T) / 2, L=Lv, K=Kv, solver=solver)
+
+
+def _observer_problem(As, Gs, Hs, Cs, extended: bool, rate):
+    """The homogenized (30) of the module docstring on scaled data, at ``rate`` (a float, or a cvxpy Parameter
+    when the problem is re-solved at many rates): (problem, rate, (t, s, P, Z, K, T)), T the orthogonal
+    coordinates the equality was eliminated in (None when it was not)."""
+    import cvxpy as cp
+
+    n, l_dim, p = As.shape[0], Gs.shape[1], Cs.shape[0]
+    Z = cp.Variable((n, p))
+    t = cp.Variable()
+    s = cp.Variable()
+    K = cp.Variable((l_dim, p)) if extended else None
+    basis = _equality_basis(Gs, Hs, extended=extended)
+    T = None
+    if basis is None:
+        P = cp.Variable((n, n), symmetric=True)
+        eqs = [Gs.T @ P + (K @ Cs if extended else 0) == s * Hs]
+    else:                                     # G^T P = s H - K C solved exactly, in orthogonal coordinates (below)
+        T, fixed, rt_inv = basis
+        As, Cs = T.T @ As @ T, Cs @ T
+        top = s * fixed if not extended else s * fixed - rt_inv @ K @ Cs     # the first l rows of T^T P T
+        corner = top[:, :l_dim]
+        eqs = []
+        if extended and l_dim > 1:            # (s H - K C) G symmetric: the equality's solvability, linear in K
+            eqs = [cp.upper_tri(corner) == cp.upper_tri(corner.T)]
+        corner = (corner + corner.T) / 2
+        free = n - l_dim
+        X = cp.Variable((free, free), symmetric=True) if free else None
+        P = corner if X is None else cp.bmat([[corner, top[:, l_dim:]], [top[:, l_dim:].T, X]])
+    Qx = -(As.T @ P + P @ As) + Cs.T @ Z.T + Z @ Cs
+    Q = (Qx + Qx.T) / 2
+    Ps = (P + P.T) / 2
+    cons = [Ps - t * np.eye(n) >> 0, Q - 2 * rate * Ps - t * np.eye(n) >> 0, *eqs, cp.trace(P) == 1,
+            s >= t, t <= 1]
+    return cp.Problem(cp.Maximize(t), cons), rate, (t, s, P, Z, K, T)
 
 
 def _equality_basis(G: np.ndarray, H: np.ndarray, *, extended: bool = False):

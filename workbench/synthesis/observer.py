@@ -68,7 +68,8 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
     data = (system.num("A"), system.num("G"), system.num("H"), system.num("C"))
     rate = 0.0
     if maximize_rate:
-        best = lmi.maximize_rate(lambda nu: lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=nu))
+        best = lmi.maximize_rate(lambda nu: lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=nu,
+                                                                   reuse=True))
         rate = 0.95 * best
     num = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate)
     prov = {"solver": num.solver, "solver_status": num.status, "homogenized_margin": num.margin,

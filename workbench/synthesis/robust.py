@@ -169,7 +169,8 @@ def _certify_route(system: System, design: str, route: str, widths, *, digits, s
     delta = range_bound(widths) if extended else None
     with phase(f"the largest rate of LMI (30){'' if extended else ' with K = 0'}"):
         top = lmi.maximize_rate(lambda r: lmi.solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers,
-                                                                 rate=r), **({"cap": RATE_CAP} if extended else {}))
+                                                                 rate=r, reuse=True),
+                                **({"cap": RATE_CAP} if extended else {}))
     best = None
     if top > 0:
         # with K free the rate is often unbounded (K C moves P's action on range G) while the gains it takes grow:
