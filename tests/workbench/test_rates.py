@@ -90,7 +90,8 @@ def test_maximize_rate_is_never_below_the_default():
     assert best.verified and best.decay_rate >= base.decay_rate
 
 
-def test_the_rate_search_reuses_one_compiled_problem_per_plant_with_fresh_answers():
+@pytest.mark.parametrize("design", ["observer-basic", "state-feedback"])
+def test_the_rate_search_reuses_one_compiled_problem_per_plant_with_fresh_answers(design):
     """maximize_rate's solves (``reuse=True``) keep one compiled problem per plant with the rate a Parameter:
     calls interleaved over two plants and several rates give exactly what a freshly built problem gives (the
     controls: the plants' margins differ and so do a plant's margins at two rates, so a problem kept for the
@@ -98,16 +99,22 @@ def test_the_rate_search_reuses_one_compiled_problem_per_plant_with_fresh_answer
     from workbench.strategies.users_data import users_problem
     from workbench.synthesis import lmi
 
-    plants = [users_problem(6, design="observer-basic", seed=k).system for k in (1, 2)]
-    data = [tuple(s.num(k) for k in "AGHC") for s in plants]
+    plants = [users_problem(6, design=design, seed=k).system for k in (1, 2)]
+
+    def solve(s, rate):
+        if design == "state-feedback":
+            r = lmi.solve_state_feedback_lmi(*(s.num(k) for k in ("A", "B", "G", "H", "effective_E")), rate=rate,
+                                             reuse=True)
+            return r.margin, None if r.X is None else r.X.tobytes()
+        r = lmi.solve_observer_lmi(*(s.num(k) for k in "AGHC"), extended=False, rate=rate, reuse=True)
+        return r.margin, None if r.P is None else r.P.tobytes()
 
     def margins(i, fresh):
         out = []
         for rate in (0.0, 0.05):
             if fresh:
                 lmi._STEP_CACHE.__dict__.clear()
-            r = lmi.solve_observer_lmi(*data[i], extended=False, rate=rate, reuse=True)
-            out.append((r.margin, None if r.P is None else r.P.tobytes()))
+            out.append(solve(plants[i], rate))
         return out
 
     fresh = [margins(0, True), margins(1, True)]

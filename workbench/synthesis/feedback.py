@@ -109,7 +109,8 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maxim
     data = (system.num("A"), system.num("B"), system.num("G"), system.num("H"), system.num("effective_E"))
     rate = 0.0
     if maximize_rate:
-        rate = 0.95 * lmi.maximize_rate(lambda nu: lmi.solve_state_feedback_lmi(*data, solvers=solvers, rate=nu))
+        rate = 0.95 * lmi.maximize_rate(lambda nu: lmi.solve_state_feedback_lmi(*data, solvers=solvers, rate=nu,
+                                                                                reuse=True))
     num = lmi.solve_state_feedback_lmi(*data, solvers=solvers, rate=rate)
     prov = {"solver": num.solver, "solver_status": num.status, "homogenized_margin": num.margin}
     if maximize_rate:

@@ -361,7 +361,8 @@ class FeedbackResult:
     solver: str = ""
 
 
-def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"), rate: float = 0.0) -> FeedbackResult:
+def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"), rate: float = 0.0,
+                             reuse: bool = False) -> FeedbackResult:
     """Theorem 6 with the loop's triple (A + B M, G, H + E M), linear in X = Px^{-1}, Y = M X.
 
     A X + X A^T + B Y + Y^T B^T < 0, H X + E Y = G^T, X > 0 (G^T Px = H + E M times X on the right),
@@ -375,6 +376,10 @@ def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"),
         The feedthrough of u into z (0 by default).
     solvers : sequence of str
         cvxpy solver names.
+    rate : float
+        The rate nu asked for.
+    reuse : bool
+        Keep the problem compiled for this plant, the rate a cvxpy Parameter (:func:`maximize_rate`'s solves).
 
     Returns
     -------
@@ -383,16 +388,14 @@ def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"),
     import cvxpy as cp
 
     A, B, G, H = (np.asarray(x, dtype=float) for x in (A, B, G, H))
-    n, m = A.shape[0], B.shape[1]
+    m = B.shape[1]
     E = np.zeros((G.shape[1], m)) if E is None else np.asarray(E, dtype=float)
-    X = cp.Variable((n, n), symmetric=True)
-    Y = cp.Variable((m, n))
-    t, s = cp.Variable(), cp.Variable()
-    Lx = A @ X + X @ A.T + B @ Y + Y.T @ B.T + 2 * rate * X
-    Lx = (Lx + Lx.T) / 2
-    eq = (H @ X + E @ Y == s * G.T) if np.any(E) else (H @ X == s * G.T)
-    cons = [X - t * np.eye(n) >> 0, -Lx - t * np.eye(n) >> 0, eq, cp.trace(X) == 1, s >= t, t <= 1]
-    prob = cp.Problem(cp.Maximize(t), cons)
+    if reuse:
+        prob, rate_par, (X, Y, t, s) = _step_problem("state-feedback", (A, B, G, H, E),
+                                                     lambda: _feedback_problem(A, B, G, H, E, cp.Parameter()))
+        rate_par.value = float(rate)
+    else:
+        prob, _, (X, Y, t, s) = _feedback_problem(A, B, G, H, E, rate)
     status, solver = _solve(prob, solvers)
     if status not in ("optimal", "optimal-inaccurate") or t.value is None or t.value <= 0 or s.value <= 0:
         return FeedbackResult(status=status, margin=float("nan") if t.value is None else float(t.value), solver=solver)
@@ -400,6 +403,22 @@ def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"),
     Xv = (Xv + Xv.T) / 2
     Mv = (Y.value / s.value) @ np.linalg.inv(Xv)
     return FeedbackResult(status=status, margin=float(t.value), X=Xv, M=Mv, solver=solver)
+
+
+def _feedback_problem(A, B, G, H, E, rate):
+    """The homogenized Theorem 6 LMI of :func:`solve_state_feedback_lmi` at ``rate`` (a float or a cvxpy
+    Parameter): (problem, rate, (X, Y, t, s))."""
+    import cvxpy as cp
+
+    n, m = A.shape[0], B.shape[1]
+    X = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((m, n))
+    t, s = cp.Variable(), cp.Variable()
+    Lx = A @ X + X @ A.T + B @ Y + Y.T @ B.T + 2 * rate * X
+    Lx = (Lx + Lx.T) / 2
+    eq = (H @ X + E @ Y == s * G.T) if np.any(E) else (H @ X == s * G.T)
+    cons = [X - t * np.eye(n) >> 0, -Lx - t * np.eye(n) >> 0, eq, cp.trace(X) == 1, s >= t, t <= 1]
+    return cp.Problem(cp.Maximize(t), cons), rate, (X, Y, t, s)
 
 
 def solve_state_feedback_dual(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS")) -> DualResult:
