@@ -108,10 +108,9 @@ def _multiples(traj, h: Fraction) -> np.ndarray:
     """
     k = np.full(len(traj.t_int), -1, np.int64)
     known = np.zeros(len(k), bool)
-    ratio = traj.grid_h / h if traj.grid_h is not None and traj.grid_k is not None else Fraction(1, 2)
-    if ratio.denominator == 1:
+    if traj.grid_k is not None and traj.grid_h is not None and (traj.grid_h / h).denominator == 1:
         known = traj.grid_k >= 0
-        k[known] = traj.grid_k[known] * int(ratio)
+        k[known] = traj.grid_k[known] * int(traj.grid_h / h)
     for i in np.flatnonzero(~known).tolist():
         q = Fraction(traj.t_int[i], traj.denom) / h
         if q.denominator == 1:

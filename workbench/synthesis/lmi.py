@@ -169,7 +169,7 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
         A previous candidate to scale by.
     reuse : bool
         Keep the problem compiled for this plant and re-solve it at the new rate (the rate a cvxpy Parameter):
-        for :func:`maximize_rate`'s many solves of one plant (compiling was two thirds of Section 6's).
+        for :func:`maximize_rate`'s many solves of one plant (Section 6: 4.2 s -> 3.1 s, docs/benchmarks.md).
 
     Returns
     -------
@@ -630,9 +630,10 @@ def loop_gain_step(A, B, C, G, H, E, P, *, nu=None, margin=0.0, bound=1e3, solve
 
 
 # The alternation solves the same two problems up to 80 times per start with new numbers: they are built once per
-# plant with cvxpy Parameters (DPP), so that cvxpy compiles each once and then only substitutes the numbers (its
-# compilation was 28 s of the 30 s of 403 solves on a 3-state users'-data loop, measured).  One cache per thread:
-# a Problem holds its parameters' values.
+# plant with cvxpy Parameters (DPP), so that cvxpy compiles each once and then only substitutes the numbers (on a
+# 3-state users'-data loop its compilation was most of the 403 solves: the direct route took 22.2 s, now 6.7 s,
+# docs/benchmarks.md).  One cache per thread: a Problem holds its parameters' values.  The rate searches of the
+# observer and state-feedback LMIs (maximize_rate) use the same cache.
 _STEP_CACHE = threading.local()
 
 
