@@ -10,8 +10,6 @@ import argparse
 import os
 import sys
 
-from certificates import KernelError       # (light: certificates loads sympy on first use of its file functions)
-
 from ..errors import InputError, WorkbenchError
 
 __all__ = ["main", "build_parser", "version"]
@@ -96,8 +94,13 @@ def main(argv: list[str] | None = None) -> int:
     int
         The exit code: 0 success, 1 no certificate or a false claim, 2 bad input.
     """
-    parser = build_parser()
     argv = sys.argv[1:] if argv is None else argv
+    if argv == ["--version"]:    # answered before the commands and the kernel are imported (about 90 ms of 380)
+        print(f"workbench {version()}")
+        return 0
+    from certificates import KernelError   # (light: certificates loads sympy on first use of its file functions)
+
+    parser = build_parser()
     if not argv:                 # a bare `workbench`: what it can do, not only that a command is missing
         parser.print_help(sys.stderr)
         return 2
