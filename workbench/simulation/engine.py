@@ -404,7 +404,7 @@ def _fast_loop(plant, obs, grid: Grid, jump_times, u, x, xh, C, theta, y_post, r
         return PartTables(np.array([d[1] for d in data]), np.array([d[2] for d in data]),
                           np.array([d[3] for d in data]), np.array([d[4] for d in data]), np.array([d[5] for d in data]),
                           st.part.H, st.part.E, st.part.F, st.part.G, M0, pd and st.monotone, ptype, pv, npieces,
-                          is_lcp(st.part.rho), not (st.part.D is not None and np.any(st.part.D)))
+                          is_lcp(st.part.rho), st.may_jump)
 
     right, left = u.floats_on_grid(grid_ints, D, grid.k, grid.h)
     u_plus, u_minus = right[:-1], left[1:]

@@ -102,11 +102,12 @@ class Stepper:
             (x(t+), the jump's impulse).
         """
         G, H = self.part.G, self.part.H
-        if self.part.D is not None and np.any(self.part.D):
+        if not self.may_jump:
             q = H @ x_minus + self.part.E @ v_plus + self.part.F
             if self.solver.zero_solves(q, 0.0, scale=self.z_scale(x_minus, v_plus)):
                 return x_minus, np.zeros(q.shape[0])
-            raise StepError("a state jump with D != 0 in (41) is outside the paper's framework (Remark 5)")
+            from .trajectory import StepFailure
+            raise StepError(f"the jump problem {StepFailure.JUMP_WITH_D.describe()}")
         M = H @ G
         q = H @ x_minus + self.part.E @ v_plus + self.part.F
         scale = self.z_scale(x_minus, v_plus)
@@ -119,6 +120,12 @@ class Stepper:
         if np.max(np.abs(x_plus - x_minus)) <= JUMP_TOL * (1.0 + np.max(np.abs(x_minus))):
             return x_minus, np.zeros(q.shape[0])              # a roundoff-sized "jump" is none
         return x_plus, p
+
+    @property
+    def may_jump(self) -> bool:
+        """False with D != 0 in (41): a jump is outside the paper's framework (Remark 5), and a state that needs
+        one is a failure (here and in the compiled loop)."""
+        return not (self.part.D is not None and np.any(self.part.D))
 
     def z_scale(self, x, v) -> np.ndarray:
         """Per component, the size of the terms of z = H x + E v + F: 1 + |H| |x| + |E| |v| + |F| (the scale of

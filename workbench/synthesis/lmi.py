@@ -526,12 +526,17 @@ class LoopStep:
     K: np.ndarray | None = None
 
 
+def _g_cl(G):
+    """The loop's G_cl = [[G, 0], [G, -G]]."""
+    return np.block([[G, np.zeros_like(G)], [G, -G]])
+
+
 def _loop_blocks(A, B, C, G, H, E, M, L, K, zeros=np.zeros):
-    n, l_dim = A.shape[0], G.shape[1]
+    n = A.shape[0]
     import cvxpy as cp
     bm = cp.bmat if any(isinstance(x, cp.Expression) for x in (M, L, K)) else np.block
     a_cl = bm([[A + B @ M, -(B @ M)], [zeros((n, n)), A - L @ C]])
-    g_cl = np.block([[G, np.zeros((n, l_dim))], [G, -G]])
+    g_cl = _g_cl(G)
     h_cl = bm([[H + E @ M, -(E @ M)], [H + E @ M, -(H - K @ C + E @ M)]])
     return a_cl, g_cl, h_cl
 
@@ -571,8 +576,7 @@ def loop_storage_step(A, B, C, G, H, E, M, L, nu, *, solvers=("CLARABEL", "SCS")
     """
     A, B, C, G, H, E = (np.asarray(x, dtype=float) for x in (A, B, C, G, H, E))
     n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
-    a_cl, _, _ = _loop_blocks(A, B, C, G, H, E, M, L, np.zeros((l_dim, p)))
-    h0 = np.block([[H + E @ M, -(E @ M)], [H + E @ M, -(H + E @ M)]])
+    a_cl, _, h0 = _loop_blocks(A, B, C, G, H, E, M, L, np.zeros((l_dim, p)))     # h0 = H_cl(M, K = 0)
     prob, par, (P, Kt, s, t) = _step_problem("storage", (C, G), lambda: _storage_problem(C, G))
     par["a_cl"].value, par["h0"].value, par["nu"].value = a_cl, h0, float(nu)
     status, _ = _solve(prob, solvers, defaults=_ALTERNATION_CLARABEL)
@@ -659,7 +663,7 @@ def _storage_problem(C, G):
     P = cp.Variable((2 * n, 2 * n), symmetric=True)
     Kt = cp.Variable((l_dim, p))
     s, t = cp.Variable(), cp.Variable()
-    g_cl = np.block([[G, np.zeros((n, l_dim))], [G, -G]])
+    g_cl = _g_cl(G)
     Q = -(a_cl.T @ P + P @ a_cl)
     Q = (Q + Q.T) / 2
     z = np.zeros((l_dim, n))
