@@ -177,7 +177,7 @@ def test_a_storage_step_at_gains_that_admit_no_storage_says_so():
     s = users_problem(10, design="closed-loop", seed=10).system
     A, B, C, G, H, E = (s.num(k) for k in ("A", "B", "C", "G", "H", "effective_E"))
     sf = lmi.solve_state_feedback_lmi(A, B, G, H, E)
-    ob = lmi.solve_observer_lmi(A, G, H, C, extended=True)
+    ob = lmi.solve_observer_lmi(A, G, H, C, extended=True, eliminate_gain=False)     # the route's start
     st = lmi.loop_storage_step(A, B, C, G, H, E, sf.M, ob.L, 0.0)
     assert st.status == "no-storage" and st.Pcl is None and st.t < 0
 
@@ -195,7 +195,7 @@ def test_the_alternations_cached_problems_answer_as_fresh_ones():
     def steps(s, fresh):
         A, B, C, G, H, E = (s.num(k) for k in ("A", "B", "C", "G", "H", "effective_E"))
         M = lmi.solve_state_feedback_lmi(A, B, G, H, E).M
-        L = lmi.solve_observer_lmi(A, G, H, C, extended=True).L
+        L = lmi.solve_observer_lmi(A, G, H, C, extended=True, eliminate_gain=False).L
         out = []
         for scale in (1.0, 0.5):
             if fresh:

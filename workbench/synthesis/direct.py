@@ -169,7 +169,7 @@ def direct_candidate(system: System, *, solvers=("CLARABEL", "SCS"), iterations:
     n, l_dim, p = system.n, system.l, system.p
     if starts is None:
         sf = lmi.solve_state_feedback_lmi(A, B, G, H, E, solvers=solvers)
-        ob = lmi.solve_observer_lmi(A, G, H, C, extended=True, solvers=solvers)
+        ob = lmi.solve_observer_lmi(A, G, H, C, extended=True, solvers=solvers, eliminate_gain=False)
         m_base = sf.M if sf.M is not None else np.zeros((system.m, n))
         l_base = ob.L if ob.L is not None else np.zeros((n, p))
         starts = [(alpha * m_base, l_base) for alpha in SCALES]

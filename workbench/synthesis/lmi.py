@@ -22,6 +22,32 @@ for the extended one, and the LMI stays sparse.  Clarabel gets a static regulari
 measured; with 1e-6 all 18 basic and extended problems solve to the same margins, to 3 digits).
 Data are first scaled to unit spectral norm (A, G, H, C separately), an exact change of variables.
 
+The gain eliminated (for Clarabel and the other interior-point solvers, where l <= p < n; SCS keeps the form
+above).  Let N and Rc be orthonormal bases of ker C and of range C^T, so [N Rc] is orthogonal, and
+M = -(A^T P + P A) - 2 nu P.  Then Q - 2 nu P = M + C^T Z^T + Z C, and
+
+* for every Z, N^T (M + C^T Z^T + Z C) N = N^T M N (C N = 0), so lambda_min(Q - 2 nu P) <= lambda_min(N^T M N)
+  (the smallest eigenvalue of a compression by orthonormal columns is at least the matrix's);
+* the Z of :func:`_output_injection` attains it: with W = Z C Rc (Z = W (C Rc)^-1, C Rc = the invertible
+  p x p block of C in these coordinates) one has Z C [N Rc] = [0 W], hence
+  [N Rc]^T (M + C^T Z^T + Z C) [N Rc] = [[M11, M12 + N^T W], [M12^T + W^T N, M22 + Rc^T W + W^T Rc]] with
+  Mij the blocks of M; W = -N M12 + Rc (sigma I - M22) / 2 makes it diag(M11, sigma I), whose smallest
+  eigenvalue is lambda_min(M11) for sigma = lambda_min(M11).
+
+So max over Z of lambda_min(Q - 2 nu P) = lambda_min(N^T M N): the LMI in (P, Z) and the LMI N^T M N - t I >= 0 in
+P alone have the same optimal margin t for each P, and (30) is feasible iff the second is.  The equality
+G^T P + K C = s H with K free says exactly that the rows of G^T P - s H vanish on ker C (the row space of C is
+the annihilator of ker C), i.e. G^T P N = s H N, after which K = (s H - G^T P) C^+ is exact.  In the coordinates
+x = S x', S = [Q_G, W, N] (G = Q_G R; W an orthonormal basis of the complement of range G + ker C, which is
+direct when l <= p and G, C are in general position), P' = S^T P S has G^T P N = R^T P'[:l, p:] and
+N^T M N = (S^T M S)[p:, p:] = -(A'^T P' + P' A')[p:, p:] - 2 nu P'[p:, p:], A' = S^-1 A S: the equality fixes a
+block of P' (the basic observer's G^T P = s H its first l rows, R^T P'[:l, :] = s H S), and the reduced LMI keeps
+the sparsity of the coordinate form (each entry depends on O(n) unknowns; a dense basis N would make every entry
+depend on all of them).  P' - t I >= 0 and trace P' = 1 replace P - t I >= 0 and trace P = 1 (any positive
+normalization fixes the homogenization's scale; the kernel judges the rounded P, L, K in the plant's
+coordinates).  The solver sees n - p fewer rows in the second cone, no Z and no equality: on the users'-data
+extended observer at n = 60 (l = p = 6) one Clarabel solve took 18 s instead of 30 s (docs/benchmarks.md).
+
 Dual (theorem of alternatives, see :mod:`certificates.checks`): W1, W2 >= 0, Y with
 W1 = A W2 + W2 A^T + (G Y + Y^T G^T)/2, W2 C^T = 0, (K free) Y C^T = 0,
 trace(W1 + W2) = 1, minimizing <Y, H>.
@@ -87,6 +113,7 @@ class LmiResult:
     L: np.ndarray | None = None
     K: np.ndarray | None = None
     solver: str = ""
+    formulation: str = ""   # "P and L" or, the gain eliminated (module docstring), "P alone, L explicit"
 
 
 @dataclass
@@ -148,7 +175,7 @@ def _solve(problem, solvers, defaults: dict | None = None) -> tuple[str, str]:
 
 
 def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"), rate: float = 0.0,
-                       like: "LmiResult | None" = None, reuse: bool = False) -> LmiResult:
+                       like: "LmiResult | None" = None, reuse: bool = False, eliminate_gain: bool = True) -> LmiResult:
     """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin (module docstring): one solve.
 
     ``like`` is a previous candidate whose rounding did not verify: the data are then scaled by its Jacobi
@@ -170,6 +197,12 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
     reuse : bool
         Keep the problem compiled for this plant and re-solve it at the new rate (the rate a cvxpy Parameter):
         for :func:`maximize_rate`'s many solves of one plant (Section 6: 4.2 s -> 3.1 s, docs/benchmarks.md).
+    eliminate_gain : bool
+        Solve for P alone where that applies (module docstring, "The gain eliminated"; L then from
+        :func:`_output_injection`).  False keeps Z = P L an unknown of the solve: the direct route starts its
+        alternation from that L, the interior point's, which is the better start there (on the 3-state
+        users'-data loops of its tests the first storage step has t = 0.30 and -31 from it, -61 and -254 from the
+        explicit L).
 
     Returns
     -------
@@ -178,11 +211,12 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
     d = None
     if like is not None and like.P is not None:
         d = 1.0 / np.sqrt(np.clip(np.diag(like.P), 1e-300, None))
-    return _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d, rate=rate, reuse=reuse)
+    return _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d, rate=rate, reuse=reuse,
+                               eliminate_gain=eliminate_gain)
 
 
 def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: float = 0.0,
-                        reuse: bool = False) -> LmiResult:
+                        reuse: bool = False, eliminate_gain: bool = True) -> LmiResult:
     import cvxpy as cp
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
@@ -192,46 +226,59 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     A, G, H, C = A * (1 / d)[:, None] * d[None, :], G / d[:, None], H * d[None, :], C * d[None, :]
     na, ng, nh, nc = _norm(A), _norm(G), _norm(H), _norm(C)
     As, Gs, Hs, Cs = A / na, G / ng, H / nh, C / nc
+    from .solvers import solver_choice
+
+    # the coordinates of ker C (below) for an interior-point solver; SCS, first-order, converges more slowly in
+    # them (non-orthogonal coordinates: 7.5 s against 3.4 s on the users'-data basic observer at n = 40)
+    kernel = (eliminate_gain and solver_choice(solvers).names[0] != "SCS"
+              and _kernel_coordinates(Gs, Cs, Hs, extended=extended) is not None)
+    build = _kernel_problem if kernel else _observer_problem
+    formulation = "P alone, L explicit" if kernel else "P and L"
     if reuse:      # the same problem at many rates (maximize_rate): built once, the rate a cvxpy Parameter
-        prob, rate_par, (t, s, P, Z, K, T) = _step_problem(
-            f"observer-{extended}", (As, Gs, Hs, Cs),
-            lambda: _observer_problem(As, Gs, Hs, Cs, extended, cp.Parameter(nonneg=True)))
+        prob, rate_par, t, s, candidate = _step_problem(
+            f"observer-{extended}-{build.__name__}", (As, Gs, Hs, Cs),
+            lambda: build(As, Gs, Hs, Cs, extended, cp.Parameter(nonneg=True)))
         rate_par.value = rate / na
     else:
-        prob, _, (t, s, P, Z, K, T) = _observer_problem(As, Gs, Hs, Cs, extended, rate / na)
+        prob, _, t, s, candidate = build(As, Gs, Hs, Cs, extended, rate / na)
     status, solver = _solve(prob, solvers)
     if status not in ("optimal", "optimal-inaccurate") or t.value is None:
-        return LmiResult(status=status, margin=float("nan"), solver=solver)
+        return LmiResult(status=status, margin=float("nan"), solver=solver, formulation=formulation)
     tv, sv = float(t.value), float(s.value)
     if tv <= 0 or sv <= 0:
-        return LmiResult(status=status, margin=tv, solver=solver)
+        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
     # undo the homogenization (divide by s) and the scaling of the data
     scale = sv * ng / nh                      # G^T P + K C = H in the original data
+    try:
+        with np.errstate(all="ignore"):
+            P0, Z0, K0 = candidate()
+    except np.linalg.LinAlgError:
+        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
     with np.errstate(all="ignore"):
-        Pv = np.asarray(P.value, dtype=float) / scale
-        Zv = Z.value * (na / nc) / scale
-        if T is not None:                     # back from the orthogonal coordinates: P = T P' T^T, Z = T Z'
-            Pv, Zv = T @ Pv @ T.T, T @ Zv
-        Kv = (K.value * ng / nc / scale) if extended else np.zeros((l_dim, p))
+        Pv = P0 / scale
+        Zv = Z0 * (na / nc) / scale
+        Kv = (K0 * ng / nc / scale) if extended else np.zeros((l_dim, p))
     Pv = (Pv + Pv.T) / 2
     if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(Zv)) and np.all(np.isfinite(Kv))):
-        return LmiResult(status=status, margin=tv, solver=solver)     # s ~ 0: the margin is roundoff, not a P
+        # s ~ 0: the margin is roundoff, not a P
+        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
     try:
         with np.errstate(all="ignore"):
             Lv = np.linalg.solve(Pv, Zv)
     except np.linalg.LinAlgError:
-        return LmiResult(status=status, margin=tv, solver=solver)
+        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
     if not np.all(np.isfinite(Lv)):
-        return LmiResult(status=status, margin=tv, solver=solver)
+        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
     Pv = Pv / d[:, None] / d[None, :]        # back to the original coordinates
     Lv = Lv * d[:, None]
-    return LmiResult(status=status, margin=tv, P=(Pv + Pv.T) / 2, L=Lv, K=Kv, solver=solver)
+    return LmiResult(status=status, margin=tv, P=(Pv + Pv.T) / 2, L=Lv, K=Kv, solver=solver, formulation=formulation)
 
 
 def _observer_problem(As, Gs, Hs, Cs, extended: bool, rate):
     """The homogenized (30) of the module docstring on scaled data, at ``rate`` (a float, or a cvxpy Parameter
-    when the problem is re-solved at many rates): (problem, rate, (t, s, P, Z, K, T)), T the orthogonal
-    coordinates the equality was eliminated in (None when it was not)."""
+    when the problem is re-solved at many rates): (problem, rate, t, s, candidate), candidate() the solution's
+    (P, Z, K) in the scaled data's coordinates (K None for the basic observer), back from the orthogonal
+    coordinates the equality was eliminated in."""
     import cvxpy as cp
 
     n, l_dim, p = As.shape[0], Gs.shape[1], Cs.shape[0]
@@ -261,7 +308,14 @@ def _observer_problem(As, Gs, Hs, Cs, extended: bool, rate):
     Ps = (P + P.T) / 2
     cons = [Ps - t * np.eye(n) >> 0, Q - 2 * rate * Ps - t * np.eye(n) >> 0, *eqs, cp.trace(P) == 1,
             s >= t, t <= 1]
-    return cp.Problem(cp.Maximize(t), cons), rate, (t, s, P, Z, K, T)
+
+    def candidate():
+        Pv, Zv = np.asarray(P.value, dtype=float), Z.value
+        if T is not None:                     # back from the orthogonal coordinates: P = T P' T^T, Z = T Z'
+            Pv, Zv = T @ Pv @ T.T, T @ Zv
+        return Pv, Zv, None if K is None else K.value
+
+    return cp.Problem(cp.Maximize(t), cons), rate, t, s, candidate
 
 
 def _equality_basis(G: np.ndarray, H: np.ndarray, *, extended: bool = False):
@@ -302,6 +356,103 @@ def _equality_basis(G: np.ndarray, H: np.ndarray, *, extended: bool = False):
         corner = fixed[:, :l_dim]
         fixed[:, :l_dim] = (corner + corner.T) / 2
     return T, fixed, rt_inv
+
+
+# the coordinates of ker C are used while cond(S) stays below this: P' = S^T P S, and the solver's tolerance on P'
+# is at most cond(S)^2 times larger on P (the measured users' data: cond(S) = 20 to 90 at n = 20 to 100)
+KERNEL_COORDINATES_MAX_COND = 1e3
+
+
+def _kernel_coordinates(Gs: np.ndarray, Cs: np.ndarray, Hs: np.ndarray, *, extended: bool):
+    """S = [Q_G, W, N] of the module docstring (orthonormal bases of range G, of the rest, of ker C) with the
+    triangular R of G = Q_G R and an orthonormal basis Rc of range C^T, or None where the formulation does not
+    apply: l > p (range G and ker C then meet), p = n (no kernel), C without full row rank, no symmetric P solves
+    the basic equality (H G not symmetric, :func:`_equality_basis`), or cond(S) > KERNEL_COORDINATES_MAX_COND.
+
+    Returns
+    -------
+    tuple of numpy.ndarray or None
+        (S, R, N, Rc).
+    """
+    n, l_dim, p = Gs.shape[0], Gs.shape[1], Cs.shape[0]
+    if not l_dim <= p < n or _equality_basis(Gs, Hs, extended=extended) is None:
+        return None
+    _, sing, vt = np.linalg.svd(Cs)
+    if sing[-1] <= 1e-12 * sing[0]:
+        return None
+    Rc, N = vt[:p].T, vt[p:].T
+    QG, R = np.linalg.qr(Gs)
+    W = np.linalg.svd(np.hstack([QG, N]))[0][:, l_dim + n - p:]
+    S = np.hstack([QG, W, N])
+    if not np.linalg.cond(S) <= KERNEL_COORDINATES_MAX_COND:
+        return None
+    return S, R, N, Rc
+
+
+def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate):
+    """The homogenized (30) with the observer gain eliminated (module docstring, "The gain eliminated"), in the
+    coordinates of :func:`_kernel_coordinates`: the same return as :func:`_observer_problem`, with Z of
+    candidate() from :func:`_output_injection` and (extended) K from the equality."""
+    import cvxpy as cp
+
+    n, l_dim, p = As.shape[0], Gs.shape[1], Cs.shape[0]
+    S, R, N, Rc = _kernel_coordinates(Gs, Cs, Hs, extended=extended)
+    Si = np.linalg.inv(S)
+    Ap = Si @ As @ S
+    rt_inv = np.linalg.inv(R.T)
+    t, s = cp.Variable(), cp.Variable()
+    if extended:                              # G^T P N = s H N: the first l rows of P' on ker C; the rest is free
+        fixed = s * (rt_inv @ Hs @ N)
+        upper = fixed if p == l_dim else cp.vstack([fixed, cp.Variable((p - l_dim, n - p))])
+        top = cp.Variable((p, p), symmetric=True)
+        Pp = cp.bmat([[top, upper], [upper.T, cp.Variable((n - p, n - p), symmetric=True)]])
+    else:                                     # G^T P = s H: the first l rows of P'
+        fixed = rt_inv @ Hs @ S
+        fixed[:, :l_dim] = (fixed[:, :l_dim] + fixed[:, :l_dim].T) / 2
+        top = s * fixed
+        Pp = cp.bmat([[top[:, :l_dim], top[:, l_dim:]],
+                      [top[:, l_dim:].T, cp.Variable((n - l_dim, n - l_dim), symmetric=True)]])
+    Pp = (Pp + Pp.T) / 2
+    # N^T (-(A^T P + P A) - 2 rate P) N, the trailing block of S^T (...) S = -(A'^T P' + P' A') - 2 rate P'
+    Mk = -(Ap[:, p:].T @ Pp[:, p:] + Pp[p:, :] @ Ap[:, p:]) - 2 * rate * Pp[p:, p:]
+    cons = [Pp - t * np.eye(n) >> 0, (Mk + Mk.T) / 2 - t * np.eye(n - p) >> 0, cp.trace(Pp) == 1, s >= t, t <= 1]
+
+    def candidate():
+        Pv = Si.T @ np.asarray(Pp.value, dtype=float) @ Si
+        Pv = (Pv + Pv.T) / 2
+        nu = float(rate.value) if isinstance(rate, cp.Parameter) else float(rate)
+        Zv = _output_injection(-(As.T @ Pv + Pv @ As) - 2 * nu * Pv, Cs, N, Rc)
+        Kv = None
+        if extended:                          # K C = s H - G^T P, exact up to roundoff: its rows vanish on ker C
+            Kv = np.linalg.lstsq(Cs.T, (float(s.value) * Hs - Gs.T @ Pv).T, rcond=None)[0].T
+        return Pv, Zv, Kv
+
+    return cp.Problem(cp.Maximize(t), cons), rate, t, s, candidate
+
+
+def _output_injection(M: np.ndarray, C: np.ndarray, N: np.ndarray, Rc: np.ndarray) -> np.ndarray:
+    """Z with [N Rc]^T (M + C^T Z^T + Z C) [N Rc] = diag(N^T M N, sigma I), sigma = lambda_min(N^T M N): the smallest
+    eigenvalue of M + C^T Z^T + Z C is that of N^T M N, the largest any Z can give (module docstring).
+
+    Parameters
+    ----------
+    M : numpy.ndarray
+        Symmetric n x n (here -(A^T P + P A) - 2 nu P).
+    C : numpy.ndarray
+        p x n, full row rank.
+    N, Rc : numpy.ndarray
+        Orthonormal bases of ker C (n x (n - p)) and of range C^T (n x p).
+
+    Returns
+    -------
+    numpy.ndarray
+        Z (n x p).
+    """
+    M = (M + M.T) / 2
+    m11, m12, m22 = N.T @ M @ N, N.T @ M @ Rc, Rc.T @ M @ Rc
+    sigma = float(np.linalg.eigvalsh(m11)[0])
+    W = -N @ m12 + Rc @ ((sigma * np.eye(C.shape[0]) - m22) / 2)
+    return W @ np.linalg.inv(C @ Rc)
 
 
 def _balancing(A: np.ndarray) -> np.ndarray:

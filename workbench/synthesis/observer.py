@@ -73,7 +73,7 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
         rate = 0.95 * best
     num = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate)
     prov = {"solver": num.solver, "solver_status": num.status, "homogenized_margin": num.margin,
-            "solve_seconds": round(time.perf_counter() - t0, 4)}
+            "formulation": num.formulation, "solve_seconds": round(time.perf_counter() - t0, 4)}
     if maximize_rate:
         prov["rate_asked"] = rate
     last = None
