@@ -22,7 +22,7 @@ from ..model.numbers import float_view
 from ..model.systems import System
 from .rounding import rational_above, rational_below
 
-__all__ = ["Certificate", "verify", "margins_of"]
+__all__ = ["Certificate", "verify", "margins_of", "plainly_indefinite"]
 
 
 @dataclass(repr=False)
@@ -321,6 +321,29 @@ def _rate(p: DomainMatrix, q: DomainMatrix, base: Fraction) -> Fraction:
         if exact.is_positive_semidefinite(q - p * exact.qq(2 * nu)):
             return nu
     return base
+
+
+def plainly_indefinite(*mats: DomainMatrix) -> bool:
+    """True when one of the symmetric matrices has, in floating point, an eigenvalue below -1e-9 times its largest
+    magnitude.  LAPACK's symmetric eigenvalues are within about n eps ||X|| of the exact ones (n = 100: 2e-14),
+    so such a matrix is not positive semidefinite and the kernel would refute a witness holding it.  The synthesis
+    loops use this to skip the kernel's check (and its file round trip: 0.8 s of a failed rounding at n = 60) on
+    rounded candidates that cannot verify; it never accepts anything.
+
+    Parameters
+    ----------
+    *mats : sympy.polys.matrices.DomainMatrix
+        Symmetric matrices (a witness's P and Q).
+
+    Returns
+    -------
+    bool
+    """
+    for mat in mats:
+        ev = np.linalg.eigvalsh(float_view(mat))
+        if ev.size and ev[0] < -1e-9 * max(abs(ev[0]), abs(ev[-1])):
+            return True
+    return False
 
 
 def margins_of(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:

@@ -17,7 +17,7 @@ from certificates.checks import lyapunov_q
 from ..errors import InputError
 from ..model.systems import System
 from . import lmi
-from .certificate import Certificate, margins_of
+from .certificate import Certificate, margins_of, plainly_indefinite
 from .infeasibility import state_feedback_infeasibility
 from .rounding import project_symmetric_product, projected_storage, round_matrix
 
@@ -125,9 +125,13 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maxim
                 continue
             px = projected_storage(g, h + e * m, round_matrix(px_float, d))
             qx = lyapunov_q(a + b * m, px)
-            cert = Certificate(design="state-feedback", status="verified", system=system,
-                               witness={"Px": px, "M": m, "Qx": qx}, margins=margins_of(px, qx),
-                               provenance={**prov, "digits": d})
+            witness = {"Px": px, "M": m, "Qx": qx}
+            if plainly_indefinite(px, qx):    # the kernel would refute it: not sent (judged below if it is the last)
+                last = Certificate(design="state-feedback", status="unverified", system=system, witness=witness,
+                                   provenance={**prov, "digits": d})
+                continue
+            cert = Certificate(design="state-feedback", status="verified", system=system, witness=witness,
+                               margins=margins_of(px, qx), provenance={**prov, "digits": d})
             last = cert.judged()
             if cert.verdict.holds:
                 return cert
@@ -135,6 +139,8 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maxim
     if infeasible is not None:
         infeasible.provenance = {**prov, **infeasible.provenance}
         return infeasible
+    if last is not None and last.verdict is None:
+        last.judged()                         # the candidate reported carries the kernel's verdict
     status = "unverified" if last is not None else "infeasible-numerical"
     cert = last or Certificate(design="state-feedback", status=status, system=system)
     cert.status = status

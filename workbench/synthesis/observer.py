@@ -25,7 +25,7 @@ from certificates.checks import lyapunov_q
 from ..model.systems import System
 from ..progress import phase
 from . import lmi
-from .certificate import Certificate, margins_of
+from .certificate import Certificate, margins_of, plainly_indefinite
 from .infeasibility import observer_infeasibility
 from .rounding import project_symmetric_product, projected_storage, round_matrix
 
@@ -88,7 +88,7 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
                     continue
                 cand.provenance = {**prov, "digits": d}
                 last = cand
-                if cand.verdict.holds:
+                if cand.verdict is not None and cand.verdict.holds:
                     return cand
         if attempt or num.P is None:
             break
@@ -104,6 +104,8 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
     if infeasible is not None:
         infeasible.provenance = {**prov, **infeasible.provenance}
         return infeasible
+    if last is not None and last.verdict is None:
+        last.judged()                         # the candidate reported carries the kernel's verdict, screened or not
     status = "unverified" if last is not None else "infeasible-numerical"
     cert = last if last is not None else Certificate(design=design, status=status, system=system)
     cert.status = status
@@ -128,7 +130,9 @@ def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -
     Returns
     -------
     workbench.synthesis.Certificate or None
-        None when K cannot be projected exactly.
+        None when K cannot be projected exactly; unjudged (``verdict`` None, status ``unverified``) when P or Q
+        is plainly indefinite in floating point (:func:`~workbench.synthesis.certificate.plainly_indefinite`:
+        the kernel would refute it).
     """
     if design == "observer-extended":
         k = project_symmetric_product(system.H * system.G, -exact.identity(system.l), system.C * system.G,
@@ -140,8 +144,10 @@ def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -
     p = projected_storage(system.G, system.H - k * system.C, round_matrix(num.P, d))
     l_gain = round_matrix(num.L, d)
     q = lyapunov_q(system.A - l_gain * system.C, p)
-    cert = Certificate(design=design, status="verified", system=system, witness={"P": p, "L": l_gain, "K": k, "Q": q},
-                       margins=margins_of(p, q))
+    witness = {"P": p, "L": l_gain, "K": k, "Q": q}
+    if plainly_indefinite(p, q):
+        return Certificate(design=design, status="unverified", system=system, witness=witness)
+    cert = Certificate(design=design, status="verified", system=system, witness=witness, margins=margins_of(p, q))
     return cert.judged()
 
 
