@@ -93,7 +93,8 @@ def test_negative_control_an_elimination_that_drops_the_rate_is_caught(monkeypat
     comparison above fails on it."""
     s = users_problem(7, design="observer-basic", seed=1, l_dim=1, p=2).system
     real = lmi._kernel_problem
-    monkeypatch.setattr(lmi, "_kernel_problem", lambda As, Gs, Hs, Cs, ext, rate: real(As, Gs, Hs, Cs, ext, 0.0))
+    monkeypatch.setattr(lmi, "_kernel_problem",
+                        lambda As, Gs, Hs, Cs, ext, rate, coords: real(As, Gs, Hs, Cs, ext, 0.0, coords))
     with pytest.raises(AssertionError):
         _feasible_rates_agree(s, False)
 

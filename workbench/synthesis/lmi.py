@@ -230,17 +230,20 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
 
     # the coordinates of ker C (below) for an interior-point solver; SCS, first-order, converges more slowly in
     # them (non-orthogonal coordinates: 7.5 s against 3.4 s on the users'-data basic observer at n = 40)
-    kernel = (eliminate_gain and solver_choice(solvers).names[0] != "SCS"
-              and _kernel_coordinates(Gs, Cs, Hs, extended=extended) is not None)
-    build = _kernel_problem if kernel else _observer_problem
-    formulation = "P alone, L explicit" if kernel else "P and L"
+    coords = (_kernel_coordinates(Gs, Cs, Hs, extended=extended)
+              if eliminate_gain and solver_choice(solvers).names[0] != "SCS" else None)
+    if coords is not None:
+        formulation = "P alone, L explicit"
+        build = lambda nu: _kernel_problem(As, Gs, Hs, Cs, extended, nu, coords)
+    else:
+        formulation = "P and L"
+        build = lambda nu: _observer_problem(As, Gs, Hs, Cs, extended, nu)
     if reuse:      # the same problem at many rates (maximize_rate): built once, the rate a cvxpy Parameter
         prob, rate_par, t, s, candidate = _step_problem(
-            f"observer-{extended}-{build.__name__}", (As, Gs, Hs, Cs),
-            lambda: build(As, Gs, Hs, Cs, extended, cp.Parameter(nonneg=True)))
+            f"observer-{extended}-{formulation}", (As, Gs, Hs, Cs), lambda: build(cp.Parameter(nonneg=True)))
         rate_par.value = rate / na
     else:
-        prob, _, t, s, candidate = build(As, Gs, Hs, Cs, extended, rate / na)
+        prob, _, t, s, candidate = build(rate / na)
     status, solver = _solve(prob, solvers)
     if status not in ("optimal", "optimal-inaccurate") or t.value is None:
         return LmiResult(status=status, margin=float("nan"), solver=solver, formulation=formulation)
@@ -389,14 +392,15 @@ def _kernel_coordinates(Gs: np.ndarray, Cs: np.ndarray, Hs: np.ndarray, *, exten
     return S, R, N, Rc
 
 
-def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate):
+def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate, coords):
     """The homogenized (30) with the observer gain eliminated (module docstring, "The gain eliminated"), in the
-    coordinates of :func:`_kernel_coordinates`: the same return as :func:`_observer_problem`, with Z of
-    candidate() from :func:`_output_injection` and (extended) K from the equality."""
+    coordinates ``coords`` = :func:`_kernel_coordinates` of the same data: the same return as
+    :func:`_observer_problem`, with Z of candidate() from :func:`_output_injection` and (extended) K from the
+    equality."""
     import cvxpy as cp
 
     n, l_dim, p = As.shape[0], Gs.shape[1], Cs.shape[0]
-    S, R, N, Rc = _kernel_coordinates(Gs, Cs, Hs, extended=extended)
+    S, R, N, Rc = coords
     Si = np.linalg.inv(S)
     Ap = Si @ As @ S
     rt_inv = np.linalg.inv(R.T)
