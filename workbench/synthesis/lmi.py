@@ -245,33 +245,36 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     else:
         prob, _, t, s, candidate = build(rate / na)
     status, solver = _solve(prob, solvers)
+
+    def no_candidate(margin: float) -> LmiResult:
+        return LmiResult(status=status, margin=margin, solver=solver, formulation=formulation)
+
     if status not in ("optimal", "optimal-inaccurate") or t.value is None:
-        return LmiResult(status=status, margin=float("nan"), solver=solver, formulation=formulation)
+        return no_candidate(float("nan"))
     tv, sv = float(t.value), float(s.value)
     if tv <= 0 or sv <= 0:
-        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
+        return no_candidate(tv)
     # undo the homogenization (divide by s) and the scaling of the data
     scale = sv * ng / nh                      # G^T P + K C = H in the original data
     try:
         with np.errstate(all="ignore"):
             P0, Z0, K0 = candidate()
     except np.linalg.LinAlgError:
-        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
+        return no_candidate(tv)
     with np.errstate(all="ignore"):
         Pv = P0 / scale
         Zv = Z0 * (na / nc) / scale
         Kv = (K0 * ng / nc / scale) if extended else np.zeros((l_dim, p))
     Pv = (Pv + Pv.T) / 2
     if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(Zv)) and np.all(np.isfinite(Kv))):
-        # s ~ 0: the margin is roundoff, not a P
-        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
+        return no_candidate(tv)               # s ~ 0: the margin is roundoff, not a P
     try:
         with np.errstate(all="ignore"):
             Lv = np.linalg.solve(Pv, Zv)
     except np.linalg.LinAlgError:
-        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
+        return no_candidate(tv)
     if not np.all(np.isfinite(Lv)):
-        return LmiResult(status=status, margin=tv, solver=solver, formulation=formulation)
+        return no_candidate(tv)
     Pv = Pv / d[:, None] / d[None, :]        # back to the original coordinates
     Lv = Lv * d[:, None]
     return LmiResult(status=status, margin=tv, P=(Pv + Pv.T) / 2, L=Lv, K=Kv, solver=solver, formulation=formulation)
