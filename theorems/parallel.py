@@ -32,7 +32,7 @@ from typing import Callable
 
 from .campaigns import CampaignResult
 
-__all__ = ["CHUNK", "chunk_seed", "chunk_sizes", "run_chunk", "merge", "run_parallel"]
+__all__ = ["CHUNK", "chunk_seed", "chunk_sizes", "run_chunk", "run_chunk_on_dask", "merge", "run_parallel"]
 
 CHUNK = 100
 BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
@@ -108,6 +108,38 @@ def run_chunk(name: str, examples: int, seed: int, negative_control: bool, hypot
                                     counterexample_dir=where, progress=progress)
         files = {f.name: f.read_text() for f in sorted(where.iterdir())} if where.is_dir() else None
     return res, files, str(where)
+
+
+# hypothesis compares the global ``random`` state before and after each draw and warns when it moved.  On a dask
+# worker it moves under the draw without the draw touching it: the worker's event-loop thread sizes every outgoing
+# message (distributed.comm.utils.to_frames -> dask.sizeof), and dask.sizeof samples lists of more than 10 items
+# with the global ``random.sample``, heartbeats included, while the chunk's draws run in the executor thread.
+# Traced on 2026-12-22 by wrapping the global random's functions in a worker preload: every call came from that
+# path, on the worker's MainThread, none from the chunk's thread.  The in-process run keeps hypothesis's check
+# (tests/theorems/test_parallel.py runs campaigns with the warning as an error).
+DASK_RANDOM_FALSE_ALARM = "Do not use the `random` module inside strategies"
+
+
+def run_chunk_on_dask(*job):
+    """:func:`run_chunk` on a dask worker, with hypothesis's global-random warning (a false alarm there, raised
+    by dask's own thread: :data:`DASK_RANDOM_FALSE_ALARM`'s comment) filtered in the worker process.
+
+    Parameters
+    ----------
+    *job
+        :func:`run_chunk`'s positional arguments.
+
+    Returns
+    -------
+    tuple
+        What :func:`run_chunk` returns.
+    """
+    import warnings
+
+    from hypothesis.errors import HypothesisDeprecationWarning
+
+    warnings.filterwarnings("ignore", message=DASK_RANDOM_FALSE_ALARM, category=HypothesisDeprecationWarning)
+    return run_chunk(*job)
 
 
 def merge(parts: list[CampaignResult], seed: int, asked: int) -> CampaignResult:
@@ -274,7 +306,7 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
 
         with Client(scheduler) as client:
             running[1] = sum(client.nthreads().values())
-            futures = [client.submit(run_chunk, *job, pure=False, key=f"{name}-{seed}-chunk{c}-{id(jobs)}")
+            futures = [client.submit(run_chunk_on_dask, *job, pure=False, key=f"{name}-{seed}-chunk{c}-{id(jobs)}")
                        for c, job in enumerate(jobs)]
             index = {f.key: c for c, f in enumerate(futures)}
             running[0] = min(running[1], len(futures))

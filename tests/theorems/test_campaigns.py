@@ -22,6 +22,12 @@ def _param(name):
     return pytest.param(name, marks=getattr(pytest.mark, name), id=name)
 
 
+# hypothesis's check that no strategy uses the global random (filtered on dask workers only, where another thread
+# trips it: theorems.parallel), as an error
+NO_GLOBAL_RANDOM = pytest.mark.filterwarnings("error::hypothesis.errors.HypothesisDeprecationWarning")
+
+
+@NO_GLOBAL_RANDOM
 @pytest.mark.parametrize("name", [_param(n) for n in OBSERVER_RESULTS])
 def test_campaign_finds_no_violation(name):
     res = module(name).campaign(examples=_examples(), seed=1)
@@ -30,6 +36,21 @@ def test_campaign_finds_no_violation(name):
     for ratio in (res.worst_ratio, res.worst_continuous_over_allowance):      # None: the result has no bound
         assert ratio is None or ratio <= 1.0, res.to_json()
     assert res.passed
+
+
+@NO_GLOBAL_RANDOM
+def test_a_strategy_using_the_global_random_is_an_error():
+    """Negative control of NO_GLOBAL_RANDOM: a campaign whose strategy draws from the global random fails."""
+    import random
+
+    from hypothesis import strategies as st
+    from hypothesis.errors import HypothesisDeprecationWarning
+
+    from theorems.campaigns import run_campaign
+
+    uses_random = st.integers(0, 3).map(lambda k: k + random.random())
+    with pytest.raises(HypothesisDeprecationWarning, match="random"):
+        run_campaign("toy", uses_random, lambda inst: None, examples=3, seed=1)
 
 
 @pytest.mark.parametrize("name", [_param(n) for n in OBSERVER_RESULTS])

@@ -1,11 +1,15 @@
 """Campaigns in chunks (theorems.parallel): the same result on 1 and 2 local processes and on a dask
 LocalCluster for a fixed seed, the first violating chunk's counterexample written here, and the merge."""
 import dataclasses
+import random
+import threading
+import warnings
 
 import pytest
 
 from theorems.campaigns import CampaignResult
-from theorems.parallel import chunk_seed, chunk_sizes, merge, run_parallel
+from theorems.parallel import (DASK_RANDOM_FALSE_ALARM, chunk_seed, chunk_sizes, merge, run_chunk, run_chunk_on_dask,
+                               run_parallel)
 
 pytestmark = pytest.mark.theorem6
 
@@ -142,3 +146,34 @@ def test_merged_counts_add_up_over_chunks():
     assert sum(p.jumps_changing_e for p in parts) > max(p.jumps_changing_e for p in parts) > 0
     whole = run_parallel("theorem5", examples=8, seed=1, workers=1, chunk=4)
     assert (whole.jumps_checked, whole.jumps_changing_e) == (merged.jumps_checked, merged.jumps_changing_e)
+
+
+def _alarms(caught) -> int:
+    return sum(DASK_RANDOM_FALSE_ALARM in str(w.message) for w in caught)
+
+
+def test_on_dask_another_threads_use_of_random_is_filtered_and_nothing_else():
+    """A dask worker's event-loop thread uses the global random while a chunk draws (theorems.parallel): a thread
+    doing the same here makes hypothesis warn on the plain chunk (the control: the race is real), and not on the
+    chunk run as dask runs it, whose result is the same."""
+    stop = threading.Event()
+
+    def other_thread():
+        while not stop.wait(0.001):      # not a spin: that would hold the GIL the chunk needs
+            random.random()
+
+    t = threading.Thread(target=other_thread, daemon=True)
+    t.start()
+    try:
+        with warnings.catch_warnings(record=True) as plain:
+            warnings.simplefilter("always")
+            a = run_chunk("theorem6", 4, 3, False)
+        with warnings.catch_warnings(record=True) as on_dask:      # restores the filter run_chunk_on_dask adds
+            warnings.simplefilter("always")
+            b = run_chunk_on_dask("theorem6", 4, 3, False)
+    finally:
+        stop.set()
+        t.join()
+    assert _alarms(plain) >= 1
+    assert _alarms(on_dask) == 0
+    _same(a[0], b[0])
