@@ -1,5 +1,5 @@
 """The bug zoo (tools/bug_zoo.py): every injected integrator bug still applies to the current source, and the
-zoo's detectors catch them in a scratch copy.  The whole zoo (13 scratch copies, about 8 minutes on 2 cores)
+zoo's detectors catch them in a scratch copy.  The whole zoo (24 scratch copies, about 10 minutes on 2 cores)
 runs under the ``thorough`` hypothesis profile or with WORKBENCH_BUG_ZOO=1; the default run injects one bug
 end to end (theta -> 1/2 in the compiled loop) and checks that the clean copy passes the integrator's tests
 (so that a caught bug is not a broken copy).  The reference-loop bug (u at the left end) left the default run
