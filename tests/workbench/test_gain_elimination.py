@@ -121,3 +121,23 @@ def test_where_the_elimination_does_not_apply_the_full_lmi_is_solved():
     data = [s.num(k) for k in "AGHC"]
     assert lmi.solve_observer_lmi(*data, extended=True, solvers=("SCS",)).formulation == "P and L"
     assert lmi.solve_observer_lmi(*data, extended=True).formulation == "P alone, L explicit"
+
+
+def test_the_first_solve_from_loose_tolerance_states_on_is_loose_and_the_rescaled_one_is_not(monkeypatch):
+    """LOOSE_TOLERANCE_STATES (lowered here to 8 to keep the test small): Clarabel at 1e-7 on the first solve of the
+    LMI in P alone from that many states on; Clarabel's defaults below it, in the (P, L) form, and in the rescaled
+    solve that follows a candidate that did not verify.  The loose first solve still gives a verified certificate."""
+    seen = []
+    real = lmi._solve
+    monkeypatch.setattr(lmi, "_solve", lambda prob, solvers, defaults=None: seen.append(defaults) or
+                        real(prob, solvers, defaults))
+    monkeypatch.setattr(lmi, "LOOSE_TOLERANCE_STATES", 8)
+    at = users_problem(8, design="observer-extended", seed=3).system
+    first = lmi.solve_observer_lmi(*[at.num(k) for k in "AGHC"], extended=True)
+    lmi.solve_observer_lmi(*[at.num(k) for k in "AGHC"], extended=True, like=first)
+    below = users_problem(7, design="observer-extended", seed=3).system
+    lmi.solve_observer_lmi(*[below.num(k) for k in "AGHC"], extended=True)
+    meets = users_problem(8, design="observer-extended", seed=1, l_dim=2, p=1).system     # l > p: (P, L)
+    lmi.solve_observer_lmi(*[meets.num(k) for k in "AGHC"], extended=True)
+    assert seen == [lmi._FIRST_SOLVE_CLARABEL, None, None, None]
+    assert certify(at, "observer-extended").verdict.holds

@@ -212,11 +212,11 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
     if like is not None and like.P is not None:
         d = 1.0 / np.sqrt(np.clip(np.diag(like.P), 1e-300, None))
     return _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d, rate=rate, reuse=reuse,
-                               eliminate_gain=eliminate_gain)
+                               eliminate_gain=eliminate_gain, first=like is None)
 
 
 def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: float = 0.0,
-                        reuse: bool = False, eliminate_gain: bool = True) -> LmiResult:
+                        reuse: bool = False, eliminate_gain: bool = True, first: bool = True) -> LmiResult:
     import cvxpy as cp
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
@@ -244,7 +244,8 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
         rate_par.value = rate / na
     else:
         prob, _, t, s, candidate = build(rate / na)
-    status, solver = _solve(prob, solvers)
+    loose = coords is not None and first and n >= LOOSE_TOLERANCE_STATES
+    status, solver = _solve(prob, solvers, defaults=_FIRST_SOLVE_CLARABEL if loose else None)
 
     def no_candidate(margin: float) -> LmiResult:
         return LmiResult(status=status, margin=margin, solver=solver, formulation=formulation)
@@ -367,6 +368,15 @@ def _equality_basis(G: np.ndarray, H: np.ndarray, *, extended: bool = False):
 # the coordinates of ker C are used while cond(S) stays below this: P' = S^T P S, and the solver's tolerance on P'
 # is at most cond(S)^2 times larger on P (the measured users' data: cond(S) = 20 to 90 at n = 20 to 100)
 KERNEL_COORDINATES_MAX_COND = 1e3
+
+# The first solve of (30) in P alone from LOOSE_TOLERANCE_STATES states on asks Clarabel for 1e-7 instead of its
+# default 1e-8 (feasibility and gap): its last iterations only refine a point already accurate to a small fraction
+# of the margin t (about 1e-5 on the users' data there), and the kernel judges the rounded candidate whatever the
+# tolerance.  A candidate that does not verify is solved again, rescaled, at Clarabel's defaults.  Users'-data
+# extended observer, n = 60 (2026-12-22, whole process, medians of 3): 24.2 s -> 20.9 s, 18 -> 16 iterations; the
+# same digits and statuses at n = 20, 40 (8 systems), 60 (docs/benchmarks.md).
+LOOSE_TOLERANCE_STATES = 40
+_FIRST_SOLVE_CLARABEL = {"CLARABEL": {"tol_feas": 1e-7, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7}}
 
 
 def _kernel_coordinates(Gs: np.ndarray, Cs: np.ndarray, Hs: np.ndarray, *, extended: bool):
