@@ -104,12 +104,12 @@ def _lcs_files(tmp_path):
 
 def test_48_pair_lcs_whole_command(benchmark, tmp_path):
     s, x0, u, system, inp = _lcs_files(tmp_path)
-    out = tmp_path / "lcs.npz"
-    args = lambda T: ["simulate", str(system), "--input", str(inp), "--t-end", str(T), "--h", "1/1000", "-o",
-                      str(out), "-q"]
-    _command(args("1/1000"), rounds=1)
-    ours = benchmark.pedantic(_command, args=(args(20),), rounds=1, iterations=1)
-    one = _command(args("1/1000"))
+    out, scratch = tmp_path / "lcs.npz", tmp_path / "one.npz"
+    args = lambda T, o: ["simulate", str(system), "--input", str(inp), "--t-end", str(T), "--h", "1/1000", "-o",
+                         str(o), "-q"]
+    _command(args("1/1000", scratch), rounds=1)
+    ours = benchmark.pedantic(_command, args=(args(20, out),), rounds=1, iterations=1)
+    one = _command(args("1/1000", scratch))
     res = siconos_bridge.run_lcs(s.num("A"), s.num("B"), s.num("G"), s.num("H"), s.num("E"), s.num("F"),
                                  [float(v) for v in x0], u, h=F(1, 1000), t_end=20, input_average=True)
     with np.load(out) as z:

@@ -1,6 +1,6 @@
-"""The trajectory writers: the chunked CSV writer is, byte for byte, the per-row definition of the format
-(repr of the float time, the exact time in lowest terms, %.17g values, the jump flag), on small and on
-huge exact denominators (Section 6's accumulating breakpoints); its floats read back exactly."""
+"""The trajectory writers: the chunked CSV writer is the per-row definition of the format (repr of the float
+time, the exact time in lowest terms, each value a decimal that reads back as the same double, the jump flag), on
+small and on huge exact denominators (Section 6's accumulating breakpoints); its floats read back exactly."""
 import io
 from fractions import Fraction as F
 from math import gcd
@@ -15,17 +15,30 @@ from workbench.model.signals import section6_input, step
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
-def _by_definition(traj) -> str:
+def _values(traj) -> np.ndarray:
     blocks = [traj.u, traj.x] + ([traj.xhat, traj.e] if traj.xhat is not None else []) + [traj.p] + \
              ([traj.phat] if traj.xhat is not None else [])
-    arr = np.hstack(blocks)
-    out = [",".join(csv_columns(traj))]
-    for ti, row, post in zip(traj.t_int, arr, traj.post_jump):
+    return np.hstack(blocks)
+
+
+def _is_the_definition(traj, text: str) -> bool:
+    """Header, float time (repr), exact time (lowest terms), jump flag: byte for byte; every value: a decimal that
+    reads back as the row's double, bit for bit (the sign of zero included)."""
+    lines = text.split("\n")
+    if lines[0] != ",".join(csv_columns(traj)) or lines[-1] != "" or len(lines) != len(traj.t_int) + 2:
+        return False
+    arr = _values(traj)
+    for line, ti, row, post in zip(lines[1:], traj.t_int, arr, traj.post_jump):
+        fields = line.split(",")
         g = gcd(ti, traj.denom)
         num, den = ti // g, traj.denom // g
-        out.append(",".join([repr(ti / traj.denom), f"{num}" if den == 1 else f"{num}/{den}"]
-                            + ["%.17g" % v for v in row] + [str(int(post))]))
-    return "\n".join(out) + "\n"
+        if fields[:2] != [repr(ti / traj.denom), f"{num}" if den == 1 else f"{num}/{den}"] or \
+                fields[-1] != str(int(post)):
+            return False
+        back = np.array([float(f) for f in fields[2:-1]])
+        if back.shape != row.shape or not np.array_equal(back.view(np.int64), row.view(np.int64)):
+            return False
+    return True
 
 
 def _written(traj) -> str:
@@ -38,7 +51,7 @@ def test_csv_is_the_format_definition_on_a_plain_grid(tmp_path):
     s = load_system(EXAMPLES / "section6.toml")
     tr = simulate(s, step(F(1, 2), 1), 5, "1/1000", observer=([[F(1, 10)], [F(1, 10)]], None))
     assert len(tr.t_int) > 4096                     # more than one chunk
-    assert _written(tr) == _by_definition(tr)
+    assert _is_the_definition(tr, _written(tr))
     write_csv(tr, tmp_path / "t.csv")
     back = read_csv(tmp_path / "t.csv")
     assert back["t_exact"] == tr.t and np.array_equal(back["x1"], tr.x[:, 0]) and np.array_equal(back["t"], tr.tf)
@@ -48,7 +61,7 @@ def test_csv_with_denominators_beyond_int64(tmp_path):
     s = load_system(EXAMPLES / "section6.toml")
     tr = simulate(s, section6_input(100, 4), 4, "1/100")
     assert tr.denom > 2 ** 64
-    assert _written(tr) == _by_definition(tr)
+    assert _is_the_definition(tr, _written(tr))
     buf = io.StringIO(_written(tr))
     path = tmp_path / "t.csv"
     path.write_text(buf.getvalue())
@@ -71,3 +84,20 @@ def test_exact_time_strings_in_lowest_terms():
     assert exact_time_strings([0, 2, 3, 8], 4) == ["0", "1/2", "3/4", "2"]
     big = 2 ** 70
     assert exact_time_strings([big // 2, 3], big) == ["1/2", f"3/{big}"]
+
+
+def test_a_value_off_by_one_ulp_or_a_non_finite_one():
+    """Negative control of the definition check (one value moved by one ulp is caught), and the writer's fallback
+    for values orjson cannot write (nan, inf: ``%.17g`` writes them, and they read back)."""
+    s = load_system(EXAMPLES / "section6.toml")
+    tr = simulate(s, step(F(1, 2), 1), 1, "1/100")
+    text = _written(tr)
+    assert _is_the_definition(tr, text)
+    tr.x[3, 0] = np.nextafter(tr.x[3, 0], np.inf)
+    assert not _is_the_definition(tr, text)
+    tr.x[3, 0], tr.x[4, 1] = np.nan, -np.inf
+    text = _written(tr)
+    assert ",nan," in text and ",-inf," in text
+    assert _is_the_definition(tr, text.replace(",nan,", ",0.0,")) is False      # the check sees the value
+    lines = text.split("\n")
+    assert np.isnan(float(lines[4].split(",")[2 + tr.u.shape[1]]))
