@@ -116,7 +116,7 @@ def run_chunk(name: str, examples: int, seed: int, negative_control: bool, hypot
 # with the global ``random.sample``, heartbeats included, while the chunk's draws run in the executor thread.
 # Traced on 2026-12-22 by wrapping the global random's functions in a worker preload: every call came from that
 # path, on the worker's MainThread, none from the chunk's thread.  The in-process run keeps hypothesis's check
-# (tests/theorems/test_parallel.py runs campaigns with the warning as an error).
+# (tests/theorems/test_campaigns.py runs every campaign with the warning as an error).
 DASK_RANDOM_FALSE_ALARM = "Do not use the `random` module inside strategies"
 
 

@@ -71,7 +71,8 @@ def value_blocks(traj) -> list:
 
 
 def write_csv(traj, path) -> None:
-    """Write ``traj`` as CSV (columns in the module docstring).
+    """Write ``traj`` as CSV (columns in the module docstring): the float time as its ``repr``, the exact time as
+    ``p/q``, each value as the shortest decimal that reads back as the same double.
 
     Parameters
     ----------
@@ -104,12 +105,14 @@ def write_csv(traj, path) -> None:
 
 
 CSV_CHUNK = 4096
+NPY_CHUNK = 65536
 
 
 def _value_texts(rows: np.ndarray, finite: bool) -> list[str]:
     """Each row's values as one comma-separated text, each value the shortest decimal that reads back as the same
-    double (orjson's Ryu formatting, in C: 7x faster than ``%.17g`` on Section 6's rows, the same doubles read
-    back).  Non-finite values (orjson would write ``null``) take ``%.17g``, which writes ``nan`` and ``inf``.
+    double (orjson's shortest round-trip formatting, in C: 7x faster than ``%.17g`` on 150 101 x 12 random doubles,
+    read back bit for bit).  Non-finite values (orjson would write ``null``) take ``%.17g``, which writes ``nan`` and
+    ``inf``.
 
     Parameters
     ----------
@@ -127,7 +130,6 @@ def _value_texts(rows: np.ndarray, finite: bool) -> list[str]:
     import orjson
 
     return orjson.dumps(rows, option=orjson.OPT_SERIALIZE_NUMPY)[2:-2].decode("ascii").split("],[")
-NPY_CHUNK = 65536
 
 
 def exact_time_strings(t_int, denom: int, grid_k=None, grid_h=None) -> list[str]:
