@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-HEAVY = ("numpy", "sympy", "numba", "cvxpy", "scipy", "matplotlib", "pandas", "rich.console")
+HEAVY = ("numpy", "sympy", "numba", "cvxpy", "scipy", "matplotlib", "pandas", "rich.console", "certificates")
 
 
 def report(name, value, goal, unit, ok):

@@ -5,15 +5,13 @@ the same plant under u = M x_hat, certified by the direct route (:mod:`paper_rep
 """
 from __future__ import annotations
 
-
-from certificates.rationals import RationalParseError, parse_rational
-
 __all__ = ["register"]
 
 DEFAULT_T_END = {"section6": "15", "section6-loop": "30", "section6-noise": "60"}
 
 
 def cmd_repro(args) -> int:
+    from certificates.rationals import RationalParseError, parse_rational
     from workbench.errors import InputError
 
     from . import section6, section6_loop, section6_noise

@@ -46,6 +46,34 @@ def test_version_and_module_entry_point():
     assert r.returncode == 0 and "certify" in r.stdout and "examples" in r.stdout
 
 
+def test_the_parsers_design_choices_are_the_kernels_and_help_imports_no_kernel():
+    """certify's --design choices are spelled in the CLI (workbench.cli.certify.DESIGN_CHOICES) so that the parser
+    does not import the kernel; they must be the kernel's registry, in its order.  And --help, in a fresh
+    interpreter, imports nothing of the kernel; a KernelError raised by a command is still bad input (exit 2)."""
+    from certificates import DESIGN_NAMES
+    from workbench.cli.certify import DESIGN_CHOICES
+
+    assert DESIGN_CHOICES == DESIGN_NAMES
+    probe = ("import sys; from workbench.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+             "print(sorted(m for m in sys.modules if m == 'certificates' or m.startswith('certificates.')))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
+
+
+def test_a_kernel_error_from_a_command_is_bad_input(monkeypatch, capsys):
+    """main() matches the kernel's KernelError without importing the kernel up front (workbench.cli._kernel_error)."""
+    from certificates import KernelError
+    from workbench import cli
+    from workbench.cli import verify
+
+    def raises(args):
+        raise KernelError("a malformed certificate")
+
+    monkeypatch.setattr(verify, "cmd_verify", raises)
+    assert cli.main(["verify", "x.json"]) == 2
+    assert "a malformed certificate" in capsys.readouterr().err
+
+
 def test_theorem_help_lists_every_result():
     from theorems import RESULTS
     r = _cli("theorem", "--help")

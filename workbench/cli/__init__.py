@@ -81,6 +81,14 @@ def version() -> str:
         return "unknown (not installed)"
 
 
+def _kernel_error() -> type:
+    """The kernel's KernelError, imported when an error is being matched: the parser and --help do not import the
+    kernel (whatever raises a KernelError has imported it already)."""
+    from certificates import KernelError
+
+    return KernelError
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line.
 
@@ -98,8 +106,6 @@ def main(argv: list[str] | None = None) -> int:
     if argv == ["--version"]:    # answered before the commands and the kernel are imported (about 90 ms of 380)
         print(f"workbench {version()}")
         return 0
-    from certificates import KernelError   # (light: certificates loads sympy on first use of its file functions)
-
     parser = build_parser()
     if not argv:                 # a bare `workbench`: what it can do, not only that a command is missing
         parser.print_help(sys.stderr)
@@ -119,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
-    except (InputError, KernelError) as exc:
+    except (InputError, _kernel_error()) as exc:     # evaluated only when an exception is matched
         print(f"workbench {args.command}: {_one_line(str(exc))}", file=sys.stderr)
         if getattr(args, "json", False):     # --json promises one JSON object on standard output
             import json

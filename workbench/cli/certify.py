@@ -9,13 +9,15 @@ from __future__ import annotations
 import json
 from fractions import Fraction
 
-from certificates import DESIGN_NAMES
-
 from ..errors import InputError
 from .common import Verbosity, claims_table, common_flags, console, decimal, input_path, print_proposition, \
     write_output
 
-__all__ = ["register", "cmd_certify", "parse_solver_options"]
+__all__ = ["register", "cmd_certify", "parse_solver_options", "DESIGN_CHOICES"]
+
+# the kernel's certificates.DESIGN_NAMES, spelled here so that the parser (and so --help) does not import the
+# kernel (38 ms of imports); tests/workbench/test_cli_hygiene.py checks that the two are the same
+DESIGN_CHOICES = ("observer-basic", "observer-extended", "observer-robust", "state-feedback", "closed-loop")
 
 
 def parse_solver_options(items: list[str] | None) -> dict:
@@ -234,7 +236,7 @@ def register(sub) -> None:
                                    "rationals and recheck them with the exact kernel.  Exit 0: verified; 1: no "
                                    "certificate (the status says which kind); 2: bad input.")
     c.add_argument("system", help="system file (TOML, or JSON by its .json suffix; - reads standard input)")
-    c.add_argument("--design", required=True, choices=DESIGN_NAMES,
+    c.add_argument("--design", required=True, choices=DESIGN_CHOICES,
                    help="observer-basic (30) with K = 0; observer-extended (30); observer-robust (the basic observer "
                         "with the least proved noise and disturbance gains, [noise]/[disturbance] in the file); "
                         "state-feedback (Theorem 6); closed-loop (Theorems 7-9, or Theorem 6 on the loop)")

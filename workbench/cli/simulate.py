@@ -5,9 +5,6 @@ import sys
 from fractions import Fraction
 from pathlib import Path
 
-from certificates import CertificateFormatError
-from certificates.rationals import RationalParseError, parse_rational
-
 from ..errors import InputError
 from ..text import printable
 from .common import Verbosity, common_flags, input_path, write_output
@@ -34,6 +31,8 @@ def rational_option(text: str, key: str) -> Fraction:
     InputError
         For text that is no rational or leaves the doubles' range.
     """
+    from certificates.rationals import RationalParseError, parse_rational
+
     from ..model.numbers import float_problem
     try:
         q = parse_rational(text)
@@ -117,7 +116,7 @@ def observer_gains_from_certificate(path: str, system) -> tuple[list, list, obje
     InputError
         For a malformed file, a certificate without observer gains, or another system.
     """
-    from certificates import exact, parse_certificate, read_certificate, verify_certificate
+    from certificates import CertificateFormatError, exact, parse_certificate, read_certificate, verify_certificate
     try:
         data = read_certificate(path)
         cert = parse_certificate(data)
@@ -155,7 +154,7 @@ def controller_from_certificate(path: str, system) -> tuple:
     InputError
         For a malformed file, another design, or another system.
     """
-    from certificates import parse_certificate, read_certificate, verify_certificate
+    from certificates import CertificateFormatError, parse_certificate, read_certificate, verify_certificate
     try:
         data = read_certificate(path)
         cert = parse_certificate(data)

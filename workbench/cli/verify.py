@@ -3,8 +3,6 @@ from __future__ import annotations
 
 import json
 
-from certificates import KernelError
-
 from ..errors import InputError
 from .common import Verbosity, claims_table, common_flags, console, input_path, print_proposition
 
@@ -24,7 +22,7 @@ def cmd_verify(args) -> int:
     int
         0 every claim holds, 1 some claim is false or the file makes none.
     """
-    from certificates import read_certificate, verify_certificate
+    from certificates import KernelError, read_certificate, verify_certificate
 
     try:
         data = read_certificate(input_path(args.certificate, ".json"))
