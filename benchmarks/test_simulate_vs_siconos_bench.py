@@ -84,16 +84,13 @@ def test_section6_fine_step_npz(benchmark, tmp_path):
 
 
 def _lcs_files(tmp_path):
-    """The 48-pair LCS as a user's system file (decimal strings) and its input file (u = 1)."""
-    from certificates import exact
+    """The 48-pair LCS as a user's system file (its decimals as exact p/q strings) and its input file (u = 1)."""
+    from workbench.io.counterexamples import matrices_toml
     from workbench.strategies import many_contact_lcs
 
     s, x0, u = many_contact_lcs()
-    rows = lambda m: "[" + ", ".join("[" + ", ".join(f'"{v}"' for v in r) + "]" for r in exact.text_rows(m)) + "]"
-    text = ['name = "64 states, 48 contacts"', 'form = "lcs"', "", "[matrices]"]
-    text += [f"{k} = {rows(getattr(s, k))}" for k in ("A", "B", "C", "G", "H", "E")]
-    text += ["F = [" + ", ".join(f'"{r[0]}"' for r in exact.text_rows(s.F)) + "]", "",
-             "[initial]", "x0 = [" + ", ".join(f'"{v}"' for v in x0) + "]", "", "[mapping]",
+    text = ['name = "64 states, 48 contacts"', 'form = "lcs"', ""] + matrices_toml(s)
+    text += ["", "[initial]", "x0 = [" + ", ".join(f'"{v}"' for v in x0) + "]", "", "[mapping]",
              'kind = "complementarity"', ""]
     system = tmp_path / "lcs48.toml"
     system.write_text("\n".join(text))

@@ -73,3 +73,21 @@ def test_from_arrays_and_statespace_agree():
     from certificates import exact
     assert exact.rows_of(s1.A) == exact.rows_of(s2.A) == [[Fraction(1, 10), Fraction(1, 10)],
                                                           [Fraction(3, 10), Fraction(1, 10)]]
+
+
+@pytest.mark.parametrize("name", ["section6.toml", "remark5_feedthrough.toml"])
+def test_the_matrices_table_a_counterexample_writes_reads_back_exactly(name, tmp_path):
+    """workbench.io.counterexamples.matrices_toml (counterexample files, the benchmarks' users' files): the
+    [matrices] table it writes reads back as the same exact matrices, D included where the system has one."""
+    from workbench.io.counterexamples import matrices_toml
+
+    s = load_system(EXAMPLES / name)
+    form = f'form = "{s.form}"'
+    mapping = '[mapping]\nkind = "saturation"' if s.form == "lure" else ""
+    path = tmp_path / "again.toml"
+    path.write_text("\n".join([form, ""] + matrices_toml(s) + ["", mapping, ""]))
+    again = load_system(path)
+    for key in ("A", "B", "C", "G", "H", "E", "F", "D"):
+        assert (getattr(again, key) is None) == (getattr(s, key) is None), key
+        if getattr(s, key) is not None:
+            assert getattr(again, key) == getattr(s, key), key

@@ -8,7 +8,7 @@ from certificates import exact
 
 from ..model.mappings import spec_of
 
-__all__ = ["write_counterexample", "mapping_toml"]
+__all__ = ["write_counterexample", "mapping_toml", "matrices_toml"]
 
 
 def _toml_value(v) -> str:
@@ -41,6 +41,28 @@ def mapping_toml(spec: dict) -> list[str]:
     return ["[mapping]"] + [f"{k} = {_toml_value(v)}" for k, v in spec.items()]
 
 
+def matrices_toml(system) -> list[str]:
+    """TOML lines of a system file's ``[matrices]`` table: every matrix as exact text (``p/q`` strings), F as a
+    vector, D when the system has one.
+
+    Parameters
+    ----------
+    system : workbench.model.systems.System
+        The system.
+
+    Returns
+    -------
+    list of str
+    """
+    lines = ["[matrices]"]
+    for key in ("A", "B", "C", "G", "H", "E"):
+        lines.append(f"{key} = {_toml_matrix(getattr(system, key))}")
+    lines.append("F = [" + ", ".join(f'"{r[0]}"' for r in exact.text_rows(system.F)) + "]")
+    if system.D is not None:
+        lines.append(f"D = {_toml_matrix(system.D)}")
+    return lines
+
+
 def _toml_matrix(m) -> str:
     return "[" + ", ".join("[" + ", ".join(f'"{x}"' for x in row) + "]" for row in exact.text_rows(m)) + "]"
 
@@ -64,13 +86,8 @@ def write_counterexample(inst, out: Path) -> dict:
     system.toml, input.toml (pieces), observer.cert.json, and the command lines."""
     out.mkdir(parents=True, exist_ok=True)
     s = inst.system
-    lines = [f'name = "counterexample ({inst.broken or "no hypothesis broken"})"', f'form = "{s.form}"', "",
-             "[matrices]"]
-    for key in ("A", "B", "C", "G", "H", "E"):
-        lines.append(f"{key} = {_toml_matrix(getattr(s, key))}")
-    lines.append("F = [" + ", ".join(f'"{r[0]}"' for r in exact.text_rows(s.F)) + "]")
-    if s.D is not None:
-        lines.append(f"D = {_toml_matrix(s.D)}")
+    lines = [f'name = "counterexample ({inst.broken or "no hypothesis broken"})"', f'form = "{s.form}"', ""]
+    lines += matrices_toml(s)
     lines += ["", "[initial]", "x0 = [" + ", ".join(repr(float(v)) for v in inst.x0) + "]",
               "xhat0 = [" + ", ".join(repr(float(v)) for v in inst.xhat0) + "]"]
     if inst.rho is None:                       # the system's own map (a polyhedral normal cone)
