@@ -85,7 +85,6 @@ def write_csv(traj, path) -> None:
     exact = exact_time_strings(traj.t_int, traj.denom, traj.grid_k, traj.grid_h)
     tf = traj.tf.tolist()
     post = traj.post_jump.astype(int).tolist()
-    finite = bool(np.isfinite(arr).all())
 
     def emit(fh):
         fh.write(",".join(csv_columns(traj)) + "\n")
@@ -93,7 +92,7 @@ def write_csv(traj, path) -> None:
         for a in range(0, len(tf), CSV_CHUNK):
             b = min(a + CSV_CHUNK, len(tf))
             values = []
-            for k, text in zip(range(a, b), _value_texts(arr[a:b], finite)):
+            for k, text in zip(range(a, b), _value_texts(arr[a:b])):
                 values.append(tf[k]); values.append(exact[k]); values.append(text); values.append(post[k])
             fh.write(("%r,%s,%s,%d\n" * (b - a)) % tuple(values))
 
@@ -108,24 +107,22 @@ CSV_CHUNK = 4096
 NPY_CHUNK = 65536
 
 
-def _value_texts(rows: np.ndarray, finite: bool) -> list[str]:
+def _value_texts(rows: np.ndarray) -> list[str]:
     """Each row's values as one comma-separated text, each value the shortest decimal that reads back as the same
     double (orjson's shortest round-trip formatting, in C: 7x faster than ``%.17g`` on 150 101 x 12 random doubles,
-    read back bit for bit).  Non-finite values (orjson would write ``null``) take ``%.17g``, which writes ``nan`` and
-    ``inf``.
+    read back bit for bit).  A chunk with a non-finite value (orjson would write ``null``) takes ``%.17g``, which
+    writes ``nan`` and ``inf``.
 
     Parameters
     ----------
     rows : numpy.ndarray
         Rows x values, float64, C-contiguous.
-    finite : bool
-        Every value is finite.
 
     Returns
     -------
     list of str
     """
-    if not finite or not rows.size:
+    if not rows.size or not np.isfinite(rows).all():
         return [",".join("%.17g" % v for v in row) for row in rows.tolist()]
     import orjson
 
