@@ -373,8 +373,8 @@ KERNEL_COORDINATES_MAX_COND = 1e3
 # default 1e-8 (feasibility and gap): its last iterations only refine a point already accurate to a small fraction
 # of the margin t (about 1e-5 on the users' data there), and the kernel judges the rounded candidate whatever the
 # tolerance.  A candidate that does not verify is solved again, rescaled, at Clarabel's defaults.  Users'-data
-# extended observer, n = 60 (2026-12-22, whole process, medians of 3): 24.2 s -> 20.9 s, 18 -> 16 iterations; the
-# same digits and statuses at n = 20, 40 (8 systems), 60 (docs/benchmarks.md).
+# extended observer, n = 60 (2026-12-22, whole process, old and new clones, medians of 3): 23.0 s -> 19.7 s, 18 -> 16
+# iterations; the same digits and statuses at n = 20, 40 (8 systems), 60 (docs/benchmarks.md).
 LOOSE_TOLERANCE_STATES = 40
 _FIRST_SOLVE_CLARABEL = {"CLARABEL": {"tol_feas": 1e-7, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7}}
 
