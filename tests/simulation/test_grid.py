@@ -48,6 +48,15 @@ def test_float_times_and_strings_are_the_exact_values(t_end, h, bps):
     assert time_strings(g.ints, D) == want
 
 
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(0, 2 ** 61), max_size=30), st.integers(1, 2 ** 61))
+def test_strings_of_int64_times_are_the_fractions(ints, D):
+    """The bulk (orjson) spelling against str(Fraction): numerators and denominators of every length, q = 1 and
+    q = 11 (whose "/11" must not be read as "/1"), zero, and times up to 2^61."""
+    assert time_strings(ints + [0, D, 11 * D, D // 11 or 1], D) == [str(F(i, D)) for i in ints + [0, D, 11 * D,
+                                                                                                D // 11 or 1]]
+
+
 def _values_by_definition(u, ints, D):
     """u(t+), u(t-) at t = ints / D from the pieces: the piece of t by an exact search, its offset rounded once."""
     import bisect

@@ -216,8 +216,12 @@ def write_npz(traj, path) -> None:
     The archive is what ``numpy.savez_compressed`` writes (a zip of ``.npy`` files, read by ``numpy.load``)
     but deflated at level 1: on Section 6 (150 101 rows) 0.26 s and 6.7 MB against 0.65 s and 6.2 MB at
     savez_compressed's level 6, and 0.10 s but 50 MB uncompressed (the fixed-width unicode ``t_exact``
-    is most of it).  ``t_exact`` is written NPY_CHUNK rows at a time: at 1.5M rows its fixed-width unicode array
-    would be 378 MB (the width is that of the longest time, 63 characters for Section 6's breakpoints).
+    is most of it).  A float column is stored rather than deflated when its first NPY_CHUNK values do not
+    deflate below STORE_ABOVE of their size (:func:`_deflates`): a state's doubles (Section 6's x1 at h = 1e-4:
+    12.0 MB -> 9.1 MB, 0.53 s each) cost more time than they save room; time, errors, inputs and multipliers
+    deflate to a third or less and are deflated.  ``t_exact`` is written NPY_CHUNK rows at a time: at 1.5M rows
+    its fixed-width unicode array would be 378 MB (the width is that of the longest time, 63 characters for
+    Section 6's breakpoints).
 
     Parameters
     ----------
@@ -233,7 +237,11 @@ def write_npz(traj, path) -> None:
     width = max(1, max(map(len, exact), default=1))
     with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as archive:
         for name, column in table.items():
-            with archive.open(f"{name}.npy", "w", force_zip64=True) as fh:
+            member = f"{name}.npy"           # deflated at the archive's level 1
+            if name != "t_exact" and not _deflates(column):
+                member = zipfile.ZipInfo(member)    # the date the named members get: 1980-01-01
+                member.compress_type = zipfile.ZIP_STORED
+            with archive.open(member, "w", force_zip64=True) as fh:
                 if name != "t_exact":
                     np.lib.format.write_array(fh, column, allow_pickle=False)
                     continue
@@ -243,6 +251,22 @@ def write_npz(traj, path) -> None:
                 for a in range(0, len(exact), NPY_CHUNK):
                     # numpy's own width for the chunk, then widened: faster than asking for the width at once
                     fh.write(np.array(exact[a:a + NPY_CHUNK].tolist()).astype(dtype, copy=False).tobytes())
+
+
+STORE_ABOVE = 2 / 3
+SAMPLE_BLOCKS = 8
+
+
+def _deflates(column: np.ndarray) -> bool:
+    """Whether level-1 deflate takes a sample of the column below STORE_ABOVE of its size: SAMPLE_BLOCKS blocks
+    of NPY_CHUNK / SAMPLE_BLOCKS values spread over the rows (a decaying error deflates badly at the start and
+    well later on)."""
+    import zlib
+
+    size = NPY_CHUNK // SAMPLE_BLOCKS
+    starts = np.linspace(0, max(len(column) - size, 0), SAMPLE_BLOCKS).astype(int)
+    sample = b"".join(np.ascontiguousarray(column[a:a + size]).tobytes() for a in np.unique(starts).tolist())
+    return len(zlib.compress(sample, 1)) < STORE_ABOVE * len(sample)
 
 
 def write_parquet(traj, path) -> None:

@@ -162,16 +162,32 @@ def time_strings(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fr
     list of str
     """
     if _ints_below(ints, D, 2 ** 62):
-        num, den = _lowest(np.asarray(ints, dtype=np.int64), np.int64(D))
-    elif _multiples_below(k, h, 2 ** 62):
-        num, den = _lowest(np.maximum(k, 0) * np.int64(h.numerator), np.int64(h.denominator))
-        for i in np.flatnonzero(k < 0):
-            g = math.gcd(ints[i], D)
-            num[i], den[i] = ints[i] // g, D // g
-    else:
-        gs = [math.gcd(i, D) for i in ints]
-        num, den = [i // g for i, g in zip(ints, gs)], [D // g for g in gs]
-    return [f"{a}" if b == 1 else f"{a}/{b}" for a, b in zip(num, den)]
+        return _int64_fractions(*_lowest(np.asarray(ints, dtype=np.int64), np.int64(D)))
+    if _multiples_below(k, h, 2 ** 62):
+        out = _int64_fractions(*_lowest(np.maximum(k, 0) * np.int64(h.numerator), np.int64(h.denominator)))
+        for i in np.flatnonzero(k < 0).tolist():      # off the multiples of h: Python's integers
+            out[i] = _fraction_text(ints[i], D)
+        return out
+    return [_fraction_text(i, D) for i in ints]
+
+
+def _fraction_text(i: int, D: int) -> str:
+    g = math.gcd(i, D)
+    return f"{i // g}" if D == g else f"{i // g}/{D // g}"
+
+
+def _int64_fractions(num: np.ndarray, den: np.ndarray) -> list[str]:
+    """``p/q`` (``p`` where q = 1) for int64 numerators and denominators q >= 1, the digits written in C by
+    orjson: the table [[p, q], ...] as JSON is ``[[p,q],[p,q]]``, whose separators become ``/`` and a newline;
+    a row ``p/1`` is the one where ``/1`` is followed by the newline (each row has one ``/``).  1.5M times in
+    about 0.2 s against 1.1 s for an f-string per row (docs/benchmarks.md)."""
+    if not len(num):
+        return []
+    import orjson
+
+    text = orjson.dumps(np.column_stack([num, den]), option=orjson.OPT_SERIALIZE_NUMPY)[2:-2].decode("ascii")
+    text = text.replace("],[", "\n").replace(",", "/") + "\n"
+    return text.replace("/1\n", "\n").split("\n")[:-1]
 
 
 def _ints_below(ints, D: int, bound: int) -> bool:
@@ -183,6 +199,6 @@ def _multiples_below(k, h, bound: int) -> bool:
         int(k.max()) * h.numerator < bound
 
 
-def _lowest(num: np.ndarray, den: np.int64) -> tuple[list, list]:
+def _lowest(num: np.ndarray, den: np.int64) -> tuple[np.ndarray, np.ndarray]:
     g = np.gcd(num, den)
-    return (num // g).tolist(), (den // g).tolist()
+    return num // g, den // g
