@@ -259,11 +259,12 @@ SAMPLE_BLOCKS = 8
 
 def _deflates(column: np.ndarray) -> bool:
     """Whether level-1 deflate takes a sample of the column below STORE_ABOVE of its size: SAMPLE_BLOCKS blocks
-    of NPY_CHUNK / SAMPLE_BLOCKS values spread over the rows (a decaying error deflates badly at the start and
-    well later on)."""
+    spread over the rows (a decaying error deflates badly at the start and well later on), together at most
+    NPY_CHUNK values and a quarter of the column (on the 48-contact system, 116 columns of 20,001 rows, samples of
+    NPY_CHUNK values, three times a column, made the whole command 4.9 s instead of 3.4 s)."""
     import zlib
 
-    size = NPY_CHUNK // SAMPLE_BLOCKS
+    size = max(1, min(NPY_CHUNK, len(column) // 4) // SAMPLE_BLOCKS)
     starts = np.linspace(0, max(len(column) - size, 0), SAMPLE_BLOCKS).astype(int)
     sample = b"".join(np.ascontiguousarray(column[a:a + size]).tobytes() for a in np.unique(starts).tolist())
     return len(zlib.compress(sample, 1)) < STORE_ABOVE * len(sample)
