@@ -216,10 +216,10 @@ def write_npz(traj, path) -> None:
     The archive is what ``numpy.savez_compressed`` writes (a zip of ``.npy`` files, read by ``numpy.load``)
     but deflated at level 1: on Section 6 (150 101 rows) 0.26 s and 6.7 MB against 0.65 s and 6.2 MB at
     savez_compressed's level 6, and 0.10 s but 50 MB uncompressed (the fixed-width unicode ``t_exact``
-    is most of it).  A float column is stored rather than deflated when its first NPY_CHUNK values do not
-    deflate below STORE_ABOVE of their size (:func:`_deflates`): a state's doubles (Section 6's x1 at h = 1e-4:
-    12.0 MB -> 9.1 MB, 0.53 s each) cost more time than they save room; time, errors, inputs and multipliers
-    deflate to a third or less and are deflated.  ``t_exact`` is written NPY_CHUNK rows at a time: at 1.5M rows
+    is most of it); those figures predate the stored members.  A float column is stored rather than deflated when
+    a sample spread over its rows does not deflate below STORE_ABOVE of its size (:func:`_deflates`): a state's
+    doubles (Section 6's x1 at h = 1e-4: 12.0 MB -> 9.1 MB, 0.4-0.6 s each) cost more time than they save room;
+    time, inputs, multipliers and errors that decay deflate to a third or less and are deflated.  ``t_exact`` is written NPY_CHUNK rows at a time: at 1.5M rows
     its fixed-width unicode array would be 378 MB (the width is that of the longest time, 63 characters for
     Section 6's breakpoints).
 
