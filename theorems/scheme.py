@@ -222,6 +222,8 @@ def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeC
 
     # the step rows, all at once
     steps = np.flatnonzero(~post[1:]) + 1
+    # per row, the size of the terms its state is summed from (a step row's below; row 0 and jump rows: the state)
+    summed_from = np.abs(X)
     if steps.size:
         h = np.array([(ints[k] - ints[k - 1]) / D for k in steps])
         x0, x1, p = X[steps - 1], X[steps], Pm[steps]
@@ -242,6 +244,7 @@ def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeC
         # 1e5 (an unstable plant, theorem4 seed 1, example 505 of 1000) carries 1e-11 of roundoff
         terms = (np.abs(x0) + np.abs(x1) + h[:, None] * (np.abs(xth) @ aA.T) + h[:, None] * (np.abs(ubar) @ aB.T)
                  + np.abs(p) @ aG.T)
+        summed_from[steps] = terms
         sc = 1.0 + terms @ aH.T + np.abs(um) @ aE.T + aF
         rg = np.zeros(steps.size)
         for i, g in enumerate(data.graphs):
@@ -272,7 +275,11 @@ def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeC
         tol = lin * (1.0 + np.max(np.abs(xm)) + np.max(np.abs(xp)) + np.max(aG @ np.abs(p)))
         r = res / tol
         z = H @ xp + E @ up + F
-        sc = 1.0 + aH @ np.abs(xp) + aE @ np.abs(up) + aF
+        # x(t+) = x(t-) - G p, and x(t-) carries the roundoff of the terms the step before summed it from: a
+        # component that did not jump keeps that step's z, which the step check scaled by those terms (theorem5,
+        # seed 3, 10,000 examples: an observer state of 1e9 not moved by the plant's jump, z_hat = -0.26 against
+        # |H| |x(t+)| = 2.1e11 but terms of 4.3e11; tests/theorems/test_scheme_scale.py)
+        sc = 1.0 + aH @ (summed_from[k - 1] + aG @ np.abs(p)) + aE @ np.abs(up) + aF
         for i, g in enumerate(data.graphs):
             r = max(r, graph_distance(g, z[i], p[i], 0.0) / (ACCEPTANCE * sc[i] + lin * sc[i]))
         out.jump = max(out.jump, r)
