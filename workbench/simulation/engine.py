@@ -33,7 +33,7 @@ unique, otherwise every piece combination is tried and a non-unique state raises
 Jumps (h = 0 in the same problem): at an input breakpoint where v jumps, and at t = 0 when
 the initial state is not admissible,
     x(t+) = x(t-) - G p,   p in rho(H x(t+) + E v(t+) + F)  (cones only),
-(a move below JUMP_TOL (1 + |x|), and a z admissible to the roundoff of its terms, 1 + |H||x| + |E||v| + |F|
+(a move below JUMP_TOL (1 + |x_i|) in every component, and a z admissible to the roundoff of its terms, 1 + |H||x| + |E||v| + |F|
 per component, are no jump: a state of 2e3 sliding on z = 0 has z ~ 1e-12 from roundoff alone),
 which is the projection (10)-(11) onto {x : H x + E v(t+) + F in dom rho} in the metric T
 with G^T T = H, i.e. (46) in the observer's coordinates.  The grid always contains every

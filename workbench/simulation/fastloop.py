@@ -343,20 +343,13 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                     return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
                 _affine(xhp, ob.G, -p, zero_nv, empty, xh)
                 PHJ[k] = p
-            # a move below JUMP_TOL (1 + |x|) is roundoff, not a jump (Stepper.jump), decided per part
-            big = 1.0
-            bigh = 1.0
-            for i in range(n):
-                if abs(x[i]) + 1.0 > big:
-                    big = abs(x[i]) + 1.0
-                if abs(xh[i]) + 1.0 > bigh:
-                    bigh = abs(xh[i]) + 1.0
+            # a move below JUMP_TOL (1 + |x_i|) in every component is roundoff, not a jump (Stepper.jump), per part
             moved = False
             movedh = False
             for i in range(n):
-                if abs(xp[i] - x[i]) > JUMP_TOL * big:
+                if abs(xp[i] - x[i]) > JUMP_TOL * (1.0 + abs(x[i])):
                     moved = True
-                if abs(xhp[i] - xh[i]) > JUMP_TOL * bigh:
+                if abs(xhp[i] - xh[i]) > JUMP_TOL * (1.0 + abs(xh[i])):
                     movedh = True
             if not moved:
                 PJ[k] = 0.0

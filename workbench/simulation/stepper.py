@@ -12,7 +12,9 @@ from .stepsolver import StepSolver, scaled_piece
 
 __all__ = ["Stepper", "JUMP_TOL"]
 
-# A jump that moves the state by less than JUMP_TOL (relative to 1 + |x|) is roundoff, not a jump.
+# A jump that moves every component x_i by less than JUMP_TOL (1 + |x_i|) is roundoff, not a jump.  Per component:
+# relative to the largest component, a state of 1.5e6 hid a jump of 8e-9 that a component of 0.27 needed
+# (theorem5, seed 3, 10,000 examples; FINDINGS 24).
 JUMP_TOL = 1e-12
 
 
@@ -117,7 +119,7 @@ class Stepper:
         p = self.solver.solve(M, q, 0.0, pd and self.monotone, state_map=G)
         self._residual(q - M @ p, p, 0.0)
         x_plus = x_minus - G @ p
-        if np.max(np.abs(x_plus - x_minus)) <= JUMP_TOL * (1.0 + np.max(np.abs(x_minus))):
+        if np.all(np.abs(x_plus - x_minus) <= JUMP_TOL * (1.0 + np.abs(x_minus))):
             return x_minus, np.zeros(q.shape[0])              # a roundoff-sized "jump" is none
         return x_plus, p
 
