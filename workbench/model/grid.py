@@ -179,8 +179,9 @@ def _fraction_text(i: int, D: int) -> str:
 def _int64_fractions(num: np.ndarray, den: np.ndarray) -> list[str]:
     """``p/q`` (``p`` where q = 1) for int64 numerators and denominators q >= 1, the digits written in C by
     orjson: the table [[p, q], ...] as JSON is ``[[p,q],[p,q]]``, whose separators become ``/`` and a newline;
-    a row ``p/1`` is the one where ``/1`` is followed by the newline (each row has one ``/``).  1.5M times in
-    about 0.2 s against 1.1 s for an f-string per row (docs/benchmarks.md)."""
+    a row ``p/1`` is the one where ``/1`` is followed by the newline (each row has one ``/``).  The 1.5M
+    multiples of 1/10000 take 0.91 s in :func:`time_strings` against 1.20 s with an f-string per row
+    (docs/benchmarks.md)."""
     if not len(num):
         return []
     import orjson
