@@ -23,7 +23,11 @@ Tolerances, derived here and fixed (nothing is imported from the integrator):
   S = 1 + |x_k| + |x_{k+1}| + h |A| |x| + h |B| |ubar| + |G| |p|, and of the solve with (I - h theta A) whose
   condition number is at most (1 + h theta |A|) / (1 - h theta |A|) for h theta |A| < 1: the harness allows
   (4 n^2 + 64) eps S kappa;
-* a jump is required when z(t+) at x(t-) leaves dom rho by more than ACCEPTANCE times that scale.
+* a jump is required when z(t+) at x(t-) leaves dom rho by more than what the scheme allows it to leave there:
+  the scheme drops a jump that moves every component by less than 1e-12 (1 + |x_i|) (the engine's documented
+  rule), which leaves z off dom rho by up to ACCEPTANCE |H| (1 + |x(t-)|), plus 10 ACCEPTANCE times z's roundoff
+  scale (the terms x(t-) was summed from, as above).  With |x(t-)| alone as the scale, a row sum of |H| above 10
+  made a legitimately dropped jump of 9e-13 a "missing jump" (FINDINGS 25).
 
 A wrong input time (u(t_k+) for u(t_{k+1}-)), a wrong theta, a looser one-step solver, a Euclidean
 projection at jumps (x+ - x- not in range G), or a jump absorbed into a step each leave a residual far above
@@ -260,9 +264,12 @@ def scheme_check(traj, data, u, theta, *, states=None, impulses=None) -> SchemeC
             continue
         x1, up = X[k], right[k]
         zp = H @ x1 + E @ up + F
-        scp = 1.0 + aH @ np.abs(x1) + aE @ np.abs(up) + aF
+        # what the scheme leaves of a jump it may drop: a move of at most ACCEPTANCE (1 + |x_i|) per component,
+        # i.e. z off dom rho by |H| ACCEPTANCE (1 + |x|); and z's roundoff, that of the terms x(t-) is summed from
+        dropped = ACCEPTANCE * (aH @ (1.0 + np.abs(x1)))
+        scp = 1.0 + aH @ summed_from[k] + aE @ np.abs(up) + aF
         for i, g in enumerate(data.graphs):
-            if graph_distance(g, zp[i], 0.0, 0.0) > (ACCEPTANCE + lin) * scp[i] * 10:
+            if graph_distance(g, zp[i], 0.0, 0.0) > dropped[i] + (ACCEPTANCE + lin) * scp[i] * 10:
                 out.missing_jumps.append(Fraction(ints[k], D))
                 break
     # the jump rows: x(t+) = x(t-) - G p, p in N(dom rho; z+)

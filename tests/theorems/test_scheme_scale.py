@@ -93,3 +93,37 @@ def test_a_post_jump_state_moved_off_the_admissible_set_still_fails():
     assert float(data.H[1] @ X[k] + data.E[1] @ np.array([-3.0]) + data.F[1]) < -999     # u(47/32+) = -3
     sc = scheme_check(tr, data, u, 1, states=X, impulses=P)
     assert sc.jump > 1e3, sc.detail()
+
+
+# The scheme drops a jump whose move is below 1e-12 (1 + |x_i|) in every component (workbench.simulation.engine):
+# on z = 6 x1 + 6 x2 + u with G = (1, 1), x = 0 and an input step of -1.1e-11 the jump would move each component by
+# 9.2e-13, so the integrator makes none and the next step absorbs it.  z(t+) at x(t-) is then 1.1e-11 off dom rho,
+# beyond the check's old allowance of 10 ACCEPTANCE (1 + |H| |x| + ...) = 1.0e-11 for a row sum of |H| above 10.
+def _tiny_step_run(step):
+    from workbench.oracle import lure_data
+    s = system_from_arrays([[0, 0], [0, 0]], [[1], [1]], [[6, 6]], [[1, 0]], B=[[0], [0]], E=[[1]], F=[0],
+                           x0=[0, 0])
+    u = PiecewiseAffine([Piece(Fr(0), (Fr(0),), (Fr(0),)), Piece(Fr(1), (step,), (Fr(0),))])
+    return s, u, simulate(s, u, 2, Fr(1, 10)), lure_data(s)
+
+
+def test_a_jump_below_the_schemes_roundoff_rule_may_be_dropped():
+    s, u, tr, data = _tiny_step_run(Fr(-11, 10**12))
+    assert not tr.post_jump.any() and 0 < tr.x[11, 0] < 1e-12                 # dropped, then absorbed by the step
+    sc = scheme_check(tr, data, u, 1)
+    assert sc.holds and not sc.missing_jumps, sc.detail()
+
+
+def test_a_jump_above_the_rule_with_its_row_deleted_is_reported():
+    """Negative control: a step 100 x larger moves each component by 9.2e-11, the integrator makes the jump, and
+    the run with that jump row deleted (the next step absorbing it, as a dropped jump would) is reported."""
+    s, u, tr, data = _tiny_step_run(Fr(-11, 10**10))
+    k = int(np.flatnonzero(tr.post_jump)[0])
+    assert tr.t[k] == 1 and abs(tr.x[k, 0] - 11 / 12 * 1e-10) < 1e-20
+    keep = np.ones(len(tr.t), bool)
+    keep[k] = False
+    for name in ("x", "p", "post_jump"):
+        setattr(tr, name, getattr(tr, name)[keep])
+    tr.t_int = [t for t, kept in zip(tr.t_int, keep) if kept]
+    sc = scheme_check(tr, data, u, 1)
+    assert sc.missing_jumps == [Fr(1)], sc.detail()
