@@ -86,7 +86,7 @@ class IntegratorCheck:
         if not self.scheme.holds:
             parts.append(self.scheme.detail())
         if self.accuracy is not None and self.accuracy > 1:
-            parts.append(f"integrator: not converging to the exact solution (e(h/2) over e(h)/sqrt(2) + floor: "
+            parts.append(f"integrator: not converging to the exact solution (e(h/16) over e(h)/2 + floor: "
                          f"{self.accuracy:.3g})")
         if self.exact_bound is not None and self.exact_bound > 1:
             parts.append(f"the continuous bound fails on the exact trajectory (ratio {self.exact_bound:.6g})")

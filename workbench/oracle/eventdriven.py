@@ -25,7 +25,9 @@ X = (x, xi), solved exactly: X(tau) = expm(Aaug tau) X(0).
 
 Events: a slope component's z leaves [z_lo, z_hi], or a vertical component's w leaves [w_lo, w_hi].  Each is an
 affine function of X(tau); its crossings are bracketed on a grid fine enough for the mode's time scale and
-located by Brent's method to 1e-13 in tau.  At an event (and at every piece start) the next mode is decided
+located by Brent's method to 1e-13 in tau.  A constraint that leaves its bound and comes back between two grid
+points (a shallow dip: the z of a released component, FINDINGS 26) is found in the cells where its derivative
+changes sign towards the bound (:func:`_dip`).  At an event (and at every piece start) the next mode is decided
 by the one-step problem of a tiny implicit Euler step (h = 1e-9 of the time scale), solved by the oracle's own
 enumeration; a mode must also be valid at once (every constraint satisfied, or on its boundary and moving
 inward).  At an input jump (and at t = 0) the state jumps by the projection x+ = x- - G p with
@@ -704,10 +706,48 @@ def _crossing(mode: _Mode, X0: np.ndarray, length: float, scale: float):
     with np.errstate(invalid="ignore"):
         bad = (g < lo - tol) | (g > hi + tol)
     rows = np.flatnonzero(bad.any(axis=1))
+    last = int(rows[0]) + 1 if rows.size else k          # the grid's first violated point, or the segment's end
+    dip = _dip(mode, X0, Xs[:last + 1], C, lo, hi, dt, scale)
+    if dip is not None:
+        return _locate(mode, X0, dip[0], dip[1], scale)
     if not rows.size:
         return None
-    j = int(rows[0]) + 1
-    return _locate(mode, X0, (j - 1) * dt, j * dt, scale)
+    return _locate(mode, X0, (last - 1) * dt, last * dt, scale)
+
+
+def _dip(mode: _Mode, X0: np.ndarray, Xs: np.ndarray, C: np.ndarray, lo: np.ndarray, hi: np.ndarray, dt: float,
+         scale: float):
+    """The first grid cell [a, b] in which a constraint holds at both ends but leaves its bound in between, as
+    (a, tau) with the constraint violated at tau; or None.
+
+    A constraint that comes back before the next grid point is invisible on the grid: z of a released component
+    dipping 1.2e-3 below 0 for 0.011 s, inside one cell of 0.013 s (theorem5, seed 3, example 13975 of 100,000;
+    FINDINGS 26).  Such a dip is an interior extremum, so the derivative g' = c Aaug X changes sign across the
+    cell (towards the bound at a, away from it at b); with g' monotone in a cell (cells are 1/8 of the mode's
+    time scale), g falls below its value at a by at most |g'(a)| dt, so only cells where that could reach the
+    bound are searched, by minimizing the exact g over the cell."""
+    from scipy.optimize import minimize_scalar
+
+    g, dg = Xs @ C.T, Xs @ (C @ mode.Aaug).T
+    g0, g1, d0, d1 = g[:-1], g[1:], dg[:-1], dg[1:]
+    reach = np.abs(d0) * dt
+    tol = _FEAS * (scale + np.abs(g0))
+    with np.errstate(invalid="ignore"):
+        low = (d0 < 0) & (d1 > 0) & (g0 - reach < lo + tol) & np.isfinite(lo)
+        high = (d0 > 0) & (d1 < 0) & (g0 + reach > hi - tol) & np.isfinite(hi)
+    for j in np.flatnonzero((low | high).any(axis=1)):
+        a, b = j * dt, (j + 1) * dt
+        for i in np.flatnonzero(low[j] | high[j]):
+            sign = 1.0 if low[j, i] else -1.0
+            bound = lo[i] if low[j, i] else hi[i]
+
+            def f(tau, c=C[i], sign=sign):
+                return sign * float(c @ (scipy.linalg.expm(mode.Aaug * tau) @ X0))
+
+            r = minimize_scalar(f, bounds=(a, b), method="bounded", options={"xatol": EVENT_TOL * 1e3})
+            if sign * (sign * r.fun - bound) < -_FEAS * (scale + abs(bound)):
+                return a, float(r.x)
+    return None
 
 
 def _locate(mode: _Mode, X0: np.ndarray, a: float, b: float, scale: float) -> float:
