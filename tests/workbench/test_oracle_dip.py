@@ -62,3 +62,34 @@ def test_without_the_search_in_the_cells_the_reference_leaves_the_cone(monkeypat
     coarse = simulate(s, u, 2, F(1, 500), theta=F(1, 2), observer=(L, K))
     fine = simulate(s, u, 2, F(1, 8000), theta=F(1, 2), observer=(L, K))
     assert _exact_error(ex, fine, on=coarse) > _exact_error(ex, coarse) / 2
+
+
+# Both sides of the search, on a mode built by hand: x1 = cos(tau - 3.1875) on tau in [0, 7] (a harmonic
+# oscillator, |Aaug| = 1, so the grid has 56 cells of 0.125).  Its peak sits in the middle of the cell
+# [3.125, 3.25], where x1 = cos(0.0625) = 0.99805 at both ends: a bound x1 <= 0.9985 (or -x1 >= -0.9985) is left
+# for 0.11 in between and holds at every grid point.
+PEAK, BOUND = 3.1875, 0.9985
+
+
+def _oscillator(side):
+    aaug = np.zeros((4, 4))
+    aaug[0, 1], aaug[1, 0] = 1.0, -1.0                   # x1' = x2, x2' = -x1; the exosystem (last two) is constant
+    row = np.array([1.0, 0.0, 0.0, 0.0]) if side == "upper" else np.array([-1.0, 0.0, 0.0, 0.0])
+    con = (row, -np.inf, BOUND) if side == "upper" else (row, -BOUND, np.inf)
+    mode = eventdriven._Mode((0,), aaug, [con], np.zeros((1, 4)))
+    return mode, np.array([np.cos(PEAK), np.sin(PEAK), 0.0, 1.0])
+
+
+@pytest.mark.parametrize("side", ["upper", "lower"])
+def test_a_bound_left_between_two_grid_points_is_crossed(side):
+    mode, x0 = _oscillator(side)
+    tau = eventdriven._crossing(mode, x0, 7.0, 1.0)
+    assert tau is not None and abs(tau - (PEAK - np.arccos(BOUND))) < 1e-9, tau
+
+
+@pytest.mark.parametrize("side", ["upper", "lower"])
+def test_the_grid_alone_does_not_see_it(side, monkeypatch):
+    """Negative control: the case is one the grid misses (the search disabled, no crossing is reported)."""
+    mode, x0 = _oscillator(side)
+    monkeypatch.setattr(eventdriven, "_dip", lambda *args, **kwargs: None)
+    assert eventdriven._crossing(mode, x0, 7.0, 1.0) is None
