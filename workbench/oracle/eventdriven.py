@@ -728,13 +728,14 @@ def _dip(mode: _Mode, X0: np.ndarray, Xs: np.ndarray, C: np.ndarray, lo: np.ndar
     bound are searched, by minimizing the exact g over the cell."""
     from scipy.optimize import minimize_scalar
 
-    g, dg = Xs @ C.T, Xs @ (C @ mode.Aaug).T
-    g0, g1, d0, d1 = g[:-1], g[1:], dg[:-1], dg[1:]
+    g, dg = Xs[:-1] @ C.T, Xs @ (C @ mode.Aaug).T
+    d0, d1 = dg[:-1], dg[1:]
     reach = np.abs(d0) * dt
-    tol = _FEAS * (scale + np.abs(g0))
+    tol = _FEAS * (scale + np.abs(g))
+    moving = lo < hi                  # a vertical piece's z = z0 is kept by the mode's dynamics: its g' is roundoff
     with np.errstate(invalid="ignore"):
-        low = (d0 < 0) & (d1 > 0) & (g0 - reach < lo + tol) & np.isfinite(lo)
-        high = (d0 > 0) & (d1 < 0) & (g0 + reach > hi - tol) & np.isfinite(hi)
+        low = (d0 < 0) & (d1 > 0) & (g - reach < lo + tol) & np.isfinite(lo) & moving
+        high = (d0 > 0) & (d1 < 0) & (g + reach > hi - tol) & np.isfinite(hi) & moving
     for j in np.flatnonzero((low | high).any(axis=1)):
         a, b = j * dt, (j + 1) * dt
         for i in np.flatnonzero(low[j] | high[j]):
