@@ -177,3 +177,20 @@ def test_on_dask_another_threads_use_of_random_is_filtered_and_nothing_else():
     assert _alarms(plain) >= 1
     assert _alarms(on_dask) == 0
     _same(a[0], b[0])
+
+
+def test_without_a_terminal_a_long_campaign_logs_plain_progress_lines(monkeypatch, capsys):
+    """A batch job's log (stderr not a terminal, so no bar): a line per PLAIN_PROGRESS_SECONDS with the examples
+    done of asked, the rate and the time left; -q keeps stderr empty (the control), and so does a run shorter than
+    the interval."""
+    import workbench.cli.theorem as cli_theorem
+    from workbench.cli import main
+    monkeypatch.setattr(cli_theorem, "PLAIN_PROGRESS_SECONDS", 0.0)
+    assert main(["theorem", "theorem6", "--examples", "3", "--seed", "1", "--json"]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert lines and lines[-1].startswith("theorem6: 3/3 examples, ") and " ex/s, eta 0:00:00" in lines[-1], lines
+    assert main(["theorem", "theorem6", "--examples", "3", "--seed", "1", "-q"]) == 0
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(cli_theorem, "PLAIN_PROGRESS_SECONDS", 3600.0)
+    assert main(["theorem", "theorem6", "--examples", "3", "--seed", "1"]) == 0
+    assert capsys.readouterr().err == ""

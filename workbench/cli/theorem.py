@@ -57,6 +57,31 @@ class _RateColumn:
         return Rate()
 
 
+# without a terminal (a batch job's log, ``nohup``) the bar is off; a plain line goes to stderr at most this often
+PLAIN_PROGRESS_SECONDS = 60.0
+
+
+class _PlainProgress:
+    """One line on stderr per PLAIN_PROGRESS_SECONDS of a long campaign, for a log file: examples done of asked,
+    examples per second, the time left at that rate and what the runner reports (which workers are busy)."""
+
+    def __init__(self, label: str, total: int):
+        import time
+        self.label, self.total, self.clock = label, total, time.monotonic
+        self.start = self.last = self.clock()
+
+    def update(self, done: int, note: str | None = None) -> None:
+        now = self.clock()
+        if now - self.last < PLAIN_PROGRESS_SECONDS or not done:
+            return
+        self.last = now
+        rate = done / max(now - self.start, 1e-9)
+        left = int((self.total - min(done, self.total)) / rate)
+        print(f"{self.label}: {min(done, self.total)}/{self.total} examples, {rate:.1f} ex/s, eta "
+              f"{left // 3600}:{left // 60 % 60:02d}:{left % 60:02d}{'; ' + note if note else ''}", file=sys.stderr,
+              flush=True)
+
+
 def _paths_line(paths: dict, examples: int) -> str:
     """The share of examples on each path, grouped (n, theta, maps, l > 10, inputs), as one line."""
     groups: dict = {}
@@ -124,9 +149,13 @@ def cmd_theorem(args) -> int:
                   TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(), TextColumn("{task.fields[note]}"),
                   transient=True, console=_stderr_console(), disable=quiet or not sys.stderr.isatty()) as progress:
         task = progress.add_task(label, total=args.examples, note="")
+        plain = (_PlainProgress(label, args.examples)
+                 if Verbosity.of(args) != Verbosity.QUIET and not sys.stderr.isatty() else None)
 
         def update(k, note=None):
             progress.update(task, completed=min(k, args.examples), note=note or "")
+            if plain is not None:
+                plain.update(k, note)
         res = run_parallel(args.name, examples=args.examples, seed=args.seed, negative_control=args.negative_control,
                            workers=args.workers, scheduler=args.scheduler, counterexample_dir=out_dir,
                            progress=update, hypothesis_home=_hypothesis_home())
