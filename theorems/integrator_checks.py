@@ -25,6 +25,16 @@ the last level is h/64: e(h/64) / (max(e(h), e(h'), e(h/16)) / 2 + floor), for t
 at h = 1/100, 9/3200, 1/1600, 1/6400).  A defect that does not shrink with h keeps every level alike, the
 shifted grid included, and still fails; the extra levels run only for the few instances that need them.
 
+Every level can share the row just after an event: the levels' grids all contain the multiples of 9 h and the
+input's breakpoints.  An event delta before such a row puts the error |dv| delta (dv the velocity's jump) on that
+row at every level whose step exceeds delta (theorem5, seed 3, example 41565 of 100,000: an event 1.18e-5 before
+t = 0.162 = 9 h, an error of 3.2e-6 at h, 9 h/32, h/16 and h/64 alike, 1.1e-6 at h/256 and 2.4e-8 at h/1024).
+So when h/64 still fails, the smallest distance delta from an event of the exact trajectory to the next row of
+the h/64 run that is also a row of h's is found, and where delta < h/64 one more level runs at the first h/2^k <= delta/4 (at most
+RESOLVE_STEPS steps): there the event's error is at most a quarter of the stalled one, and
+e(h/2^k) / (max of the other levels / 2 + floor) is the ratio.  Beyond RESOLVE_STEPS the ratio stays as it was (a
+violation, to be looked at, rather than a check skipped).
+
 Continuous bounds on the exact trajectory: ||e(t)||_P <= exp(-nu (t - t0)) ||e(t0+)||_P at every segment end
 and 8 interior points per segment, and ||e(t+)||_P <= ||e(t-)||_P at every jump, each to a relative 1e-10
 (the oracle's accuracy), with t0 the first time the bound applies (after an inadmissible start's jump), and
@@ -58,6 +68,7 @@ ACCURACY_FLOOR = 1e-9
 REFINE = 16
 MIDDLE = Fraction(9, 32)     # the second level's step, h * 9/32: its grid meets h's only at multiples of 9 h
 FINEST = 64                  # the last level, h / 64
+RESOLVE_STEPS = 2 ** 21      # the most steps of the level that resolves an event just before a shared row
 
 
 @dataclass
@@ -112,6 +123,23 @@ def _exact_error(ex, traj, on=None) -> float:
         sim = sim[idx]
     rows = ex.on_rows(traj)
     return float(np.max(np.abs(sim - rows)))
+
+
+def _event_before_a_row(ex, traj, coarse) -> Fraction | None:
+    """The smallest distance from an event of the exact trajectory ``ex`` to the next row of ``traj`` where that row
+    is also one of ``coarse`` (so every level nested in between has it), or None (events on a row left out)."""
+    import bisect
+    ints, D = [int(t) for t in traj.t_int], int(traj.denom)
+    shared, Dc = {int(t) for t in coarse.t_int}, int(coarse.denom)
+    best = None
+    for t, _mode in ex.events:
+        x = Fraction(t) * D
+        i = bisect.bisect_left(ints, -(-x.numerator // x.denominator))
+        if i == len(ints) or ints[i] == x or (ints[i] * Dc) % D or ints[i] * Dc // D not in shared:
+            continue
+        d = (ints[i] - x) / D
+        best = d if best is None or d < best else best
+    return best
 
 
 def _bound_on_exact(ex, n: int, P: np.ndarray, nu: float) -> float:
@@ -183,8 +211,17 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
             e_m = _exact_error(ex, inst.simulate_with(h=Fraction(inst.h) * MIDDLE))
             acc = e_f / (max(e_h, e_m) / 2 + floor)
             if acc > 1:
-                e_ff = _exact_error(ex, inst.simulate_with(h=Fraction(inst.h) / FINEST), on=traj)
+                finest = inst.simulate_with(h=Fraction(inst.h) / FINEST)
+                e_ff = _exact_error(ex, finest, on=traj)
                 acc = e_ff / (max(e_h, e_m, e_f) / 2 + floor)
+                delta = _event_before_a_row(ex, finest, traj) if acc > 1 else None
+                if delta is not None and delta < Fraction(inst.h) / FINEST:
+                    k = FINEST
+                    while Fraction(inst.h) / k > delta / 4:
+                        k *= 2
+                    if Fraction(inst.t_end) * k / Fraction(inst.h) <= RESOLVE_STEPS:
+                        e_r = _exact_error(ex, inst.simulate_with(h=Fraction(inst.h) / k), on=traj)
+                        acc = e_r / (max(e_h, e_m, e_f, e_ff) / 2 + floor)
         except StepError:
             pass
     cert = inst.certificate

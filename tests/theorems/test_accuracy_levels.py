@@ -1,0 +1,68 @@
+"""A false alarm of the accuracy check, found by the 100,000-example theorem5 campaign at seed 3 on a dask
+cluster (example 41565; the files in data/event_before_row are the counterexample it wrote).  An event of the
+exact trajectory lies 1.18e-5 before t = 0.162 = 9 h (h = 1/500), a row of every level the check runs (h,
+9 h/32, h/16, h/64), so each level has the same error there (3.2e-6, the velocity's jump times the offset) and
+the ratio was 1.42.  The check now runs one more level with a step below a quarter of that offset (h/1024) when
+h/64 still fails (theorems/integrator_checks.py's docstring)."""
+import json
+from fractions import Fraction as F
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from theorems.integrator_checks import _event_before_a_row, observer_integrator_check
+from workbench import load_system, simulate
+from workbench.model.signals import parse_input_spec
+from workbench.oracle import exact_trajectory, observer_data
+
+pytestmark = pytest.mark.theorem5
+
+DATA = Path(__file__).resolve().parent / "data" / "event_before_row"
+H, THETA = F(1, 500), F(1, 2)
+
+
+def _instance(gains=None):
+    """The campaign's instance as the check reads it; ``gains`` (L, K) replaces the observer the runs use (the
+    exact reference keeps the certificate's)."""
+    s = load_system(DATA / "system.toml")
+    witness = json.loads((DATA / "observer.cert.json").read_text())["witness"]
+    L, K = ([[F(v) for v in row] for row in witness[k]] for k in ("L", "K"))
+    u = parse_input_spec(str(DATA / "input.toml"), t_end=2, dim=1)
+    run = gains or (L, K)
+    inst = SimpleNamespace(system=s, u=u, u_data=None, rho=None, rho_table=None, observer_rho=None, used_gains=(L, K),
+                           y_at_jumps="post", observer_uses_D=True, theta=THETA, x0=s.x0, xhat0=s.xhat0, t_end=2,
+                           h=H, broken="x", certificate=SimpleNamespace(margins={}))
+    inst.simulate_with = lambda *, h: simulate(s, u, 2, h, theta=THETA, observer=run)
+    return inst
+
+
+def test_an_event_just_before_a_row_of_every_level_is_resolved():
+    inst = _instance()
+    traj = inst.simulate_with(h=H)
+    data = observer_data(inst.system, *inst.used_gains)
+    ex = exact_trajectory(data, inst.u, 2, np.array([float(v) for v in (*inst.x0, *inst.xhat0)]))
+    delta = _event_before_a_row(ex, inst.simulate_with(h=H / 64), traj)
+    assert abs(float(delta) - 1.18e-5) < 1e-7                          # the event before t = 0.162
+    check = observer_integrator_check(traj, inst)
+    assert check.accuracy is not None and check.accuracy <= 1, check.accuracy
+
+
+def test_an_error_that_does_not_shrink_still_fails_with_the_extra_level():
+    """Negative control: the runs use L + 1/100 (the reference keeps L), an error no step size removes; every
+    level, h/1024 included, keeps it, and the ratio stays above 1."""
+    inst = _instance()
+    L, K = inst.used_gains
+    inst = _instance(([[v + F(1, 100) for v in row] for row in L], K))
+    check = observer_integrator_check(inst.simulate_with(h=H), inst)
+    assert check.accuracy is not None and check.accuracy > 1, check.accuracy
+
+
+def test_without_the_extra_level_the_same_run_fails(monkeypatch):
+    """The level is what passes it: with no room for its steps the ratio is the campaign's 1.42."""
+    import theorems.integrator_checks as checks
+    monkeypatch.setattr(checks, "RESOLVE_STEPS", 0)
+    inst = _instance()
+    check = observer_integrator_check(inst.simulate_with(h=H), inst)
+    assert check.accuracy is not None and abs(check.accuracy - 1.417) < 1e-3, check.accuracy
