@@ -701,13 +701,14 @@ def _crossing(mode: _Mode, X0: np.ndarray, length: float, scale: float):
     C = np.array([c for c, _, _ in mode.cons])
     lo = np.array([lo for _, lo, _ in mode.cons])
     hi = np.array([hi for _, _, hi in mode.cons])
-    g = Xs[1:] @ C.T
+    gs = Xs @ C.T                          # every constraint at every grid point, tau = 0 included
+    g = gs[1:]
     tol = _FEAS * (scale + np.abs(g))
     with np.errstate(invalid="ignore"):
         bad = (g < lo - tol) | (g > hi + tol)
     rows = np.flatnonzero(bad.any(axis=1))
     last = int(rows[0]) + 1 if rows.size else k          # the grid's first violated point, or the segment's end
-    dip = _dip(mode, X0, Xs[:last + 1], C, lo, hi, dt, scale)
+    dip = _dip(mode, X0, Xs[:last + 1], gs[:last], C, lo, hi, dt, scale)
     if dip is not None:
         return _locate(mode, X0, dip[0], dip[1], scale)
     if not rows.size:
@@ -715,10 +716,11 @@ def _crossing(mode: _Mode, X0: np.ndarray, length: float, scale: float):
     return _locate(mode, X0, (last - 1) * dt, last * dt, scale)
 
 
-def _dip(mode: _Mode, X0: np.ndarray, Xs: np.ndarray, C: np.ndarray, lo: np.ndarray, hi: np.ndarray, dt: float,
-         scale: float):
+def _dip(mode: _Mode, X0: np.ndarray, Xs: np.ndarray, g: np.ndarray, C: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+         dt: float, scale: float):
     """The first grid cell [a, b] in which a constraint holds at both ends but leaves its bound in between, as
-    (a, tau) with the constraint violated at tau; or None.
+    (a, tau) with the constraint violated at tau; or None.  ``Xs`` are the grid's states up to the cell's end,
+    ``g`` the constraints at the cells' starts (``Xs[:-1] @ C.T``, already computed by :func:`_crossing`).
 
     A constraint that comes back before the next grid point is invisible on the grid: z of a released component
     dipping 1.2e-3 below 0 for 0.011 s, inside one cell of 0.013 s (theorem5, seed 3, example 13975 of 100,000;
@@ -728,7 +730,7 @@ def _dip(mode: _Mode, X0: np.ndarray, Xs: np.ndarray, C: np.ndarray, lo: np.ndar
     bound are searched, by minimizing the exact g over the cell."""
     from scipy.optimize import minimize_scalar
 
-    g, dg = Xs[:-1] @ C.T, Xs @ (C @ mode.Aaug).T
+    dg = Xs @ (C @ mode.Aaug).T
     d0, d1 = dg[:-1], dg[1:]
     reach = np.abs(d0) * dt
     tol = _FEAS * (scale + np.abs(g))
@@ -741,14 +743,16 @@ def _dip(mode: _Mode, X0: np.ndarray, Xs: np.ndarray, C: np.ndarray, lo: np.ndar
         for i in np.flatnonzero(low[j] | high[j]):
             sign = 1.0 if low[j, i] else -1.0
             bound = lo[i] if low[j, i] else hi[i]
-
-            def f(tau, c=C[i], sign=sign):
-                return sign * float(c @ (scipy.linalg.expm(mode.Aaug * tau) @ X0))
-
-            r = minimize_scalar(f, bounds=(a, b), method="bounded", options={"xatol": EVENT_TOL * 1e3})
-            if sign * (sign * r.fun - bound) < -_FEAS * (scale + abs(bound)):
+            r = minimize_scalar(lambda tau, c=C[i], sign=sign: sign * _constraint_at(mode, X0, c, tau), bounds=(a, b),
+                                method="bounded", options={"xatol": EVENT_TOL * 1e3})
+            if r.fun - sign * bound < -_FEAS * (scale + abs(bound)):      # sign (g - bound) < -tol at r.x
                 return a, float(r.x)
     return None
+
+
+def _constraint_at(mode: _Mode, X0: np.ndarray, c: np.ndarray, tau: float) -> float:
+    """c X(tau) on the mode's exact solution X(tau) = expm(Aaug tau) X0."""
+    return float(c @ (scipy.linalg.expm(mode.Aaug * tau) @ X0))
 
 
 def _locate(mode: _Mode, X0: np.ndarray, a: float, b: float, scale: float) -> float:
@@ -768,7 +772,7 @@ def _locate(mode: _Mode, X0: np.ndarray, a: float, b: float, scale: float) -> fl
                 continue
 
             def g(tau, c=c, bound=bound, sign=sign):
-                return sign * (float(c @ (scipy.linalg.expm(mode.Aaug * tau) @ X0)) - bound)
+                return sign * (_constraint_at(mode, X0, c, tau) - bound)
 
             if g(a) + tol <= 0:          # violated at a already: leave at once
                 first = min(first, a)
