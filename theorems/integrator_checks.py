@@ -215,12 +215,13 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
                 e_ff = _exact_error(ex, finest, on=traj)
                 acc = e_ff / (max(e_h, e_m, e_f) / 2 + floor)
                 delta = _event_before_a_row(ex, finest, traj) if acc > 1 else None
-                if delta is not None and delta < Fraction(inst.h) / FINEST:
+                h = Fraction(inst.h)
+                if delta is not None and delta < h / FINEST:
                     k = FINEST
-                    while Fraction(inst.h) / k > delta / 4:
+                    while h / k > delta / 4:
                         k *= 2
-                    if Fraction(inst.t_end) * k / Fraction(inst.h) <= RESOLVE_STEPS:
-                        e_r = _exact_error(ex, inst.simulate_with(h=Fraction(inst.h) / k), on=traj)
+                    if Fraction(inst.t_end) * k / h <= RESOLVE_STEPS:
+                        e_r = _exact_error(ex, inst.simulate_with(h=h / k), on=traj)
                         acc = e_r / (max(e_h, e_m, e_f, e_ff) / 2 + floor)
         except StepError:
             pass

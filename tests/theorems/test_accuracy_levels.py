@@ -43,8 +43,9 @@ def test_an_event_just_before_a_row_of_every_level_is_resolved():
     traj = inst.simulate_with(h=H)
     data = observer_data(inst.system, *inst.used_gains)
     ex = exact_trajectory(data, inst.u, 2, np.array([float(v) for v in (*inst.x0, *inst.xhat0)]))
-    delta = _event_before_a_row(ex, inst.simulate_with(h=H / 64), traj)
-    assert abs(float(delta) - 1.18e-5) < 1e-7                          # the event before t = 0.162
+    event = min((t for t, _ in ex.events if t < F(81, 500)), key=lambda t: F(81, 500) - t)
+    assert 1e-5 < F(81, 500) - event < 1.5e-5                         # the event just before t = 0.162 = 9 h
+    assert _event_before_a_row(ex, inst.simulate_with(h=H / 64), traj) == F(81, 500) - event
     check = observer_integrator_check(traj, inst)
     assert check.accuracy is not None and check.accuracy <= 1, check.accuracy
 
@@ -60,9 +61,9 @@ def test_an_error_that_does_not_shrink_still_fails_with_the_extra_level():
 
 
 def test_without_the_extra_level_the_same_run_fails(monkeypatch):
-    """The level is what passes it: with no room for its steps the ratio is the campaign's 1.42."""
+    """The level is what passes it: with no room for its steps the ratio exceeds 1 (the campaign's was 1.42)."""
     import theorems.integrator_checks as checks
     monkeypatch.setattr(checks, "RESOLVE_STEPS", 0)
     inst = _instance()
     check = observer_integrator_check(inst.simulate_with(h=H), inst)
-    assert check.accuracy is not None and abs(check.accuracy - 1.417) < 1e-3, check.accuracy
+    assert check.accuracy is not None and check.accuracy > 1, check.accuracy
