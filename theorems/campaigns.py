@@ -34,7 +34,11 @@ class Outcome:
 class CampaignResult:
     """A campaign's result: examples asked and run (``shrink_calls`` are the re-runs of a failure while it is
     shrunk, not examples), violations, the worst ratios over allowance (None: the result has no bound), the
-    per-example ratios, jumps checked, vacuous examples, the seed, the shrunk counterexample."""
+    per-example ratios, jumps checked, vacuous examples, the seed, the shrunk counterexample.
+
+    ``worst_at[key]`` says where each worst ratio was first met: its chunk (:mod:`theorems.parallel`), the
+    example's number in that chunk (from 1), the chunk's seed and its size, so that ``workbench theorem NAME
+    --examples SIZE --seed SEED`` runs that chunk alone and meets the same value at the same example."""
     theorem: str
     examples: int
     violations: int
@@ -59,6 +63,7 @@ class CampaignResult:
     accuracy_checked: int = 0
     interrupted: bool = False            # stopped by Ctrl-C: the counts are those of the examples finished
     paths: dict = field(default_factory=dict)   # path label -> examples on it (map kinds, l > 10, theta, inputs)
+    worst_at: dict = field(default_factory=dict)  # worst_* key -> where it was first met (below)
 
     @property
     def too_vacuous(self) -> bool:
@@ -92,13 +97,19 @@ class CampaignResult:
                 "max_vacuous_share": self.max_vacuous_share,
                 "seed": self.seed, "negative_control": self.negative_control, "passed": self.passed,
                 "hypothesis_failures": self.hypothesis_failures, "counterexample": self.counterexample,
-                "notes": self.notes, "interrupted": self.interrupted, "paths": dict(sorted(self.paths.items()))}
+                "notes": self.notes, "interrupted": self.interrupted, "paths": dict(sorted(self.paths.items())),
+                "worst_at": {k: dict(v) for k, v in sorted(self.worst_at.items())}}
 
 
-def _worst(a, b):
-    if b is None:
-        return a
-    return b if a is None else max(a, b)
+# the worst ratios of a campaign and the Outcome field each is the maximum of
+WORST_FIELDS = (("worst_ratio", "discrete_ratio"), ("worst_continuous_ratio", "continuous_ratio"),
+                ("worst_continuous_over_allowance", "continuous_over_allowance"), ("worst_accuracy", "accuracy"),
+                ("worst_exact_bound", "exact_bound"), ("worst_scheme", "scheme"))
+
+
+def raises_worst(current, value) -> bool:
+    """Whether ``value`` is a new worst over ``current`` (None: no value yet); a tie keeps the earlier example."""
+    return value is not None and (current is None or value > current)
 
 
 class _Violation(AssertionError):
@@ -169,13 +180,12 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
             progress(res.examples)
         if not negative_control and not all(c.holds for c in out.hypotheses):
             res.hypothesis_failures += 1
-        res.worst_ratio = _worst(res.worst_ratio, out.discrete_ratio)
-        res.worst_continuous_ratio = _worst(res.worst_continuous_ratio, out.continuous_ratio)
-        res.worst_continuous_over_allowance = _worst(res.worst_continuous_over_allowance, out.continuous_over_allowance)
-        res.worst_accuracy = _worst(res.worst_accuracy, out.accuracy)
+        for key, attr in WORST_FIELDS:
+            value = getattr(out, attr)
+            if raises_worst(getattr(res, key), value):
+                setattr(res, key, value)
+                res.worst_at[key] = {"chunk": 0, "example": res.examples, "seed": seed, "chunk_examples": examples}
         res.accuracy_checked += out.accuracy is not None
-        res.worst_exact_bound = _worst(res.worst_exact_bound, out.exact_bound)
-        res.worst_scheme = _worst(res.worst_scheme, out.scheme)
         res.jumps_checked += out.jumps
         res.jumps_changing_e += out.jumps_changing_e
         res.vacuous += bool(out.vacuous)

@@ -30,7 +30,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
-from .campaigns import CampaignResult
+from .campaigns import WORST_FIELDS, CampaignResult, raises_worst
 
 __all__ = ["CHUNK", "chunk_seed", "chunk_sizes", "run_chunk", "run_chunk_on_dask", "merge", "run_parallel"]
 
@@ -163,14 +163,17 @@ def merge(parts: list[CampaignResult], seed: int, asked: int) -> CampaignResult:
                   counterexample=None, hypothesis_failures=0, notes=[], worst_continuous_over_allowance=None,
                   asked=asked, shrink_calls=0, ratios=[], jumps_checked=0, jumps_changing_e=0, vacuous=0,
                   worst_accuracy=None,
-                  worst_exact_bound=None, worst_scheme=None, accuracy_checked=0, interrupted=False, paths={})
-    for p in parts:
+                  worst_exact_bound=None, worst_scheme=None, accuracy_checked=0, interrupted=False, paths={},
+                  worst_at={})
+    for c, p in enumerate(parts):
         for key in ("examples", "violations", "hypothesis_failures", "shrink_calls", "jumps_checked",
                     "jumps_changing_e", "vacuous", "accuracy_checked"):
             setattr(out, key, getattr(out, key) + getattr(p, key))
-        for key in ("worst_ratio", "worst_continuous_ratio", "worst_continuous_over_allowance", "worst_accuracy",
-                    "worst_exact_bound", "worst_scheme"):
-            setattr(out, key, _worst(getattr(out, key), getattr(p, key)))
+        for key, _ in WORST_FIELDS:         # chunk order: of equal worsts the earlier chunk's is kept
+            if raises_worst(getattr(out, key), getattr(p, key)):
+                setattr(out, key, getattr(p, key))
+                if key in p.worst_at:
+                    out.worst_at[key] = dict(p.worst_at[key], chunk=c)
         out.ratios.extend(p.ratios)
         for label, count in p.paths.items():
             out.paths[label] = out.paths.get(label, 0) + count
@@ -178,12 +181,6 @@ def merge(parts: list[CampaignResult], seed: int, asked: int) -> CampaignResult:
         if p.counterexample is not None and out.counterexample is None:
             out.counterexample = dict(p.counterexample)
     return out
-
-
-def _worst(a, b):
-    if b is None:
-        return a
-    return b if a is None else max(a, b)
 
 
 def _write_files(files: dict, scratch: str, out_dir: Path) -> dict:

@@ -194,3 +194,29 @@ def test_without_a_terminal_a_long_campaign_logs_plain_progress_lines(monkeypatc
     monkeypatch.setattr(cli_theorem, "PLAIN_PROGRESS_SECONDS", 3600.0)
     assert main(["theorem", "theorem6", "--examples", "3", "--seed", "1"]) == 0
     assert capsys.readouterr().err == ""
+
+
+@pytest.mark.theorem5
+def test_each_worst_ratio_is_met_again_by_running_the_chunk_it_names_alone():
+    """``worst_at`` names the chunk, its seed and size and the example of each worst ratio: that chunk, run as a
+    campaign of its own, meets the same value at the same example.  At least one worst lies past chunk 0 here, so
+    a merge that kept chunk 0's numbers (or no chunk number) fails."""
+    whole = run_parallel("theorem5", examples=12, seed=1, workers=1, chunk=4)
+    assert set(whole.worst_at) >= {"worst_ratio", "worst_accuracy", "worst_scheme", "worst_exact_bound"}
+    assert any(w["chunk"] > 0 for w in whole.worst_at.values())
+    for key, w in whole.worst_at.items():
+        assert (w["seed"], w["chunk_examples"]) == (chunk_seed(1, w["chunk"]), 4), key
+        alone = run_parallel("theorem5", examples=w["chunk_examples"], seed=w["seed"], workers=1)
+        assert getattr(alone, key) == getattr(whole, key), key
+        assert alone.worst_at[key] == dict(w, chunk=0), key
+
+
+def test_the_merge_says_where_each_worst_came_from_and_keeps_the_earlier_of_equal_ones():
+    def part(ratio, example, seed):
+        return CampaignResult("t", 3, 0, ratio, None, seed, False, asked=3,
+                              worst_at={"worst_ratio": {"chunk": 0, "example": example, "seed": seed,
+                                                        "chunk_examples": 3}})
+    m = merge([part(0.5, 2, 1), part(0.9, 3, 11), part(0.9, 1, 12), part(0.2, 1, 13)], seed=1, asked=12)
+    assert m.worst_ratio == 0.9
+    assert m.worst_at == {"worst_ratio": {"chunk": 1, "example": 3, "seed": 11, "chunk_examples": 3}}
+    assert merge([part(0.5, 2, 1)], seed=1, asked=3).worst_at["worst_ratio"]["chunk"] == 0

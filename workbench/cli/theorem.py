@@ -180,6 +180,10 @@ def cmd_theorem(args) -> int:
             acc = (f"; accuracy e(h/16) / (e(h)/2 + floor) {_ratio(res.worst_accuracy)} on {res.accuracy_checked} "
                    "examples" if res.worst_accuracy is not None else "")
             print(f"  integrator: scheme residual {_ratio(res.worst_scheme)} x tolerance{acc} (<= 1 passes)")
+        where = res.worst_at.get("worst_accuracy")
+        if where:
+            print(f"  worst accuracy at example {where['example']} of chunk {where['chunk']} (its seed "
+                  f"{where['seed']}: `--examples {where['chunk_examples']} --seed {where['seed']}` runs that chunk alone)")
         print(f"  jumps checked: {res.jumps_checked} ({res.jumps_changing_e} change e); vacuous examples: {res.vacuous}"
               + (f" (limit {res.max_vacuous_share:.0%}: TOO MANY)" if res.too_vacuous else ""))
         if res.paths and res.examples:
