@@ -409,8 +409,16 @@ def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate, coords):
     """The homogenized (30) with the observer gain eliminated (module docstring, "The gain eliminated"), in the
     coordinates ``coords`` = :func:`_kernel_coordinates` of the same data: the same return as
     :func:`_observer_problem`, with Z of candidate() from :func:`_output_injection` and (extended) K from the
-    equality."""
+    equality.
+
+    The problem is handed to cvxpy as linear maps assembled here (scipy.sparse): vec P' = B z + s b0 with z the
+    free entries of P' (one per symmetric pair) and b0 the entries the equality fixes, and vec of the reduced
+    LMI = J (-(I (x) A'^T + A'^T (x) I) - 2 rate I) vec P', J the selection of the trailing (n - p) x (n - p)
+    block (vec(X Y Z) = (Z^T (x) X) vec Y).  The same problem as written with cvxpy's matrix atoms, whose
+    expression trees made cvxpy's compilation most of a small solve: 68 ms against 24 ms for n = 3, l = p = 1
+    (one compilation and Clarabel solve, the same t to 10 digits; docs/benchmarks.md)."""
     import cvxpy as cp
+    import scipy.sparse as sp
 
     n, l_dim, p = As.shape[0], Gs.shape[1], Cs.shape[0]
     S, R, N, Rc = coords
@@ -418,24 +426,39 @@ def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate, coords):
     Ap = Si @ As @ S
     rt_inv = np.linalg.inv(R.T)
     t, s = cp.Variable(), cp.Variable()
+    b0 = np.zeros((n, n))                     # the entries of P' that s multiplies (column-major below)
     if extended:                              # G^T P N = s H N: the first l rows of P' on ker C; the rest is free
-        fixed = s * (rt_inv @ Hs @ N)
-        upper = fixed if p == l_dim else cp.vstack([fixed, cp.Variable((p - l_dim, n - p))])
-        top = cp.Variable((p, p), symmetric=True)
-        Pp = cp.bmat([[top, upper], [upper.T, cp.Variable((n - p, n - p), symmetric=True)]])
+        fixed = rt_inv @ Hs @ N
+        b0[:l_dim, p:] = fixed
+        b0[p:, :l_dim] = fixed.T
+        free = [(i, j) for j in range(p) for i in range(j + 1)]                       # P'[:p, :p]
+        free += [(i, p + j) for j in range(n - p) for i in range(l_dim, p)]           # P'[l:p, p:]
+        free += [(p + i, p + j) for j in range(n - p) for i in range(j + 1)]          # P'[p:, p:]
     else:                                     # G^T P = s H: the first l rows of P'
         fixed = rt_inv @ Hs @ S
         fixed[:, :l_dim] = (fixed[:, :l_dim] + fixed[:, :l_dim].T) / 2
-        top = s * fixed
-        Pp = cp.bmat([[top[:, :l_dim], top[:, l_dim:]],
-                      [top[:, l_dim:].T, cp.Variable((n - l_dim, n - l_dim), symmetric=True)]])
-    Pp = (Pp + Pp.T) / 2
-    # N^T (-(A^T P + P A) - 2 rate P) N, the trailing block of S^T (...) S = -(A'^T P' + P' A') - 2 rate P'
-    Mk = -(Ap[:, p:].T @ Pp[:, p:] + Pp[p:, :] @ Ap[:, p:]) - 2 * rate * Pp[p:, p:]
-    cons = [Pp - t * np.eye(n) >> 0, (Mk + Mk.T) / 2 - t * np.eye(n - p) >> 0, cp.trace(Pp) == 1, s >= t, t <= 1]
+        b0[:l_dim, :] = fixed
+        b0[l_dim:, :l_dim] = fixed[:, l_dim:].T
+        free = [(l_dim + i, l_dim + j) for j in range(n - l_dim) for i in range(j + 1)]
+    rows = [i + n * j for i, j in free] + [j + n * i for i, j in free if i != j]
+    cols = list(range(len(free))) + [k for k, (i, j) in enumerate(free) if i != j]
+    B = sp.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(n * n, len(free)))
+    b0 = b0.reshape(-1, order="F")
+    m = n - p
+    eye = sp.identity(n, format="csc")
+    J = sp.csc_matrix(np.eye(n)[:, p:])
+    select = sp.kron(J.T, J.T, format="csc")                   # vec Y -> vec Y[p:, p:]
+    lyap = select @ -(sp.kron(eye, sp.csc_matrix(Ap.T)) + sp.kron(sp.csc_matrix(Ap.T), eye))
+    z = cp.Variable(len(free))
+    Pp = cp.reshape(B @ z + s * b0, (n, n), order="F")
+    Mk = cp.reshape((lyap @ B) @ z + s * (lyap @ b0) - 2 * rate * ((select @ B) @ z + s * (select @ b0)), (m, m),
+                    order="F")
+    trace = np.eye(n).reshape(-1, order="F")
+    cons = [Pp - t * np.eye(n) >> 0, Mk - t * np.eye(m) >> 0, (trace @ B) @ z + s * (trace @ b0) == 1, s >= t,
+            t <= 1]
 
     def candidate():
-        Pv = Si.T @ np.asarray(Pp.value, dtype=float) @ Si
+        Pv = Si.T @ (B @ np.asarray(z.value, dtype=float) + float(s.value) * b0).reshape((n, n), order="F") @ Si
         Pv = (Pv + Pv.T) / 2
         nu = float(rate.value) if isinstance(rate, cp.Parameter) else float(rate)
         Zv = _output_injection(-(As.T @ Pv + Pv @ As) - 2 * nu * Pv, Cs, N, Rc)
