@@ -415,8 +415,8 @@ def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate, coords):
     free entries of P' (one per symmetric pair) and b0 the entries the equality fixes, and vec of the reduced
     LMI = J (-(I (x) A'^T + A'^T (x) I) - 2 rate I) vec P', J the selection of the trailing (n - p) x (n - p)
     block (vec(X Y Z) = (Z^T (x) X) vec Y).  The same problem as written with cvxpy's matrix atoms, whose
-    expression trees made cvxpy's compilation most of a small solve: 68 ms against 24 ms for n = 3, l = p = 1
-    (one compilation and Clarabel solve, the same t to 10 digits; docs/benchmarks.md)."""
+    expression trees made cvxpy's compilation most of a small solve: one :func:`solve_observer_lmi` at n = 3,
+    l = p = 1 took 63 ms before and takes 28 ms, with the same t to 10 digits (docs/benchmarks.md)."""
     import cvxpy as cp
     import scipy.sparse as sp
 
@@ -448,6 +448,8 @@ def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate, coords):
     eye = sp.identity(n, format="csc")
     J = sp.csc_matrix(np.eye(n)[:, p:])
     select = sp.kron(J.T, J.T, format="csc")                   # vec Y -> vec Y[p:, p:]
+    # N^T (-(A^T P + P A) - 2 rate P) N, the trailing block of S^T (...) S = -(A'^T P' + P' A') - 2 rate P'
+    # (symmetric entry for entry: (i, j) and (j, i) sum the same two products per unknown)
     lyap = select @ -(sp.kron(eye, sp.csc_matrix(Ap.T)) + sp.kron(sp.csc_matrix(Ap.T), eye))
     z = cp.Variable(len(free))
     Pp = cp.reshape(B @ z + s * b0, (n, n), order="F")
