@@ -199,16 +199,27 @@ def test_without_a_terminal_a_long_campaign_logs_plain_progress_lines(monkeypatc
 @pytest.mark.theorem5
 def test_each_worst_ratio_is_met_again_by_running_the_chunk_it_names_alone():
     """``worst_at`` names the chunk, its seed and size and the example of each worst ratio: that chunk, run as a
-    campaign of its own, meets the same value at the same example.  At least one worst lies past chunk 0 here, so
-    a merge that kept chunk 0's numbers (or no chunk number) fails."""
+    campaign of its own with every example's outcome recorded, has that worst value at that example (the record
+    is read from the outcomes, not from the code's own counter).  At least one worst lies past chunk 0 here, so a
+    merge that kept chunk 0's numbers (or no chunk number) fails."""
+    from theorems import theorem5
+    from theorems.campaigns import WORST_FIELDS, run_campaign
+
     whole = run_parallel("theorem5", examples=12, seed=1, workers=1, chunk=4)
     assert set(whole.worst_at) >= {"worst_ratio", "worst_accuracy", "worst_scheme", "worst_exact_bound"}
     assert any(w["chunk"] > 0 for w in whole.worst_at.values())
+    field = dict(WORST_FIELDS)
+    outcomes = {}                                     # chunk -> the outcomes of its examples, in order
     for key, w in whole.worst_at.items():
         assert (w["seed"], w["chunk_examples"]) == (chunk_seed(1, w["chunk"]), 4), key
-        alone = run_parallel("theorem5", examples=w["chunk_examples"], seed=w["seed"], workers=1)
-        assert getattr(alone, key) == getattr(whole, key), key
-        assert alone.worst_at[key] == dict(w, chunk=0), key
+        if w["chunk"] not in outcomes:
+            seen = outcomes[w["chunk"]] = []
+            run_campaign("theorem5", theorem5.instances(negative=False),
+                         lambda inst, seen=seen: seen.append(theorem5.check(inst)) or seen[-1],
+                         examples=w["chunk_examples"], seed=w["seed"])
+        values = [getattr(o, field[key]) for o in outcomes[w["chunk"]]]
+        assert values[w["example"] - 1] == getattr(whole, key), key
+        assert all(v is None or v < getattr(whole, key) for v in values[:w["example"] - 1]), key
 
 
 def test_the_merge_says_where_each_worst_came_from_and_keeps_the_earlier_of_equal_ones():
