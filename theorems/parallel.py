@@ -21,21 +21,81 @@ A campaign of 10^6 examples on a cluster (docs/theorems.md)::
     dask scheduler                                   # on one machine: prints tcp://HOST:8786
     dask worker tcp://HOST:8786 --nworkers 2 --nthreads 1   # on each machine (the project installed there)
     workbench theorem theorem4 --examples 1000000 --seed 1 --scheduler tcp://HOST:8786
+
+SIGTERM, which batch schedulers (Slurm, PBS, a container's stop) send before they kill a job, is handled like
+Ctrl-C by :func:`termination_as_interrupt` (the command line runs the campaign inside it) and in the local
+workers: the finished examples' result is kept and reported, not lost with the process.
 """
 from __future__ import annotations
 
 import hashlib
+import os
+import signal
 import tempfile
+import threading
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
 from .campaigns import WORST_FIELDS, CampaignResult, raises_worst
 
-__all__ = ["CHUNK", "chunk_seed", "chunk_sizes", "run_chunk", "run_chunk_on_dask", "merge", "run_parallel"]
+__all__ = ["CHUNK", "chunk_seed", "chunk_sizes", "run_chunk", "run_chunk_on_dask", "merge", "run_parallel",
+           "termination_as_interrupt"]
 
 CHUNK = 100
 BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+_CHUNK_RUNNING = [False]        # in a local worker: a chunk is running (run_chunk)
+
+
+def _worker_sigterm(signum, frame):
+    """A local worker's first SIGTERM (a scheduler signals the whole job): the running chunk stops as on Ctrl-C,
+    an idle worker waits to be stopped by the client (:func:`_stop_workers`).  Dying instead would break the
+    pool, and the client could see that before its own SIGTERM.  A second SIGTERM ends the process."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if _CHUNK_RUNNING[0]:
+        raise KeyboardInterrupt
+
+
+def _stop_workers(pool) -> None:
+    """An interrupted campaign does not wait for the chunks still running (their examples are not in its
+    result): the local workers are killed.  ProcessPoolExecutor has no public way to do it before Python 3.14."""
+    kill = getattr(pool, "kill_workers", None)
+    if kill is not None:
+        kill()
+        return
+    for proc in list(getattr(pool, "_processes", {}).values()):
+        proc.kill()
+
+
+@contextmanager
+def termination_as_interrupt():
+    """SIGTERM handled like Ctrl-C (KeyboardInterrupt) for the duration; the previous handler restored after.
+
+    A campaign already keeps the finished examples' result on Ctrl-C (``interrupted``); a batch scheduler stops
+    a job with SIGTERM, whose default action would end the process and lose that result.  Outside the main
+    thread (where Python cannot set handlers) nothing changes.
+
+    Yields
+    ------
+    list
+        Empty, or [signal.SIGTERM] once the signal has arrived.
+    """
+    received: list = []
+    if threading.current_thread() is not threading.main_thread():
+        yield received
+        return
+
+    def handler(signum, frame):
+        received.append(signum)
+        raise KeyboardInterrupt
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield received
+    finally:
+        signal.signal(signal.SIGTERM, old)
 
 
 def chunk_seed(seed: int, c: int) -> int:
@@ -104,8 +164,12 @@ def run_chunk(name: str, examples: int, seed: int, negative_control: bool, hypot
         set_hypothesis_home_dir(hypothesis_home)
     with tempfile.TemporaryDirectory(prefix="workbench-chunk-") as tmp:
         where = Path(tmp) / "counterexample"
-        res = module(name).campaign(examples=examples, seed=seed, negative_control=negative_control,
-                                    counterexample_dir=where, progress=progress)
+        _CHUNK_RUNNING[0] = True
+        try:
+            res = module(name).campaign(examples=examples, seed=seed, negative_control=negative_control,
+                                        counterexample_dir=where, progress=progress)
+        finally:
+            _CHUNK_RUNNING[0] = False
         files = {f.name: f.read_text() for f in sorted(where.iterdir())} if where.is_dir() else None
     return res, files, str(where)
 
@@ -265,7 +329,6 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-        import os
 
         ctx = multiprocessing.get_context("forkserver")
         # the fork server imports the result's module once; every worker forked from it starts with it loaded
@@ -275,7 +338,10 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
         saved = {k: os.environ.get(k) for k in BLAS_THREADS}
         os.environ.update({k: "1" for k in BLAS_THREADS})
         try:
-            pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+            # a worker stopped by SIGTERM (a scheduler signals the whole job) returns its chunk's finished
+            # examples, as on Ctrl-C, instead of dying and breaking the pool
+            pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=signal.signal,
+                                       initargs=(signal.SIGTERM, _worker_sigterm))
             pool.submit(int).result()          # the fork server starts now, with the environment above
         finally:
             for k, v in saved.items():
@@ -296,8 +362,10 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
                         record(futures[f], f.result())
             except KeyboardInterrupt:
                 interrupted = True
-            for f in pending:
-                f.cancel()
+                _stop_workers(pool)           # the pool then fails what is pending: nothing to cancel
+            if not interrupted:
+                for f in pending:
+                    f.cancel()
     else:
         from dask.distributed import Client, as_completed
 

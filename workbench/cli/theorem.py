@@ -117,7 +117,7 @@ def _hypothesis_home() -> str | None:
 
 def cmd_theorem(args) -> int:
     from theorems import RESULTS, module
-    from theorems.parallel import run_parallel
+    from theorems.parallel import run_parallel, termination_as_interrupt
 
     if args.name not in RESULTS:
         raise InputError(f"{args.name!r} is not one of {', '.join(RESULTS)}", key="NAME")
@@ -156,9 +156,11 @@ def cmd_theorem(args) -> int:
             progress.update(task, completed=min(k, args.examples), note=note or "")
             if plain is not None:
                 plain.update(k, note)
-        res = run_parallel(args.name, examples=args.examples, seed=args.seed, negative_control=args.negative_control,
-                           workers=args.workers, scheduler=args.scheduler, counterexample_dir=out_dir,
-                           progress=update, hypothesis_home=_hypothesis_home())
+        with termination_as_interrupt() as terminated:      # SIGTERM (a batch scheduler's stop) as Ctrl-C
+            res = run_parallel(args.name, examples=args.examples, seed=args.seed,
+                               negative_control=args.negative_control, workers=args.workers,
+                               scheduler=args.scheduler, counterexample_dir=out_dir, progress=update,
+                               hypothesis_home=_hypothesis_home())
     if args.plot:
         from ..io.plots import plot_campaign, save_figure
         suffix = Path(args.plot).suffix.lstrip(".").lower() or "png"
@@ -166,9 +168,12 @@ def cmd_theorem(args) -> int:
             raise InputError(f"{args.plot!r}: the plot's suffix must be .png, .pdf or .svg", key="--plot")
         save_figure(plot_campaign(res.ratios, title=label, counterexample=(res.counterexample or {}).get("ratios")),
                     args.plot, [suffix])
-    code = 130 if res.interrupted else (0 if res.passed else 1)
+    code = (143 if terminated else 130) if res.interrupted else (0 if res.passed else 1)
     if args.json:
-        print(json.dumps(res.to_json()))
+        out = res.to_json()
+        if terminated:
+            out["terminated_by"] = "SIGTERM"
+        print(json.dumps(out))
         return code
     if Verbosity.of(args) >= Verbosity.NORMAL:
         shrink = f" (+{res.shrink_calls} re-runs shrinking the counterexample)" if res.shrink_calls else ""
@@ -197,7 +202,8 @@ def cmd_theorem(args) -> int:
         if args.plot:
             print(f"  plot: {args.plot}")
     if res.interrupted:
-        print(f"INTERRUPTED after {res.examples} examples: the summary above is theirs (exit 130)")
+        how = "TERMINATED (SIGTERM)" if terminated else "INTERRUPTED"
+        print(f"{how} after {res.examples} examples: the summary above is theirs (exit {code})")
         return code
     print("PASS" if res.passed else "FAIL")
     return code

@@ -1,0 +1,83 @@
+"""SIGTERM, what a batch scheduler sends before it kills a job, stops a campaign the way Ctrl-C does: the
+finished examples' result is printed and the exit code is 143 (theorems.parallel.termination_as_interrupt).
+
+Real signals to real processes: ``workbench theorem`` runs as a child process, the test waits until its
+progress lines (one per example here) show that examples have finished, and sends SIGTERM, to the process
+alone or to its whole process group as a scheduler does."""
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.theorem6
+
+# PLAIN_PROGRESS_SECONDS = 0: a progress line on stderr after every example (every chunk with --workers), so
+# that the test knows when examples have finished.  "default" puts SIGTERM's default action back: the
+# negative control.
+DRIVER = """
+import contextlib, sys
+import workbench.cli.theorem as command
+command.PLAIN_PROGRESS_SECONDS = 0.0
+if sys.argv[1] == "default":
+    import theorems.parallel as parallel
+    parallel.termination_as_interrupt = lambda: contextlib.nullcontext([])
+from workbench.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+def _terminated(tmp_path, mode, args, *, after, group=False):
+    """(exit code, stdout, the examples the progress had shown) of ``workbench theorem ARGS`` sent SIGTERM once
+    its progress shows ``after`` examples done."""
+    proc = subprocess.Popen([sys.executable, "-c", DRIVER, mode, "theorem", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=tmp_path, start_new_session=True)
+    shown = 0
+    try:
+        for line in proc.stderr:
+            m = re.search(r": (\d+)/\d+ examples", line)
+            if m and int(m.group(1)) >= after:
+                shown = int(m.group(1))
+                break
+        assert shown, "the campaign ended before its progress showed any example"
+        (os.killpg if group else os.kill)(proc.pid, signal.SIGTERM)
+        # the pipes close when every process holding them has ended: the workers, too
+        out, _ = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return proc.returncode, out, shown
+
+
+def test_sigterm_keeps_the_finished_examples_in_one_process(tmp_path):
+    code, out, shown = _terminated(tmp_path, "handled", ["theorem6", "--examples", "5000", "--seed", "2", "--json"],
+                                   after=3)
+    assert code == 143
+    res = json.loads(out)
+    assert res["interrupted"] is True and res["terminated_by"] == "SIGTERM" and res["passed"] is False
+    assert shown <= res["examples"] < 5000 and res["violations"] == 0
+
+
+def test_without_the_handler_sigterm_loses_the_result(tmp_path):
+    # negative control: the same run with SIGTERM's default action dies by the signal and prints nothing
+    code, out, _ = _terminated(tmp_path, "default", ["theorem6", "--examples", "5000", "--seed", "2", "--json"],
+                               after=3)
+    assert code == -signal.SIGTERM and out == ""
+
+
+@pytest.mark.parametrize("group", [True, False], ids=["the job", "the client alone"])
+def test_sigterm_stops_the_local_workers_and_keeps_the_chunks_done(tmp_path, group):
+    # the whole process group, as a scheduler signals a job, or the client alone (`kill PID`): the result is the
+    # chunks in order up to the first that did not finish, the workers do not outlive the client, and nothing
+    # waits for the chunks still running
+    code, out, shown = _terminated(tmp_path, "handled", ["theorem6", "--examples", "5000", "--seed", "2",
+                                                         "--workers", "2"], after=300, group=group)
+    assert code == 143
+    m = re.search(r"TERMINATED \(SIGTERM\) after (\d+) examples: the summary above is theirs \(exit 143\)", out)
+    assert m, out
+    assert 100 <= int(m.group(1)) <= shown and int(m.group(1)) % 100 == 0
+    assert "0 violation(s)" in out
