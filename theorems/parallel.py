@@ -23,8 +23,12 @@ A campaign of 10^6 examples on a cluster (docs/theorems.md)::
     workbench theorem theorem4 --examples 1000000 --seed 1 --scheduler tcp://HOST:8786
 
 SIGTERM, which batch schedulers (Slurm, PBS, a container's stop) send before they kill a job, is handled like
-Ctrl-C by :func:`termination_as_interrupt` (the command line runs the campaign inside it) and in the local
-workers: the finished examples' result is kept and reported, not lost with the process.
+Ctrl-C by :func:`termination_as_interrupt` (the command line runs the campaign inside it): the finished chunks'
+result is kept and reported, not lost with the process.  Once interrupted, the client kills its local workers
+rather than wait for the chunks they run.  A job-wide SIGTERM also ends the workers (their default action); the
+client reports the interruption, not a broken pool, because its handler runs at its next bytecode and the
+kernel signals every process of the group in one pass, long before the pool could notice a worker's exit
+(5 of 5 job-wide signals so, and the tests).
 """
 from __future__ import annotations
 
@@ -45,18 +49,6 @@ __all__ = ["CHUNK", "chunk_seed", "chunk_sizes", "run_chunk", "run_chunk_on_dask
 
 CHUNK = 100
 BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
-
-
-_CHUNK_RUNNING = [False]        # in a local worker: a chunk is running (run_chunk)
-
-
-def _worker_sigterm(signum, frame):
-    """A local worker's first SIGTERM (a scheduler signals the whole job): the running chunk stops as on Ctrl-C,
-    an idle worker waits to be stopped by the client (:func:`_stop_workers`).  Dying instead would break the
-    pool, and the client could see that before its own SIGTERM.  A second SIGTERM ends the process."""
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    if _CHUNK_RUNNING[0]:
-        raise KeyboardInterrupt
 
 
 def _stop_workers(pool) -> None:
@@ -164,12 +156,8 @@ def run_chunk(name: str, examples: int, seed: int, negative_control: bool, hypot
         set_hypothesis_home_dir(hypothesis_home)
     with tempfile.TemporaryDirectory(prefix="workbench-chunk-") as tmp:
         where = Path(tmp) / "counterexample"
-        _CHUNK_RUNNING[0] = True
-        try:
-            res = module(name).campaign(examples=examples, seed=seed, negative_control=negative_control,
-                                        counterexample_dir=where, progress=progress)
-        finally:
-            _CHUNK_RUNNING[0] = False
+        res = module(name).campaign(examples=examples, seed=seed, negative_control=negative_control,
+                                    counterexample_dir=where, progress=progress)
         files = {f.name: f.read_text() for f in sorted(where.iterdir())} if where.is_dir() else None
     return res, files, str(where)
 
@@ -329,7 +317,6 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-
         ctx = multiprocessing.get_context("forkserver")
         # the fork server imports the result's module once; every worker forked from it starts with it loaded
         ctx.set_forkserver_preload(["theorems.parallel", f"theorems.{name}"])
@@ -338,10 +325,7 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
         saved = {k: os.environ.get(k) for k in BLAS_THREADS}
         os.environ.update({k: "1" for k in BLAS_THREADS})
         try:
-            # a worker stopped by SIGTERM (a scheduler signals the whole job) returns its chunk's finished
-            # examples, as on Ctrl-C, instead of dying and breaking the pool
-            pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=signal.signal,
-                                       initargs=(signal.SIGTERM, _worker_sigterm))
+            pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
             pool.submit(int).result()          # the fork server starts now, with the environment above
         finally:
             for k, v in saved.items():

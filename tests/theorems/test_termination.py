@@ -71,9 +71,9 @@ def test_without_the_handler_sigterm_loses_the_result(tmp_path):
 
 @pytest.mark.parametrize("group", [True, False], ids=["the job", "the client alone"])
 def test_sigterm_stops_the_local_workers_and_keeps_the_chunks_done(tmp_path, group):
-    # the whole process group, as a scheduler signals a job, or the client alone (`kill PID`): the result is the
-    # chunks in order up to the first that did not finish, the workers do not outlive the client, and nothing
-    # waits for the chunks still running
+    # the whole process group, as a scheduler signals a job (the workers die of it), or the client alone
+    # (`kill PID`): the result is the chunks in order up to the first that did not finish, not a broken pool; the
+    # workers do not outlive the client (its pipes close) and nothing waits for the chunks still running
     code, out, shown = _terminated(tmp_path, "handled", ["theorem6", "--examples", "5000", "--seed", "2",
                                                          "--workers", "2"], after=300, group=group)
     assert code == 143
