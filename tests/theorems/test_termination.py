@@ -81,3 +81,18 @@ def test_sigterm_stops_the_local_workers_and_keeps_the_chunks_done(tmp_path, gro
     assert m, out
     assert 100 <= int(m.group(1)) <= shown and int(m.group(1)) % 100 == 0
     assert "0 violation(s)" in out
+
+
+def test_sigterm_before_the_first_example_exits_143(monkeypatch, capsys):
+    # the signal lands while the workers start (nothing to report yet): exit 143, one line, no traceback
+    import theorems.parallel as parallel
+    from workbench.cli import main
+
+    def starting(*args, **kw):
+        os.kill(os.getpid(), signal.SIGTERM)
+        raise AssertionError("SIGTERM was not handled")      # reached only if the handler did not raise
+    monkeypatch.setattr(parallel, "run_parallel", starting)
+    before = signal.getsignal(signal.SIGTERM)
+    assert main(["theorem", "theorem6", "--examples", "4"]) == 143
+    assert "terminated (SIGTERM) before any example finished" in capsys.readouterr().err
+    assert signal.getsignal(signal.SIGTERM) is before          # the handler is the caller's again

@@ -157,10 +157,16 @@ def cmd_theorem(args) -> int:
             if plain is not None:
                 plain.update(k, note)
         with termination_as_interrupt() as terminated:      # SIGTERM (a batch scheduler's stop) as Ctrl-C
-            res = run_parallel(args.name, examples=args.examples, seed=args.seed,
-                               negative_control=args.negative_control, workers=args.workers,
-                               scheduler=args.scheduler, counterexample_dir=out_dir, progress=update,
-                               hypothesis_home=_hypothesis_home())
+            try:
+                res = run_parallel(args.name, examples=args.examples, seed=args.seed,
+                                   negative_control=args.negative_control, workers=args.workers,
+                                   scheduler=args.scheduler, counterexample_dir=out_dir, progress=update,
+                                   hypothesis_home=_hypothesis_home())
+            except KeyboardInterrupt:      # before the campaign could keep anything (starting the workers)
+                if not terminated:
+                    raise
+                print("workbench theorem: terminated (SIGTERM) before any example finished", file=sys.stderr)
+                return 143
     if args.plot:
         from ..io.plots import plot_campaign, save_figure
         suffix = Path(args.plot).suffix.lstrip(".").lower() or "png"
