@@ -71,6 +71,7 @@ def test_the_candidate_is_feasible_for_30_in_the_plants_coordinates(design):
     P, Z, K = candidate()
     tv, sv = float(t.value), float(s.value)
     KC = K @ Cs if extended else 0
+    assert np.abs(P - P.T).max() <= 1e-12     # symmetric by construction (the corner symmetrized), not by the solver
     assert np.abs(Gs.T @ P + KC - sv * Hs).max() <= 1e-12
     assert abs(np.trace(P) - 1) <= 1e-7
     Q = -(As.T @ P + P @ As) + Cs.T @ Z.T + Z @ Cs
