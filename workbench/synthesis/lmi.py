@@ -285,89 +285,7 @@ def _observer_problem(As, Gs, Hs, Cs, extended: bool, rate):
     """The homogenized (30) of the module docstring on scaled data, at ``rate`` (a float, or a cvxpy Parameter
     when the problem is re-solved at many rates): (problem, rate, t, s, candidate), candidate() the solution's
     (P, Z, K) in the scaled data's coordinates (K None for the basic observer), back from the orthogonal
-    coordinates the equality was eliminated in.
-
-    Where the equality is eliminated (:func:`_equality_basis`), the problem goes to cvxpy as linear maps
-    assembled here, as in :func:`_kernel_problem`: vec P' = B z + s b0 - E W vec K, with z the free block's
-    entries (one per symmetric pair), b0 = E vec(R^-T H'), W = C'^T (x) R^-T (vec(R^-T K C') = W vec K) and E
-    the embedding of the l fixed rows into P' (the l x l corner symmetrized, the rest mirrored); and
-    vec Q = -(I (x) A'^T + A'^T (x) I) vec P' + (I + T_n)(C'^T (x) I) vec Z', T_n the commutation matrix
-    (vec X^T = T_n vec X).  It is the problem :func:`_observer_problem_atoms` writes with cvxpy's matrix
-    atoms, whose compilation took 1.3 s at n = 100 and 6.6 s at n = 160 (docs/benchmarks.md)."""
-    basis = _equality_basis(Gs, Hs, extended=extended)
-    if basis is None:
-        return _observer_problem_atoms(As, Gs, Hs, Cs, extended, rate)
-    import cvxpy as cp
-    import scipy.sparse as sp
-
-    n, l_dim, p = As.shape[0], Gs.shape[1], Cs.shape[0]
-    T, fixed, rt_inv = basis
-    A1, C1 = T.T @ As @ T, Cs @ T
-    # E: vec(top) (l x n, the first l rows of P' before the corner's symmetrization) -> vec P'
-    rows, cols, vals = [], [], []
-    for j in range(n):
-        for i in range(l_dim):
-            if j >= l_dim:
-                rows += [i + n * j, j + n * i]
-                cols += [i + l_dim * j] * 2
-                vals += [1.0, 1.0]
-            else:                             # the corner: (top + top^T) / 2
-                rows += [i + n * j, i + n * j]
-                cols += [i + l_dim * j, j + l_dim * i]
-                vals += [0.5, 0.5]
-    E = sp.csc_matrix((vals, (rows, cols)), shape=(n * n, l_dim * n))
-    # the free block's upper triangle row by row, and the variables appearing in the order t, s, K, z, Z': cvxpy's
-    # order for the atoms' form, so that SCS gets the same data (its iterations depend on the order: at n = 100 on
-    # the users' data 875 in this order, 1100 with the triangle column by column and z before s)
-    free = [(l_dim + i, l_dim + j) for i, j in zip(*np.triu_indices(n - l_dim))]
-    rows = [i + n * j for i, j in free] + [j + n * i for i, j in free if i != j]
-    cols = list(range(len(free))) + [k for k, (i, j) in enumerate(free) if i != j]
-    B = sp.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(n * n, len(free)))
-    vec_fixed = fixed.reshape(-1, order="F")
-    b0 = E @ vec_fixed
-    eye = sp.identity(n, format="csc")
-    at = sp.csc_matrix(A1.T)
-    lyap = -(sp.kron(eye, at, format="csc") + sp.kron(at, eye, format="csc"))
-    k_cols = np.arange(n * n).reshape((n, n), order="F").T.reshape(-1, order="F")     # vec X^T = vec X [k_cols]
-    commute = sp.csc_matrix((np.ones(n * n), (np.arange(n * n), k_cols)), shape=(n * n, n * n))
-    z_op = (sp.identity(n * n, format="csc") + commute) @ sp.kron(sp.csc_matrix(C1.T), eye, format="csc")
-    t, s = cp.Variable(), cp.Variable()
-    zv, z = cp.Variable(n * p), cp.Variable(len(free))
-    vec_p, vec_q = s * b0, s * (lyap @ b0)
-    eqs = []
-    K = None
-    if extended:
-        K = cp.Variable((l_dim, p))
-        kv = cp.vec(K, order="F")
-        W = sp.kron(sp.csc_matrix(C1.T), sp.csc_matrix(rt_inv), format="csc")
-        EW = E @ W
-        vec_p = vec_p - EW @ kv
-        vec_q = vec_q - (lyap @ EW) @ kv
-        if l_dim > 1:                         # (s H - K C) G symmetric: top's corner, before symmetrization
-            pairs = [(i, j) for j in range(l_dim) for i in range(j)]
-            D = sp.csc_matrix(([1.0] * len(pairs) + [-1.0] * len(pairs),
-                               (list(range(len(pairs))) * 2, [i + l_dim * j for i, j in pairs]
-                                + [j + l_dim * i for i, j in pairs])), shape=(len(pairs), l_dim * n))
-            eqs = [s * (D @ vec_fixed) - (D @ W) @ kv == 0]
-    vec_p = vec_p + B @ z
-    vec_q = vec_q + (lyap @ B) @ z + z_op @ zv
-    Pp = cp.reshape(vec_p, (n, n), order="F")
-    Qm = cp.reshape(vec_q - 2 * rate * vec_p, (n, n), order="F")
-    trace = np.eye(n).reshape(-1, order="F")
-    cons = [Pp - t * np.eye(n) >> 0, Qm - t * np.eye(n) >> 0, *eqs, trace @ vec_p == 1, s >= t, t <= 1]
-
-    def candidate():
-        Pv = np.asarray(Pp.value, dtype=float)
-        Zv = np.asarray(zv.value, dtype=float).reshape((n, p), order="F")
-        Pv, Zv = T @ Pv @ T.T, T @ Zv            # back from the orthogonal coordinates: P = T P' T^T, Z = T Z'
-        return Pv, Zv, None if K is None else K.value
-
-    return cp.Problem(cp.Maximize(t), cons), rate, t, s, candidate
-
-
-def _observer_problem_atoms(As, Gs, Hs, Cs, extended: bool, rate):
-    """:func:`_observer_problem` written with cvxpy's matrix atoms: the form kept where the equality stays a
-    constraint (no basis), and the statement the assembled form is tested against."""
+    coordinates the equality was eliminated in."""
     import cvxpy as cp
 
     n, l_dim, p = As.shape[0], Gs.shape[1], Cs.shape[0]
@@ -532,7 +450,7 @@ def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate, coords):
     select = sp.kron(J.T, J.T, format="csc")                   # vec Y -> vec Y[p:, p:]
     # N^T (-(A^T P + P A) - 2 rate P) N, the trailing block of S^T (...) S = -(A'^T P' + P' A') - 2 rate P'
     # (symmetric entry for entry: (i, j) and (j, i) sum the same two products per unknown)
-    # (format="csc": kron's default BSR made this product 0.5 s of the 0.6 s build at n = 60)
+    # (format="csc": kron's default BSR format made this product 0.6 s of a 0.64 s build at n = 60)
     at = sp.csc_matrix(Ap.T)
     lyap = select @ -(sp.kron(eye, at, format="csc") + sp.kron(at, eye, format="csc"))
     z = cp.Variable(len(free))
