@@ -27,8 +27,8 @@ Ctrl-C by :func:`termination_as_interrupt` (the command line runs the campaign i
 result is kept and reported, not lost with the process.  Once interrupted, the client kills its local workers
 rather than wait for the chunks they run.  A job-wide SIGTERM also ends the workers (their default action); the
 client reports the interruption, not a broken pool, because its handler runs at its next bytecode and the
-kernel signals every process of the group in one pass, long before the pool could notice a worker's exit
-(5 of 5 job-wide signals so, and the tests).
+kernel signals every process of the group in one pass, long before the pool could notice a worker's exit (so
+in 5 of 5 tries by hand, and in tests/theorems/test_termination.py).
 """
 from __future__ import annotations
 

@@ -57,7 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
                 "set-valued Lur'e systems (Brogliato & Heemels), with exact certificates.",
                 epilog="Exit codes: 0 success; 1 no certificate, a false claim, a violation or a simulation that left "
                        "the doubles; 2 bad input; 3 an internal error (a bug: WORKBENCH_DEBUG=1 shows it); 130 "
-                       "interrupted (143: a campaign stopped by SIGTERM, its finished examples reported).  Help on a command: workbench COMMAND --help; the Python API: python -m pydoc "
+                       "interrupted; 143 a campaign stopped by SIGTERM (its finished examples reported).  Help on a "
+                       "command: workbench COMMAND --help; the Python API: python -m pydoc "
                        "workbench; the example files: workbench examples; the documentation site is built from "
                        "docs/ in the source tree (python -m sphinx -b html docs out/docs).")
     p.add_argument("--version", action=_Version, help="show the version and exit")
