@@ -353,7 +353,13 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
     else:
         from dask.distributed import Client, as_completed
 
-        with Client(scheduler) as client:
+        from workbench.errors import InputError
+        try:
+            client = Client(scheduler)
+        except (OSError, ValueError, TypeError) as exc:     # not reachable (OSError, TimeoutError) or not an address
+            raise InputError(f"cannot use the dask scheduler {scheduler!r}: {exc} (start one with `dask scheduler`, "
+                             "its workers with `dask worker ADDRESS`)", key="--scheduler") from None
+        with client:
             running[1] = sum(client.nthreads().values())
             futures = [client.submit(run_chunk_on_dask, *job, pure=False, key=f"{name}-{seed}-chunk{c}-{id(jobs)}")
                        for c, job in enumerate(jobs)]

@@ -231,3 +231,19 @@ def test_the_merge_says_where_each_worst_came_from_and_keeps_the_earlier_of_equa
     assert m.worst_ratio == 0.9
     assert m.worst_at == {"worst_ratio": {"chunk": 1, "example": 3, "seed": 11, "chunk_examples": 3}}
     assert merge([part(0.5, 2, 1)], seed=1, asked=3).worst_at["worst_ratio"]["chunk"] == 0
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:9", "foo:bar"], ids=["unreachable", "not an address"])
+def test_a_scheduler_that_cannot_be_used_is_bad_input(address, capsys):
+    # exit 2 and one line naming --scheduler (it was exit 3, "internal error", as if a bug of the workbench);
+    # port 9 (discard) has nothing listening here: dask retries until its connect timeout, set short
+    pytest.importorskip("dask.distributed")
+    import dask
+
+    from workbench.cli import main
+    with dask.config.set({"distributed.comm.timeouts.connect": "2s"}):
+        code = main(["theorem", "theorem6", "--examples", "4", "--scheduler", address])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert err[0].startswith("workbench theorem: --scheduler: cannot use the dask scheduler")
+    assert "internal error" not in err[0]
