@@ -194,6 +194,10 @@ def test_without_a_terminal_a_long_campaign_logs_plain_progress_lines(monkeypatc
     monkeypatch.setattr(cli_theorem, "PLAIN_PROGRESS_SECONDS", 3600.0)
     assert main(["theorem", "theorem6", "--examples", "3", "--seed", "1"]) == 0
     assert capsys.readouterr().err == ""
+    # with workers (or a cluster, which may have none yet) one line at the start says what runs where
+    assert main(["theorem", "theorem6", "--examples", "3", "--seed", "1", "--workers", "2"]) == 0
+    assert capsys.readouterr().err.splitlines() == [
+        "theorem6: 0/3 examples; 1 chunk(s) of 100 running on 2 worker(s), 0/1 done"]
 
 
 @pytest.mark.theorem5

@@ -69,10 +69,16 @@ class _PlainProgress:
         import time
         self.label, self.total, self.clock = label, total, time.monotonic
         self.start = self.last = self.clock()
+        self.said_start = False
 
     def update(self, done: int, note: str | None = None) -> None:
+        if not done:         # once, at the start, what the runner reports (a cluster without workers waits)
+            if note and not self.said_start:
+                self.said_start = True
+                print(f"{self.label}: 0/{self.total} examples; {note}", file=sys.stderr, flush=True)
+            return
         now = self.clock()
-        if now - self.last < PLAIN_PROGRESS_SECONDS or not done:
+        if now - self.last < PLAIN_PROGRESS_SECONDS:
             return
         self.last = now
         rate = done / max(now - self.start, 1e-9)
