@@ -94,5 +94,10 @@ def test_sigterm_before_the_first_example_exits_143(monkeypatch, capsys):
     monkeypatch.setattr(parallel, "run_parallel", starting)
     before = signal.getsignal(signal.SIGTERM)
     assert main(["theorem", "theorem6", "--examples", "4"]) == 143
-    assert "terminated (SIGTERM) before any example finished" in capsys.readouterr().err
+    out = capsys.readouterr()
+    assert "terminated (SIGTERM) before any example finished" in out.err and out.out == ""
     assert signal.getsignal(signal.SIGTERM) is before          # the handler is the caller's again
+    # --json still gets its one JSON object on standard output
+    assert main(["theorem", "theorem6", "--examples", "4", "--json"]) == 143
+    assert json.loads(capsys.readouterr().out) == {"error": "terminated (SIGTERM) before any example finished",
+                                                   "exit": 143, "command": "theorem"}

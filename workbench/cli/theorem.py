@@ -171,7 +171,10 @@ def cmd_theorem(args) -> int:
             except KeyboardInterrupt:      # before the campaign could keep anything (starting the workers)
                 if not terminated:
                     raise
-                print("workbench theorem: terminated (SIGTERM) before any example finished", file=sys.stderr)
+                message = "terminated (SIGTERM) before any example finished"
+                print(f"workbench theorem: {message}", file=sys.stderr)
+                if args.json:                 # --json promises one JSON object on standard output
+                    print(json.dumps({"error": message, "exit": 143, "command": "theorem"}))
                 return 143
     if args.plot:
         from ..io.plots import plot_campaign, save_figure
