@@ -42,7 +42,7 @@ def test_the_explicit_gain_attains_the_kernels_smallest_eigenvalue_and_no_gain_d
     M, C = data
     N, Rc = _bases(C)
     best = _lam(N.T @ M @ N)
-    Z = lmi._output_injection(M, C, N, Rc)
+    Z = lmi.output_injection(M, C, N, Rc)
     tol = 1e-8 * max(1.0, np.abs(M).max())
     assert abs(_lam(M + C.T @ Z.T + Z @ C) - best) <= tol
     other = np.random.default_rng(seed).normal(size=Z.shape) * 10 ** np.random.default_rng(seed).uniform(-2, 2)
@@ -56,7 +56,7 @@ def test_negative_control_an_injection_that_forgets_the_coupling_loses_the_margi
     N, Rc = _bases(C)
     sigma = _lam(N.T @ M @ N)
     forgetful = (Rc @ ((sigma - Rc.T @ M @ Rc) / 2)) @ np.linalg.inv(C @ Rc)
-    assert _lam(M + C.T @ lmi._output_injection(M, C, N, Rc).T + lmi._output_injection(M, C, N, Rc) @ C) == \
+    assert _lam(M + C.T @ lmi.output_injection(M, C, N, Rc).T + lmi.output_injection(M, C, N, Rc) @ C) == \
         pytest.approx(sigma)
     assert _lam(M + C.T @ forgetful.T + forgetful @ C) < sigma - 1
 

@@ -14,6 +14,10 @@ and, per design (every one has the exact witness that proves it feasible *before
 
 * ``observer-basic``:    A = A_s + L0 C,            H = G^T P0               (K0 = 0);
 * ``observer-extended``: A = A_s + L0 C,            H = G^T P0 + K0 C;
+* either observer with ``measured_input=True``: the set-valued map's input is measured, C = [H; C2] (H = G^T P0,
+  K0 = 0, C2 integer, p >= l), A = A_s + L0 C: the class of the zero-dynamics construction
+  (:mod:`workbench.synthesis.zero_dynamics`; for p = l the witness forces the zero dynamics of (A, G, C) to be
+  Hurwitz, so that construction applies to every such problem);
 * ``state-feedback``:    A = A_s - B M0,            H = G^T P0 - E M0        (Theorem 6 with P0, M0);
 * ``closed-loop``:       A = A_s + B C (m = p),     H = G^T P0, E = 0 (written out): the observer (L0 = B,
   K0 = 0) and the feedback M0 = -C both leave (A_s, G, G^T P0), so both triples are strictly passive with P0 and
@@ -61,7 +65,8 @@ def _decimal(x: float, digits: int) -> Fraction:
 
 
 def users_problem(n: int, *, design: str = "observer-basic", l_dim: int | None = None, p: int | None = None,
-                  m: int = 2, cond: float = 300.0, digits: int = 6, seed: int = 0) -> UsersCase:
+                  m: int = 2, cond: float = 300.0, digits: int = 6, seed: int = 0,
+                  measured_input: bool = False) -> UsersCase:
     """A feasible problem for ``design`` built by the module's recipe.
 
     Parameters
@@ -80,6 +85,8 @@ def users_problem(n: int, *, design: str = "observer-basic", l_dim: int | None =
         Decimals A is written to (the other data are exact integers or short decimals).
     seed : int
         numpy's seed.
+    measured_input : bool
+        Observers only: the map's input H x is among the outputs, C = [H; C2] (module docstring); needs p >= l.
 
     Returns
     -------
@@ -95,6 +102,8 @@ def users_problem(n: int, *, design: str = "observer-basic", l_dim: int | None =
     p = max(2, n // 10) if p is None else p
     if not (1 <= l_dim <= n and 1 <= p <= n and m >= 1):
         raise ValueError(f"users_problem needs 1 <= l_dim, p <= n and m >= 1 (got l={l_dim}, p={p}, m={m})")
+    if measured_input and (not design.startswith("observer") or p < l_dim):
+        raise ValueError("measured_input needs an observer design and p >= l_dim")
     if design == "closed-loop":
         m = p
     rng = np.random.default_rng(seed)
@@ -121,11 +130,16 @@ def users_problem(n: int, *, design: str = "observer-basic", l_dim: int | None =
     gtp = exact.matrix(G.T.tolist()) * P0
     mat = lambda x: exact.matrix(np.asarray(x).tolist())
     witness = {"P0": P0}
+    c_rows = C.tolist()
+    if measured_input:                        # C = [H; C2]: the first l outputs are the map's input
+        C = np.vstack([np.array([[float(x) for x in r] for r in exact.rows_of(gtp)]), C[:p - l_dim]])
+        c_rows = exact.rows_of(gtp) + C[l_dim:].astype(int).tolist()
+        K0 = np.zeros_like(K0)
     if design == "observer-basic":
         A, H = A_s + L0 @ C, gtp
         witness.update(L0=mat(L0), K0=exact.zeros(l_dim, p))
     elif design == "observer-extended":
-        A, H = A_s + L0 @ C, gtp + mat(K0 @ C)
+        A, H = A_s + L0 @ C, (gtp if measured_input else gtp + mat(K0 @ C))
         witness.update(L0=mat(L0), K0=mat(K0))
     elif design == "state-feedback":
         A, H = A_s - B @ M0, gtp - mat(E @ M0)
@@ -137,13 +151,14 @@ def users_problem(n: int, *, design: str = "observer-basic", l_dim: int | None =
     a_rows = [[_decimal(x, digits) for x in row] for row in A.tolist()]
     F = [_decimal(v, 3) for v in rng.uniform(0.05, 0.15, size=l_dim)]
     x0 = [_decimal(v, 3) for v in rng.uniform(-1, 1, size=n)]
-    system = system_from_arrays(a_rows, G.tolist(), exact.rows_of(H), C.tolist(), B=B.tolist(), E=E.tolist(),
+    system = system_from_arrays(a_rows, G.tolist(), exact.rows_of(H), c_rows, B=B.tolist(), E=E.tolist(),
                                 F=F, form="lure", x0=x0, xhat0=[0] * n,
                                 name=f"users' data {design} n={n} l={l_dim} p={p} cond={cond:g} "
-                                     f"digits={digits} seed={seed}")
+                                     f"digits={digits} seed={seed}" + (" measured input" if measured_input else ""))
     measured = float((hi + float(c)) / (lo + float(c)))
     return UsersCase(system, design, witness, measured,
-                     {"n": n, "l": l_dim, "p": p, "m": m, "cond": cond, "digits": digits, "seed": seed})
+                     {"n": n, "l": l_dim, "p": p, "m": m, "cond": cond, "digits": digits, "seed": seed,
+                      "measured_input": measured_input})
 
 
 def users_witness_holds(case: UsersCase) -> bool:

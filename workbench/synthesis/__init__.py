@@ -3,13 +3,14 @@
 :func:`certify` dispatches on the design through the kernel's registry (:mod:`certificates.designs`):
 one synthesis function per design name, checked at import.  Layers: :mod:`.lmi` (the one module that
 talks to cvxpy), :mod:`.rounding` (floats to rationals), :mod:`.certificate`, :mod:`.observer`,
-:mod:`.feedback`, :mod:`.loop`, :mod:`.infeasibility`.
+:mod:`.feedback`, :mod:`.loop`, :mod:`.infeasibility`, :mod:`.zero_dynamics` (large observers without an SDP).
 """
 from __future__ import annotations
 
 from fractions import Fraction
 
 from certificates import DESIGN_NAMES, exact
+from certificates.limits import MAX_STATES
 
 from ..errors import InputError
 from ..model.systems import System
@@ -17,18 +18,23 @@ from . import lmi
 from .certificate import Certificate, margins_of, verify
 from .feedback import certify_state_feedback
 from .loop import certify_closed_loop
-from .observer import certify_observer
+from .observer import certify_observer, certify_observer_zero_dynamics
 from .robust import certify_observer_robust
 from .solvers import SolverChoice, solver_choice
 
 __all__ = ["certify", "Certificate", "verify", "margins_of", "SYNTHESIS", "SolverChoice", "solver_choice",
-           "SCS_FIRST_STATES", "CLARABEL_MAX_STATES"]
+           "SCS_FIRST_STATES", "CLARABEL_MAX_STATES", "ZERO_DYNAMICS_FIRST_STATES"]
 
 # From this many states the observers are tried with SCS first (certify's docstring); measured on decimal
 # data at n = 100: SCS 36 s and 0.5 GB, Clarabel 96 s and 3.3 GB (benchmarks/test_scale_bench.py).  Clarabel's
 # cost grows like n^6 (its KKT system holds two dense n(n+1)/2-square blocks): from CLARABEL_MAX_STATES on it is
 # not the fallback either (at n = 200 those blocks alone are 6.5 GB); a user can still ask for it by name.
 SCS_FIRST_STATES = 80
+# From this many states the observers (default solvers, D = 0, no rate search) first try the construction of
+# workbench.synthesis.zero_dynamics (a Lyapunov equation, no SDP; users' data with a measured map input at
+# n = 100: 0.4 s and a 2 to 8 s kernel check, where SCS takes 30 s or more, docs/benchmarks.md); smaller observers
+# keep the SDP's largest margin
+ZERO_DYNAMICS_FIRST_STATES = SCS_FIRST_STATES
 CLARABEL_MAX_STATES = 100
 SCS_LOOSE_EPS = 1e-6
 
@@ -60,6 +66,9 @@ def certify(system: System, design: str = "observer-basic", *, solvers=None, sol
     solver_options : dict, optional
         Keyword arguments for the solver (cvxpy's names: ``{"max_iter": 500}``), or ``{NAME: {...}}`` per
         solver.  The certificate's ``provenance.solvers`` records them, the versions and every solve's status.
+        With neither given, observers (D = 0) from ZERO_DYNAMICS_FIRST_STATES states on first try the construction
+        of :mod:`workbench.synthesis.zero_dynamics` (no SDP; it applies when the zero dynamics of (A, G, C) are
+        Hurwitz), also beyond the synthesis limit MAX_SYNTHESIS_STATES, up to the kernel's MAX_STATES.
     maximize_rate : bool
         The largest certified P-norm rate nu (bisection or, for the loop, a longer search) instead of the
         largest margin.
@@ -96,6 +105,17 @@ def certify(system: System, design: str = "observer-basic", *, solvers=None, sol
 
 
 def _certify(system: System, design: str, solvers, solver_options, maximize_rate: bool, route) -> Certificate:
+    observer = design in ("observer-basic", "observer-extended") and (system.D is None or exact.is_zero(system.D))
+    if observer and solvers is None and not solver_options and not maximize_rate and \
+            system.n >= ZERO_DYNAMICS_FIRST_STATES:
+        # large observers: the construction without an SDP first (workbench.synthesis.zero_dynamics); it needs no
+        # solver, so it also runs beyond the synthesis limit, up to the kernel's
+        if system.n <= MAX_STATES:
+            cert = certify_observer_zero_dynamics(system, design)
+            if cert is not None:
+                return cert
+        if system.n > lmi.MAX_SYNTHESIS_STATES:
+            lmi.check_synthesis_size(system.n, tried="the zero-dynamics construction (no SDP) gave no verified certificate")
     lmi.check_synthesis_size(system.n)
     extra = {"route": route} if design in ("closed-loop", "observer-robust") else {}
     allowed = {"closed-loop": ("separation", "direct"), "observer-robust": ("basic", "bounded-range")}

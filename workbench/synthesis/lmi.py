@@ -28,7 +28,7 @@ M = -(A^T P + P A) - 2 nu P.  Then Q - 2 nu P = M + C^T Z^T + Z C, and
 
 * for every Z, N^T (M + C^T Z^T + Z C) N = N^T M N (C N = 0), so lambda_min(Q - 2 nu P) <= lambda_min(N^T M N)
   (the smallest eigenvalue of a compression by orthonormal columns is at least the matrix's);
-* the Z of :func:`_output_injection` attains it: with W = Z C Rc (Z = W (C Rc)^-1, C Rc = the invertible
+* the Z of :func:`output_injection` attains it: with W = Z C Rc (Z = W (C Rc)^-1, C Rc = the invertible
   p x p block of C in these coordinates) one has Z C [N Rc] = [0 W], hence
   [N Rc]^T (M + C^T Z^T + Z C) [N Rc] = [[M11, M12 + N^T W], [M12^T + W^T N, M22 + Rc^T W + W^T Rc]] with
   Mij the blocks of M; W = -N M12 + Rc (sigma I - M22) / 2 makes it diag(M11, sigma I), whose smallest
@@ -64,7 +64,8 @@ from ..errors import InputError
 
 __all__ = ["LmiResult", "DualResult", "FeedbackResult", "solve_observer_lmi", "solve_observer_dual", "map_status",
            "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43", "LoopStep",
-           "loop_storage_step", "loop_gain_step", "maximize_rate", "NoiseGainResult", "solve_noise_gain_lmi"]
+           "loop_storage_step", "loop_gain_step", "maximize_rate", "NoiseGainResult", "solve_noise_gain_lmi",
+           "kernel_coordinates", "output_injection", "balancing"]
 
 _STATUS = {
     "optimal": "optimal",
@@ -80,12 +81,13 @@ _STATUS = {
 MAX_SYNTHESIS_STATES = 160
 
 
-def check_synthesis_size(n: int) -> None:
+def check_synthesis_size(n: int, tried: str = "") -> None:
+    """Refuse an SDP beyond MAX_SYNTHESIS_STATES (InputError on ``matrices.A``); ``tried`` says what was tried first."""
     from ..errors import InputError
     if n > MAX_SYNTHESIS_STATES:
         raise InputError(f"n = {n} exceeds the synthesis limit MAX_SYNTHESIS_STATES = {MAX_SYNTHESIS_STATES} "
-                         "(the LMI solvers' memory grows like n^4); verify accepts certificates up to n = 512",
-                         key="matrices.A")
+                         "(the LMI solvers' memory grows like n^4)" + (f"; {tried}" if tried else "") +
+                         "; verify accepts certificates up to n = 512", key="matrices.A")
 
 
 def map_status(cvxpy_status: str | None) -> str:
@@ -199,7 +201,7 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
         for :func:`maximize_rate`'s many solves of one plant (Section 6: 4.2 s -> 3.1 s, docs/benchmarks.md).
     eliminate_gain : bool
         Solve for P alone where that applies (module docstring, "The gain eliminated"; L then from
-        :func:`_output_injection`).  False keeps Z = P L an unknown of the solve: the direct route starts its
+        :func:`output_injection`).  False keeps Z = P L an unknown of the solve: the direct route starts its
         alternation from that L, the interior point's, which is the better start there (on the 3-state
         users'-data loops of its tests the first storage step has t = 0.30 and -31 from it, -61 and -254 from the
         explicit L).
@@ -222,7 +224,7 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
     n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
     # diagonal similarity x = D x' (exact for (30): P' = D P D, L' = D^{-1} L, K unchanged)
-    d = _balancing(A) if d is None else d
+    d = balancing(A) if d is None else d
     A, G, H, C = A * (1 / d)[:, None] * d[None, :], G / d[:, None], H * d[None, :], C * d[None, :]
     na, ng, nh, nc = _norm(A), _norm(G), _norm(H), _norm(C)
     As, Gs, Hs, Cs = A / na, G / ng, H / nh, C / nc
@@ -230,7 +232,7 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
 
     # the coordinates of ker C (below) for an interior-point solver; SCS, first-order, converges more slowly in
     # them (non-orthogonal coordinates: 7.5 s against 3.4 s on the users'-data basic observer at n = 40)
-    coords = (_kernel_coordinates(Gs, Cs, Hs, extended=extended)
+    coords = (kernel_coordinates(Gs, Cs, Hs, extended=extended)
               if eliminate_gain and solver_choice(solvers).names[0] != "SCS" else None)
     if coords is not None:
         formulation = "P alone, L explicit"
@@ -379,11 +381,18 @@ LOOSE_TOLERANCE_STATES = 40
 _FIRST_SOLVE_CLARABEL = {"CLARABEL": {"tol_feas": 1e-7, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7}}
 
 
-def _kernel_coordinates(Gs: np.ndarray, Cs: np.ndarray, Hs: np.ndarray, *, extended: bool):
+def kernel_coordinates(Gs: np.ndarray, Cs: np.ndarray, Hs: np.ndarray, *, extended: bool):
     """S = [Q_G, W, N] of the module docstring (orthonormal bases of range G, of the rest, of ker C) with the
     triangular R of G = Q_G R and an orthonormal basis Rc of range C^T, or None where the formulation does not
     apply: l > p (range G and ker C then meet), p = n (no kernel), C without full row rank, no symmetric P solves
     the basic equality (H G not symmetric, :func:`_equality_basis`), or cond(S) > KERNEL_COORDINATES_MAX_COND.
+
+    Parameters
+    ----------
+    Gs, Cs, Hs : numpy.ndarray
+        The plant's G, C, H (scaled or not: the bases are orthonormal either way).
+    extended : bool
+        K free (the equality's rows on ker C only) or K = 0.
 
     Returns
     -------
@@ -407,8 +416,8 @@ def _kernel_coordinates(Gs: np.ndarray, Cs: np.ndarray, Hs: np.ndarray, *, exten
 
 def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate, coords):
     """The homogenized (30) with the observer gain eliminated (module docstring, "The gain eliminated"), in the
-    coordinates ``coords`` = :func:`_kernel_coordinates` of the same data: the same return as
-    :func:`_observer_problem`, with Z of candidate() from :func:`_output_injection` and (extended) K from the
+    coordinates ``coords`` = :func:`kernel_coordinates` of the same data: the same return as
+    :func:`_observer_problem`, with Z of candidate() from :func:`output_injection` and (extended) K from the
     equality.
 
     The problem is handed to cvxpy as linear maps assembled here (scipy.sparse): vec P' = B z + s b0 with z the
@@ -465,7 +474,7 @@ def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate, coords):
         Pv = Si.T @ (B @ np.asarray(z.value, dtype=float) + float(s.value) * b0).reshape((n, n), order="F") @ Si
         Pv = (Pv + Pv.T) / 2
         nu = float(rate.value) if isinstance(rate, cp.Parameter) else float(rate)
-        Zv = _output_injection(-(As.T @ Pv + Pv @ As) - 2 * nu * Pv, Cs, N, Rc)
+        Zv = output_injection(-(As.T @ Pv + Pv @ As) - 2 * nu * Pv, Cs, N, Rc)
         Kv = None
         if extended:                          # K C = s H - G^T P, exact up to roundoff: its rows vanish on ker C
             Kv = np.linalg.lstsq(Cs.T, (float(s.value) * Hs - Gs.T @ Pv).T, rcond=None)[0].T
@@ -474,7 +483,7 @@ def _kernel_problem(As, Gs, Hs, Cs, extended: bool, rate, coords):
     return cp.Problem(cp.Maximize(t), cons), rate, t, s, candidate
 
 
-def _output_injection(M: np.ndarray, C: np.ndarray, N: np.ndarray, Rc: np.ndarray) -> np.ndarray:
+def output_injection(M: np.ndarray, C: np.ndarray, N: np.ndarray, Rc: np.ndarray) -> np.ndarray:
     """Z with [N Rc]^T (M + C^T Z^T + Z C) [N Rc] = diag(N^T M N, sigma I), sigma = lambda_min(N^T M N): the smallest
     eigenvalue of M + C^T Z^T + Z C is that of N^T M N, the largest any Z can give (module docstring).
 
@@ -499,8 +508,19 @@ def _output_injection(M: np.ndarray, C: np.ndarray, N: np.ndarray, Rc: np.ndarra
     return W @ np.linalg.inv(C @ Rc)
 
 
-def _balancing(A: np.ndarray) -> np.ndarray:
-    """Diagonal scaling d (powers of 2) with diag(d)^{-1} A diag(d) balanced (LAPACK gebal)."""
+def balancing(A: np.ndarray) -> np.ndarray:
+    """Diagonal scaling d (powers of 2) with diag(d)^{-1} A diag(d) balanced (LAPACK gebal).
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        Square.
+
+    Returns
+    -------
+    numpy.ndarray
+        d (ones for a 1 x 1 or diagonal A).
+    """
     from scipy.linalg import matrix_balance
 
     if A.shape[0] == 1 or not np.any(A - np.diag(np.diag(A))):

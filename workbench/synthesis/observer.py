@@ -10,6 +10,9 @@ Pipeline (each a named step; only the kernel's verdict may say ``verified``):
 3. rational margins (:func:`workbench.synthesis.certificate.margins_of`), each proved by the kernel;
 4. :func:`certificates.verify_certificate` - the verdict; on failure a finer grid is tried.
 
+For large observers ``certify`` first tries :func:`certify_observer_zero_dynamics`: step 1 replaced by the
+construction of :mod:`workbench.synthesis.zero_dynamics` (no SDP), steps 2-4 the same.
+
 When no candidate verifies, :func:`workbench.synthesis.infeasibility.observer_infeasibility` looks for
 an exact proof that (30) has no solution.  Without one, the status is ``infeasible-numerical`` (never
 ``infeasible``), or ``unverified`` if the solver had a candidate that no rounding made exact.
@@ -21,6 +24,7 @@ from fractions import Fraction
 
 from certificates import exact
 from certificates.checks import lyapunov_q
+from certificates.errors import LimitError
 
 from ..model.systems import System
 from ..progress import phase
@@ -29,7 +33,7 @@ from .certificate import Certificate, margins_of, plainly_indefinite
 from .infeasibility import observer_infeasibility
 from .rounding import project_symmetric_product, projected_storage, round_matrix
 
-__all__ = ["certify_observer", "rounded_candidate", "DIGITS"]
+__all__ = ["certify_observer", "certify_observer_zero_dynamics", "rounded_candidate", "DIGITS"]
 
 DIGITS = (4, 6, 8, 10, 12, 14, 16)
 
@@ -111,6 +115,46 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
     cert.status = status
     cert.provenance = {**prov, **cert.provenance}
     return cert
+
+
+def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS) -> Certificate | None:
+    """The kernel-verified certificate of the zero-dynamics construction
+    (:func:`workbench.synthesis.zero_dynamics.zero_dynamics_candidate`), or None where the construction does not
+    apply or no rounding of its candidate verifies (then the SDP decides).
+
+    Parameters
+    ----------
+    system : System
+        The plant, D = 0.
+    design : {"observer-basic", "observer-extended"}
+    digits : sequence of int
+        The rounding grids to try, coarsest first.
+
+    Returns
+    -------
+    workbench.synthesis.Certificate or None
+        Verified, or None.
+    """
+    from .zero_dynamics import zero_dynamics_candidate
+
+    t0 = time.perf_counter()
+    with phase("the zero dynamics' construction (no SDP)"):
+        num = zero_dynamics_candidate(system.num("A"), system.num("G"), system.num("H"), system.num("C"),
+                                      extended=design == "observer-extended")
+    if num is None:
+        return None
+    prov = {"solver": num.solver, "solver_status": num.status, "float_margin": num.margin,
+            "formulation": num.formulation, "solve_seconds": round(time.perf_counter() - t0, 4)}
+    for d in digits:
+        with phase(f"rounding the construction's candidate to {d} digits"):
+            try:
+                cand = rounded_candidate(system, design, num, d)
+            except LimitError:                # the exact projection's numbers beyond the kernel's limits
+                continue
+        if cand is not None and cand.verdict is not None and cand.verdict.holds:
+            cand.provenance = {**prov, "digits": d}
+            return cand
+    return None
 
 
 def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -> Certificate | None:

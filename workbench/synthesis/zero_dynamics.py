@@ -1,0 +1,207 @@
+"""A candidate of LMI (30) without an SDP, when the zero dynamics of (A, G, C) are asymptotically stable.
+
+Untrusted like the rest of the engine: it proposes a float (P, L, K) that :mod:`workbench.synthesis.observer`
+rounds and the kernel judges.  It costs a few n x n factorizations and one Lyapunov equation, where the SDP of
+:mod:`workbench.synthesis.lmi` costs seconds to minutes from n = 60 on (docs/benchmarks.md), so ``certify`` tries it
+first for large observers and, because it needs no solver, beyond the SDP's size limit.
+
+The construction (l <= p < n; C of full row rank; range G + ker C direct).  Take the coordinates x = S x' of
+:func:`workbench.synthesis.lmi.kernel_coordinates`, S = [Q_G, W, N] with G = Q_G R, N an orthonormal basis of
+ker C and W one of the rest, and write P' = S^T P S, A' = S^-1 A S, with the index blocks g (the first l), w (the
+next p - l) and k (the last n - p, ker C).  By the gain elimination of :mod:`workbench.synthesis.lmi` (module
+docstring), L with Q = -(A - L C)^T P - P (A - L C) > 0 exists iff
+
+    (a)  P > 0,   (b)  M := -(A'^T P' + P' A')[k, k] > 0,
+
+and L is then explicit (:func:`workbench.synthesis.lmi.output_injection`).  The equality of (30) fixes rows of P':
+basic (K = 0), G^T P = H gives P'[g, :] = R^-T H S; extended (K free), G^T P N = H N gives P'[g, k] = R^-T H N and
+leaves P'[g, g] and P'[g, w] free (K C = H - G^T P is then solvable, K = (H - G^T P) C^+).
+
+Let F = P'[g, g w k] (fixed, or for the extended observer chosen: P'[g, g] = c I with c = ||P'[g, k]||, P'[g, w] = 0)
+and require P'[g, g] > 0 (basic: this is R^-T (H G) R^-1 > 0, i.e. H G symmetric positive definite; else the
+construction does not apply).  Put X_min = F[:, l:]^T P'[g, g]^-1 F[:, l:] and fill the free block of P' as
+
+    P'[w k, w k] = X_min + diag(beta I, Y),   beta > 0, Y symmetric (n - p) x (n - p).
+
+By the Schur complement with respect to P'[g, g] > 0, P' > 0 (so (a)) iff diag(beta I, Y) > 0, i.e. iff Y > 0.
+For (b): (A'^T P')[k, k] = sum_j A'[j, k]^T P'[j, k]; the w-rows of diag(beta I, 0) contribute A'[w, k]^T * 0 = 0
+on the k columns (diag(beta I, Y)[w, k] = 0), so beta does not enter M and
+
+    M = M0 - (A_kk^T Y + Y A_kk),   A_kk = A'[k, k],   M0 = M at Y = 0, beta = 0.
+
+If A_kk is Hurwitz, choose M = kappa I: Y = Y0 + kappa Y1 with A_kk^T Y0 + Y0 A_kk = M0 and
+A_kk^T Y1 + Y1 A_kk = -I, where Y1 = int_0^oo exp(A_kk^T t) exp(A_kk t) dt > 0.  Then Y > 0 iff kappa > kappa*,
+kappa* = lambda_max(-Y1^-1/2 Y0 Y1^-1/2), and (a), (b) hold for every kappa > max(kappa*, 0).  So:
+
+    if A_kk is Hurwitz and (basic) H G = (H G)^T > 0, then (30) is feasible, with the P, L built above.
+
+A_kk is the matrix of the zero dynamics of (A, G, C) (x in ker C, driven along range G so that C x stays 0), so
+the condition reads "(A, G, C) is minimum phase".  It is also necessary when the map's input is measured and
+l = p, i.e. H = Theta C with Theta invertible (the classical setting of making a system strictly positive real by
+output injection).  Proof: H N = 0, so the equality gives P'[g, k] = R^-T H N = 0 for both observers (and, basic,
+P'[g, :] = [P'[g, g], 0]); with l = p there is no w block, so P' = [[P'[g, g], P'[g, k]], [., X]] with X = P'[k, k],
+and (A'^T P')[k, k] = A'[g, k]^T P'[g, k] + A_kk^T X = A_kk^T X.  A solution of (30) then has X > 0 (a principal
+block of P' > 0) and M = -(A_kk^T X + X A_kk) > 0, so A_kk is Hurwitz (Lyapunov), and, basic, P'[g, g] =
+R^-T (H G) R^-1 > 0.  So for H = Theta C, l = p: the basic observer exists iff H G = (H G)^T > 0 and (A, G, C) is
+minimum phase, the extended one iff (A, G, C) is minimum phase.  For other H the condition is sufficient only,
+and the SDP decides the other cases.
+
+A rate nu > 0 asks for Q - 2 nu P > 0: the same construction with A_kk + nu I (and M0 with the term -2 nu P'[k, k]
+of the fixed part) in place of A_kk; here nu = 0, and the kernel states the rate the rounded witness proves.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .lmi import LmiResult, balancing, kernel_coordinates, output_injection
+
+__all__ = ["zero_dynamics_candidate", "zero_dynamics_abscissa"]
+
+# kappa = max(kappa*, 0) + 2^j u, u the scale at which kappa Y1 is comparable with P's fixed part, for these j: the
+# float margin of the resulting (P, Q) picks one (each try costs a few n x n products and two eigenvalue problems)
+KAPPA_STEPS = range(-10, 11, 2)
+
+
+def zero_dynamics_abscissa(A, G, H, C, *, extended: bool) -> float | None:
+    """The largest real part of the zero dynamics' eigenvalues (A_kk of the module docstring), or None where the
+    coordinates do not apply (l > p, p = n, C rank deficient, basic H G not symmetric, ill-conditioned S).
+
+    Parameters
+    ----------
+    A, G, H, C : array_like
+        The plant (floats).
+    extended : bool
+        K free or K = 0.
+
+    Returns
+    -------
+    float or None
+    """
+    A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
+    coords = kernel_coordinates(G, C, H, extended=extended)
+    if coords is None:
+        return None
+    S, p = coords[0], C.shape[0]
+    return float(np.linalg.eigvals(np.linalg.solve(S, A @ S)[p:, p:]).real.max())
+
+
+def zero_dynamics_candidate(A, G, H, C, *, extended: bool) -> LmiResult | None:
+    """(P, L, K) of the module docstring's construction, or None where it does not apply (the coordinates do not
+    exist, the zero dynamics are not Hurwitz, or, basic, H G is not symmetric positive definite).
+
+    For the extended observer the basic construction (K = 0) is tried first: where it applies, its exact rounding
+    keeps small numbers, while projecting a free K (G^T P = H - K C solved exactly for K, then P) gave entries of
+    more than the kernel's 2600 digits at n = 200, l = p = 20 (users' data with a measured input).
+
+    Parameters
+    ----------
+    A, G, H, C : array_like
+        The plant (floats).
+    extended : bool
+        K free (extended observer) or K = 0.
+
+    Returns
+    -------
+    LmiResult or None
+        ``margin`` is min(lambda_min(P) / lambda_max(P), lambda_min(Q) / lambda_max(Q)) of the float candidate.
+    """
+    if extended:
+        with_k_zero = _construction(A, G, H, C, free_k=False)
+        if with_k_zero is not None:
+            return with_k_zero
+    return _construction(A, G, H, C, free_k=extended)
+
+
+def _construction(A, G, H, C, *, free_k: bool) -> LmiResult | None:
+    from scipy.linalg import solve_continuous_lyapunov
+
+    A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
+    n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
+    # the same exact similarities as the SDP's (balancing, unit norms): P' = D P D, L' = D^-1 L, K unchanged
+    d = balancing(A)
+    As, Gs = A * (1 / d)[:, None] * d[None, :], G / d[:, None]
+    Hs, Cs = H * d[None, :], C * d[None, :]
+    na, ng, nh, nc = (float(np.linalg.norm(x, 2)) or 1.0 for x in (As, Gs, Hs, Cs))
+    As, Gs, Hs, Cs = As / na, Gs / ng, Hs / nh, Cs / nc
+    coords = kernel_coordinates(Gs, Cs, Hs, extended=free_k)
+    if coords is None:
+        return None
+    S, R, N, Rc = coords
+    Ap = np.linalg.solve(S, As @ S)
+    akk = Ap[p:, p:]
+    if not np.linalg.eigvals(akk).real.max() < 0:
+        return None
+    rt_inv = np.linalg.inv(R.T)
+    F = np.zeros((l_dim, n))
+    if free_k:
+        F[:, p:] = rt_inv @ Hs @ N
+        F[:, :l_dim] = max(np.linalg.norm(F[:, p:], 2), 1.0) * np.eye(l_dim)
+    else:
+        F = rt_inv @ Hs @ S
+        F[:, :l_dim] = (F[:, :l_dim] + F[:, :l_dim].T) / 2
+    pgg = F[:, :l_dim]
+    try:
+        np.linalg.cholesky(pgg)
+    except np.linalg.LinAlgError:
+        return None                            # (basic) H G not positive definite: (30) has no solution with P > 0
+    rest = F[:, l_dim:]
+    xmin = rest.T @ np.linalg.solve(pgg, rest)
+    P0 = np.zeros((n, n))
+    P0[:l_dim, :] = F
+    P0[l_dim:, :l_dim] = rest.T
+    P0[l_dim:, l_dim:] = (xmin + xmin.T) / 2
+
+    def m_of(P):
+        Y = Ap.T @ P
+        return -(Y + Y.T)[p:, p:]
+
+    m0 = m_of(P0)
+    # A_kk^T Y + Y A_kk = Q (scipy: a X + X a^H = q with a = A_kk^T)
+    y0 = solve_continuous_lyapunov(akk.T, m0)
+    y1 = solve_continuous_lyapunov(akk.T, -np.eye(n - p))
+    y0, y1 = (y0 + y0.T) / 2, (y1 + y1.T) / 2
+    try:
+        c1 = np.linalg.cholesky(y1)
+    except np.linalg.LinAlgError:
+        return None                            # A_kk too close to the imaginary axis for floats
+    ci = np.linalg.inv(c1)
+    kappa_star = float(np.linalg.eigvalsh(-(ci @ y0 @ ci.T))[-1])
+    Si = np.linalg.inv(S)
+    # the scale at which kappa Y1 is comparable with the fixed part of P'
+    unit = max(np.linalg.norm(P0, 2), 1e-300) / np.linalg.norm(y1, 2)
+
+    def candidate(kappa: float):
+        y = y0 + kappa * y1
+        y = (y + y.T) / 2
+        ey = np.linalg.eigvalsh(y)
+        if not ey[0] > 0:
+            return None
+        Pp = P0.copy()
+        Pp[l_dim:p, l_dim:p] += float(np.sqrt(ey[0] * ey[-1])) * np.eye(p - l_dim)
+        Pp[p:, p:] += y
+        Pv = Si.T @ Pp @ Si
+        Pv = (Pv + Pv.T) / 2
+        Zv = output_injection(-(As.T @ Pv + Pv @ As), Cs, N, Rc)
+        Kv = np.linalg.lstsq(Cs.T, (Hs - Gs.T @ Pv).T, rcond=None)[0].T if free_k else None
+        # undo the unit norms (G^T P + K C = H in the original data) and the balancing, as the SDP's candidate does
+        scale = ng / nh
+        with np.errstate(all="ignore"):
+            P = Pv / scale
+            Lv = np.linalg.solve(Pv, Zv) * (na / nc)
+            K = (Kv * ng / nc / scale) if free_k else np.zeros((l_dim, p))
+        P = P / d[:, None] / d[None, :]
+        Lv = Lv * d[:, None]
+        P = (P + P.T) / 2
+        if not (np.all(np.isfinite(P)) and np.all(np.isfinite(Lv)) and np.all(np.isfinite(K))):
+            return None
+        Q = -((A - Lv @ C).T @ P + P @ (A - Lv @ C))
+        ep, eq = np.linalg.eigvalsh(P), np.linalg.eigvalsh((Q + Q.T) / 2)
+        return float(min(ep[0] / ep[-1], eq[0] / eq[-1])), P, Lv, K
+
+    # every kappa > max(kappa*, 0) gives a solution (module docstring); the one with the best float margin is kept
+    found = [c for c in (candidate(max(kappa_star, 0.0) + unit * 2.0 ** j) for j in KAPPA_STEPS) if c is not None]
+    if not found:
+        return None
+    margin, P, Lv, K = max(found, key=lambda c: c[0])
+    return LmiResult(status="optimal", margin=margin, P=P, L=Lv, K=K, solver="none (zero dynamics)",
+                     formulation="zero dynamics Hurwitz: P from a Lyapunov equation, L explicit")
