@@ -14,7 +14,8 @@ from workbench.synthesis import lmi, zero_dynamics
 from workbench.synthesis.observer import certify_observer_zero_dynamics
 from workbench.synthesis.zero_dynamics import zero_dynamics_abscissa, zero_dynamics_candidate
 
-FEW = settings(max_examples=10, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+FEW = settings(max_examples=10, deadline=None, suppress_health_check=list(HealthCheck), database=None,
+               derandomize=True)
 OBSERVERS = ["observer-basic", "observer-extended"]
 
 
@@ -38,6 +39,21 @@ def test_a_measured_map_input_makes_the_zero_dynamics_hurwitz_and_the_constructi
     cert = certify_observer_zero_dynamics(case.system, design)
     assert cert is not None and cert.status == "verified" and cert.verdict.holds
     assert cert.provenance["solver"] == "none (zero dynamics)"
+
+
+@pytest.mark.parametrize("design", OBSERVERS)
+@FEW
+@given(n=st.integers(5, 14), l_dim=st.integers(1, 3), extra=st.integers(1, 2), seed=st.integers(0, 2 ** 31))
+def test_with_more_outputs_than_multipliers_hurwitz_zero_dynamics_suffice(design, n, l_dim, extra, seed):
+    """C = [H; C2] with p > l: the condition is sufficient (module docstring); where A_kk is Hurwitz in one of the
+    coordinates tried (H G = G^T P0 G > 0 here), the kernel verifies the construction's certificate."""
+    case = users_problem(n, design=design, l_dim=l_dim, p=min(l_dim + extra, n - 1), seed=seed, measured_input=True)
+    abscissa = zero_dynamics_abscissa(*_data(case.system), extended=design == "observer-extended")
+    cert = certify_observer_zero_dynamics(case.system, design)
+    if abscissa is not None and abscissa < 0:
+        assert cert is not None and cert.verdict.holds
+    else:
+        assert cert is None
 
 
 @pytest.mark.parametrize("design", OBSERVERS)

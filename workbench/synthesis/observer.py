@@ -135,26 +135,27 @@ def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS
     workbench.synthesis.Certificate or None
         Verified, or None.
     """
-    from .zero_dynamics import zero_dynamics_candidate
+    from .zero_dynamics import zero_dynamics_candidates
 
     t0 = time.perf_counter()
-    with phase("the zero dynamics' construction (no SDP)"):
-        num = zero_dynamics_candidate(system.num("A"), system.num("G"), system.num("H"), system.num("C"),
-                                      extended=design == "observer-extended")
-    if num is None:
-        return None
-    prov = {"solver": num.solver, "solver_status": num.status, "float_margin": num.margin,
-            "formulation": num.formulation, "solve_seconds": round(time.perf_counter() - t0, 4)}
-    for d in digits:
-        with phase(f"rounding the construction's candidate to {d} digits"):
-            try:
-                cand = rounded_candidate(system, design, num, d)
-            except LimitError:                # the exact projection's numbers beyond the kernel's limits
-                continue
-        if cand is not None and cand.verdict is not None and cand.verdict.holds:
-            cand.provenance = {**prov, "digits": d}
-            return cand
-    return None
+    data = (system.num("A"), system.num("G"), system.num("H"), system.num("C"))
+    candidates = zero_dynamics_candidates(*data, extended=design == "observer-extended")
+    while True:
+        with phase("the zero dynamics' construction (no SDP)"):
+            num = next(candidates, None)
+        if num is None:
+            return None
+        prov = {"solver": num.solver, "solver_status": num.status, "float_margin": num.margin,
+                "formulation": num.formulation, "solve_seconds": round(time.perf_counter() - t0, 4)}
+        for d in digits:
+            with phase(f"rounding the construction's candidate to {d} digits"):
+                try:
+                    cand = rounded_candidate(system, design, num, d)
+                except LimitError:            # the exact projection's numbers beyond the kernel's limits
+                    continue
+            if cand is not None and cand.verdict is not None and cand.verdict.holds:
+                cand.provenance = {**prov, "digits": d}
+                return cand
 
 
 def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -> Certificate | None:

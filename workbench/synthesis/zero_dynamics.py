@@ -35,8 +35,12 @@ kappa* = lambda_max(-Y1^-1/2 Y0 Y1^-1/2), and (a), (b) hold for every kappa > ma
 
     if A_kk is Hurwitz and (basic) H G = (H G)^T > 0, then (30) is feasible, with the P, L built above.
 
-A_kk is the matrix of the zero dynamics of (A, G, C) (x in ker C, driven along range G so that C x stays 0), so
-the condition reads "(A, G, C) is minimum phase".  It is also necessary when the map's input is measured and
+For l = p, A_kk is the matrix of the zero dynamics of (A, G, C) (x in ker C, driven along range G so that C x stays
+0), so the condition reads "(A, G, C) is minimum phase".  For l < p it is A compressed to ker C along range G + range
+W, and W (orthonormal in the coordinates used) depends on those coordinates: the construction tries the balanced
+data and the plant's own (:data:`BALANCINGS`).  On users' data with C = [H; C2] and p = l + 2 the balanced A_kk had
+an eigenvalue at 1e-7 (so the construction stopped there) while the plant's coordinates gave a Hurwitz A_kk and a
+verified certificate, for 3 of 12 systems.  It is also necessary when the map's input is measured and
 l = p, i.e. H = Theta C with Theta invertible (the classical setting of making a system strictly positive real by
 output injection).  Proof: H N = 0, so the equality gives P'[g, k] = R^-T H N = 0 for both observers (and, basic,
 P'[g, :] = [P'[g, g], 0]); with l = p there is no w block, so P' = [[P'[g, g], P'[g, k]], [., X]] with X = P'[k, k],
@@ -55,16 +59,33 @@ import numpy as np
 
 from .lmi import LmiResult, balancing, kernel_coordinates, output_injection
 
-__all__ = ["zero_dynamics_candidate", "zero_dynamics_abscissa"]
+__all__ = ["zero_dynamics_candidates", "zero_dynamics_candidate", "zero_dynamics_abscissa", "BALANCINGS"]
 
 # kappa = max(kappa*, 0) + 2^j u, u the scale at which kappa Y1 is comparable with P's fixed part, for these j: the
 # float margin of the resulting (P, Q) picks one (each try costs a few n x n products and two eigenvalue problems)
 KAPPA_STEPS = range(-10, 11, 2)
 
 
+def _scaled(A, G, H, C, balanced: bool):
+    """The same exact similarities as the SDP's: the balancing x = D x' (P' = D P D, L' = D^-1 L, K unchanged) when
+    ``balanced``, then unit norms; returns the scaled data, d and the four norms."""
+    A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
+    d = balancing(A) if balanced else np.ones(A.shape[0])
+    As, Gs = A * (1 / d)[:, None] * d[None, :], G / d[:, None]
+    Hs, Cs = H * d[None, :], C * d[None, :]
+    norms = tuple(float(np.linalg.norm(x, 2)) or 1.0 for x in (As, Gs, Hs, Cs))
+    return (As / norms[0], Gs / norms[1], Hs / norms[2], Cs / norms[3]), d, norms
+
+
+# the coordinates tried, in order: for l = p the zero dynamics do not depend on them; for l < p the complement W of
+# range G + ker C is orthonormal in the coordinates used, so the balancing changes A_kk (and whether it is Hurwitz)
+BALANCINGS = (True, False)
+
+
 def zero_dynamics_abscissa(A, G, H, C, *, extended: bool) -> float | None:
-    """The largest real part of the zero dynamics' eigenvalues (A_kk of the module docstring), or None where the
-    coordinates do not apply (l > p, p = n, C rank deficient, basic H G not symmetric, ill-conditioned S).
+    """The largest real part of the eigenvalues of A_kk (module docstring), the smallest over the coordinates
+    :data:`BALANCINGS` tried, or None where no coordinates apply (l > p, p = n, C rank deficient, basic H G not
+    symmetric, ill-conditioned S).  For l = p these are the zero dynamics of (A, G, C) in any coordinates.
 
     Parameters
     ----------
@@ -77,21 +98,46 @@ def zero_dynamics_abscissa(A, G, H, C, *, extended: bool) -> float | None:
     -------
     float or None
     """
-    A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
-    coords = kernel_coordinates(G, C, H, extended=extended)
-    if coords is None:
-        return None
-    S, p = coords[0], C.shape[0]
-    return float(np.linalg.eigvals(np.linalg.solve(S, A @ S)[p:, p:]).real.max())
+    out = []
+    for balanced in BALANCINGS:
+        (As, Gs, Hs, Cs), _, _ = _scaled(A, G, H, C, balanced)
+        coords = kernel_coordinates(Gs, Cs, Hs, extended=extended)
+        if coords is not None:
+            S, p = coords[0], Cs.shape[0]
+            out.append(float(np.linalg.eigvals(np.linalg.solve(S, As @ S)[p:, p:]).real.max()))
+    return min(out) if out else None
+
+
+def zero_dynamics_candidates(A, G, H, C, *, extended: bool):
+    """The candidates (P, L, K) of the module docstring's construction, lazily, in the coordinates of
+    :data:`BALANCINGS`; none where it does not apply (the coordinates do not exist, A_kk is not Hurwitz, or, basic,
+    H G is not symmetric positive definite).
+
+    For the extended observer the basic construction (K = 0) comes first: where it applies, its exact rounding
+    keeps small numbers, while projecting a free K (G^T P = H - K C solved exactly for K, then P) gave entries of
+    more than the kernel's 2600 digits at n = 200, l = p = 20 (users' data with a measured input).
+
+    Parameters
+    ----------
+    A, G, H, C : array_like
+        The plant (floats).
+    extended : bool
+        K free (extended observer) or K = 0.
+
+    Yields
+    ------
+    LmiResult
+        ``margin`` is min(lambda_min(P) / lambda_max(P), lambda_min(Q) / lambda_max(Q)) of the float candidate.
+    """
+    for free_k in ((False, True) if extended else (False,)):
+        for balanced in BALANCINGS:
+            cand = _construction(A, G, H, C, free_k=free_k, balanced=balanced)
+            if cand is not None:
+                yield cand
 
 
 def zero_dynamics_candidate(A, G, H, C, *, extended: bool) -> LmiResult | None:
-    """(P, L, K) of the module docstring's construction, or None where it does not apply (the coordinates do not
-    exist, the zero dynamics are not Hurwitz, or, basic, H G is not symmetric positive definite).
-
-    For the extended observer the basic construction (K = 0) is tried first: where it applies, its exact rounding
-    keeps small numbers, while projecting a free K (G^T P = H - K C solved exactly for K, then P) gave entries of
-    more than the kernel's 2600 digits at n = 200, l = p = 20 (users' data with a measured input).
+    """The first of :func:`zero_dynamics_candidates`, or None.
 
     Parameters
     ----------
@@ -103,26 +149,16 @@ def zero_dynamics_candidate(A, G, H, C, *, extended: bool) -> LmiResult | None:
     Returns
     -------
     LmiResult or None
-        ``margin`` is min(lambda_min(P) / lambda_max(P), lambda_min(Q) / lambda_max(Q)) of the float candidate.
     """
-    if extended:
-        with_k_zero = _construction(A, G, H, C, free_k=False)
-        if with_k_zero is not None:
-            return with_k_zero
-    return _construction(A, G, H, C, free_k=extended)
+    return next(zero_dynamics_candidates(A, G, H, C, extended=extended), None)
 
 
-def _construction(A, G, H, C, *, free_k: bool) -> LmiResult | None:
+def _construction(A, G, H, C, *, free_k: bool, balanced: bool) -> LmiResult | None:
     from scipy.linalg import solve_continuous_lyapunov
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
     n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
-    # the same exact similarities as the SDP's (balancing, unit norms): P' = D P D, L' = D^-1 L, K unchanged
-    d = balancing(A)
-    As, Gs = A * (1 / d)[:, None] * d[None, :], G / d[:, None]
-    Hs, Cs = H * d[None, :], C * d[None, :]
-    na, ng, nh, nc = (float(np.linalg.norm(x, 2)) or 1.0 for x in (As, Gs, Hs, Cs))
-    As, Gs, Hs, Cs = As / na, Gs / ng, Hs / nh, Cs / nc
+    (As, Gs, Hs, Cs), d, (na, ng, nh, nc) = _scaled(A, G, H, C, balanced)
     coords = kernel_coordinates(Gs, Cs, Hs, extended=free_k)
     if coords is None:
         return None
@@ -204,4 +240,5 @@ def _construction(A, G, H, C, *, free_k: bool) -> LmiResult | None:
         return None
     margin, P, Lv, K = max(found, key=lambda c: c[0])
     return LmiResult(status="optimal", margin=margin, P=P, L=Lv, K=K, solver="none (zero dynamics)",
-                     formulation="zero dynamics Hurwitz: P from a Lyapunov equation, L explicit")
+                     formulation="zero dynamics Hurwitz: P from a Lyapunov equation, L explicit" +
+                     ("" if free_k else ", K = 0") + (", balanced coordinates" if balanced else ""))
