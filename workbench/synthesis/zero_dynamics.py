@@ -50,6 +50,19 @@ R^-T (H G) R^-1 > 0.  So for H = Theta C, l = p: the basic observer exists iff H
 minimum phase, the extended one iff (A, G, C) is minimum phase.  For other H the condition is sufficient only,
 and the SDP decides the other cases.
 
+Remark (an exact reduction, tried as an algorithm and not kept).  For l = p (basic) every solution has the form
+above with Y = P'[k, k] - X_min > 0 and M = M0 - (A_kk^T Y + Y A_kk) > 0.  Split A_kk = V diag(A1, A2) V^-1 with A1
+Hurwitz and A2 without eigenvalues in the open left half-plane (ordered real Schur form, then a Sylvester equation
+for the coupling) and write Y = V^-T Yh V^-1, M0h = V^T M0 V.  Necessity: the (2, 2) blocks of Yh > 0 and of
+V^T M V = M0h - (diag(A1, A2)^T Yh + Yh diag(A1, A2)) > 0 give Y22 > 0 with M0h22 - (A2^T Y22 + Y22 A2) > 0.
+Sufficiency: take Yh = diag(Y11, Y22) with that Y22 and Y11 from A1^T Y11 + Y11 A1 = M0h11 - kappa I; then V^T M V =
+[[kappa I, M0h12], [M0h21, M22]], positive definite once kappa exceeds lambda_max(M22^-1/2 M0h21 M0h12 M22^-1/2) and
+the kappa* that makes Y11 > 0.  So (30) (basic, l = p) is feasible iff that LMI of the size of the anti-stable part
+is (4 to 13 of 90 to 180 modes on the users' data at n = 100 and 200).  As an algorithm it failed on those data:
+37 of the 85 stable modes at n = 100 lie within 1e-3 of the imaginary axis (||A_kk|| = 1.6), Y11 then weighs
+them by 1/|Re lambda|, cond(P) reached 4e8 where the SDP's P has a few thousand, and no rounding up to 14 digits
+verified, after 10 s that the SDP then paid on top (2026-12-23, docs/benchmarks.md).
+
 A rate nu > 0 asks for Q - 2 nu P > 0: the same construction with A_kk + nu I (and M0 with the term -2 nu P'[k, k]
 of the fixed part) in place of A_kk; here nu = 0, and the kernel states the rate the rounded witness proves.
 """
