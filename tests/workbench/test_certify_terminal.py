@@ -43,3 +43,25 @@ def test_json_reports_solver_and_command_seconds(capsys):
     assert main(["certify", str(example_path("section6.toml")), "--design", "observer-basic", "--json"]) == 0
     obj = json.loads(capsys.readouterr().out)
     assert 0 < obj["seconds"]["solve"] <= obj["seconds"]["certify"]
+
+
+def test_beyond_the_synthesis_limit_the_command_certifies_without_an_sdp(tmp_path, capsys, monkeypatch):
+    """A user's observer beyond MAX_SYNTHESIS_STATES (patched down to 6 here) whose map input is measured: certify
+    exits 0 with the construction's certificate (no SDP, said in --json), and verify accepts the file it wrote; a
+    system outside the construction is refused with exit 2 and one line naming it."""
+    import workbench.synthesis as syn
+    from workbench.synthesis import lmi
+
+    monkeypatch.setattr(syn, "ZERO_DYNAMICS_FIRST_STATES", 5)
+    monkeypatch.setattr(lmi, "MAX_SYNTHESIS_STATES", 6)
+    f = _system_file(tmp_path, users_problem(8, design="observer-basic", l_dim=2, p=2, seed=3, measured_input=True))
+    cert = tmp_path / "c.json"
+    assert main(["certify", str(f), "--design", "observer-basic", "--json", "-o", str(cert)]) == 0
+    obj = json.loads(capsys.readouterr().out)
+    assert obj["status"] == "verified" and obj["provenance"]["solver"] == "none (zero dynamics)"
+    assert main(["verify", str(cert)]) == 0
+    capsys.readouterr()
+    bad = _system_file(tmp_path, users_problem(8, design="observer-basic", l_dim=2, p=2, seed=1))
+    assert main(["certify", str(bad), "--design", "observer-basic"]) == 2
+    err = capsys.readouterr().err
+    assert "zero-dynamics construction" in err and len(err.strip().splitlines()) == 1

@@ -89,6 +89,7 @@ def test_the_construction_is_used_for_large_observers_without_an_sdp(monkeypatch
     good = users_problem(8, design="observer-basic", l_dim=2, p=2, seed=3, measured_input=True).system
     cert = syn.certify(good, "observer-basic")
     assert cert.status == "verified" and cert.provenance["solver"] == "none (zero dynamics)" and calls == []
+    assert cert.provenance["solvers"]["tried"] == [] and cert.provenance["solvers"]["solves"] == 0
     bad = users_problem(8, design="observer-basic", l_dim=2, p=2, seed=1).system
     cert = syn.certify(bad, "observer-basic")
     assert cert.status == "verified" and calls == ["observer-basic"]

@@ -113,6 +113,8 @@ def _certify(system: System, design: str, solvers, solver_options, maximize_rate
         if system.n <= MAX_STATES:
             cert = certify_observer_zero_dynamics(system, design)
             if cert is not None:
+                cert.provenance = {**cert.provenance, "solvers": {"tried": [], "solves": 0,
+                                                                   "construction": "zero dynamics, no SDP"}}
                 return cert
         if system.n > lmi.MAX_SYNTHESIS_STATES:
             lmi.check_synthesis_size(system.n, tried="the zero-dynamics construction (no SDP) gave no verified certificate")
