@@ -32,6 +32,24 @@ def test_the_construction_witness_survives_rounding(design, data):
     assert all(F(x).denominator <= 10 ** case.asked["digits"] for row in exact.rows_of(s.A) for x in row)
 
 
+@pytest.mark.parametrize("design", ["observer-basic", "observer-extended"])
+@FEW
+@given(data=__import__("hypothesis").strategies.data())
+def test_a_measured_input_puts_the_maps_input_among_the_outputs(design, data):
+    case = data.draw(users_problems(design=design, min_dim=4, max_dim=16, measured_input=True))
+    assert users_witness_holds(case)
+    s = case.system
+    assert exact.equal(exact.matrix(exact.rows_of(s.C)[:s.l]), s.H)          # C = [H; C2]
+    assert case.asked["measured_input"] and s.p >= s.l
+
+
+def test_measured_input_needs_an_observer_and_p_at_least_l():
+    with pytest.raises(ValueError, match="measured_input"):
+        users_problem(8, design="state-feedback", measured_input=True)
+    with pytest.raises(ValueError, match="measured_input"):
+        users_problem(8, design="observer-basic", l_dim=3, p=2, measured_input=True)
+
+
 def test_negative_control_a_destabilized_plant_breaks_the_witness():
     case = users_problem(6, design="observer-basic", l_dim=2, p=2, seed=3)
     assert users_witness_holds(case)

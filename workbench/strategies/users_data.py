@@ -189,7 +189,8 @@ def users_witness_holds(case: UsersCase) -> bool:
 
 
 def users_problems(*, design: str = "observer-basic", min_dim: int = 4, max_dim: int = 12,
-                   min_cond: float = 10.0, max_cond: float = 1e4, min_digits: int = 3, max_digits: int = 8):
+                   min_cond: float = 10.0, max_cond: float = 1e4, min_digits: int = 3, max_digits: int = 8,
+                   measured_input: bool = False):
     """Hypothesis strategy: :func:`users_problem` over n, l and p in 2..max(2, n // 8), cond(P0) log-uniform in
     [min_cond, max_cond], digits and seed.
 
@@ -203,6 +204,8 @@ def users_problems(*, design: str = "observer-basic", min_dim: int = 4, max_dim:
         Bounds on cond(P0).
     min_digits, max_digits : int
         Bounds on the decimals of A.
+    measured_input : bool
+        Observers only: C = [H; C2] (:func:`users_problem`), with p drawn in l..max(2, n // 8).
 
     Returns
     -------
@@ -219,10 +222,12 @@ def users_problems(*, design: str = "observer-basic", min_dim: int = 4, max_dim:
     def draw(draw):
         n = draw(st.integers(min_dim, max_dim))
         top = max(2, n // 8)
-        l_dim, p = draw(st.integers(2, top)), draw(st.integers(2, top))
+        l_dim = draw(st.integers(2, top))
+        p = draw(st.integers(l_dim if measured_input else 2, top))
         log_cond = draw(st.floats(float(np.log10(min_cond)), float(np.log10(max_cond))))
         return users_problem(n, design=design, l_dim=min(l_dim, n), p=min(p, n), cond=10 ** log_cond,
-                             digits=draw(st.integers(min_digits, max_digits)), seed=draw(st.integers(0, 2 ** 31)))
+                             digits=draw(st.integers(min_digits, max_digits)), seed=draw(st.integers(0, 2 ** 31)),
+                             measured_input=measured_input)
 
     import numpy as np
     return draw()
