@@ -12,7 +12,7 @@ from workbench.errors import InputError
 from workbench.strategies.users_data import users_problem, users_witness_holds
 from workbench.synthesis import lmi, zero_dynamics
 from workbench.synthesis.observer import certify_observer_zero_dynamics
-from workbench.synthesis.zero_dynamics import zero_dynamics_abscissa, zero_dynamics_candidate
+from workbench.synthesis.zero_dynamics import zero_dynamics_abscissa, zero_dynamics_candidates
 
 FEW = settings(max_examples=10, deadline=None, suppress_health_check=list(HealthCheck), database=None,
                derandomize=True)
@@ -61,7 +61,7 @@ def test_negative_control_unstable_zero_dynamics_give_no_candidate(design):
     """Users' data whose zero dynamics are unstable (seed 1: abscissa 6.9) are outside the construction."""
     s = users_problem(8, design=design, l_dim=2, p=2, seed=1).system
     assert zero_dynamics_abscissa(*_data(s), extended=design == "observer-extended") > 0
-    assert zero_dynamics_candidate(*_data(s), extended=design == "observer-extended") is None
+    assert list(zero_dynamics_candidates(*_data(s), extended=design == "observer-extended")) == []
     assert certify_observer_zero_dynamics(s, design) is None
 
 

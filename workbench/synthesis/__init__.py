@@ -116,8 +116,7 @@ def _certify(system: System, design: str, solvers, solver_options, maximize_rate
                 cert.provenance = {**cert.provenance, "solvers": {"tried": [], "solves": 0,
                                                                    "construction": "zero dynamics, no SDP"}}
                 return cert
-        if system.n > lmi.MAX_SYNTHESIS_STATES:
-            lmi.check_synthesis_size(system.n, tried="the zero-dynamics construction (no SDP) gave no verified certificate")
+        lmi.check_synthesis_size(system.n, tried="the zero-dynamics construction (no SDP) gave no verified certificate")
     lmi.check_synthesis_size(system.n)
     extra = {"route": route} if design in ("closed-loop", "observer-robust") else {}
     allowed = {"closed-loop": ("separation", "direct"), "observer-robust": ("basic", "bounded-range")}

@@ -65,7 +65,7 @@ from ..errors import InputError
 __all__ = ["LmiResult", "DualResult", "FeedbackResult", "solve_observer_lmi", "solve_observer_dual", "map_status",
            "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43", "LoopStep",
            "loop_storage_step", "loop_gain_step", "maximize_rate", "NoiseGainResult", "solve_noise_gain_lmi",
-           "kernel_coordinates", "output_injection", "balancing"]
+           "kernel_coordinates", "output_injection", "balancing", "scaled_plant", "plant_candidate"]
 
 _STATUS = {
     "optimal": "optimal",
@@ -223,11 +223,9 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
     n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
-    # diagonal similarity x = D x' (exact for (30): P' = D P D, L' = D^{-1} L, K unchanged)
     d = balancing(A) if d is None else d
-    A, G, H, C = A * (1 / d)[:, None] * d[None, :], G / d[:, None], H * d[None, :], C * d[None, :]
-    na, ng, nh, nc = _norm(A), _norm(G), _norm(H), _norm(C)
-    As, Gs, Hs, Cs = A / na, G / ng, H / nh, C / nc
+    (As, Gs, Hs, Cs), norms = scaled_plant(A, G, H, C, d)
+    na = norms[0]
     from .solvers import solver_choice
 
     # the coordinates of ker C (below) for an interior-point solver; SCS, first-order, converges more slowly in
@@ -257,30 +255,16 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     tv, sv = float(t.value), float(s.value)
     if tv <= 0 or sv <= 0:
         return no_candidate(tv)
-    # undo the homogenization (divide by s) and the scaling of the data
-    scale = sv * ng / nh                      # G^T P + K C = H in the original data
     try:
         with np.errstate(all="ignore"):
             P0, Z0, K0 = candidate()
     except np.linalg.LinAlgError:
         return no_candidate(tv)
-    with np.errstate(all="ignore"):
-        Pv = P0 / scale
-        Zv = Z0 * (na / nc) / scale
-        Kv = (K0 * ng / nc / scale) if extended else np.zeros((l_dim, p))
-    Pv = (Pv + Pv.T) / 2
-    if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(Zv)) and np.all(np.isfinite(Kv))):
+    back = plant_candidate(P0, Z0, K0, sv, d, norms, (l_dim, p))
+    if back is None:
         return no_candidate(tv)               # s ~ 0: the margin is roundoff, not a P
-    try:
-        with np.errstate(all="ignore"):
-            Lv = np.linalg.solve(Pv, Zv)
-    except np.linalg.LinAlgError:
-        return no_candidate(tv)
-    if not np.all(np.isfinite(Lv)):
-        return no_candidate(tv)
-    Pv = Pv / d[:, None] / d[None, :]        # back to the original coordinates
-    Lv = Lv * d[:, None]
-    return LmiResult(status=status, margin=tv, P=(Pv + Pv.T) / 2, L=Lv, K=Kv, solver=solver, formulation=formulation)
+    Pv, Lv, Kv = back
+    return LmiResult(status=status, margin=tv, P=Pv, L=Lv, K=Kv, solver=solver, formulation=formulation)
 
 
 def _observer_problem(As, Gs, Hs, Cs, extended: bool, rate):
@@ -527,6 +511,74 @@ def balancing(A: np.ndarray) -> np.ndarray:
         return np.ones(A.shape[0])
     _, (scale, _perm) = matrix_balance(A, permute=False, separate=True)
     return np.asarray(scale, dtype=float)
+
+
+def scaled_plant(A, G, H, C, d: np.ndarray):
+    """The data (30) is solved on: the diagonal similarity x = diag(d) x' (exact for (30): P' = D P D, L' = D^-1 L,
+    K unchanged), then A, G, H, C each divided by its spectral norm (a zero matrix by 1).
+
+    Parameters
+    ----------
+    A, G, H, C : array_like
+        The plant (floats).
+    d : numpy.ndarray
+        The similarity's diagonal (:func:`balancing`, or ones).
+
+    Returns
+    -------
+    tuple
+        ((As, Gs, Hs, Cs), (na, ng, nh, nc)): the scaled data and the four norms.
+    """
+    A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
+    A, G, H, C = A * (1 / d)[:, None] * d[None, :], G / d[:, None], H * d[None, :], C * d[None, :]
+    norms = (_norm(A), _norm(G), _norm(H), _norm(C))
+    return (A / norms[0], G / norms[1], H / norms[2], C / norms[3]), norms
+
+
+def plant_candidate(P0, Z0, K0, s: float, d: np.ndarray, norms: tuple, k_shape: tuple):
+    """(P, L, K) of the plant from a solution (P0, Z0 = P0 L0, K0) of the homogenized (30) on :func:`scaled_plant`'s
+    data: divided by s, the norms and the similarity undone (G^T P + K C = H in the original data); K0 None means
+    K = 0.  None where anything is not finite or P is singular (s ~ 0: the margin is roundoff, not a P).
+
+    Parameters
+    ----------
+    P0, Z0 : numpy.ndarray
+        P and Z = P L on the scaled data.
+    K0 : numpy.ndarray or None
+        K on the scaled data (None: the basic observer).
+    s : float
+        The homogenization's scale (1 for a candidate that is not homogenized).
+    d : numpy.ndarray
+        The similarity's diagonal.
+    norms : tuple of float
+        (na, ng, nh, nc) of :func:`scaled_plant`.
+    k_shape : tuple of int
+        (l, p), the shape of K.
+
+    Returns
+    -------
+    tuple of numpy.ndarray or None
+        (P, L, K).
+    """
+    na, ng, nh, nc = norms
+    scale = s * ng / nh
+    with np.errstate(all="ignore"):
+        Pv = P0 / scale
+        Zv = Z0 * (na / nc) / scale
+        Kv = (K0 * ng / nc / scale) if K0 is not None else np.zeros(k_shape)
+    Pv = (Pv + Pv.T) / 2
+    if not (np.all(np.isfinite(Pv)) and np.all(np.isfinite(Zv)) and np.all(np.isfinite(Kv))):
+        return None
+    try:
+        with np.errstate(all="ignore"):
+            Lv = np.linalg.solve(Pv, Zv)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(Lv)):
+        return None
+    Pv = Pv / d[:, None] / d[None, :]        # back to the original coordinates
+    Lv = Lv * d[:, None]
+    return (Pv + Pv.T) / 2, Lv, Kv
 
 
 def solve_observer_dual(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS")) -> DualResult:

@@ -119,7 +119,7 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
 
 def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS) -> Certificate | None:
     """The kernel-verified certificate of the zero-dynamics construction
-    (:func:`workbench.synthesis.zero_dynamics.zero_dynamics_candidate`), or None where the construction does not
+    (:func:`workbench.synthesis.zero_dynamics.zero_dynamics_candidates`), or None where the construction does not
     apply or no rounding of its candidate verifies (then the SDP decides).
 
     Parameters

@@ -70,9 +70,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .lmi import LmiResult, balancing, kernel_coordinates, output_injection
+from .lmi import LmiResult, balancing, kernel_coordinates, output_injection, plant_candidate, scaled_plant
 
-__all__ = ["zero_dynamics_candidates", "zero_dynamics_candidate", "zero_dynamics_abscissa", "BALANCINGS"]
+__all__ = ["zero_dynamics_candidates", "zero_dynamics_abscissa", "BALANCINGS"]
 
 # kappa = max(kappa*, 0) + 2^j u, u the scale at which kappa Y1 is comparable with P's fixed part, for these j: the
 # float margin of the resulting (P, Q) picks one (each try costs a few n x n products and two eigenvalue problems)
@@ -80,14 +80,11 @@ KAPPA_STEPS = range(-10, 11, 2)
 
 
 def _scaled(A, G, H, C, balanced: bool):
-    """The same exact similarities as the SDP's: the balancing x = D x' (P' = D P D, L' = D^-1 L, K unchanged) when
-    ``balanced``, then unit norms; returns the scaled data, d and the four norms."""
-    A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
+    """:func:`workbench.synthesis.lmi.scaled_plant` of the data, balanced or not: (scaled data, d, norms)."""
+    A = np.asarray(A, dtype=float)
     d = balancing(A) if balanced else np.ones(A.shape[0])
-    As, Gs = A * (1 / d)[:, None] * d[None, :], G / d[:, None]
-    Hs, Cs = H * d[None, :], C * d[None, :]
-    norms = tuple(float(np.linalg.norm(x, 2)) or 1.0 for x in (As, Gs, Hs, Cs))
-    return (As / norms[0], Gs / norms[1], Hs / norms[2], Cs / norms[3]), d, norms
+    scaled, norms = scaled_plant(A, G, H, C, d)
+    return scaled, d, norms
 
 
 # the coordinates tried, in order: for l = p the zero dynamics do not depend on them; for l < p the complement W of
@@ -149,29 +146,12 @@ def zero_dynamics_candidates(A, G, H, C, *, extended: bool):
                 yield cand
 
 
-def zero_dynamics_candidate(A, G, H, C, *, extended: bool) -> LmiResult | None:
-    """The first of :func:`zero_dynamics_candidates`, or None.
-
-    Parameters
-    ----------
-    A, G, H, C : array_like
-        The plant (floats).
-    extended : bool
-        K free (extended observer) or K = 0.
-
-    Returns
-    -------
-    LmiResult or None
-    """
-    return next(zero_dynamics_candidates(A, G, H, C, extended=extended), None)
-
-
 def _construction(A, G, H, C, *, free_k: bool, balanced: bool) -> LmiResult | None:
     from scipy.linalg import solve_continuous_lyapunov
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
     n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
-    (As, Gs, Hs, Cs), d, (na, ng, nh, nc) = _scaled(A, G, H, C, balanced)
+    (As, Gs, Hs, Cs), d, norms = _scaled(A, G, H, C, balanced)
     coords = kernel_coordinates(Gs, Cs, Hs, extended=free_k)
     if coords is None:
         return None
@@ -232,17 +212,10 @@ def _construction(A, G, H, C, *, free_k: bool, balanced: bool) -> LmiResult | No
         Pv = (Pv + Pv.T) / 2
         Zv = output_injection(-(As.T @ Pv + Pv @ As), Cs, N, Rc)
         Kv = np.linalg.lstsq(Cs.T, (Hs - Gs.T @ Pv).T, rcond=None)[0].T if free_k else None
-        # undo the unit norms (G^T P + K C = H in the original data) and the balancing, as the SDP's candidate does
-        scale = ng / nh
-        with np.errstate(all="ignore"):
-            P = Pv / scale
-            Lv = np.linalg.solve(Pv, Zv) * (na / nc)
-            K = (Kv * ng / nc / scale) if free_k else np.zeros((l_dim, p))
-        P = P / d[:, None] / d[None, :]
-        Lv = Lv * d[:, None]
-        P = (P + P.T) / 2
-        if not (np.all(np.isfinite(P)) and np.all(np.isfinite(Lv)) and np.all(np.isfinite(K))):
+        back = plant_candidate(Pv, Zv, Kv, 1.0, d, norms, (l_dim, p))
+        if back is None:
             return None
+        P, Lv, K = back
         Q = -((A - Lv @ C).T @ P + P @ (A - Lv @ C))
         ep, eq = np.linalg.eigvalsh(P), np.linalg.eigvalsh((Q + Q.T) / 2)
         return float(min(ep[0] / ep[-1], eq[0] / eq[-1])), P, Lv, K
