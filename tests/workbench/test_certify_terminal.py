@@ -47,8 +47,9 @@ def test_json_reports_solver_and_command_seconds(capsys):
 
 def test_beyond_the_synthesis_limit_the_command_certifies_without_an_sdp(tmp_path, capsys, monkeypatch):
     """A user's observer beyond MAX_SYNTHESIS_STATES (patched down to 6 here) whose map input is measured: certify
-    exits 0 with the construction's certificate (no SDP, said in --json), and verify accepts the file it wrote; a
-    system outside the construction is refused with exit 2 and one line naming it."""
+    exits 0 with the construction's certificate (no SDP, said in --json), and verify accepts the file it wrote; one
+    with unstable zero dynamics and l = p gets the modal SDP's (one SCS solve); a system outside both (l < p,
+    unstable zero dynamics) is refused with exit 2 and one line naming them."""
     import workbench.synthesis as syn
     from workbench.synthesis import lmi
 
@@ -61,7 +62,11 @@ def test_beyond_the_synthesis_limit_the_command_certifies_without_an_sdp(tmp_pat
     assert obj["status"] == "verified" and obj["provenance"]["solver"] == "none (zero dynamics)"
     assert main(["verify", str(cert)]) == 0
     capsys.readouterr()
-    bad = _system_file(tmp_path, users_problem(8, design="observer-basic", l_dim=2, p=2, seed=1))
+    unstable = _system_file(tmp_path, users_problem(8, design="observer-basic", l_dim=2, p=2, seed=1))
+    assert main(["certify", str(unstable), "--design", "observer-basic", "--json"]) == 0   # the modal SDP
+    obj = json.loads(capsys.readouterr().out)
+    assert obj["status"] == "verified" and obj["provenance"]["solvers"]["solves"] == 1
+    bad = _system_file(tmp_path, users_problem(8, design="observer-basic", l_dim=2, p=3, seed=6))
     assert main(["certify", str(bad), "--design", "observer-basic"]) == 2
     err = capsys.readouterr().err
     assert "zero-dynamics construction" in err and len(err.strip().splitlines()) == 1

@@ -12,6 +12,7 @@ from workbench.errors import InputError
 from workbench.strategies.users_data import users_problem, users_witness_holds
 from workbench.synthesis import lmi, zero_dynamics
 from workbench.synthesis.observer import certify_observer_zero_dynamics
+from workbench.synthesis.solvers import solver_choice
 from workbench.synthesis.zero_dynamics import zero_dynamics_abscissa, zero_dynamics_candidates
 
 FEW = settings(max_examples=10, deadline=None, suppress_health_check=list(HealthCheck), database=None,
@@ -75,8 +76,9 @@ def test_negative_control_a_broken_construction_is_refused_by_the_kernel(monkeyp
 
 
 def test_the_construction_is_used_for_large_observers_without_an_sdp(monkeypatch):
-    """From ZERO_DYNAMICS_FIRST_STATES on, certify takes the construction's certificate and solves no SDP; where it
-    does not apply, the SDP path runs as before."""
+    """From ZERO_DYNAMICS_FIRST_STATES on, certify takes the construction's certificate and solves no SDP; where the
+    zero dynamics are unstable and l = p, the reduced SDP in modal coordinates (one SCS solve, recorded); where
+    neither applies (l < p, unstable zero dynamics), the SDP path runs as before."""
     monkeypatch.setattr(syn, "ZERO_DYNAMICS_FIRST_STATES", 5)
     real = syn.SYNTHESIS["observer-basic"]
     calls = []
@@ -90,21 +92,64 @@ def test_the_construction_is_used_for_large_observers_without_an_sdp(monkeypatch
     cert = syn.certify(good, "observer-basic")
     assert cert.status == "verified" and cert.provenance["solver"] == "none (zero dynamics)" and calls == []
     assert cert.provenance["solvers"]["tried"] == [] and cert.provenance["solvers"]["solves"] == 0
-    bad = users_problem(8, design="observer-basic", l_dim=2, p=2, seed=1).system
-    cert = syn.certify(bad, "observer-basic")
+    unstable = users_problem(8, design="observer-basic", l_dim=2, p=2, seed=1).system
+    cert = syn.certify(unstable, "observer-basic")
+    assert cert.status == "verified" and calls == [] and "modal" in cert.provenance["formulation"]
+    assert cert.provenance["solvers"]["tried"] == ["SCS"] and cert.provenance["solvers"]["solves"] == 1
+    outside = users_problem(8, design="observer-basic", l_dim=2, p=3, seed=6).system      # abscissa 0.108
+    cert = syn.certify(outside, "observer-basic")
     assert cert.status == "verified" and calls == ["observer-basic"]
-    assert cert.provenance["solver"] != "none (zero dynamics)"
+    assert cert.provenance["solver"] != "none (zero dynamics)" and "modal" not in cert.provenance["formulation"]
 
 
 def test_beyond_the_synthesis_limit_only_the_construction_runs(monkeypatch):
-    """Above MAX_SYNTHESIS_STATES the SDP is refused, the construction is not: it certifies where it applies, and
-    elsewhere the refusal says it was tried."""
+    """Above MAX_SYNTHESIS_STATES the SDP in (P, L) is refused, the construction and the modal SDP are not: they
+    certify where they apply, and elsewhere the refusal says they were tried."""
     monkeypatch.setattr(syn, "ZERO_DYNAMICS_FIRST_STATES", 5)
     monkeypatch.setattr(lmi, "MAX_SYNTHESIS_STATES", 6)
     good = users_problem(8, design="observer-extended", l_dim=2, p=2, seed=3, measured_input=True).system
     assert syn.certify(good, "observer-extended").status == "verified"
-    bad = users_problem(8, design="observer-extended", l_dim=2, p=2, seed=1).system
+    unstable = users_problem(8, design="observer-extended", l_dim=2, p=2, seed=1).system
+    assert syn.certify(unstable, "observer-extended").status == "verified"           # the modal SDP
+    outside = users_problem(8, design="observer-extended", l_dim=2, p=3, seed=6).system
     with pytest.raises(InputError, match="zero-dynamics construction"):
-        syn.certify(bad, "observer-extended")
+        syn.certify(outside, "observer-extended")
     with pytest.raises(InputError, match="synthesis limit"):       # the rate search needs the SDP
         syn.certify(good, "observer-extended", maximize_rate=True)
+
+
+@pytest.mark.parametrize("design", OBSERVERS)
+@FEW
+@given(n=st.integers(5, 14), l_dim=st.integers(1, 3), seed=st.integers(0, 2 ** 31), cond=st.floats(10, 1e3))
+def test_where_the_zero_dynamics_are_unstable_the_modal_sdp_verifies(design, n, l_dim, seed, cond):
+    """Users' data with l = p (feasible by the generator's exact witness, whatever the zero dynamics): wherever the
+    kernel coordinates exist, the construction (Hurwitz A_kk) or the reduced SDP in modal coordinates (otherwise)
+    gives a certificate the kernel verifies; for the basic observer the reduction is exact (module docstring), so
+    a feasible problem must not be lost there."""
+    case = users_problem(n, design=design, l_dim=l_dim, p=l_dim, cond=cond, seed=seed)
+    assert users_witness_holds(case)
+    abscissa = zero_dynamics_abscissa(*_data(case.system), extended=design == "observer-extended")
+    cert = certify_observer_zero_dynamics(case.system, design, sdp=solver_choice(("SCS",)))
+    if abscissa is None:
+        assert cert is None
+        return
+    assert cert is not None and cert.status == "verified" and cert.verdict.holds
+    assert ("modal" in cert.provenance["formulation"]) == (abscissa >= 0)
+
+
+@pytest.mark.parametrize("mutant", ["no Y", "lam transposed"])
+def test_negative_control_a_broken_modal_sdp_is_refused(monkeypatch, mutant):
+    """The modal SDP's candidate with Y dropped from P' (P' = P0), or solved for the transposed Lyapunov operator
+    (lam Yh + Yh lam^T, the convention slip of scipy's solve_continuous_lyapunov), must not verify: the property
+    test above can fail.  (On the 8-state seed-1 system the transposed operator happens to give a feasible
+    candidate too: the 12-state seed-1 system has less slack.)"""
+    s = users_problem(12, design="observer-basic", l_dim=2, p=2, seed=1).system
+    choice = lambda: solver_choice(("SCS",))
+    assert certify_observer_zero_dynamics(s, "observer-basic", sdp=choice()) is not None
+    real = lmi.modal_lyapunov_lmi
+    if mutant == "no Y":
+        mutated = lambda lam, m0, **kw: (lambda r: (0 * r[0], *r[1:]))(real(lam, m0, **kw))
+    else:
+        mutated = lambda lam, m0, **kw: real(lam.T, m0, **kw)
+    monkeypatch.setattr(zero_dynamics, "modal_lyapunov_lmi", mutated)
+    assert certify_observer_zero_dynamics(s, "observer-basic", sdp=choice()) is None

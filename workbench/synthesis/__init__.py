@@ -33,7 +33,9 @@ SCS_FIRST_STATES = 80
 # From this many states the observers (default solvers, D = 0, no rate search) first try the construction of
 # workbench.synthesis.zero_dynamics (a Lyapunov equation, no SDP; users' data with a measured map input at
 # n = 100: 0.4 s and a 2 to 8 s kernel check, where SCS takes 30 s or more, docs/benchmarks.md); smaller observers
-# keep the SDP's largest margin
+# keep the SDP's largest margin.  Where the zero dynamics are not Hurwitz and l = p, the same reduction leaves an SDP
+# in Y alone, solved in A_kk's modal coordinates (one SCS solve with an almost diagonal linear system: users' data,
+# basic, n = 100: 8 s where the SDP in (P, L) takes 40 s)
 ZERO_DYNAMICS_FIRST_STATES = SCS_FIRST_STATES
 CLARABEL_MAX_STATES = 100
 SCS_LOOSE_EPS = 1e-6
@@ -111,12 +113,16 @@ def _certify(system: System, design: str, solvers, solver_options, maximize_rate
         # large observers: the construction without an SDP first (workbench.synthesis.zero_dynamics); it needs no
         # solver, so it also runs beyond the synthesis limit, up to the kernel's
         if system.n <= MAX_STATES:
-            cert = certify_observer_zero_dynamics(system, design)
+            modal = solver_choice(("SCS",))
+            cert = certify_observer_zero_dynamics(system, design, sdp=modal)
             if cert is not None:
-                cert.provenance = {**cert.provenance, "solvers": {"tried": [], "solves": 0,
-                                                                   "construction": "zero dynamics, no SDP"}}
+                how = ({"construction": "zero dynamics, no SDP"} if not modal.log else
+                       {"construction": "the zero dynamics' Lyapunov inequality in modal coordinates"})
+                cert.provenance = {**cert.provenance, "solvers": {**modal.summary(), **how} if modal.log else
+                                   {"tried": [], "solves": 0, **how}}
                 return cert
-        lmi.check_synthesis_size(system.n, tried="the zero-dynamics construction (no SDP) gave no verified certificate")
+        lmi.check_synthesis_size(system.n, tried="neither the zero-dynamics construction (no SDP) nor its Lyapunov "
+                                                 "inequality in modal coordinates gave a verified certificate")
     lmi.check_synthesis_size(system.n)
     extra = {"route": route} if design in ("closed-loop", "observer-robust") else {}
     allowed = {"closed-loop": ("separation", "direct"), "observer-robust": ("basic", "bounded-range")}

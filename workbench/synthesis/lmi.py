@@ -365,6 +365,52 @@ LOOSE_TOLERANCE_STATES = 40
 _FIRST_SOLVE_CLARABEL = {"CLARABEL": {"tol_feas": 1e-7, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7}}
 
 
+# SCS's tolerance for the modal Lyapunov form: its stopping test is relative to the data's and the iterate's largest
+# entries, and the margin there is about 1e-3 of them (users' data, basic, n = 100: t = 8e-4 with trace Yh = m)
+MODAL_EPS = 1e-6
+
+
+def modal_lyapunov_lmi(lam: np.ndarray, m0: np.ndarray, *, eps: float = MODAL_EPS, solvers=("SCS",)):
+    """Maximize t over symmetric Yh and s >= 0 subject to Yh - t I >= 0, s m0 - (lam^T Yh + Yh lam) - t I >= 0,
+    trace Yh = m: the homogenized Lyapunov inequality of :mod:`workbench.synthesis.zero_dynamics` (module
+    docstring, "When the zero dynamics are not Hurwitz") in the real modal coordinates of A_kk, where lam is block
+    diagonal (1 x 1 and 2 x 2 blocks) and each entry of the second cone reads at most four entries of Yh.  One SCS
+    solve (its linear system then almost diagonal: the cost is the two eigenvalue problems per iteration).
+
+    Parameters
+    ----------
+    lam : numpy.ndarray
+        m x m, block diagonal (real modal form).
+    m0 : numpy.ndarray
+        m x m symmetric, the fixed part of M in the same coordinates (scaled to unit norm by the caller).
+    eps : float
+        SCS's eps_abs and eps_rel.
+    solvers : sequence of str or SolverChoice
+        SCS, or a :class:`workbench.synthesis.solvers.SolverChoice` naming it (its log then records the solve).
+
+    Returns
+    -------
+    tuple or None
+        (Yh, s, t, status), or None when SCS gives no solution with t > 0 and s > 0.
+    """
+    import cvxpy as cp
+    import scipy.sparse as sp
+
+    m = lam.shape[0]
+    Yh = cp.Variable((m, m), symmetric=True)
+    t, s = cp.Variable(), cp.Variable(nonneg=True)
+    ls = sp.csr_matrix(lam)
+    mx = s * m0 - (ls.T @ Yh + Yh @ ls)
+    prob = cp.Problem(cp.Maximize(t), [Yh - t * np.eye(m) >> 0, (mx + mx.T) / 2 - t * np.eye(m) >> 0,
+                                       cp.trace(Yh) == m])
+    status, _ = _solve(prob, solvers, defaults={"SCS": {"eps_abs": eps, "eps_rel": eps}})
+    if status not in ("optimal", "optimal-inaccurate") or t.value is None or s.value is None:
+        return None
+    if not (float(t.value) > 0 and float(s.value) > 0):
+        return None
+    return np.asarray(Yh.value, dtype=float), float(s.value), float(t.value), status
+
+
 def kernel_coordinates(Gs: np.ndarray, Cs: np.ndarray, Hs: np.ndarray, *, extended: bool):
     """S = [Q_G, W, N] of the module docstring (orthonormal bases of range G, of the rest, of ker C) with the
     triangular R of G = Q_G R and an orthonormal basis Rc of range C^T, or None where the formulation does not

@@ -117,7 +117,8 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
     return cert
 
 
-def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS) -> Certificate | None:
+def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS,
+                                    sdp=None) -> Certificate | None:
     """The kernel-verified certificate of the zero-dynamics construction
     (:func:`workbench.synthesis.zero_dynamics.zero_dynamics_candidates`), or None where the construction does not
     apply or no rounding of its candidate verifies (then the SDP decides).
@@ -129,6 +130,9 @@ def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS
     design : {"observer-basic", "observer-extended"}
     digits : sequence of int
         The rounding grids to try, coarsest first.
+    sdp : SolverChoice, optional
+        Given (naming SCS), then, where the construction gives nothing, the reduced SDP in modal coordinates
+        (l = p; one SCS solve per observer form, logged in the choice).
 
     Returns
     -------
@@ -139,7 +143,7 @@ def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS
 
     t0 = time.perf_counter()
     data = (system.num("A"), system.num("G"), system.num("H"), system.num("C"))
-    candidates = zero_dynamics_candidates(*data, extended=design == "observer-extended")
+    candidates = zero_dynamics_candidates(*data, extended=design == "observer-extended", sdp=sdp)
     while True:
         with phase("the zero dynamics' construction (no SDP)"):
             num = next(candidates, None)

@@ -1,9 +1,11 @@
-"""A candidate of LMI (30) without an SDP, when the zero dynamics of (A, G, C) are asymptotically stable.
+"""A candidate of LMI (30) without an SDP when the zero dynamics of (A, G, C) are asymptotically stable, and from a
+small sparse SDP in their modal coordinates when they are not (l = p).
 
 Untrusted like the rest of the engine: it proposes a float (P, L, K) that :mod:`workbench.synthesis.observer`
-rounds and the kernel judges.  It costs a few n x n factorizations and one Lyapunov equation, where the SDP of
-:mod:`workbench.synthesis.lmi` costs seconds to minutes from n = 60 on (docs/benchmarks.md), so ``certify`` tries it
-first for large observers and, because it needs no solver, beyond the SDP's size limit.
+rounds and the kernel judges.  The construction costs a few n x n factorizations and one Lyapunov equation, the
+modal SDP one SCS solve whose iterations cost two (n - p) x (n - p) eigenvalue problems, where the SDP of
+:mod:`workbench.synthesis.lmi` in (P, L) costs seconds to minutes from n = 60 on (docs/benchmarks.md), so
+``certify`` tries them first for large observers and beyond that SDP's size limit.
 
 The construction (l <= p < n; C of full row rank; range G + ker C direct).  Take the coordinates x = S x' of
 :func:`workbench.synthesis.lmi.kernel_coordinates`, S = [Q_G, W, N] with G = Q_G R, N an orthonormal basis of
@@ -50,6 +52,35 @@ R^-T (H G) R^-1 > 0.  So for H = Theta C, l = p: the basic observer exists iff H
 minimum phase, the extended one iff (A, G, C) is minimum phase.  For other H the condition is sufficient only,
 and the SDP decides the other cases.
 
+When the zero dynamics are not Hurwitz (l = p): the modal SDP.  With l = p there is no w block, and with the
+fixed part above (basic: P'[g, :] = F; extended: P'[g, g] = c I chosen), P' > 0 iff Y = P'[k, k] - X_min > 0, and
+M = M0 - (A_kk^T Y + Y A_kk) (the derivation above with beta absent).  So a candidate is a Y with
+
+    (c)  Y > 0,   (d)  M0 - (A_kk^T Y + Y A_kk) > 0,
+
+and for the basic observer every solution of (30) is of this form (the remark below: Y = P'[k, k] - X_min), so (c),
+(d) are feasible iff (30) is; for the extended one, with P'[g, g] fixed to c I, they are sufficient only.  Take the
+real modal form A_kk V = V lam (scipy's eig and cdf2rdf, V's columns scaled to unit norm and lam rescaled with them,
+so lam stays block diagonal with 1 x 1 and 2 x 2 blocks) and solve, with M0h = V^T M0 V / ||V^T M0 V||,
+
+    maximize t over Yh = Yh^T, s >= 0:   Yh - t I >= 0,   s M0h - (lam^T Yh + Yh lam) - t I >= 0,   trace Yh = m
+
+(:func:`workbench.synthesis.lmi.modal_lyapunov_lmi`).  If t > 0 and s > 0, Y = V^-T Yh V^-1 ||V^T M0 V|| / s
+satisfies (c) and (d): both are congruences by V^-1, since V^-T lam^T Yh V^-1 = A_kk^T V^-T Yh V^-1 (lam^T =
+V^T A_kk^T V^-T) and likewise for Yh lam.  Conversely a solution Y of (c), (d) gives Yh = V^T Y V, s = 1, scaled to
+trace m, with t > 0, so the optimum is positive exactly when (c), (d) are feasible (or A_kk is Hurwitz, where
+s = 0 is possible; then the construction above applies, and the code asks for s > 0).  The point of the coordinates:
+each entry of lam^T Yh + Yh lam reads at most four entries of Yh, so SCS's linear system is almost diagonal and an
+iteration costs the two eigenvalue problems of its cone projections (users' data, basic, n = 100: 1000 iterations
+in 2.8 s, where the SDP in (P, L) pays 36 ms for each of its 875).  Where V is ill-conditioned (cond(V) >
+MODAL_MAX_COND: A_kk nearly defective) or l < p (the w block's terms A'[w, k]^T P'[w, k] are dense in Yh), this
+is not tried.  The margins are those of the modal coordinates, not the plant's: at n = 100 the candidate's P has
+cond(P) about 3e6 and verifies at 12 digits; at n = 200 (l = p = 20) SCS's tolerance is larger than the optimum t
+(7e-6 against entries of Yh up to 24), its Yh is indefinite at eps = 1e-6 and 1e-7, and at 1e-8 (7550 iterations,
+86 s) cond(P) is 6e9 and the explicit L, computed in floats, leaves Q indefinite: no rounding verifies there
+(docs/benchmarks.md).  A tighter objective (margins measured in the plant's coordinates, t V^T V in the cones)
+made SCS take 172,000 iterations at n = 100 and was not kept.
+
 Remark (an exact reduction, tried as an algorithm and not kept).  For l = p (basic) every solution has the form
 above with Y = P'[k, k] - X_min > 0 and M = M0 - (A_kk^T Y + Y A_kk) > 0.  Split A_kk = V diag(A1, A2) V^-1 with A1
 Hurwitz and A2 without eigenvalues in the open left half-plane (ordered real Schur form, then a Sylvester equation
@@ -70,13 +101,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from .lmi import LmiResult, balancing, kernel_coordinates, output_injection, plant_candidate, scaled_plant
+from dataclasses import dataclass
+
+from .lmi import (LmiResult, balancing, kernel_coordinates, modal_lyapunov_lmi, output_injection, plant_candidate,
+                  scaled_plant)
 
 __all__ = ["zero_dynamics_candidates", "zero_dynamics_abscissa", "BALANCINGS"]
 
 # kappa = max(kappa*, 0) + 2^j u, u the scale at which kappa Y1 is comparable with P's fixed part, for these j: the
 # float margin of the resulting (P, Q) picks one (each try costs a few n x n products and two eigenvalue problems)
 KAPPA_STEPS = range(-10, 11, 2)
+
+# the modal basis of A_kk is used while its condition number stays below this (users' data: 200 at n = 100, 1900 at
+# n = 200); Y = V^-T Yh V^-1 carries SCS's error on Yh up to cond(V)^2 times
+MODAL_MAX_COND = 1e6
 
 
 def _scaled(A, G, H, C, balanced: bool):
@@ -118,7 +156,7 @@ def zero_dynamics_abscissa(A, G, H, C, *, extended: bool) -> float | None:
     return min(out) if out else None
 
 
-def zero_dynamics_candidates(A, G, H, C, *, extended: bool):
+def zero_dynamics_candidates(A, G, H, C, *, extended: bool, sdp=None):
     """The candidates (P, L, K) of the module docstring's construction, lazily, in the coordinates of
     :data:`BALANCINGS`; none where it does not apply (the coordinates do not exist, A_kk is not Hurwitz, or, basic,
     H G is not symmetric positive definite).
@@ -133,22 +171,80 @@ def zero_dynamics_candidates(A, G, H, C, *, extended: bool):
         The plant (floats).
     extended : bool
         K free (extended observer) or K = 0.
+    sdp : SolverChoice, optional
+        Given (naming SCS), then, for l = p, the reduced SDP of the module docstring in modal coordinates (one SCS
+        solve per observer form, logged in the choice), where the construction gave nothing.
 
     Yields
     ------
     LmiResult
         ``margin`` is min(lambda_min(P) / lambda_max(P), lambda_min(Q) / lambda_max(Q)) of the float candidate.
     """
-    for free_k in ((False, True) if extended else (False,)):
+    kinds = (False, True) if extended else (False,)
+    for free_k in kinds:
         for balanced in BALANCINGS:
-            cand = _construction(A, G, H, C, free_k=free_k, balanced=balanced)
+            red = _reduction(A, G, H, C, free_k=free_k, balanced=balanced)
+            cand = None if red is None else _construction(red)
             if cand is not None:
                 yield cand
+    if sdp is None:
+        return
+    for free_k in kinds:
+        red = _reduction(A, G, H, C, free_k=free_k, balanced=True)
+        cand = None if red is None else _modal_sdp(red, sdp)
+        if cand is not None:
+            yield cand
 
 
-def _construction(A, G, H, C, *, free_k: bool, balanced: bool) -> LmiResult | None:
-    from scipy.linalg import solve_continuous_lyapunov
+@dataclass
+class _Reduction:
+    """The data of the module docstring in the coordinates x = S x' on scaled data: P' fixed part P0 (F in its
+    g rows, X_min in its w k block), A' and M0 = M at Y = 0, beta = 0."""
+    A: np.ndarray
+    C: np.ndarray
+    scaled: tuple
+    d: np.ndarray
+    norms: tuple
+    S: np.ndarray
+    N: np.ndarray
+    Rc: np.ndarray
+    Ap: np.ndarray
+    P0: np.ndarray
+    l_dim: int
+    p: int
+    free_k: bool
+    balanced: bool
 
+    @property
+    def akk(self) -> np.ndarray:
+        return self.Ap[self.p:, self.p:]
+
+    def m_of(self, Pp: np.ndarray) -> np.ndarray:
+        """M = -(A'^T P' + P' A')[k, k]."""
+        Y = self.Ap.T @ Pp
+        return -(Y + Y.T)[self.p:, self.p:]
+
+    def candidate(self, Pp: np.ndarray):
+        """(margin, P, L, K) in the plant's coordinates from P' (L explicit, K by least squares when free), or
+        None where the scaling cannot be undone."""
+        As, Gs, Hs, Cs = self.scaled
+        Si = np.linalg.inv(self.S)
+        Pv = Si.T @ Pp @ Si
+        Pv = (Pv + Pv.T) / 2
+        Zv = output_injection(-(As.T @ Pv + Pv @ As), Cs, self.N, self.Rc)
+        Kv = np.linalg.lstsq(Cs.T, (Hs - Gs.T @ Pv).T, rcond=None)[0].T if self.free_k else None
+        back = plant_candidate(Pv, Zv, Kv, 1.0, self.d, self.norms, (self.l_dim, self.p))
+        if back is None:
+            return None
+        P, Lv, K = back
+        Q = -((self.A - Lv @ self.C).T @ P + P @ (self.A - Lv @ self.C))
+        ep, eq = np.linalg.eigvalsh(P), np.linalg.eigvalsh((Q + Q.T) / 2)
+        return float(min(ep[0] / ep[-1], eq[0] / eq[-1])), P, Lv, K
+
+
+def _reduction(A, G, H, C, *, free_k: bool, balanced: bool) -> _Reduction | None:
+    """The reduction of the module docstring, or None where it does not apply (no coordinates, or, basic, H G not
+    symmetric positive definite)."""
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
     n, l_dim, p = A.shape[0], G.shape[1], C.shape[0]
     (As, Gs, Hs, Cs), d, norms = _scaled(A, G, H, C, balanced)
@@ -157,9 +253,6 @@ def _construction(A, G, H, C, *, free_k: bool, balanced: bool) -> LmiResult | No
         return None
     S, R, N, Rc = coords
     Ap = np.linalg.solve(S, As @ S)
-    akk = Ap[p:, p:]
-    if not np.linalg.eigvals(akk).real.max() < 0:
-        return None
     rt_inv = np.linalg.inv(R.T)
     F = np.zeros((l_dim, n))
     if free_k:
@@ -179,15 +272,19 @@ def _construction(A, G, H, C, *, free_k: bool, balanced: bool) -> LmiResult | No
     P0[:l_dim, :] = F
     P0[l_dim:, :l_dim] = rest.T
     P0[l_dim:, l_dim:] = (xmin + xmin.T) / 2
+    return _Reduction(A, C, (As, Gs, Hs, Cs), d, norms, S, N, Rc, Ap, P0, l_dim, p, free_k, balanced)
 
-    def m_of(P):
-        Y = Ap.T @ P
-        return -(Y + Y.T)[p:, p:]
 
-    m0 = m_of(P0)
+def _construction(red: _Reduction) -> LmiResult | None:
+    from scipy.linalg import solve_continuous_lyapunov
+
+    akk, l_dim, p, P0 = red.akk, red.l_dim, red.p, red.P0
+    if not np.linalg.eigvals(akk).real.max() < 0:
+        return None
+    m0 = red.m_of(P0)
     # A_kk^T Y + Y A_kk = Q (scipy: a X + X a^H = q with a = A_kk^T)
     y0 = solve_continuous_lyapunov(akk.T, m0)
-    y1 = solve_continuous_lyapunov(akk.T, -np.eye(n - p))
+    y1 = solve_continuous_lyapunov(akk.T, -np.eye(akk.shape[0]))
     y0, y1 = (y0 + y0.T) / 2, (y1 + y1.T) / 2
     try:
         c1 = np.linalg.cholesky(y1)
@@ -195,7 +292,6 @@ def _construction(A, G, H, C, *, free_k: bool, balanced: bool) -> LmiResult | No
         return None                            # A_kk too close to the imaginary axis for floats
     ci = np.linalg.inv(c1)
     kappa_star = float(np.linalg.eigvalsh(-(ci @ y0 @ ci.T))[-1])
-    Si = np.linalg.inv(S)
     # the scale at which kappa Y1 is comparable with the fixed part of P'
     unit = max(np.linalg.norm(P0, 2), 1e-300) / np.linalg.norm(y1, 2)
 
@@ -208,17 +304,7 @@ def _construction(A, G, H, C, *, free_k: bool, balanced: bool) -> LmiResult | No
         Pp = P0.copy()
         Pp[l_dim:p, l_dim:p] += float(np.sqrt(ey[0] * ey[-1])) * np.eye(p - l_dim)
         Pp[p:, p:] += y
-        Pv = Si.T @ Pp @ Si
-        Pv = (Pv + Pv.T) / 2
-        Zv = output_injection(-(As.T @ Pv + Pv @ As), Cs, N, Rc)
-        Kv = np.linalg.lstsq(Cs.T, (Hs - Gs.T @ Pv).T, rcond=None)[0].T if free_k else None
-        back = plant_candidate(Pv, Zv, Kv, 1.0, d, norms, (l_dim, p))
-        if back is None:
-            return None
-        P, Lv, K = back
-        Q = -((A - Lv @ C).T @ P + P @ (A - Lv @ C))
-        ep, eq = np.linalg.eigvalsh(P), np.linalg.eigvalsh((Q + Q.T) / 2)
-        return float(min(ep[0] / ep[-1], eq[0] / eq[-1])), P, Lv, K
+        return red.candidate(Pp)
 
     # every kappa > max(kappa*, 0) gives a solution (module docstring); the one with the best float margin is kept
     found = [c for c in (candidate(max(kappa_star, 0.0) + unit * 2.0 ** j) for j in KAPPA_STEPS) if c is not None]
@@ -227,4 +313,40 @@ def _construction(A, G, H, C, *, free_k: bool, balanced: bool) -> LmiResult | No
     margin, P, Lv, K = max(found, key=lambda c: c[0])
     return LmiResult(status="optimal", margin=margin, P=P, L=Lv, K=K, solver="none (zero dynamics)",
                      formulation="zero dynamics Hurwitz: P from a Lyapunov equation, L explicit" +
-                     ("" if free_k else ", K = 0") + (", balanced coordinates" if balanced else ""))
+                     ("" if red.free_k else ", K = 0") + (", balanced coordinates" if red.balanced else ""))
+
+
+def _modal_sdp(red: _Reduction, solvers) -> LmiResult | None:
+    """The candidate of the module docstring's reduced SDP (l = p), or None where it does not apply (a w block,
+    an ill-conditioned modal basis) or SCS gives no point with a positive margin."""
+    from scipy.linalg import cdf2rdf, eig
+
+    if red.l_dim != red.p:
+        return None
+    akk, p, l_dim = red.akk, red.p, red.l_dim
+    w, V = eig(akk)
+    lam, V = cdf2rdf(w, V)
+    unit_columns = np.linalg.norm(V, axis=0)
+    V = V / unit_columns                  # A_kk V = V lam with lam block diagonal, kept so by the column scaling
+    lam = lam * unit_columns[:, None] / unit_columns[None, :]
+    if not np.linalg.cond(V) <= MODAL_MAX_COND:
+        return None
+    P0 = red.P0.copy()
+    m0 = V.T @ red.m_of(P0) @ V
+    unit = max(float(np.linalg.norm(m0, 2)), 1e-300)
+    sol = modal_lyapunov_lmi(lam, m0 / unit, solvers=solvers)
+    if sol is None:
+        return None
+    yh, s, t, status = sol
+    Vi = np.linalg.inv(V)
+    y = Vi.T @ yh @ Vi * (unit / s)
+    y = (y + y.T) / 2
+    Pp = P0
+    Pp[p:, p:] += y
+    cand = red.candidate(Pp)
+    if cand is None:
+        return None
+    margin, P, Lv, K = cand
+    return LmiResult(status=status, margin=margin, P=P, L=Lv, K=K, solver="SCS",
+                     formulation="zero dynamics' Lyapunov inequality in modal coordinates (SCS), L explicit" +
+                     ("" if red.free_k else ", K = 0") + (", balanced coordinates" if red.balanced else ""))
