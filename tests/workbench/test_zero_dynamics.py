@@ -153,3 +153,60 @@ def test_negative_control_a_broken_modal_sdp_is_refused(monkeypatch, mutant):
         mutated = lambda lam, m0, **kw: real(lam.T, m0, **kw)
     monkeypatch.setattr(zero_dynamics, "modal_lyapunov_lmi", mutated)
     assert certify_observer_zero_dynamics(s, "observer-basic", sdp=choice()) is None
+
+
+def _block_sizes(lam):
+    sizes, i, m = [], 0, lam.shape[0]
+    while i < m:
+        j = i + 1
+        while j < m and (np.any(lam[i:j, j:] != 0) or np.any(lam[j:, i:j] != 0)):
+            j += 1
+        sizes.append(j - i)
+        i = j
+    return sizes
+
+
+@FEW
+@given(m=st.integers(2, 14), seed=st.integers(0, 2 ** 31), twins=st.integers(0, 3))
+def test_the_block_modal_basis_is_a_similarity_to_a_block_diagonal_form(m, seed, twins):
+    """a V = V lam with lam block diagonal (blocks of any size, in diagonal order).  Random dense a, with up to three
+    pairs of real eigenvalues 1e-7 apart planted by a similarity (near-defective: the eigenvector basis is then
+    ill-conditioned).  Tolerance: Schur and each Sylvester decoupling are backward stable to a few eps ||a||, and each
+    of the at most m decouplings multiplies columns of V by a coupling with entries <= MODAL_COUPLING_BOUND = 10, so
+    the residual stays below m * 10 * 100 eps ||a|| ||V|| (3e-12 relative at m = 14)."""
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=m)
+    for k in range(min(twins, m // 2)):
+        d[2 * k + 1] = d[2 * k] + 1e-7
+    core = np.diag(d) + np.triu(rng.normal(size=(m, m)), 1)
+    T = rng.normal(size=(m, m)) + m * np.eye(m)
+    a = T @ core @ np.linalg.inv(T)
+    V, lam = zero_dynamics.modal_basis(a)
+    resid = np.linalg.norm(a @ V - V @ lam, 2)
+    assert resid <= m * 10 * 100 * np.finfo(float).eps * np.linalg.norm(a, 2) * np.linalg.norm(V, 2)
+    assert sum(_block_sizes(lam)) == m and np.linalg.matrix_rank(V) == m
+
+
+def test_close_eigenvalues_share_a_block_and_keep_the_basis_well_conditioned(monkeypatch):
+    """Two real eigenvalues 1e-9 apart with a coupling of 1: their eigenvectors are nearly parallel (cond about
+    1e9), the block basis joins them (cond below 100).  Negative control: with the coupling bound lifted, nothing is
+    joined and the conditioning comes back."""
+    a = np.array([[-1.0, 1.0, 0.3], [0.0, -1.0 - 1e-9, 0.5], [0.0, 0.0, -3.0]])
+    V, lam = zero_dynamics.modal_basis(a)
+    Vn = V / np.linalg.norm(V, axis=0)
+    assert 2 in _block_sizes(lam) and np.linalg.cond(Vn) < 100
+    monkeypatch.setattr(zero_dynamics, "MODAL_COUPLING_BOUND", 1e300)
+    V, lam = zero_dynamics.modal_basis(a)
+    assert _block_sizes(lam) == [1, 1, 1] and np.linalg.cond(V / np.linalg.norm(V, axis=0)) > 1e6
+
+
+def test_hopeless_grids_are_skipped_and_the_finest_is_always_tried():
+    """A grid whose spacing exceeds HOPELESS_GRID times the float margin is not tried; a candidate without a positive
+    margin keeps every grid; one finer than every grid keeps the finest."""
+    from workbench.synthesis.observer import HOPELESS_GRID, hopeful_digits
+
+    assert HOPELESS_GRID == 10.0
+    assert hopeful_digits((4, 6, 8, 10), 2e-7) == [6, 8, 10]
+    assert hopeful_digits((4, 6, 8, 10), 1e-3) == [4, 6, 8, 10]
+    assert hopeful_digits((4, 6, 8), 1e-20) == [8]
+    assert hopeful_digits((4, 6), float("nan")) == [4, 6] and hopeful_digits((4, 6), -1.0) == [4, 6]

@@ -33,7 +33,7 @@ from .certificate import Certificate, margins_of, plainly_indefinite
 from .infeasibility import observer_infeasibility
 from .rounding import project_symmetric_product, projected_storage, round_matrix
 
-__all__ = ["certify_observer", "certify_observer_zero_dynamics", "rounded_candidate", "DIGITS"]
+__all__ = ["certify_observer", "certify_observer_zero_dynamics", "rounded_candidate", "hopeful_digits", "DIGITS"]
 
 DIGITS = (4, 6, 8, 10, 12, 14, 16)
 
@@ -151,7 +151,7 @@ def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS
             return None
         prov = {"solver": num.solver, "solver_status": num.status, "float_margin": num.margin,
                 "formulation": num.formulation, "solve_seconds": round(time.perf_counter() - t0, 4)}
-        for d in digits:
+        for d in hopeful_digits(digits, num.margin):
             with phase(f"rounding the construction's candidate to {d} digits"):
                 try:
                     cand = rounded_candidate(system, design, num, d)
@@ -160,6 +160,34 @@ def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS
             if cand is not None and cand.verdict is not None and cand.verdict.holds:
                 cand.provenance = {**prov, "digits": d}
                 return cand
+
+
+# A grid of d digits is skipped when its spacing 10^-d exceeds HOPELESS_GRID times the candidate's float margin
+# min(lambda_min / lambda_max) of P and Q: the rounding then moves P by more than its margin allows.  Over 58
+# certified users' problems (n = 5 to 16, both observers, the construction and the modal SDP) the largest 10^-d /
+# margin that still verified was 1.25; at n = 200 each failed rounding of the extended observer costs about 20 s.
+HOPELESS_GRID = 10.0
+
+
+def hopeful_digits(digits, margin: float) -> list:
+    """The grids of ``digits`` worth rounding a candidate of float margin ``margin`` to (all of them when the
+    margin is not a positive number; the finest always).
+
+    Parameters
+    ----------
+    digits : sequence of int
+        Coarsest first.
+    margin : float
+        min(lambda_min(P) / lambda_max(P), lambda_min(Q) / lambda_max(Q)) of the float candidate.
+
+    Returns
+    -------
+    list of int
+    """
+    digits = list(digits)
+    if not margin > 0:
+        return digits
+    return [d for d in digits if 10.0 ** -d <= HOPELESS_GRID * margin] or digits[-1:]
 
 
 def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -> Certificate | None:

@@ -59,9 +59,10 @@ M = M0 - (A_kk^T Y + Y A_kk) (the derivation above with beta absent).  So a cand
     (c)  Y > 0,   (d)  M0 - (A_kk^T Y + Y A_kk) > 0,
 
 and for the basic observer every solution of (30) is of this form (the remark below: Y = P'[k, k] - X_min), so (c),
-(d) are feasible iff (30) is; for the extended one, with P'[g, g] fixed to c I, they are sufficient only.  Take the
-real modal form A_kk V = V lam (scipy's eig and cdf2rdf, V's columns scaled to unit norm and lam rescaled with them,
-so lam stays block diagonal with 1 x 1 and 2 x 2 blocks) and solve, with M0h = V^T M0 V / ||V^T M0 V||,
+(d) are feasible iff (30) is; for the extended one, with P'[g, g] fixed to c I, they are sufficient only.  Take a
+real block modal form A_kk V = V lam (:func:`modal_basis`: lam block diagonal, mostly 1 x 1 and 2 x 2 blocks, close
+eigenvalues sharing one; V's columns scaled to unit norm and lam rescaled with them, which keeps its blocks) and
+solve, with M0h = V^T M0 V / ||V^T M0 V||,
 
     maximize t over Yh = Yh^T, s >= 0:   Yh - t I >= 0,   s M0h - (lam^T Yh + Yh lam) - t I >= 0,   trace Yh = m
 
@@ -70,16 +71,17 @@ satisfies (c) and (d): both are congruences by V^-1, since V^-T lam^T Yh V^-1 = 
 V^T A_kk^T V^-T) and likewise for Yh lam.  Conversely a solution Y of (c), (d) gives Yh = V^T Y V, s = 1, scaled to
 trace m, with t > 0, so the optimum is positive exactly when (c), (d) are feasible (or A_kk is Hurwitz, where
 s = 0 is possible; then the construction above applies, and the code asks for s > 0).  The point of the coordinates:
-each entry of lam^T Yh + Yh lam reads at most four entries of Yh, so SCS's linear system is almost diagonal and an
-iteration costs the two eigenvalue problems of its cone projections (users' data, basic, n = 100: 1000 iterations
-in 2.8 s, where the SDP in (P, L) pays 36 ms for each of its 875).  Where V is ill-conditioned (cond(V) >
-MODAL_MAX_COND: A_kk nearly defective) or l < p (the w block's terms A'[w, k]^T P'[w, k] are dense in Yh), this
-is not tried.  The margins are those of the modal coordinates, not the plant's: at n = 100 the candidate's P has
-cond(P) about 3e6 and verifies at 12 digits; at n = 200 (l = p = 20) SCS's tolerance is larger than the optimum t
-(7e-6 against entries of Yh up to 24), its Yh is indefinite at eps = 1e-6 and 1e-7, and at 1e-8 (7550 iterations,
-86 s) cond(P) is 6e9 and the explicit L, computed in floats, leaves Q indefinite: no rounding verifies there
-(docs/benchmarks.md).  A tighter objective (margins measured in the plant's coordinates, t V^T V in the cones)
-made SCS take 172,000 iterations at n = 100 and was not kept.
+entry (i, j) of lam^T Yh + Yh lam reads only the entries of Yh in the rows of i's block and the columns of j's (at
+most four for blocks of size 2), so SCS's linear system is almost diagonal and an iteration costs the two eigenvalue
+problems of its cone projections (users' data, basic, n = 100: 1000 iterations in 2.8 s, where the SDP in (P, L)
+pays 36 ms for each of its 875).  Where V is ill-conditioned (cond(V) > MODAL_MAX_COND) or l < p (the w block's
+terms A'[w, k]^T P'[w, k] are dense in Yh), this is not tried.  The margins are those of the modal coordinates, not
+the plant's, and Y = V^-T Yh V^-1 has cond(Y) <= cond(V)^2 cond(Yh): with the plain eigenvector basis (cond(V) =
+1900 at n = 200, l = p = 20, two real eigenvalues 6e-5 apart) SCS's Yh was indefinite at eps = 1e-6 and 1e-7, and
+at 1e-8 cond(P) was 6e9, where the explicit L computed in floats left Q indefinite; with :func:`modal_basis`
+(cond(V) = 296, that pair in one block) the n = 200 candidate verifies at 16 digits (docs/benchmarks.md).  A tighter
+objective (margins measured in the plant's coordinates, t V^T V in the cones) made SCS take 172,000 iterations at
+n = 100 and was not kept.
 
 Remark (an exact reduction, tried as an algorithm and not kept).  For l = p (basic) every solution has the form
 above with Y = P'[k, k] - X_min > 0 and M = M0 - (A_kk^T Y + Y A_kk) > 0.  Split A_kk = V diag(A1, A2) V^-1 with A1
@@ -115,6 +117,8 @@ KAPPA_STEPS = range(-10, 11, 2)
 # the modal basis of A_kk is used while its condition number stays below this (users' data: 200 at n = 100, 1900 at
 # n = 200); Y = V^-T Yh V^-1 carries SCS's error on Yh up to cond(V)^2 times
 MODAL_MAX_COND = 1e6
+# modal_basis joins eigenvalues into one block while the Sylvester coupling that separates them has an entry above this
+MODAL_COUPLING_BOUND = 10.0
 
 
 def _scaled(A, G, H, C, balanced: bool):
@@ -319,13 +323,10 @@ def _construction(red: _Reduction) -> LmiResult | None:
 def _modal_sdp(red: _Reduction, solvers) -> LmiResult | None:
     """The candidate of the module docstring's reduced SDP (l = p), or None where it does not apply (a w block,
     an ill-conditioned modal basis) or SCS gives no point with a positive margin."""
-    from scipy.linalg import cdf2rdf, eig
-
     if red.l_dim != red.p:
         return None
     akk, p, l_dim = red.akk, red.p, red.l_dim
-    w, V = eig(akk)
-    lam, V = cdf2rdf(w, V)
+    V, lam = modal_basis(akk)
     unit_columns = np.linalg.norm(V, axis=0)
     V = V / unit_columns                  # A_kk V = V lam with lam block diagonal, kept so by the column scaling
     lam = lam * unit_columns[:, None] / unit_columns[None, :]
@@ -350,3 +351,66 @@ def _modal_sdp(red: _Reduction, solvers) -> LmiResult | None:
     return LmiResult(status=status, margin=margin, P=P, L=Lv, K=K, solver="SCS",
                      formulation="zero dynamics' Lyapunov inequality in modal coordinates (SCS), L explicit" +
                      ("" if red.free_k else ", K = 0") + (", balanced coordinates" if red.balanced else ""))
+
+
+def modal_basis(a: np.ndarray):
+    """V and block diagonal lam with a V = V lam (up to roundoff): the real Schur form a Z = Z T, then T block
+    diagonalized by Sylvester equations in the manner of Bavely and Stewart (1979).  Walking down T's diagonal, the
+    leading block T11 is split off the rest T22 by the similarity [[I, X], [0, I]], T11 X - X T22 = -T12, which zeroes
+    T12; while X has an entry above MODAL_COUPLING_BOUND (T11 shares a near-multiple eigenvalue with T22), the
+    eigenvalue of T22 nearest to T11's mean is first moved next to T11 (LAPACK's dtrexc, orthogonal) and joined to
+    it.  So close eigenvalues share a block instead of nearly parallel eigenvectors: on the users'-data basic
+    observer at n = 200 the eigenvector basis has cond(V) = 1900 (unit columns), this one 296, with one 2 x 2 block
+    joining two real eigenvalues 6e-5 apart; the other blocks are 1 x 1 and 2 x 2 as in the eigenvector basis.
+
+    Parameters
+    ----------
+    a : numpy.ndarray
+        Square.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (V, lam): V's columns are not normalized; lam is block diagonal (and quasi-triangular in each block).
+    """
+    from scipy.linalg import schur, solve_sylvester
+    from scipy.linalg.lapack import dtrexc
+
+    T, V = schur(np.asarray(a, dtype=float), output="real")
+    m = T.shape[0]
+    size = lambda i: 2 if i + 1 < m and T[i + 1, i] != 0 else 1
+    bounds = []
+    i = 0
+    while i < m:
+        j = i + size(i)
+        while j < m:
+            X = solve_sylvester(T[i:j, i:j], -T[j:, j:], -T[i:j, j:])
+            if np.abs(X).max() <= MODAL_COUPLING_BOUND:
+                V[:, j:] += V[:, i:j] @ X
+                T[i:j, j:] = 0
+                break
+            mu = np.linalg.eigvals(T[i:j, i:j]).mean()
+            starts, k = [], j
+            while k < m:
+                starts.append(k)
+                k += size(k)
+            nearest = min(starts, key=lambda k: np.abs(np.linalg.eigvals(T[k:k + size(k), k:k + size(k)]) - mu).min())
+            if nearest != j:
+                T, V, info = dtrexc(T, V, nearest + 1, j + 1)
+                if info != 0:                      # the exchange failed (too close to swap): no block form
+                    return _eigenvector_basis(a)
+            j += size(j)
+        bounds.append((i, j))
+        i = j
+    lam = np.zeros_like(T)
+    for i, j in bounds:
+        lam[i:j, i:j] = T[i:j, i:j]
+    return V, lam
+
+
+def _eigenvector_basis(a: np.ndarray):
+    from scipy.linalg import cdf2rdf, eig
+
+    w, V = eig(a)
+    lam, V = cdf2rdf(w, V)
+    return V, lam
