@@ -116,6 +116,9 @@ class LmiResult:
     K: np.ndarray | None = None
     solver: str = ""
     formulation: str = ""   # "P and L" or, the gain eliminated (module docstring), "P alone, L explicit"
+    # L is the explicit injection P^-1 Z of a designed Z: the rounding then solves for L again with the rounded,
+    # projected P (workbench.synthesis.observer.rounded_candidate), which keeps P L = Z where P is ill-conditioned
+    refit_gain: bool = False
 
 
 @dataclass

@@ -22,10 +22,13 @@ from __future__ import annotations
 import time
 from fractions import Fraction
 
+import numpy as np
+
 from certificates import exact
 from certificates.checks import lyapunov_q
 from certificates.errors import LimitError
 
+from ..model.numbers import float_view
 from ..model.systems import System
 from ..progress import phase
 from . import lmi
@@ -220,6 +223,14 @@ def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -
         k = exact.zeros(system.l, system.p)
     p = projected_storage(system.G, system.H - k * system.C, round_matrix(num.P, d))
     l_gain = round_matrix(num.L, d)
+    if num.refit_gain:
+        # L = P^-1 Z for the rounded, projected P rather than the float one: where cond(P) is large (1e9 on users'
+        # data at n = 200) P L then stays the designed Z, which the rounding of P alone would move by about
+        # 10^-d cond(P) ||Z||
+        try:
+            l_gain = round_matrix(np.linalg.solve(float_view(p), num.P @ num.L), d)
+        except (np.linalg.LinAlgError, ValueError):
+            pass
     q = lyapunov_q(system.A - l_gain * system.C, p)
     witness = {"P": p, "L": l_gain, "K": k, "Q": q}
     if plainly_indefinite(p, q):

@@ -79,7 +79,9 @@ terms A'[w, k]^T P'[w, k] are dense in Yh), this is not tried.  The margins are 
 the plant's, and Y = V^-T Yh V^-1 has cond(Y) <= cond(V)^2 cond(Yh): with the plain eigenvector basis (cond(V) =
 1900 at n = 200, l = p = 20, two real eigenvalues 6e-5 apart) SCS's Yh was indefinite at eps = 1e-6 and 1e-7, and
 at 1e-8 cond(P) was 6e9, where the explicit L computed in floats left Q indefinite; with :func:`modal_basis`
-(cond(V) = 296, that pair in one block) the n = 200 candidate verifies at 16 digits (docs/benchmarks.md).  A tighter
+(cond(V) = 296, that pair in one block) the n = 200 candidate verifies at 16 digits (docs/benchmarks.md).  There
+cond(P) is still up to 1e9, so these candidates carry ``refit_gain``: the rounding solves P L = Z again with the
+rounded, projected P, keeping the designed Z = P L (another seed at n = 200 verified only so).  A tighter
 objective (margins measured in the plant's coordinates, t V^T V in the cones) made SCS take 172,000 iterations at
 n = 100 and was not kept.
 
@@ -108,7 +110,7 @@ from dataclasses import dataclass
 from .lmi import (LmiResult, balancing, kernel_coordinates, modal_lyapunov_lmi, output_injection, plant_candidate,
                   scaled_plant)
 
-__all__ = ["zero_dynamics_candidates", "zero_dynamics_abscissa", "BALANCINGS"]
+__all__ = ["zero_dynamics_candidates", "zero_dynamics_abscissa", "modal_basis", "BALANCINGS"]
 
 # kappa = max(kappa*, 0) + 2^j u, u the scale at which kappa Y1 is comparable with P's fixed part, for these j: the
 # float margin of the resulting (P, Q) picks one (each try costs a few n x n products and two eigenvalue problems)
@@ -315,7 +317,7 @@ def _construction(red: _Reduction) -> LmiResult | None:
     if not found:
         return None
     margin, P, Lv, K = max(found, key=lambda c: c[0])
-    return LmiResult(status="optimal", margin=margin, P=P, L=Lv, K=K, solver="none (zero dynamics)",
+    return LmiResult(status="optimal", margin=margin, P=P, L=Lv, K=K, solver="none (zero dynamics)", refit_gain=True,
                      formulation="zero dynamics Hurwitz: P from a Lyapunov equation, L explicit" +
                      ("" if red.free_k else ", K = 0") + (", balanced coordinates" if red.balanced else ""))
 
@@ -325,30 +327,27 @@ def _modal_sdp(red: _Reduction, solvers) -> LmiResult | None:
     an ill-conditioned modal basis) or SCS gives no point with a positive margin."""
     if red.l_dim != red.p:
         return None
-    akk, p, l_dim = red.akk, red.p, red.l_dim
-    V, lam = modal_basis(akk)
+    V, lam = modal_basis(red.akk)
     unit_columns = np.linalg.norm(V, axis=0)
     V = V / unit_columns                  # A_kk V = V lam with lam block diagonal, kept so by the column scaling
     lam = lam * unit_columns[:, None] / unit_columns[None, :]
     if not np.linalg.cond(V) <= MODAL_MAX_COND:
         return None
-    P0 = red.P0.copy()
-    m0 = V.T @ red.m_of(P0) @ V
+    m0 = V.T @ red.m_of(red.P0) @ V
     unit = max(float(np.linalg.norm(m0, 2)), 1e-300)
     sol = modal_lyapunov_lmi(lam, m0 / unit, solvers=solvers)
     if sol is None:
         return None
-    yh, s, t, status = sol
+    yh, s, _, status = sol
     Vi = np.linalg.inv(V)
-    y = Vi.T @ yh @ Vi * (unit / s)
-    y = (y + y.T) / 2
-    Pp = P0
-    Pp[p:, p:] += y
+    y = Vi.T @ yh @ Vi * (unit / s)           # Y = V^-T Yh V^-1 ||V^T M0 V|| / s (module docstring)
+    Pp = red.P0.copy()
+    Pp[red.p:, red.p:] += (y + y.T) / 2
     cand = red.candidate(Pp)
     if cand is None:
         return None
     margin, P, Lv, K = cand
-    return LmiResult(status=status, margin=margin, P=P, L=Lv, K=K, solver="SCS",
+    return LmiResult(status=status, margin=margin, P=P, L=Lv, K=K, solver="SCS", refit_gain=True,
                      formulation="zero dynamics' Lyapunov inequality in modal coordinates (SCS), L explicit" +
                      ("" if red.free_k else ", K = 0") + (", balanced coordinates" if red.balanced else ""))
 
