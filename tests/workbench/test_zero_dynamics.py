@@ -210,3 +210,49 @@ def test_hopeless_grids_are_skipped_and_the_finest_is_always_tried():
     assert hopeful_digits((4, 6, 8, 10), 1e-3) == [4, 6, 8, 10]
     assert hopeful_digits((4, 6, 8), 1e-20) == [8]
     assert hopeful_digits((4, 6), float("nan")) == [4, 6] and hopeful_digits((4, 6), -1.0) == [4, 6]
+
+
+# a 5-state observer problem of workbench.strategies.observer_problems(max_scale_exponent=3) (state scaled by
+# powers of 10 up to 10^3: cond(P) about 4e13), found by a search over 65 drawn problems with l = p
+ILL_CONDITIONED = {
+    "A": [
+        ["-58349/1000766", "5499373/1000766000000", "218893/12509575000", "318997/38491000000", "-1415681/25019150000"],
+        ["-2327121500000/500383", "-1025012/500383", "-14553000/500383", "-211247/38491", "19086270/500383"],
+        ["-159542050000/500383", "2928421/10007660", "-1939037/1000766", "195033/769820", "-3731545/1000766"],
+        ["-6306101000000/500383", "6734373/1000766", "-11763610/500383", "-12433/76982", "-12690870/500383"],
+        ["34111800000/500383", "8608433/10007660", "1011571/500383", "986577/769820", "-11838319/1000766"],
+    ],
+    "G": [
+        ["1/500", "3/1000"],
+        ["0", "1000"],
+        ["200", "-100"],
+        ["-1000", "-2000"],
+        ["100", "0"],
+    ],
+    "H": [
+        ["36000", "-1/40", "23/100", "-13/500", "11/100"],
+        ["46000", "3/100", "-7/20", "-41/1000", "49/100"],
+    ],
+    "C": [
+        ["3000", "-3/1000", "0", "-1/500", "1/50"],
+        ["-2000", "-1/1000", "-1/100", "-3/1000", "1/50"],
+    ],
+}
+
+
+def test_the_gain_refitted_to_the_rounded_storage_is_what_verifies_an_ill_conditioned_candidate(monkeypatch):
+    """The modal SDP's candidate for ILL_CONDITIONED has float margin 2.5e-14; rounded as the SDP's candidates are
+    (L rounded from the float L), no grid up to 16 digits verifies; with L solved again from the rounded, projected
+    P (refit_gain, the default for these candidates) the kernel verifies it at 16 digits.  So the refit is tested
+    by a case that fails without it (the mutant refit_gain=False)."""
+    import dataclasses
+
+    from workbench.model.systems import system_from_arrays
+
+    s = system_from_arrays(*(ILL_CONDITIONED[k] for k in "AGHC"))
+    cert = certify_observer_zero_dynamics(s, "observer-basic", sdp=solver_choice(("SCS",)))
+    assert cert is not None and cert.verdict.holds and "modal" in cert.provenance["formulation"]
+    real = zero_dynamics.zero_dynamics_candidates
+    plain = lambda *a, **k: (dataclasses.replace(c, refit_gain=False) for c in real(*a, **k))
+    monkeypatch.setattr(zero_dynamics, "zero_dynamics_candidates", plain)
+    assert certify_observer_zero_dynamics(s, "observer-basic", sdp=solver_choice(("SCS",))) is None
