@@ -200,12 +200,13 @@ def test_close_eigenvalues_share_a_block_and_keep_the_basis_well_conditioned(mon
     assert _block_sizes(lam) == [1, 1, 1] and np.linalg.cond(V / np.linalg.norm(V, axis=0)) > 1e6
 
 
-def test_hopeless_grids_are_skipped_and_the_finest_is_always_tried():
+def test_hopeless_grids_are_skipped_and_the_finest_is_always_tried(monkeypatch):
     """A grid whose spacing exceeds HOPELESS_GRID times the float margin is not tried; a candidate without a positive
     margin keeps every grid; one finer than every grid keeps the finest."""
-    from workbench.synthesis.observer import HOPELESS_GRID, hopeful_digits
+    from workbench.synthesis import observer
 
-    assert HOPELESS_GRID == 10.0
+    hopeful_digits = observer.hopeful_digits
+    monkeypatch.setattr(observer, "HOPELESS_GRID", 10.0)   # the cases below are worked out by hand for this factor
     assert hopeful_digits((4, 6, 8, 10), 2e-7) == [6, 8, 10]
     assert hopeful_digits((4, 6, 8, 10), 1e-3) == [4, 6, 8, 10]
     assert hopeful_digits((4, 6, 8), 1e-20) == [8]

@@ -115,11 +115,11 @@ def _certify(system: System, design: str, solvers, solver_options, maximize_rate
         if system.n <= MAX_STATES:
             modal = solver_choice(("SCS",))
             cert = certify_observer_zero_dynamics(system, design, sdp=modal)
-            if cert is not None:
-                how = ({"construction": "zero dynamics, no SDP"} if not modal.log else
-                       {"construction": "the zero dynamics' Lyapunov inequality in modal coordinates"})
-                cert.provenance = {**cert.provenance, "solvers": {**modal.summary(), **how} if modal.log else
-                                   {"tried": [], "solves": 0, **how}}
+            if cert is not None:              # the modal SDP logs its SCS solves; the construction solves nothing
+                solvers = ({**modal.summary(), "construction": "the zero dynamics' Lyapunov inequality in modal "
+                                                               "coordinates"} if modal.log else
+                           {"tried": [], "solves": 0, "construction": "zero dynamics, no SDP"})
+                cert.provenance = {**cert.provenance, "solvers": solvers}
                 return cert
         lmi.check_synthesis_size(system.n, tried="neither the zero-dynamics construction (no SDP) nor its Lyapunov "
                                                  "inequality in modal coordinates gave a verified certificate")

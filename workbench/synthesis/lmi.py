@@ -376,14 +376,15 @@ MODAL_EPS = 1e-6
 def modal_lyapunov_lmi(lam: np.ndarray, m0: np.ndarray, *, eps: float = MODAL_EPS, solvers=("SCS",)):
     """Maximize t over symmetric Yh and s >= 0 subject to Yh - t I >= 0, s m0 - (lam^T Yh + Yh lam) - t I >= 0,
     trace Yh = m: the homogenized Lyapunov inequality of :mod:`workbench.synthesis.zero_dynamics` (module
-    docstring, "When the zero dynamics are not Hurwitz") in the real modal coordinates of A_kk, where lam is block
-    diagonal (1 x 1 and 2 x 2 blocks) and each entry of the second cone reads at most four entries of Yh.  One SCS
-    solve (its linear system then almost diagonal: the cost is the two eigenvalue problems per iteration).
+    docstring, "the modal SDP") in the block modal coordinates of A_kk (:func:`workbench.synthesis.zero_dynamics.
+    modal_basis`), where lam is block diagonal and entry (i, j) of the second cone reads only the entries of Yh in
+    the rows of i's block and the columns of j's (four for blocks of size 2).  One SCS solve (its linear system then
+    almost diagonal: the cost is the two eigenvalue problems per iteration).
 
     Parameters
     ----------
     lam : numpy.ndarray
-        m x m, block diagonal (real modal form).
+        m x m, block diagonal (a real block modal form).
     m0 : numpy.ndarray
         m x m symmetric, the fixed part of M in the same coordinates (scaled to unit norm by the caller).
     eps : float

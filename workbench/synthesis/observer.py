@@ -222,7 +222,7 @@ def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -
     else:
         k = exact.zeros(system.l, system.p)
     p = projected_storage(system.G, system.H - k * system.C, round_matrix(num.P, d))
-    l_gain = round_matrix(num.L, d)
+    l_gain = None
     if num.refit_gain:
         # L = P^-1 Z for the rounded, projected P rather than the float one: where cond(P) is large (1e9 on users'
         # data at n = 200) P L then stays the designed Z, which the rounding of P alone would move by about
@@ -231,6 +231,8 @@ def rounded_candidate(system: System, design: str, num: lmi.LmiResult, d: int) -
             l_gain = round_matrix(np.linalg.solve(float_view(p), num.P @ num.L), d)
         except (np.linalg.LinAlgError, ValueError):
             pass
+    if l_gain is None:
+        l_gain = round_matrix(num.L, d)
     q = lyapunov_q(system.A - l_gain * system.C, p)
     witness = {"P": p, "L": l_gain, "K": k, "Q": q}
     if plainly_indefinite(p, q):

@@ -164,8 +164,8 @@ def zero_dynamics_abscissa(A, G, H, C, *, extended: bool) -> float | None:
 
 def zero_dynamics_candidates(A, G, H, C, *, extended: bool, sdp=None):
     """The candidates (P, L, K) of the module docstring's construction, lazily, in the coordinates of
-    :data:`BALANCINGS`; none where it does not apply (the coordinates do not exist, A_kk is not Hurwitz, or, basic,
-    H G is not symmetric positive definite).
+    :data:`BALANCINGS` (none where it does not apply: the coordinates do not exist, A_kk is not Hurwitz, or, basic,
+    H G is not symmetric positive definite); then, with ``sdp``, those of the modal SDP (l = p).
 
     For the extended observer the basic construction (K = 0) comes first: where it applies, its exact rounding
     keeps small numbers, while projecting a free K (G^T P = H - K C solved exactly for K, then P) gave entries of
@@ -187,16 +187,17 @@ def zero_dynamics_candidates(A, G, H, C, *, extended: bool, sdp=None):
         ``margin`` is min(lambda_min(P) / lambda_max(P), lambda_min(Q) / lambda_max(Q)) of the float candidate.
     """
     kinds = (False, True) if extended else (False,)
+    reductions = {}
     for free_k in kinds:
         for balanced in BALANCINGS:
-            red = _reduction(A, G, H, C, free_k=free_k, balanced=balanced)
+            red = reductions[free_k, balanced] = _reduction(A, G, H, C, free_k=free_k, balanced=balanced)
             cand = None if red is None else _construction(red)
             if cand is not None:
                 yield cand
     if sdp is None:
         return
-    for free_k in kinds:
-        red = _reduction(A, G, H, C, free_k=free_k, balanced=True)
+    for free_k in kinds:                      # the modal SDP in the balanced coordinates, reduced above
+        red = reductions[free_k, True]
         cand = None if red is None else _modal_sdp(red, sdp)
         if cand is not None:
             yield cand
