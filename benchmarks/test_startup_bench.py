@@ -5,6 +5,12 @@ The import budget is pinned by ``python -X importtime``: the modules a command i
 microseconds, so that a regression names the module that brought the weight back (numpy, sympy, numba, cvxpy,
 matplotlib, rich's heavy parts).  Wall times include the interpreter's own start (measured beside them, as
 ``python -c pass``), which no change here can remove.
+
+The project's modules are compiled to bytecode first (``python -m compileall``), as ``pip install`` does and as
+Python itself does on a command's first run.  The machines here set PYTHONDONTWRITEBYTECODE=1, so in their
+checkouts no ``.pyc`` is ever written and every command compiled the project's 104 modules from source: 0.07 s
+of the one-step ``simulate`` (0.72 s against 0.65 s, medians of 5 runs in turn, 2026-12-24), a cost no user's
+installation pays from its second command on.
 """
 import subprocess
 import sys
@@ -15,6 +21,13 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("numpy", "sympy", "numba", "cvxpy", "scipy", "matplotlib", "pandas", "rich.console", "certificates")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _bytecode():
+    """The project's bytecode, as an installed package has it (module docstring)."""
+    subprocess.run([sys.executable, "-m", "compileall", "-q", "workbench", "certificates", "theorems", "paper_repro"],
+                   cwd=ROOT, check=True, capture_output=True)
 
 
 def report(name, value, goal, unit, ok):
