@@ -104,9 +104,11 @@ class IntegratorCheck:
         return "; ".join(parts)
 
 
-def _exact_error(ex, traj, on=None) -> float:
+def _exact_error(ex, traj, on=None, on_exact=None) -> float:
     """max |x_row - x(t_row)| over the rows (those at the times of the trajectory ``on``, when given: compared
-    as exact integers over the two grids' denominators, no Fraction per row)."""
+    as exact integers over the two grids' denominators, no Fraction per row).  ``on_exact``, the exact states at
+    ``on``'s rows (``ex.on_rows(on)``), is used where the rows kept are ``on``'s own, time for time and post-jump
+    flag for flag: the same times give the same exact states, so each level does not evaluate them again."""
     sim = traj.x if traj.xhat is None else np.hstack([traj.x, traj.xhat])
     if on is not None:
         from types import SimpleNamespace
@@ -121,8 +123,20 @@ def _exact_error(ex, traj, on=None) -> float:
         traj = SimpleNamespace(t_int=[traj.t_int[k] for k in idx], denom=traj.denom,
                                post_jump=np.asarray(traj.post_jump)[idx])
         sim = sim[idx]
+        if on_exact is not None and _same_rows(traj, on):
+            return float(np.max(np.abs(sim - on_exact)))
     rows = ex.on_rows(traj)
     return float(np.max(np.abs(sim - rows)))
+
+
+def _same_rows(rows, on) -> bool:
+    """The rows of ``rows`` are those of ``on``: the same exact times (over their own denominators) and the same
+    post-jump flags, in the same order."""
+    if len(rows.t_int) != len(on.t_int):
+        return False
+    Dr, Do = int(rows.denom), int(on.denom)
+    return (all(int(a) * Do == int(b) * Dr for a, b in zip(rows.t_int, on.t_int))
+            and np.array_equal(np.asarray(rows.post_jump, bool), np.asarray(on.post_jump, bool)))
 
 
 def _event_before_a_row(ex, traj, coarse) -> Fraction | None:
@@ -202,7 +216,10 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
         fine = inst.simulate_with(h=Fraction(inst.h) / REFINE)
     except StepError as exc:
         return IntegratorCheck(sc, note=f"accuracy unchecked: {exc}")
-    e_h, e_f = _exact_error(ex, traj), _exact_error(ex, fine, on=traj)     # on the coarse rows' times
+    exact_h = ex.on_rows(traj)                                  # the exact states at the coarse rows, once
+    sim_h = traj.x if traj.xhat is None else np.hstack([traj.x, traj.xhat])
+    e_h = float(np.max(np.abs(sim_h - exact_h)))
+    e_f = _exact_error(ex, fine, on=traj, on_exact=exact_h)      # on the coarse rows' times
     floor = ACCURACY_FLOOR * (1.0 + float(np.max(np.abs(traj.x))))
     acc = e_f / (e_h / 2 + floor)
     if acc > 1:
@@ -212,7 +229,7 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
             acc = e_f / (max(e_h, e_m) / 2 + floor)
             if acc > 1:
                 finest = inst.simulate_with(h=Fraction(inst.h) / FINEST)
-                e_ff = _exact_error(ex, finest, on=traj)
+                e_ff = _exact_error(ex, finest, on=traj, on_exact=exact_h)
                 acc = e_ff / (max(e_h, e_m, e_f) / 2 + floor)
                 delta = _event_before_a_row(ex, finest, traj) if acc > 1 else None
                 h = Fraction(inst.h)
@@ -221,7 +238,7 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
                     while h / k > delta / 4:
                         k *= 2
                     if Fraction(inst.t_end) * k / h <= RESOLVE_STEPS:
-                        e_r = _exact_error(ex, inst.simulate_with(h=h / k), on=traj)
+                        e_r = _exact_error(ex, inst.simulate_with(h=h / k), on=traj, on_exact=exact_h)
                         acc = e_r / (max(e_h, e_m, e_f, e_ff) / 2 + floor)
         except StepError:
             pass

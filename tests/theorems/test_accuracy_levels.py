@@ -12,7 +12,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from theorems.integrator_checks import _event_before_a_row, observer_integrator_check
+from theorems.integrator_checks import _event_before_a_row, _exact_error, _same_rows, observer_integrator_check
 from workbench import load_system, simulate
 from workbench.model.signals import parse_input_spec
 from workbench.oracle import exact_trajectory, observer_data
@@ -67,3 +67,25 @@ def test_without_the_extra_level_the_same_run_fails(monkeypatch):
     inst = _instance()
     check = observer_integrator_check(inst.simulate_with(h=H), inst)
     assert check.accuracy is not None and check.accuracy > 1, check.accuracy
+
+
+def test_each_level_reuses_the_exact_states_of_the_coarse_rows_only_where_its_rows_are_those():
+    """The exact states at h's rows are computed once and reused by a finer level compared on those rows
+    (h/16: the same times over another denominator, the same flags); a level whose rows there are not h's own
+    (9 h/32 shares only the multiples of 9 h) gets its own, and the reuse never changes an error."""
+    inst = _instance()
+    traj = inst.simulate_with(h=H)
+    data = observer_data(inst.system, *inst.used_gains)
+    ex = exact_trajectory(data, inst.u, 2, np.array([float(v) for v in (*inst.x0, *inst.xhat0)]))
+    exact_h = ex.on_rows(traj)
+    for h in (H / 16, H * F(9, 32)):
+        level = inst.simulate_with(h=h)
+        assert _exact_error(ex, level, on=traj, on_exact=exact_h) == _exact_error(ex, level, on=traj)
+    rows = SimpleNamespace(t_int=[2 * t for t in traj.t_int], denom=2 * traj.denom, post_jump=traj.post_jump)
+    assert _same_rows(rows, traj)
+    moved = SimpleNamespace(t_int=rows.t_int[:-1] + [rows.t_int[-1] + 1], denom=rows.denom, post_jump=traj.post_jump)
+    flags = np.array(traj.post_jump, bool)
+    flags[len(flags) // 2] ^= True
+    flipped = SimpleNamespace(t_int=rows.t_int, denom=rows.denom, post_jump=flags)
+    shorter = SimpleNamespace(t_int=rows.t_int[:-1], denom=rows.denom, post_jump=traj.post_jump[:-1])
+    assert not any(_same_rows(r, traj) for r in (moved, flipped, shorter))
