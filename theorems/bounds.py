@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ACCEPTANCE", "EPS", "DiscreteBound", "step_allowance", "discrete_bound", "observer_bound",
+__all__ = ["ACCEPTANCE", "EPS", "DiscreteBound", "step_allowance", "row_allowances", "discrete_bound", "observer_bound",
            "continuous_ratio", "p_norm"]
 
 EPS = float(np.finfo(float).eps)
@@ -50,6 +50,34 @@ def step_allowance(n: int, lam_max: float, states_scale, q_scale, dp):
     """
     lin = ACCEPTANCE + (4 * n * n + 64) * EPS
     return math.sqrt(lam_max) * (lin * states_scale + np.sqrt(2 * ACCEPTANCE * q_scale * dp))
+
+
+def row_allowances(n: int, lam_max: float, states_scale: np.ndarray, q_scale: np.ndarray, dp: np.ndarray, *,
+                   start: int = 0) -> np.ndarray:
+    """tol_k of every row k > ``start`` (0 up to it), with S_k and Q_k the larger of the step's two rows.
+
+    Parameters
+    ----------
+    n : int
+        Number of states of the stored vector.
+    lam_max : float
+        An upper bound of lambda_max(W).
+    states_scale, q_scale, dp : numpy.ndarray
+        Per row: the states' scale, Q and |dp| (S_k = max(states_scale[k], states_scale[k - 1]), the same for Q).
+    start : int
+        The first row of the bound.
+
+    Returns
+    -------
+    numpy.ndarray
+        tol_k per row, as :func:`step_allowance` gives it row by row (the same floating-point operations).
+    """
+    tols = np.zeros(len(states_scale))
+    k = np.arange(start + 1, len(states_scale))
+    if k.size:
+        tols[k] = step_allowance(n, lam_max, np.maximum(states_scale[k], states_scale[k - 1]),
+                                 np.maximum(q_scale[k], q_scale[k - 1]), dp[k])
+    return tols
 
 
 @dataclass(frozen=True)
@@ -167,10 +195,7 @@ def observer_bound(traj, P: np.ndarray, rate: float, lam_max: float, H: np.ndarr
     scale_x = np.maximum(np.max(np.abs(traj.x), axis=1), np.max(np.abs(traj.xhat), axis=1))
     zq = 1 + np.maximum(np.max(np.abs(traj.x @ H.T), axis=1), np.max(np.abs(traj.xhat @ H.T), axis=1))
     dp = np.max(np.abs(traj.p - traj.phat), axis=1)
-    n = e.shape[1]
-    tols = np.zeros(len(norms))
-    for k in range(start + 1, len(norms)):
-        tols[k] = step_allowance(n, lam_max, max(scale_x[k], scale_x[k - 1]) + 1.0, max(zq[k], zq[k - 1]), dp[k])
+    tols = row_allowances(e.shape[1], lam_max, scale_x + 1.0, zq, dp, start=start)
     return discrete_bound(traj.tf, norms, traj.post_jump, rate, tols, start=start, forcing=forcing, theta=theta,
                           growth=growth, spread=spread)
 

@@ -88,7 +88,7 @@ from workbench.simulation import simulate_loop
 from workbench.strategies import integer_rows, monotone_maps
 from workbench.synthesis.certificate import Certificate, margins_of
 
-from .bounds import discrete_bound, step_allowance
+from .bounds import discrete_bound, row_allowances
 from .campaigns import Outcome, campaign_for
 
 NAME = "direct_loop"
@@ -228,9 +228,7 @@ def conclusion(trajectory, instance) -> Outcome:
     scale = np.max(np.abs(xi), axis=1) + 1
     zq = 1 + np.max(np.abs(xi @ hcl.T), axis=1)
     dp = np.max(np.abs(np.hstack([trajectory.p, trajectory.phat])), axis=1)
-    tols = np.zeros(len(norms))
-    for k in range(1, len(norms)):
-        tols[k] = step_allowance(xi.shape[1], lam, max(scale[k], scale[k - 1]), max(zq[k], zq[k - 1]), dp[k])
+    tols = row_allowances(xi.shape[1], lam, scale, zq, dp)
     bound = discrete_bound(trajectory.tf, norms, trajectory.post_jump, nu, tols)
     jumps = int(np.sum(trajectory.post_jump))
     detail = (f"{len(bound.violations)} rows violate the loop's discrete bound (first at t = {bound.violations[0]})"

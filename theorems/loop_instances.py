@@ -32,7 +32,7 @@ from workbench.strategies import full_column_rank_rows, integer_rows, monotone_m
 from workbench.synthesis.certificate import Certificate, margins_of
 from workbench.synthesis.loop import closed_loop_constants, pbar_of, separation_matrices
 
-from .bounds import discrete_bound, step_allowance
+from .bounds import discrete_bound, row_allowances
 from .campaigns import Outcome
 
 T_END = Fraction(2)
@@ -351,9 +351,7 @@ def decay_conclusion(traj, inst: ClosedLoopInstance, hyps=()) -> Outcome:
     zq = 1 + np.max(np.abs(X @ H.T), axis=1)
     dp = np.max(np.abs(traj.p), axis=1)
     start = 1 if len(traj.post_jump) > 1 and traj.post_jump[1] else 0
-    tols = np.zeros(len(nW))
-    for k in range(start + 1, len(nW)):
-        tols[k] = step_allowance(X.shape[1], lam, max(scale[k], scale[k - 1]), max(zq[k], zq[k - 1]), dp[k])
+    tols = row_allowances(X.shape[1], lam, scale, zq, dp, start=start)
     bound = discrete_bound(traj.tf, nW, traj.post_jump, mu, tols, start=start)
     worst, bad = bound.worst, bound.violations
     detail = f"{len(bad)} rows violate the closed-loop decay (first at t = {bad[0]})" if bad else "decay holds"

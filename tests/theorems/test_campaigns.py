@@ -95,6 +95,22 @@ def test_continuous_ratio_tends_to_at_most_one_as_h_decreases():
 
 
 @pytest.mark.theorem4
+@pytest.mark.parametrize("start", [0, 1, 5])
+def test_row_allowances_are_the_step_allowance_of_each_step_bit_for_bit(start):
+    """The per-row tolerance tol_k is that of step k's two rows (the larger scale of rows k - 1 and k), 0 up to
+    the bound's first row; computed for all rows at once, each is the number the row-by-row formula gives."""
+    from theorems.bounds import row_allowances, step_allowance
+    rng = np.random.default_rng(start)
+    scale, zq, dp = (10.0 ** rng.uniform(-3, 3, 40) for _ in range(3))
+    want = np.zeros(40)
+    for k in range(start + 1, 40):
+        want[k] = step_allowance(3, 2.5, max(scale[k], scale[k - 1]), max(zq[k], zq[k - 1]), dp[k])
+    got = row_allowances(3, 2.5, scale, zq, dp, start=start)
+    assert np.array_equal(got, want)
+    assert not np.array_equal(row_allowances(3, 2.5, scale, zq, dp, start=start + 1), want)   # the start matters
+
+
+@pytest.mark.theorem4
 def test_harness_tolerance_is_not_slack():
     """The per-step allowance is roundoff-sized: far below what the negative controls violate by."""
     from theorems.bounds import step_allowance
