@@ -37,6 +37,23 @@ def test_values_on_the_grid_are_the_pieces_as_drawn(rest, v0, k0, D):
     assert np.allclose(right, [u.right(tt) for tt in times]) and np.allclose(left, [u.left(tt) for tt in times])
 
 
+@settings(max_examples=100, deadline=None)
+@given(piece_data, st.integers(-5, 5), st.integers(-3, 3), st.sampled_from([64, 96, 3 * 10 ** 17]))
+def test_rows_at_once_and_row_by_row_are_the_same_numbers(rest, v0, k0, D):
+    """The grid's rows are done at once while every integer stays below 2^53 (D = 64, 96), row by row beyond
+    (D = 3e17, where the offsets' integers are too large to be exact doubles): the same numbers either way, bit for
+    bit, and the pieces as drawn."""
+    pieces = [(F(0), (F(v0),), (F(k0),))] + [(F(a, 32), (F(v),), (F(k),)) for a, v, k in rest]
+    u = OracleInput(pieces)
+    ints = [D * j // 64 for j in range(0, 129)] + [D * a // 32 for a, _, _ in rest]
+    ints.sort()
+    got = u.on_grid(ints, D)
+    starts = [(s.numerator * D, s.denominator) for s in u.starts]
+    assert all(np.array_equal(a, b) for a, b in zip(got, u._on_grid_row_by_row(ints, D, starts)))
+    times = [F(t, D) for t in ints]
+    assert np.allclose(got[1], [_direct(pieces, tt, "-") for tt in times], rtol=1e-15, atol=1e-15)
+
+
 def test_a_jump_between_pieces_of_equal_slope_is_kept():
     """The class of bug the engine's merge of continuing pieces could hide: equal slopes, a jump in value."""
     u = OracleInput([(F(0), (F(1),), (F(0),)), (F(1), (F(-2),), (F(0),)), (F(3, 2), (F(-2),), (F(0),))])

@@ -300,6 +300,11 @@ class OracleInput:
         """(u(t+), u(t-)) at the times ints[k] / D: the piece of each row by exact integer comparison, the
         offset in it one correctly rounded division.
 
+        Row t = ti / D is on piece i, the last whose start p / q has ti q >= p D, that is ti >= ceil(p D / q);
+        u(t-) takes piece i - 1 where t is piece i's start itself.  The offset (ti q - p D) / (D q) is an integer
+        quotient: correctly rounded by Python's int division, and by numpy's float64 one where both integers
+        are below 2^53 (then exact as doubles), which is when the rows are done all at once.
+
         Parameters
         ----------
         ints : sequence of int
@@ -310,9 +315,37 @@ class OracleInput:
         tuple of numpy.ndarray
         """
         ints = [int(t) for t in ints]
+        starts = [(s.numerator * D, s.denominator) for s in self.starts]   # t >= s  iff  i * q >= p * D
+        firsts = [-(-p // q) for p, q in starts]                           # the first row time of each piece
+        top = max(ints, default=0) * max(q for _, q in starts) + max(abs(p) for p, _ in starts)
+        if ints and min(ints) >= 0 and top < 2 ** 53 and D * max(q for _, q in starts) < 2 ** 53:
+            right, left = self._on_grid_at_once(np.asarray(ints, dtype=np.int64), D, starts, firsts)
+        else:
+            right, left = self._on_grid_row_by_row(ints, D, starts)
+        if self.sines:
+            tf = np.array([ti / D for ti in ints])
+            for c, a, w, ph in self.sines:
+                v = a * np.sin(w * tf + ph)
+                right[:, c] += v
+                left[:, c] += v
+        return right, left
+
+    def _on_grid_at_once(self, t: np.ndarray, D: int, starts: list, firsts: list):
+        i = np.searchsorted(np.asarray(firsts, dtype=np.int64), t, side="right") - 1
+        exact = np.array([p % q == 0 for p, q in starts])
+        j = np.where((i > 0) & exact[i] & (t == np.asarray(firsts, dtype=np.int64)[i]), i - 1, i)
+        p = np.array([p for p, _ in starts], dtype=np.int64)
+        q = np.array([q for _, q in starts], dtype=np.int64)
+        values, slopes = np.array(self._fvalues, float), np.array(self._fslopes, float)
+        out = []
+        for idx in (i, j):
+            off = (t * q[idx] - p[idx]).astype(float) / (D * q[idx]).astype(float)
+            out.append(values[idx] + slopes[idx] * off[:, None])
+        return out[0], out[1]
+
+    def _on_grid_row_by_row(self, ints: list, D: int, starts: list):
         right = np.empty((len(ints), self.dim))
         left = np.empty((len(ints), self.dim))
-        starts = [(s.numerator * D, s.denominator) for s in self.starts]   # t >= s  iff  i * q >= p * D
         i = 0
         for k, ti in enumerate(ints):
             while i > 0 and ti * starts[i][1] < starts[i][0]:
@@ -324,12 +357,6 @@ class OracleInput:
                 p, q = starts[idx]
                 off = (ti * q - p) / (D * q)
                 out[k] = [v + s * off for v, s in zip(self._fvalues[idx], self._fslopes[idx])]
-        if self.sines:
-            tf = np.array([ti / D for ti in ints])
-            for c, a, w, ph in self.sines:
-                v = a * np.sin(w * tf + ph)
-                right[:, c] += v
-                left[:, c] += v
         return right, left
 
     # --- the exosystem of a piece: u = U xi, xi' = Ae xi ---------------------------------------------------
