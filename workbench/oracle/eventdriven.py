@@ -66,6 +66,8 @@ MAX_COMBINATIONS = 65536
 MAX_BATCH_ENTRIES = 30_000_000
 EVENT_TOL = 1e-13          # events located to this (absolute, in time), and constraint slack
 _FEAS = 1e-10              # relative slack of the mode and jump enumerations
+SERIES_RHO = 0.5           # a cell's ||Aaug||_1 (b - a) up to which X(tau) on it is its Taylor polynomial
+SERIES_REL = 1e-17         # the polynomial's truncation bound, relative to ||c|| ||X(a)|| (below roundoff)
 
 
 class OracleError(RuntimeError):
@@ -743,7 +745,8 @@ def _dip(mode: _Mode, X0: np.ndarray, Xs: np.ndarray, g: np.ndarray, C: np.ndarr
         for i in np.flatnonzero(low[j] | high[j]):
             sign = 1.0 if low[j, i] else -1.0
             bound = lo[i] if low[j, i] else hi[i]
-            r = minimize_scalar(lambda tau, c=C[i], sign=sign: sign * _constraint_at(mode, X0, c, tau), bounds=(a, b),
+            g_of = _on_cell(mode, X0, a, b)(C[i])
+            r = minimize_scalar(lambda tau, g_of=g_of, sign=sign: sign * g_of(tau), bounds=(a, b),
                                 method="bounded", options={"xatol": EVENT_TOL * 1e3})
             if r.fun - sign * bound < -_FEAS * (scale + abs(bound)):      # sign (g - bound) < -tol at r.x
                 return a, float(r.x)
@@ -755,25 +758,59 @@ def _constraint_at(mode: _Mode, X0: np.ndarray, c: np.ndarray, tau: float) -> fl
     return float(c @ (scipy.linalg.expm(mode.Aaug * tau) @ X0))
 
 
+def _on_cell(mode: _Mode, X0: np.ndarray, a: float, b: float):
+    """c -> (tau -> c X(tau)) for tau in a cell [a, b] of the mode's exact solution: the Taylor polynomial of
+    X(a + s) = expm(Aaug s) X(a) = sum_k s^k Aaug^k X(a) / k!, X(a) = expm(Aaug a) X0, so that a root finder's
+    evaluations cost a polynomial in s, not an exponential each.
+
+    With rho = ||Aaug||_1 (b - a) (the induced 1-norm), the terms after the K-th sum to at most
+    rho^(K+1) / (K+1)! e^rho ||X(a)||_1 for 0 <= s <= b - a, so K is taken where that is below SERIES_REL ||X(a)||_1:
+    c X(tau) is then within SERIES_REL ||c||_inf ||X(a)||_1 of the exact value, below the roundoff of
+    c X(a) itself, and the polynomial's terms are at most e^rho (<= 1.65) times c X(a)'s scale, so its
+    evaluation adds only that much roundoff.  Cells with rho > SERIES_RHO (fast modes, large inputs) keep one
+    exponential per evaluation (:func:`_constraint_at`)."""
+    rho = float(np.abs(mode.Aaug).sum(axis=0).max()) * (b - a) if mode.Aaug.size else 0.0
+    if not rho <= SERIES_RHO:
+        return lambda c: (lambda tau: _constraint_at(mode, X0, c, tau))
+    terms = [scipy.linalg.expm(mode.Aaug * a) @ X0]
+    k, tail = 0, rho * math.exp(rho)
+    while tail > SERIES_REL:
+        k += 1
+        terms.append(mode.Aaug @ terms[-1] / k)
+        tail *= rho / (k + 1)
+    V = np.array(terms)
+
+    def of(c: np.ndarray):
+        coef = (V @ c)[::-1].tolist()
+
+        def g(tau: float) -> float:
+            s, acc = tau - a, 0.0
+            for x in coef:
+                acc = acc * s + x
+            return acc
+        return g
+    return of
+
+
 def _locate(mode: _Mode, X0: np.ndarray, a: float, b: float, scale: float) -> float:
     """The first crossing in [a, b]: for each constraint violated at b, Brent's method on g + tol (bracketed:
     g + tol > 0 at a, where the constraint held within tol, and < 0 at b), then on g itself from a point where
     g > 0 (the crossing to 1e-13 in time); a constraint that only grazes its bound within tol is left at the
     first root of g + tol."""
-    Xb = scipy.linalg.expm(mode.Aaug * b) @ X0
+    cell = _on_cell(mode, X0, a, b)          # every value below from the one function the root finder uses
     first = b
     for c, lo, hi in mode.cons:
+        c_at = cell(c)
         for bound, sign in ((lo, 1.0), (hi, -1.0)):
             if not np.isfinite(bound):
                 continue
             tol = _FEAS * (scale + abs(bound))
-            gb = sign * (float(c @ Xb) - bound)
-            if gb >= -tol:
+
+            def g(tau, c_at=c_at, bound=bound, sign=sign):
+                return sign * (c_at(tau) - bound)
+
+            if g(b) >= -tol:
                 continue
-
-            def g(tau, c=c, bound=bound, sign=sign):
-                return sign * (_constraint_at(mode, X0, c, tau) - bound)
-
             if g(a) + tol <= 0:          # violated at a already: leave at once
                 first = min(first, a)
                 continue
