@@ -91,3 +91,18 @@ def test_the_matrices_table_a_counterexample_writes_reads_back_exactly(name, tmp
         assert (getattr(again, key) is None) == (getattr(s, key) is None), key
         if getattr(s, key) is not None:
             assert getattr(again, key) == getattr(s, key), key
+
+
+def test_float_views_are_each_entry_rounded_once_and_fresh_arrays():
+    """System.num: every entry the nearest double of the exact one (Python's correctly rounded int division, here
+    on entries whose double is known), each call a new array, so that writing to one leaves the next alone."""
+    from fractions import Fraction as Fr
+
+    from workbench import system_from_arrays
+    third = Fr(1, 3)
+    s = system_from_arrays([[third, Fr(-2, 7)], [Fr(10) ** 30 + 1, Fr(1, 10 ** 20)]], [[1], [0]], [[1, 0]], [[0, 1]])
+    a = s.num("A")
+    assert a.tolist() == [[1 / 3, -2 / 7], [1e30, 1e-20]] and a.shape == (2, 2) and s.num("E").shape == (1, 1)
+    a[0, 0] = 99.0
+    assert s.num("A")[0, 0] == 1 / 3
+    assert s.num("A") is not s.num("A")

@@ -72,11 +72,8 @@ def float_view(m) -> np.ndarray:
         Each entry rounded once to the nearest double.
     """
     rows, cols = m.shape
-    out = np.empty((rows, cols))
-    for i, row in enumerate(m.to_list()):
-        for j, x in enumerate(row):
-            out[i, j] = int(x.numerator) / int(x.denominator)
-    return out
+    values = [int(x.numerator) / int(x.denominator) for row in m.to_list() for x in row]
+    return np.array(values, dtype=float).reshape(rows, cols)
 
 
 def float_problem(q) -> str | None:

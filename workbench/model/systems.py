@@ -92,8 +92,13 @@ class System:
         Returns
         -------
         numpy.ndarray
+            A new array each call (the view is converted once per system and copied: callers may write to it).
         """
-        return float_view(getattr(self, key))
+        views = self.__dict__.setdefault("_float_views", {})      # the dataclass is frozen; its data never change
+        view = views.get(key)
+        if view is None:
+            view = views[key] = float_view(getattr(self, key))
+        return view.copy()
 
     def summary(self) -> str:
         """One line: name (control characters escaped), form and dimensions.
