@@ -25,9 +25,10 @@ X = (x, xi), solved exactly: X(tau) = expm(Aaug tau) X(0).
 
 Events: a slope component's z leaves [z_lo, z_hi], or a vertical component's w leaves [w_lo, w_hi].  Each is an
 affine function of X(tau); its crossings are bracketed on a grid fine enough for the mode's time scale and
-located by Brent's method to 1e-13 in tau.  A constraint that leaves its bound and comes back between two grid
-points (a shallow dip: the z of a released component, FINDINGS 26) is found in the cells where its derivative
-changes sign towards the bound (:func:`_dip`).  At an event (and at every piece start) the next mode is decided
+located by Brent's method to 1e-13 in tau, its values inside a grid cell from the cell's Taylor polynomial
+(:func:`_on_cell`, to below roundoff).  A constraint that leaves its bound and comes back between two grid points
+(a shallow dip: the z of a released component, FINDINGS 26) is found in the cells where its derivative changes
+sign towards the bound (:func:`_dip`).  At an event (and at every piece start) the next mode is decided
 by the one-step problem of a tiny implicit Euler step (h = 1e-9 of the time scale), solved by the oracle's own
 enumeration; a mode must also be valid at once (every constraint satisfied, or on its boundary and moving
 inward).  At an input jump (and at t = 0) the state jumps by the projection x+ = x- - G p with
