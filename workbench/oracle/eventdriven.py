@@ -743,10 +743,11 @@ def _dip(mode: _Mode, X0: np.ndarray, Xs: np.ndarray, g: np.ndarray, C: np.ndarr
         high = (d0 > 0) & (d1 < 0) & (g + reach > hi - tol) & np.isfinite(hi) & moving
     for j in np.flatnonzero((low | high).any(axis=1)):
         a, b = j * dt, (j + 1) * dt
+        cell = _on_cell(mode, X0, a, b)
         for i in np.flatnonzero(low[j] | high[j]):
             sign = 1.0 if low[j, i] else -1.0
             bound = lo[i] if low[j, i] else hi[i]
-            g_of = _on_cell(mode, X0, a, b)(C[i])
+            g_of = cell(C[i])
             r = minimize_scalar(lambda tau, g_of=g_of, sign=sign: sign * g_of(tau), bounds=(a, b),
                                 method="bounded", options={"xatol": EVENT_TOL * 1e3})
             if r.fun - sign * bound < -_FEAS * (scale + abs(bound)):      # sign (g - bound) < -tol at r.x
