@@ -58,10 +58,8 @@ def row_allowances(n: int, lam_max: float, states_scale: np.ndarray, q_scale: np
 
     Parameters
     ----------
-    n : int
-        Number of states of the stored vector.
-    lam_max : float
-        An upper bound of lambda_max(W).
+    n, lam_max : int and float
+        As for :func:`step_allowance`.
     states_scale, q_scale, dp : numpy.ndarray
         Per row: the states' scale, Q and |dp| (S_k = max(states_scale[k], states_scale[k - 1]), the same for Q).
     start : int
