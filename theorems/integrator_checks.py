@@ -109,7 +109,7 @@ def _exact_error(ex, traj, on=None, on_exact=None) -> float:
     as exact integers over the two grids' denominators, no Fraction per row).  ``on_exact``, the exact states at
     ``on``'s rows (``ex.on_rows(on)``), is used where the rows kept are ``on``'s own, time for time and post-jump
     flag for flag: the same times give the same exact states, so each level does not evaluate them again."""
-    sim = traj.x if traj.xhat is None else np.hstack([traj.x, traj.xhat])
+    sim = _stacked(traj)
     if on is not None:
         from types import SimpleNamespace
         Dc, Df = int(on.denom), int(traj.denom)
@@ -127,6 +127,11 @@ def _exact_error(ex, traj, on=None, on_exact=None) -> float:
             return float(np.max(np.abs(sim - on_exact)))
     rows = ex.on_rows(traj)
     return float(np.max(np.abs(sim - rows)))
+
+
+def _stacked(traj) -> np.ndarray:
+    """The simulated rows as the oracle's states: x, or (x, x_hat) with an observer."""
+    return traj.x if traj.xhat is None else np.hstack([traj.x, traj.xhat])
 
 
 def _same_rows(rows, on) -> bool:
@@ -217,8 +222,7 @@ def observer_integrator_check(traj, inst, *, accuracy: bool = True) -> Integrato
     except StepError as exc:
         return IntegratorCheck(sc, note=f"accuracy unchecked: {exc}")
     exact_h = ex.on_rows(traj)                                  # the exact states at the coarse rows, once
-    sim_h = traj.x if traj.xhat is None else np.hstack([traj.x, traj.xhat])
-    e_h = float(np.max(np.abs(sim_h - exact_h)))
+    e_h = float(np.max(np.abs(_stacked(traj) - exact_h)))
     e_f = _exact_error(ex, fine, on=traj, on_exact=exact_h)      # on the coarse rows' times
     floor = ACCURACY_FLOOR * (1.0 + float(np.max(np.abs(traj.x))))
     acc = e_f / (e_h / 2 + floor)

@@ -317,8 +317,9 @@ class OracleInput:
         ints = [int(t) for t in ints]
         starts = [(s.numerator * D, s.denominator) for s in self.starts]   # t >= s  iff  i * q >= p * D
         firsts = [-(-p // q) for p, q in starts]                           # the first row time of each piece
-        top = max(ints, default=0) * max(q for _, q in starts) + max(abs(p) for p, _ in starts)
-        if ints and min(ints) >= 0 and top < 2 ** 53 and D * max(q for _, q in starts) < 2 ** 53:
+        q_max = max(q for _, q in starts)
+        top = max(ints, default=0) * q_max + max(abs(p) for p, _ in starts)
+        if ints and min(ints) >= 0 and top < 2 ** 53 and D * q_max < 2 ** 53:
             right, left = self._on_grid_at_once(np.asarray(ints, dtype=np.int64), D, starts, firsts)
         else:
             right, left = self._on_grid_row_by_row(ints, D, starts)
@@ -331,9 +332,10 @@ class OracleInput:
         return right, left
 
     def _on_grid_at_once(self, t: np.ndarray, D: int, starts: list, firsts: list):
-        i = np.searchsorted(np.asarray(firsts, dtype=np.int64), t, side="right") - 1
+        first = np.asarray(firsts, dtype=np.int64)
+        i = np.searchsorted(first, t, side="right") - 1
         exact = np.array([p % q == 0 for p, q in starts])
-        j = np.where((i > 0) & exact[i] & (t == np.asarray(firsts, dtype=np.int64)[i]), i - 1, i)
+        j = np.where((i > 0) & exact[i] & (t == first[i]), i - 1, i)
         p = np.array([p for p, _ in starts], dtype=np.int64)
         q = np.array([q for _, q in starts], dtype=np.int64)
         values, slopes = np.array(self._fvalues, float), np.array(self._fslopes, float)
