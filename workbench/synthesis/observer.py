@@ -147,8 +147,9 @@ def certify_observer_zero_dynamics(system: System, design: str, *, digits=DIGITS
     t0 = time.perf_counter()
     data = (system.num("A"), system.num("G"), system.num("H"), system.num("C"))
     candidates = zero_dynamics_candidates(*data, extended=design == "observer-extended", sdp=sdp)
+    label = "the zero dynamics' construction" + (" (no SDP)" if sdp is None else ", then their modal SDP (SCS)")
     while True:
-        with phase("the zero dynamics' construction (no SDP)"):
+        with phase(label):          # the progress line names the SCS solve that next() may run
             num = next(candidates, None)
         if num is None:
             return None
