@@ -105,13 +105,13 @@ def test_a_value_off_by_one_ulp_or_a_non_finite_one():
 
 def test_npz_members_read_back_and_each_is_stored_only_where_deflate_would_not_pay(tmp_path):
     """Every column of the NPZ reads back bit for bit with numpy.load, in the CSV's order; a member is stored only
-    when deflating it would keep more than half of its bytes, and a deflated one is at most two thirds of them.
-    Section 6 with the paper's observer (L = (1/10, 1/10), K = 0) has both kinds: x1 (doubles that deflate to about 3/4) and e1, the error,
-    whose first rows deflate badly and the rest (a decayed error) well."""
+    when the archive's deflate would keep more than half of its bytes, and a deflated one is at most two thirds of
+    them.  Section 6 with the paper's observer (L = (1/10, 1/10), K = 0) has both kinds: x1 (doubles that deflate
+    to about 9/10) and e1, the error, whose first rows deflate badly and the rest (a decayed error) well."""
     import zipfile
-    import zlib
 
     from workbench.io.trajectories import write_npz
+    from workbench.io.ziparchive import deflated_size
     s = load_system(EXAMPLES / "section6.toml")
     tr = simulate(s, section6_input(100, 150), 150, "1/1000", observer=([[F(1, 10)], [F(1, 10)]], [[0]]))
     path = tmp_path / "t.npz"
@@ -123,9 +123,10 @@ def test_npz_members_read_back_and_each_is_stored_only_where_deflate_would_not_p
         assert np.array_equal(z["jump"], tr.post_jump.astype(np.int8))
     kinds = {}
     with zipfile.ZipFile(path) as archive:
+        assert archive.testzip() is None
         for info in archive.infolist():
             data = archive.read(info)
-            ratio = len(zlib.compress(data, 1)) / len(data)
+            ratio = deflated_size(data) / len(data)
             kinds[info.filename] = info.compress_type
             assert ratio > 1 / 2 if info.compress_type == zipfile.ZIP_STORED else ratio <= 2 / 3, info.filename
     assert kinds["x1.npy"] == zipfile.ZIP_STORED and kinds["e1.npy"] == kinds["t_exact.npy"] == zipfile.ZIP_DEFLATED

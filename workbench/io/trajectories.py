@@ -213,15 +213,15 @@ def trajectory_table(traj) -> dict:
 def write_npz(traj, path) -> None:
     """Write ``traj`` as a compressed NumPy archive: one array per CSV column (``t_exact`` as unicode).
 
-    The archive is what ``numpy.savez_compressed`` writes (a zip of ``.npy`` files, read by ``numpy.load``)
-    but deflated at level 1: on Section 6 (150 101 rows) 0.26 s and 6.7 MB against 0.65 s and 6.2 MB at
-    savez_compressed's level 6, and 0.10 s but 50 MB uncompressed (the fixed-width unicode ``t_exact``
-    is most of it); those figures predate the stored members.  A float column is stored rather than deflated when
-    a sample spread over its rows does not deflate below STORE_ABOVE of its size (:func:`_deflates`): a state's
-    doubles (Section 6's x1 at h = 1e-4: 12.0 MB -> 9.1 MB, 0.4-0.6 s each) cost more time than they save room;
-    time, inputs, multipliers and errors that decay deflate to a third or less and are deflated.  ``t_exact`` is written NPY_CHUNK rows at a time: at 1.5M rows
-    its fixed-width unicode array would be 378 MB (the width is that of the longest time, 63 characters for
-    Section 6's breakpoints).
+    The archive is what ``numpy.savez_compressed`` writes (a zip of ``.npy`` files, read by ``numpy.load``) but
+    deflated by ISA-L (:mod:`workbench.io.ziparchive`): on Section 6 at h = 1e-4 (1.5M rows) the exact times'
+    fixed-width unicode, 378 MB, deflates in 0.22 s, against 0.89 s with zlib at level 1 and more at
+    savez_compressed's level 6.  A float column is stored rather than deflated when a sample spread over its
+    rows does not deflate below STORE_ABOVE of its size (:func:`_deflates`): a state's doubles (Section 6's x1:
+    12.0 MB -> 11.1 MB) gain too little room for their time; time, inputs, multipliers and errors that decay
+    deflate to a third or less and are deflated.  ``t_exact`` is written NPY_CHUNK rows at a time: at 1.5M rows
+    its fixed-width unicode array would be 378 MB in memory (the width is that of the longest time, 63
+    characters for Section 6's breakpoints).
 
     Parameters
     ----------
@@ -230,18 +230,15 @@ def write_npz(traj, path) -> None:
     path : str or pathlib.Path
         The file (``.npz``).
     """
-    import zipfile
+    from .ziparchive import ZipWriter
 
     table = trajectory_table(traj)
     exact = table["t_exact"]
     width = max(1, max(map(len, exact), default=1))
-    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as archive:
+    with open(path, "wb") as raw:
+        archive = ZipWriter(raw)
         for name, column in table.items():
-            member = f"{name}.npy"           # deflated at the archive's level 1
-            if name != "t_exact" and not _deflates(column):
-                member = zipfile.ZipInfo(member)    # the date the named members get: 1980-01-01
-                member.compress_type = zipfile.ZIP_STORED
-            with archive.open(member, "w", force_zip64=True) as fh:
+            with archive.member(f"{name}.npy", deflate=name == "t_exact" or _deflates(column)) as fh:
                 if name != "t_exact":
                     np.lib.format.write_array(fh, column, allow_pickle=False)
                     continue
@@ -251,6 +248,7 @@ def write_npz(traj, path) -> None:
                 for a in range(0, len(exact), NPY_CHUNK):
                     # numpy's own width for the chunk, then widened: faster than asking for the width at once
                     fh.write(np.array(exact[a:a + NPY_CHUNK].tolist()).astype(dtype, copy=False).tobytes())
+        archive.close()
 
 
 STORE_ABOVE = 2 / 3
@@ -258,16 +256,16 @@ SAMPLE_BLOCKS = 8
 
 
 def _deflates(column: np.ndarray) -> bool:
-    """Whether level-1 deflate takes a sample of the column below STORE_ABOVE of its size: SAMPLE_BLOCKS blocks
-    spread over the rows (a decaying error deflates badly at the start and well later on), together at most
+    """Whether the archive's deflate takes a sample of the column below STORE_ABOVE of its size: SAMPLE_BLOCKS
+    blocks spread over the rows (a decaying error deflates badly at the start and well later on), together at most
     NPY_CHUNK values and a quarter of the column (on the 48-contact system, 116 columns of 20,001 rows, samples of
     NPY_CHUNK values, three times a column, made the whole command 4.9 s instead of 3.4 s)."""
-    import zlib
+    from .ziparchive import deflated_size
 
     size = max(1, min(NPY_CHUNK, len(column) // 4) // SAMPLE_BLOCKS)
     starts = np.linspace(0, max(len(column) - size, 0), SAMPLE_BLOCKS).astype(int)
     sample = b"".join(np.ascontiguousarray(column[a:a + size]).tobytes() for a in np.unique(starts).tolist())
-    return len(zlib.compress(sample, 1)) < STORE_ABOVE * len(sample)
+    return deflated_size(sample) < STORE_ABOVE * len(sample)
 
 
 def write_parquet(traj, path) -> None:
