@@ -107,3 +107,36 @@ def test_section6s_grid_beyond_int64_and_a_wrong_k_is_seen():
     assert float_times(g.ints, D, bad, h).tolist() != [i / D for i in ints]
     assert time_strings(g.ints, D, bad, h) != [str(F(i, D)) for i in ints]
     assert not np.array_equal(u.floats_on_grid(g.ints, D, bad, h)[0], want[0])
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.integers(0, 5), max_size=40), st.booleans())
+def test_groups_are_each_keys_rows_in_order_sorted_or_not(keys, sort):
+    """The input's pieces on the grid (signals._groups): contiguous slices when the keys are sorted, a mask per
+    key otherwise, the same groups as the mask by definition."""
+    from workbench.model.signals import _groups
+
+    keys = np.array(sorted(keys) if sort else keys, dtype=np.int64)
+    rows = np.arange(100, 100 + len(keys)) * 3
+    want = [(int(j), rows[keys == j].tolist()) for j in np.unique(keys)]
+    assert [(j, r.tolist()) for j, r in _groups(rows, keys)] == want
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(1, 300), st.data())
+def test_interleaved_rows_put_each_post_jump_row_after_its_step(steps, data):
+    """engine.interleaved_rows, sliced (few jumps) and scattered (many), against the definition: step i's row,
+    then its post-jump row where step i jumped."""
+    from workbench.simulation import engine
+
+    ks = np.array(sorted(data.draw(st.sets(st.integers(0, steps - 1), max_size=steps))), dtype=np.int64)
+    pre = np.arange(steps * 2, dtype=float).reshape(steps, 2)
+    post = -pre - 1
+    want = []
+    for i in range(steps):
+        want.append(pre[i])
+        if i in set(ks.tolist()):
+            want.append(post[i])
+    pos = np.arange(steps) + np.searchsorted(ks, np.arange(steps), side="left")
+    got = engine.interleaved_rows(pre, post, ks, pos, pos[ks] + 1)
+    assert np.array_equal(got, np.array(want).reshape(-1, 2))

@@ -273,10 +273,11 @@ class PiecewiseAffine:
         # the piece of a multiple: the last start s_j <= k h, i.e. k >= ceil(s_j / h)
         first_k = [-(-s // h) for s in self.starts] if mult.any() else []
         if mult.any() and all(abs(v) < 2 ** 62 for v in first_k):
-            idx[mult] = np.maximum(np.searchsorted(np.asarray(first_k, np.int64), k[mult], side="right") - 1, 0)
+            mrows = np.flatnonzero(mult)
+            jidx = np.maximum(np.searchsorted(np.asarray(first_k, np.int64), k[mrows], side="right") - 1, 0)
+            idx[mrows] = jidx
             hn, hd = h.numerator, h.denominator
-            for j in np.unique(idx[mult]):
-                rows = np.flatnonzero(mult & (idx == j))
+            for j, rows in _groups(mrows, jidx):
                 a, b = self.starts[j].numerator, self.starts[j].denominator
                 if hd * b < 2 ** 53 and int(k[rows].max()) * hn * b < 2 ** 53 and abs(a * hd) < 2 ** 53:
                     off[rows] = (k[rows] * np.int64(hn * b) - np.int64(a * hd)).astype(np.float64) / float(hd * b)
@@ -1048,3 +1049,14 @@ def _channels_from(channels, dim: int, src: str) -> SineInput:
         return SineInput(out)
     except ValueError as exc:
         raise InputError(str(exc), file=src, key="channel") from None
+
+
+def _groups(rows: np.ndarray, keys: np.ndarray):
+    """(key, its rows) for each distinct key, the rows in their order: contiguous slices where the keys are sorted
+    (a grid's pieces: one pass), a mask per key otherwise."""
+    if len(keys) < 2 or bool(np.all(keys[1:] >= keys[:-1])):
+        cuts = np.flatnonzero(keys[1:] != keys[:-1]) + 1
+        starts = [0] + cuts.tolist()
+        ends = cuts.tolist() + [len(keys)]
+        return [(int(keys[a]), rows[a:b]) for a, b in zip(starts, ends) if b > a]
+    return [(int(j), rows[keys == j]) for j in np.unique(keys)]
