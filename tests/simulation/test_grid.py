@@ -9,7 +9,7 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from workbench.model.signals import Piece, PiecewiseAffine, section6_input
-from workbench.model.grid import build_grid, float_times, time_strings
+from workbench.model.grid import build_grid, float_times, time_string_blocks, time_strings
 
 steps = st.sampled_from([F(1, 1000), F(1, 300), F(1, 7), F(3, 20), F(1, 2)])
 horizons = st.fractions(F(1, 2), F(12), max_denominator=40)
@@ -140,3 +140,38 @@ def test_interleaved_rows_put_each_post_jump_row_after_its_step(steps, data):
     pos = np.arange(steps) + np.searchsorted(ks, np.arange(steps), side="left")
     got = engine.interleaved_rows(pre, post, ks, pos, pos[ks] + 1)
     assert np.array_equal(got, np.array(want).reshape(-1, 2))
+
+
+def _unicode_bytes(strings):
+    width = max(1, max(map(len, strings), default=1))
+    return width, np.array(strings, dtype=f"<U{width}").tobytes() if strings else b""
+
+
+def _block_bytes(ints, D, k=None, h=None, rows=7):
+    width, blocks = time_string_blocks(ints, D, k, h, rows)
+    blocks = list(blocks)
+    assert all(b.shape[1] == width and b.shape[0] <= rows for b in blocks)
+    return width, b"".join(b.astype("<u4").tobytes() for b in blocks)
+
+
+@settings(max_examples=150, deadline=None)
+@given(horizons, steps, breakpoint_sets)
+def test_time_string_blocks_are_the_fractions_as_numpy_unicode(t_end, h, bps):
+    """The NPZ's t_exact built from the int64 times (digits by numpy) against numpy's unicode array of
+    str(Fraction): by the multiples (k, h), by the integers, and beyond int64 (D up to 2^100, no k: the strings
+    path); blocks of 7 rows, so that off-multiple rows fall inside and at the edges of blocks."""
+    ints, D = _definition(t_end, h, bps)
+    g = build_grid(t_end, h, bps, D)
+    want = _unicode_bytes([str(F(i, D)) for i in ints])
+    assert _block_bytes(g.ints, D, g.k, h) == want
+    assert _block_bytes(g.ints, D) == want
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(-2 ** 61, 2 ** 61), max_size=30), st.integers(1, 2 ** 61))
+def test_time_string_blocks_of_int64_times_of_every_length(ints, D):
+    """Numerators and denominators of 1 to 19 digits, q = 1, q = 11, zero, negative times (the strings path)
+    and no rows at all."""
+    ints = ints + [0, D, 11 * D, D // 11 or 1]
+    assert _block_bytes(ints, D, rows=5) == _unicode_bytes([str(F(i, D)) for i in ints])
+    assert _block_bytes([], D) == (1, b"")

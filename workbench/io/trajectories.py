@@ -200,9 +200,14 @@ def trajectory_table(traj) -> dict:
     dict
         Column name -> numpy array.
     """
-    names = iter(csv_columns(traj)[2:-1])
     exact = exact_time_strings(traj.t_int, traj.denom, traj.grid_k, traj.grid_h)
-    out = {"t": np.asarray(traj.tf, dtype=float), "t_exact": np.array(exact, dtype=object)}
+    return _table(traj, np.array(exact, dtype=object))
+
+
+def _table(traj, t_exact) -> dict:
+    """:func:`trajectory_table` with ``t_exact`` given (the NPZ writes it without Python strings)."""
+    names = iter(csv_columns(traj)[2:-1])
+    out = {"t": np.asarray(traj.tf, dtype=float), "t_exact": t_exact}
     for block in value_blocks(traj):          # columns taken from each block: no copy of the whole table first
         for j in range(block.shape[1]):
             out[next(names)] = block[:, j]
@@ -219,7 +224,8 @@ def write_npz(traj, path) -> None:
     savez_compressed's level 6.  A float column is stored rather than deflated when a sample spread over its
     rows does not deflate below STORE_ABOVE of its size (:func:`_deflates`): a state's doubles (Section 6's x1:
     12.0 MB -> 11.1 MB) gain too little room for their time; time, inputs, multipliers and errors that decay
-    deflate to a third or less and are deflated.  ``t_exact`` is written NPY_CHUNK rows at a time: at 1.5M rows
+    deflate to a third or less and are deflated.  ``t_exact`` is written NPY_CHUNK rows at a time, its code
+    points built by numpy from the int64 times (:func:`workbench.model.grid.time_string_blocks`): at 1.5M rows
     its fixed-width unicode array would be 378 MB in memory (the width is that of the longest time, 63
     characters for Section 6's breakpoints).
 
@@ -230,11 +236,11 @@ def write_npz(traj, path) -> None:
     path : str or pathlib.Path
         The file (``.npz``).
     """
+    from ..model.grid import time_string_blocks
     from .ziparchive import ZipWriter
 
-    table = trajectory_table(traj)
-    exact = table["t_exact"]
-    width = max(1, max(map(len, exact), default=1))
+    table = _table(traj, None)
+    width, blocks = time_string_blocks(traj.t_int, traj.denom, traj.grid_k, traj.grid_h, NPY_CHUNK)
     with open(path, "wb") as raw:
         archive = ZipWriter(raw)
         for name, column in table.items():
@@ -242,12 +248,10 @@ def write_npz(traj, path) -> None:
                 if name != "t_exact":
                     np.lib.format.write_array(fh, column, allow_pickle=False)
                     continue
-                dtype = np.dtype(f"<U{width}")
-                np.lib.format.write_array_header_1_0(fh, {"descr": np.lib.format.dtype_to_descr(dtype),
-                                                          "fortran_order": False, "shape": (len(exact),)})
-                for a in range(0, len(exact), NPY_CHUNK):
-                    # numpy's own width for the chunk, then widened: faster than asking for the width at once
-                    fh.write(np.array(exact[a:a + NPY_CHUNK].tolist()).astype(dtype, copy=False).tobytes())
+                np.lib.format.write_array_header_1_0(fh, {"descr": f"<U{width}", "fortran_order": False,
+                                                          "shape": (len(traj.t_int),)})
+                for block in blocks:         # rows x width code points: the bytes of <U{width}
+                    fh.write(block.reshape(-1).view(np.uint8))
         archive.close()
 
 

@@ -21,11 +21,11 @@ import bisect
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 
-__all__ = ["Grid", "build_grid", "float_times", "time_strings", "INT53"]
+__all__ = ["Grid", "build_grid", "float_times", "time_strings", "time_string_blocks", "INT53"]
 
 INT53 = 2 ** 53          # integers below this are exact doubles
 
@@ -169,6 +169,103 @@ def time_strings(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fr
             out[i] = _fraction_text(ints[i], D)
         return out
     return [_fraction_text(i, D) for i in ints]
+
+
+def time_string_blocks(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fraction | None = None,
+                       rows: int = 65536) -> tuple[int, Iterator[np.ndarray]]:
+    """:func:`time_strings` as numpy's fixed-width unicode holds them: the width (the longest string) and blocks of
+    ``rows`` rows, each a uint32 array (rows x width) of code points, zero after each string's end, so that a
+    block's bytes are those of ``numpy.array(strings, dtype=f"<U{width}")`` on a little-endian machine.
+
+    Where the times have an int64 reading (as in :func:`time_strings`), the digits are written by numpy from the
+    int64 numerators and denominators in lowest terms, with no Python string per row: on Section 6 at h = 1e-4
+    (1.5M rows, width 63) the strings, their width and their unicode array took 0.8 s, the blocks take
+    about 0.1 s.  Rows off the multiples of h (breakpoints) are spelled by Python's integers as before.
+
+    Parameters
+    ----------
+    ints : sequence of int
+        Numerators over ``D``.
+    D : int
+        The common denominator.
+    k, h : numpy.ndarray and Fraction, optional
+        As for :func:`float_times`.
+    rows : int
+        Rows per block.
+
+    Returns
+    -------
+    tuple
+        (width, iterator of uint32 arrays).
+    """
+    pair = _int64_pair(ints, D, k, h)
+    if pair is None:
+        strings = time_strings(ints, D, k, h)
+        width = max(1, max(map(len, strings), default=1))
+        return width, (np.array(strings[a:a + rows], dtype=f"<U{width}").view("<u4").reshape(-1, width)
+                       for a in range(0, len(strings), rows))
+    num, den, off = pair
+    n_num = _digits(num)
+    n_den = np.where(den != 1, 1 + _digits(den), 0)
+    off_text = {i: _fraction_text(ints[i], D) for i in off}
+    width = max(1, int((n_num + n_den).max(initial=0)), max(map(len, off_text.values()), default=0))
+    return width, (_code_points(num[a:a + rows], den[a:a + rows], n_num[a:a + rows], width,
+                                {i - a: t for i, t in off_text.items() if a <= i < a + rows})
+                   for a in range(0, len(num), rows))
+
+
+_POW10 = 10 ** np.arange(19, dtype=np.int64)
+
+
+def _digits(x: np.ndarray) -> np.ndarray:
+    """The number of decimal digits of each x >= 0 (1 for 0)."""
+    return 1 + np.searchsorted(_POW10[1:], x, side="right")
+
+
+def _code_points(num, den, n_num, width: int, texts: dict) -> np.ndarray:
+    """Rows x width code points of ``num`` (then ``/den`` where den != 1), zero padded; the rows in ``texts``
+    spelled by their text instead.  Rows are taken in groups of one layout (digits of num, digits of den), whose
+    characters sit in the same columns: each digit column is one vectorized divmod of the group."""
+    out = np.zeros((len(num), width), "<u4")     # numpy's <U: little-endian UCS-4
+    n_den = np.where(den != 1, _digits(den), 0)
+    layout = n_num * 32 + n_den
+    for key in np.flatnonzero(np.bincount(layout)).tolist():      # the layouts present (np.unique sorts)
+        rows = np.flatnonzero(layout == key)
+        a, b = divmod(key, 32)
+        chars = np.empty((len(rows), a + (b + 1 if b else 0)), "<u4")
+        v = num[rows]
+        for c in range(a - 1, -1, -1):     # v // 10 by a scalar is numpy's fast division (divmod is 6x slower)
+            q = v // 10
+            chars[:, c] = v - q * 10 + 48
+            v = q
+        if b:
+            chars[:, a] = ord("/")
+            v = den[rows]
+            for c in range(a + b, a, -1):
+                q = v // 10
+                chars[:, c] = v - q * 10 + 48
+                v = q
+        out[rows, :chars.shape[1]] = chars
+    for i, text in texts.items():
+        out[i] = 0
+        out[i, :len(text)] = np.frombuffer(text.encode("utf-32-le"), "<u4")
+    return out
+
+
+def _int64_pair(ints, D: int, k, h):
+    """(numerators, denominators in lowest terms, rows off the multiples) in int64 where :func:`time_strings`
+    reads the times so, with every time >= 0; None otherwise."""
+    if _ints_below(ints, D, 2 ** 62):
+        num, den = _lowest(np.asarray(ints, dtype=np.int64), np.int64(D))
+        off = []
+    elif _multiples_below(k, h, 2 ** 62):
+        num, den = _lowest(np.maximum(k, 0) * np.int64(h.numerator), np.int64(h.denominator))
+        off = np.flatnonzero(k < 0).tolist()
+    else:
+        return None
+    if len(num) and int(num.min()) < 0:
+        return None
+    return num, np.broadcast_to(den, num.shape), off
 
 
 def _fraction_text(i: int, D: int) -> str:
