@@ -418,7 +418,7 @@ def _fast_loop(plant, obs, grid: Grid, jump_times, u, x, xh, C, theta, y_post, r
     else:      # a stand-in of the right types (numba compiles one signature); never used
         ob, xh0 = pt._replace(E=np.zeros((l_dim, u.dim + C.shape[0]))), np.zeros(n)
     from ..progress import phase
-    cold = "" if run_loop.signatures else " (loading the compiled loop; its very first run compiles it, about 30 s)"
+    cold = "" if run_loop.signatures else " (loading the compiled loop; its very first run compiles it, about 45 s)"
     with phase(f"simulating {K} steps{cold}"):
         X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res = run_loop(
             np.asarray(x, float), np.asarray(xh0, float), Schedule(step_idx, hs, jump_after, u_plus, u_minus, u_jump),

@@ -66,7 +66,7 @@ def pack_pieces(rho):
     return ptype, pv, npieces
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _try(M, q, h, combo, ptype, pv, tol, p, S, r, res):
     m = M.shape[0]
     for i in range(m):
@@ -218,6 +218,23 @@ def _affine(out, A, x, B, v, c):
         out[i] = s
 
 
+@nb.njit(cache=True, inline="always")
+def _minus_product(out, c, A, v):
+    """out = c - A v: the doubles of ``_affine(out, A, -v, ..., c)`` (a (-b) = -(a b) and s + (-t) = s - t
+    exactly) without allocating -v every step."""
+    for i in range(A.shape[0]):
+        s = c[i]
+        for j in range(A.shape[1]):
+            s -= A[i, j] * v[j]
+        out[i] = s
+
+
+# The per-step solves inlined into the loop (with _try inlined into _solve): 1.50 s -> 1.02 s for Section 6's
+# 1.5M steps with the observer, the same doubles; the jumps' solves stay calls, so that the loop's first
+# compilation grows from about 19 s to 34 s and not more (docs/benchmarks.md, "The loop's solves inlined").
+_step_solve = nb.njit(cache=True, inline="always")(_solve.py_func)
+
+
 @nb.njit(cache=True)
 def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
     """The Moreau loop over the schedule (compiled; the reference loop of :mod:`workbench.simulation.engine` is
@@ -278,11 +295,11 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
             uth[i] = 0.5 * (u_minus[k, i] + u_plus[k, i])
         _affine(xf, pt.Phi[d], x, pt.Gam[d], uth, empty)
         _affine(q, pt.H, xf, pt.E, u_minus[k], pt.F)
-        code = _solve(pt.M[d], q, h, pt.uniq[d], pt.WG[d], pt.ptype, pt.pv, pt.npieces, last, p, S, r, res, pt.lcp)
+        code = _step_solve(pt.M[d], q, h, pt.uniq[d], pt.WG[d], pt.ptype, pt.pv, pt.npieces, last, p, S, r, res, pt.lcp)
         if code != 0:
             status[0] = code; status[1] = 0; status[2] = k
             return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
-        _affine(xn, pt.WG[d], -p, zero_nv, empty, xf)
+        _minus_product(xn, xf, pt.WG[d], p)
         P[k] = p
         if has_obs:
             _affine(yk, C, x, zero_nv[:ny], empty, empty)
@@ -297,11 +314,11 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                 vth[i] = theta * vm[i] + (1.0 - theta) * vp[i]
             _affine(xhf, ob.Phi[d], xh, ob.Gam[d], vth, empty)
             _affine(q, ob.H, xhf, ob.E, vm, ob.F)
-            code = _solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res, ob.lcp)
+            code = _step_solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res, ob.lcp)
             if code != 0:
                 status[0] = code; status[1] = 1; status[2] = k
                 return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
-            _affine(xh, ob.WG[d], -p, zero_nv, empty, xhf)
+            _minus_product(xh, xhf, ob.WG[d], p)
             PH[k] = p
         x[:] = xn
         X[k] = x
