@@ -2,14 +2,15 @@
 loop, each ratio printed beside its goal of 10x:
 
 * Section 6 (plant and the paper's observer, h = 1e-3): the variable part, the command at T = 150 minus the
-  command at T = 15, writing CSV and writing NPZ, against the same difference of Siconos's loop;
+  command at T = 15 (the median of 5 differences, each of two runs in turn), writing CSV and writing NPZ, against
+  the same difference of Siconos's loop;
 * Section 6 at h = 1e-4, T = 150 (1.5M steps), writing NPZ: the whole command against Siconos's loop;
 * the 64-state LCS with 48 complementarity pairs at T = 20, h = 1e-3 (20,000 steps), written as a user's system
   file (its decimal entries as exact fractions): the whole command writing NPZ against Siconos's loop given the same step average
   of the input (``input_average``), and the two trajectories' largest difference.
 
 Siconos's figure is its time loop alone (its model set-up excluded), so every ratio is conservative.  Each of our
-figures is the median of three runs; with the command's start-up (interpreter, numpy, sympy, numba's cached
+other figures is the median of three runs; with the command's start-up (interpreter, numpy, sympy, numba's cached
 loop) printed beside it, the one-step command, which no loop speed removes.
 
     python -m pytest benchmarks/test_simulate_vs_siconos_bench.py --benchmark-only -s
@@ -52,20 +53,33 @@ def _section6(t_end, h, out) -> list[str]:
             "--observer", str(EX / "section6.paper-witness.cert.json"), "-o", str(out), "-q"]
 
 
+def _variable_part(long_args, short_args, pairs=5) -> tuple[float, float, float]:
+    """(median paired difference, median long, median short) of ``pairs`` runs of the long and the short command
+    in turn: each difference is taken between two runs a few seconds apart, so that the machine's drift between
+    a block of long runs and a block of short ones (seen here: 0.4 s one hour, 0.7 s the next) does not enter."""
+    longs, shorts = [], []
+    for _ in range(pairs):
+        longs.append(_command(long_args, rounds=1))
+        shorts.append(_command(short_args, rounds=1))
+    diffs = [a - b for a, b in zip(longs, shorts)]
+    return statistics.median(diffs), statistics.median(longs), statistics.median(shorts)
+
+
 @pytest.mark.parametrize("suffix", [".csv", ".npz"])
 def test_section6_variable_part(benchmark, suffix, tmp_path):
     out = tmp_path / f"t{suffix}"
     _command(_section6(15, "1/1000", out), rounds=1)               # numba's cache loaded once
-    long = benchmark.pedantic(_command, args=(_section6(150, "1/1000", out),), rounds=1, iterations=1)
-    short = _command(_section6(15, "1/1000", out))
+    diff, long, short = benchmark.pedantic(_variable_part, args=(_section6(150, "1/1000", out),
+                                                                  _section6(15, "1/1000", out)), rounds=1,
+                                           iterations=1)
     one = _command(_section6("1/1000", "1/1000", out))
     s_long = siconos_bridge.run_section6(F(1, 1000), 150, 1, 100)["seconds"]
     s_short = siconos_bridge.run_section6(F(1, 1000), 15, 1, 100)["seconds"]
-    ratio = (s_long - s_short) / (long - short)
-    benchmark.extra_info.update(ours_150=long, ours_15=short, one_step=one, siconos_150=s_long, siconos_15=s_short,
-                                ratio=ratio)
-    print(f"\n  ours: T = 150 {long:.2f} s, T = 15 {short:.2f} s, one step {one:.2f} s; Siconos's loop: T = 150 "
-          f"{s_long:.2f} s, T = 15 {s_short:.2f} s")
+    ratio = (s_long - s_short) / diff
+    benchmark.extra_info.update(ours_150=long, ours_15=short, ours_difference=diff, one_step=one,
+                                siconos_150=s_long, siconos_15=s_short, ratio=ratio)
+    print(f"\n  ours: T = 150 {long:.2f} s, T = 15 {short:.2f} s (medians of 5 in turn; the median difference "
+          f"{diff:.2f} s), one step {one:.2f} s; Siconos's loop: T = 150 {s_long:.2f} s, T = 15 {s_short:.2f} s")
     report(f"Section 6, h = 1e-3, (T = 150) - (T = 15), {suffix}: Siconos's loop / our command", ratio,
            f">= {GOAL:g}", "x", ratio >= GOAL)
 

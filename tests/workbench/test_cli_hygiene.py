@@ -194,3 +194,33 @@ def test_parsing_commands_load_no_numerics(args):
         r = subprocess.run([sys.executable, "-c", probe, "verify", "examples/section6.paper-witness.cert.json"],
                            capture_output=True, text=True, cwd=str(__import__("pathlib").Path(__file__).parents[2]))
         assert "sympy" in r.stderr.splitlines()[-1]
+
+
+@pytest.mark.parametrize("good", [True, False])
+def test_simulate_pauses_the_cyclic_collector_and_restores_it(good, tmp_path, monkeypatch, capsys):
+    """The collector is off while the command runs (workbench.cli.simulate.cmd_simulate) and on again after it,
+    whether the command succeeded or failed on bad input; where it was off before, it stays off."""
+    import gc
+
+    from workbench import cli
+    from workbench.cli import simulate as sim
+
+    seen = []
+    real = sim._simulate
+
+    def watched(args):
+        seen.append(gc.isenabled())
+        return real(args)
+
+    monkeypatch.setattr(sim, "_simulate", watched)
+    args = ["simulate", str(EXAMPLES / "section6.toml"), "--input", "section6", "--t-end",
+            "1/100" if good else "-1", "--h", "1/1000", "-o", str(tmp_path / "t.csv"), "-q"]
+    assert gc.isenabled()
+    assert cli.main(args) == (0 if good else 2)
+    assert seen == [False] and gc.isenabled()
+    gc.disable()
+    try:
+        cli.main(args)
+        assert not gc.isenabled()
+    finally:
+        gc.enable()

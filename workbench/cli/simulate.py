@@ -221,10 +221,20 @@ def cmd_simulate(args) -> int:
     -------
     int
     """
+    import gc
+
+    # One simulation makes few objects and no garbage cycles to speak of (its rows are numpy arrays); Python's cyclic
+    # collector still ran full collections while the command imported sympy and numba, 0.17 to 0.35 s of every
+    # command on Section 6 (gc.callbacks, 3 full collections).  Paused for the command, restored after it.
+    collecting = gc.isenabled()
+    gc.disable()
     try:
         return _simulate(args)
     except InputError as exc:
         raise exc.renamed(FLAGS) from None
+    finally:
+        if collecting:
+            gc.enable()
 
 
 def _simulate(args) -> int:
