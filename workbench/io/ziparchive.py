@@ -28,7 +28,7 @@ from contextlib import contextmanager
 try:
     from isal import isal_zlib as _deflater
     DEFLATE_LEVEL = 2                  # ISA-L's default level; its levels 1 and 2 gave the same bytes here
-except ImportError:                     # isal is a dependency: this is for an install without it (tested by monkeypatch)
+except ImportError:                     # isal is a dependency: for an install without it (tested by monkeypatch)
     _deflater = zlib
     DEFLATE_LEVEL = 1
 
@@ -104,7 +104,7 @@ class ZipWriter:
 
     def __init__(self, fh):
         self._fh = fh
-        self._entries = []           # (name bytes, method, crc, size, compressed, offset)
+        self._entries = []           # (name bytes, flags, method, crc, size, compressed, offset)
 
     @contextmanager
     def member(self, name: str, deflate: bool):

@@ -179,8 +179,9 @@ def time_string_blocks(ints: Sequence[int], D: int, k: np.ndarray | None = None,
 
     Where the times have an int64 reading (as in :func:`time_strings`), the digits are written by numpy from the
     int64 numerators and denominators in lowest terms, with no Python string per row: on Section 6 at h = 1e-4
-    (1.5M rows, width 63) the strings, their width and their unicode array took 0.8 s, the blocks take
-    about 0.1 s.  Rows off the multiples of h (breakpoints) are spelled by Python's integers as before.
+    (1.5M rows, width 63) the strings, their width and their unicode array took about 0.9 s, the blocks take
+    0.35 s, the int64 gcd 0.10 s of it.  Rows off the multiples of h (breakpoints) are spelled by Python's
+    integers as before.
 
     Parameters
     ----------
@@ -225,7 +226,7 @@ def _digits(x: np.ndarray) -> np.ndarray:
 def _code_points(num, den, n_num, width: int, texts: dict) -> np.ndarray:
     """Rows x width code points of ``num`` (then ``/den`` where den != 1), zero padded; the rows in ``texts``
     spelled by their text instead.  Rows are taken in groups of one layout (digits of num, digits of den), whose
-    characters sit in the same columns: each digit column is one vectorized divmod of the group."""
+    characters sit in the same columns: each digit column is one vectorized division of the group."""
     out = np.zeros((len(num), width), "<u4")     # numpy's <U: little-endian UCS-4
     n_den = np.where(den != 1, _digits(den), 0)
     layout = n_num * 32 + n_den

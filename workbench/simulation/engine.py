@@ -475,8 +475,8 @@ def interleaved_rows(pre: np.ndarray, post: np.ndarray, ks: np.ndarray, pos: np.
     -------
     numpy.ndarray
         ``len(pre) + len(ks)`` rows.  Between jumps the rows are contiguous slices, copied as such when jumps
-        are rare (1.5M rows and 3 jumps: 5 ms against 30 ms for the scatter by ``pos``); with many jumps the
-        scatter, which costs no Python per jump.
+        are rare (Section 6 at h = 1e-4, 1.5M rows and 3 jumps: 21 ms a call against 31 ms for the scatter by
+        ``pos``, cProfile of the command's 5 calls); with many jumps the scatter, which costs no Python per jump.
     """
     out = np.empty((len(pre) + len(ks),) + pre.shape[1:], dtype=pre.dtype)
     if len(ks) * SLICED_JUMPS > len(pre):

@@ -229,9 +229,10 @@ def _minus_product(out, c, A, v):
         out[i] = s
 
 
-# The per-step solves inlined into the loop (with _try inlined into _solve): 1.50 s -> 1.02 s for Section 6's
-# 1.5M steps with the observer, the same doubles; the jumps' solves stay calls, so that the loop's first
-# compilation grows from about 19 s to 34 s and not more (docs/benchmarks.md, "The loop's solves inlined").
+# The per-step solves inlined into the loop (with _try inlined into _solve): 1.50 s -> 1.00 s for Section 6's
+# 1.5M steps with the observer, the same doubles.  The jumps' solves stay calls, so that the loop's first
+# compilation grows less: 19 s -> 35 s in-process, a cold command 23 s -> 43 s (docs/benchmarks.md, "The NPZ
+# deflated by ISA-L, ...", **The loop**).
 _step_solve = nb.njit(cache=True, inline="always")(_solve.py_func)
 
 
