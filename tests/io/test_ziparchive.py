@@ -89,7 +89,7 @@ def test_the_sizes_and_offsets_live_in_the_zip64_fields(tmp_path):
 
 
 def test_without_isal_the_archive_is_deflated_by_zlib_and_reads_back_the_same(tmp_path, monkeypatch):
-    monkeypatch.setattr(ziparchive, "_deflater", zlib)
+    monkeypatch.setattr(ziparchive, "DEFLATER", zlib)
     monkeypatch.setattr(ziparchive, "DEFLATE_LEVEL", 1)
     members = _members()
     _archive(tmp_path / "z.zip", members)

@@ -26,13 +26,13 @@ import zlib
 from contextlib import contextmanager
 
 try:
-    from isal import isal_zlib as _deflater
+    from isal import isal_zlib as DEFLATER
     DEFLATE_LEVEL = 2                  # ISA-L's default level; its levels 1 and 2 gave the same bytes here
 except ImportError:                     # isal is a dependency: for an install without it (tested by monkeypatch)
-    _deflater = zlib
+    DEFLATER = zlib
     DEFLATE_LEVEL = 1
 
-__all__ = ["ZipWriter", "deflated_size", "DEFLATE_LEVEL"]
+__all__ = ["ZipWriter", "deflated_size", "DEFLATER", "DEFLATE_LEVEL"]
 
 STORED, DEFLATED = 0, 8
 VERSION = 45                            # zip64 (APPNOTE 4.4.3.2)
@@ -63,7 +63,7 @@ def deflated_size(data: bytes) -> int:
     int
         The deflate stream's length.
     """
-    c = _deflater.compressobj(DEFLATE_LEVEL, zlib.DEFLATED, -15)
+    c = DEFLATER.compressobj(DEFLATE_LEVEL, zlib.DEFLATED, -15)
     return len(c.compress(data)) + len(c.flush())
 
 
@@ -72,14 +72,14 @@ class _Member:
 
     def __init__(self, fh, deflate: bool):
         self._fh = fh
-        self._c = _deflater.compressobj(DEFLATE_LEVEL, zlib.DEFLATED, -15) if deflate else None
+        self._c = DEFLATER.compressobj(DEFLATE_LEVEL, zlib.DEFLATED, -15) if deflate else None
         self.crc = 0
         self.size = 0
         self.compressed = 0
 
     def write(self, data) -> int:
         data = memoryview(data).cast("B")
-        self.crc = _deflater.crc32(data, self.crc)
+        self.crc = DEFLATER.crc32(data, self.crc)
         self.size += len(data)
         out = self._c.compress(data) if self._c is not None else data
         self.compressed += len(out)
