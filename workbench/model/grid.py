@@ -185,12 +185,8 @@ def time_string_blocks(ints: Sequence[int], D: int, k: np.ndarray | None = None,
 
     Parameters
     ----------
-    ints : sequence of int
-        Numerators over ``D``.
-    D : int
-        The common denominator.
-    k, h : numpy.ndarray and Fraction, optional
-        As for :func:`float_times`.
+    ints, D, k, h
+        As for :func:`time_strings`.
     rows : int
         Rows per block.
 
@@ -207,10 +203,10 @@ def time_string_blocks(ints: Sequence[int], D: int, k: np.ndarray | None = None,
                        for a in range(0, len(strings), rows))
     num, den, off = pair
     n_num = _digits(num)
-    n_den = np.where(den != 1, 1 + _digits(den), 0)
+    n_den = np.where(den != 1, _digits(den), 0)                 # 0: no "/q"
     off_text = {i: _fraction_text(ints[i], D) for i in off}
-    width = max(1, int((n_num + n_den).max(initial=0)), max(map(len, off_text.values()), default=0))
-    return width, (_code_points(num[a:a + rows], den[a:a + rows], n_num[a:a + rows], width,
+    width = max(1, int((n_num + n_den + (n_den > 0)).max(initial=0)), max(map(len, off_text.values()), default=0))
+    return width, (_code_points(num[a:a + rows], den[a:a + rows], n_num[a:a + rows], n_den[a:a + rows], width,
                                 {i - a: t for i, t in off_text.items() if a <= i < a + rows})
                    for a in range(0, len(num), rows))
 
@@ -223,12 +219,12 @@ def _digits(x: np.ndarray) -> np.ndarray:
     return 1 + np.searchsorted(_POW10[1:], x, side="right")
 
 
-def _code_points(num, den, n_num, width: int, texts: dict) -> np.ndarray:
-    """Rows x width code points of ``num`` (then ``/den`` where den != 1), zero padded; the rows in ``texts``
-    spelled by their text instead.  Rows are taken in groups of one layout (digits of num, digits of den), whose
-    characters sit in the same columns: each digit column is one vectorized division of the group."""
+def _code_points(num, den, n_num, n_den, width: int, texts: dict) -> np.ndarray:
+    """Rows x width code points of ``num`` (then ``/den`` where ``n_den``, den's digits, is not 0), zero padded;
+    the rows in ``texts`` spelled by their text instead.  Rows are taken in groups of one layout (digits of num,
+    digits of den), whose characters sit in the same columns: each digit column is one vectorized division of the
+    group."""
     out = np.zeros((len(num), width), "<u4")     # numpy's <U: little-endian UCS-4
-    n_den = np.where(den != 1, _digits(den), 0)
     layout = n_num * 32 + n_den
     for key in np.flatnonzero(np.bincount(layout)).tolist():      # the layouts present (np.unique sorts)
         rows = np.flatnonzero(layout == key)
