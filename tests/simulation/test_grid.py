@@ -110,13 +110,13 @@ def test_section6s_grid_beyond_int64_and_a_wrong_k_is_seen():
 
 
 @settings(max_examples=100, deadline=None)
-@given(st.lists(st.integers(0, 5), max_size=40), st.booleans())
-def test_groups_are_each_keys_rows_in_order_sorted_or_not(keys, sort):
-    """The input's pieces on the grid (signals._groups): contiguous slices when the keys are sorted, a mask per
-    key otherwise, the same groups as the mask by definition."""
+@given(st.lists(st.integers(0, 5), max_size=40))
+def test_groups_are_each_keys_rows_in_order(keys):
+    """The input's pieces on the grid (signals._groups): contiguous slices of the sorted keys, the same groups as
+    a mask per key by definition."""
     from workbench.model.signals import _groups
 
-    keys = np.array(sorted(keys) if sort else keys, dtype=np.int64)
+    keys = np.array(sorted(keys), dtype=np.int64)
     rows = np.arange(100, 100 + len(keys)) * 3
     want = [(int(j), rows[keys == j].tolist()) for j in np.unique(keys)]
     assert [(j, r.tolist()) for j, r in _groups(rows, keys)] == want

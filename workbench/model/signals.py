@@ -1052,11 +1052,10 @@ def _channels_from(channels, dim: int, src: str) -> SineInput:
 
 
 def _groups(rows: np.ndarray, keys: np.ndarray):
-    """(key, its rows) for each distinct key, the rows in their order: contiguous slices where the keys are sorted
-    (a grid's pieces: one pass), a mask per key otherwise."""
-    if len(keys) < 2 or bool(np.all(keys[1:] >= keys[:-1])):
-        cuts = np.flatnonzero(keys[1:] != keys[:-1]) + 1
-        starts = [0] + cuts.tolist()
-        ends = cuts.tolist() + [len(keys)]
-        return [(int(keys[a]), rows[a:b]) for a, b in zip(starts, ends) if b > a]
-    return [(int(j), rows[keys == j]) for j in np.unique(keys)]
+    """(key, its rows) for each distinct key of the sorted ``keys``, as contiguous slices: one pass.  The keys are a
+    grid's pieces, sorted because the grid's times are (floats_on_grid's ``ints``, whose left limits are found by
+    bisection on the same order)."""
+    cuts = np.flatnonzero(keys[1:] != keys[:-1]) + 1
+    starts = [0] + cuts.tolist()
+    ends = cuts.tolist() + [len(keys)]
+    return [(int(keys[a]), rows[a:b]) for a, b in zip(starts, ends) if b > a]
