@@ -767,7 +767,8 @@ def _on_cell(mode: _Mode, X0: np.ndarray, a: float, b: float):
 
     With rho = ||Aaug||_1 (b - a) (the induced 1-norm), the terms after the K-th sum to at most
     rho^(K+1) / (K+1)! e^rho ||X(a)||_1 for 0 <= s <= b - a, so K is taken where that is below SERIES_REL ||X(a)||_1:
-    c X(tau) is then within SERIES_REL ||c||_inf ||X(a)||_1 of the exact value, below the roundoff of
+    c X(tau) is then within SERIES_REL ||c||_inf ||X(a)||_1 of the exact flow from the computed X(a) (whose own
+    error is scipy's expm's at a, 5e-13 relative on some cells: tests/workbench/test_oracle_cells.py), below the roundoff of
     c X(a) itself, and the polynomial's terms are at most e^rho (<= 1.65) times c X(a)'s scale, so its
     evaluation adds only that much roundoff.  Cells with rho > SERIES_RHO (fast modes, large inputs) keep one
     exponential per evaluation (:func:`_constraint_at`)."""
