@@ -9,7 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from workbench import load_system, simulate
-from workbench.io.trajectories import csv_columns, exact_time_strings, read_csv, write_csv
+import orjson
+from hypothesis import example, given, settings, strategies as st
+
+from workbench.io.trajectories import REPR_FIXED, csv_columns, exact_time_strings, float_reprs, read_csv, write_csv
 from workbench.model.signals import section6_input, step
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -68,6 +71,39 @@ def test_csv_with_denominators_beyond_int64(tmp_path):
     back = read_csv(path)
     assert back["t_exact"] == tr.t and np.array_equal(back["t"], tr.tf) and np.array_equal(back["x2"], tr.x[:, 1])
     assert np.array_equal(back["jump"], tr.post_jump.astype(bool))
+
+
+def test_csv_times_below_the_fixed_range_are_still_repr():
+    """Times below 1e-4 (h = 1e-6): float_reprs' fallback to repr (orjson would write 1e-6, repr 1e-06)."""
+    s = load_system(EXAMPLES / "section6.toml")
+    tr = simulate(s, step(F(1, 2), 1), F(1, 1000), F(1, 10 ** 6))
+    assert any(0 < t < 1e-4 for t in tr.tf)
+    assert _is_the_definition(tr, _written(tr))
+
+
+_DECADES = [10.0 ** k for k in range(-6, 19)]
+
+
+@given(st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=40), st.sampled_from(_DECADES))
+@settings(max_examples=300)
+@example([1e-4, 0.0001, 9.999999999999999e-05, 1e16, 9999999999999998.0, -0.0, 0.0, 123.0], 1.0)
+@example([float(2 ** 53), 1e15, 1.0000000000000002, 5e-324, 1.7976931348623157e308], 1.0)
+def test_float_reprs_is_repr(values, scale):
+    """Every double (any magnitude, non-finite ones, both zeros), scaled into every decade: the texts are repr's;
+    the decades put most draws into orjson's path [1e-4, 1e16), the rest into repr's."""
+    for vals in (values, [v * scale for v in values]):
+        assert float_reprs(np.array(vals, dtype=np.float64)) == [repr(v) for v in vals]
+    inside = [v * 10 ** k for v in (1.0, 1.2345678901234567, 3.0000000000000004) for k in range(-4, 16)]
+    assert float_reprs(np.array(inside)) == [repr(v) for v in inside]
+
+
+def test_orjson_writes_other_texts_just_below_the_fixed_range():
+    """The negative control of the range: just below it orjson's text is not repr's (0.00009999999999999999
+    against 9.999999999999999e-05, 1e-6 against 1e-06), so the guard matters: a float_reprs with a wider range
+    fails test_float_reprs_is_repr.  (Above it, orjson 3.8 writes 1e16 where repr writes 1e+16; 3.13 writes
+    1e+16 too.)"""
+    for v in (np.nextafter(REPR_FIXED[0], 0), 1e-6):
+        assert orjson.dumps(np.array([v]), option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].decode() != repr(float(v))
 
 
 def test_read_csv_reads_each_time_exactly_however_it_is_spelled(tmp_path):
