@@ -1,8 +1,10 @@
 """Exact rational matrices (sympy ``DomainMatrix`` over QQ, FLINT-backed when python-flint is
 installed) and the exact matrix facts the kernel proves.
 
-Positive (semi)definiteness of a symmetric rational X is decided in three exact steps, each of which
-either settles the question or hands it on (:func:`is_positive_definite`, :func:`is_positive_semidefinite`):
+Positive (semi)definiteness of a symmetric rational X of size n <= SCHUR_MAX is decided by exact symmetric
+elimination (:func:`_schur_verdict`, the proof in its docstring).  A larger X is decided in three exact steps,
+each of which either settles the question or hands it on (:func:`is_positive_definite`,
+:func:`is_positive_semidefinite`):
 
 1. *A proof.*  A fixed-point Cholesky factor L (integers) of a scaled, shifted copy of X, found by any
    means (:func:`rounded_cholesky`: row by row up to 48 rows, by blocks of exact integer products
@@ -48,7 +50,7 @@ __all__ = [
     "Matrix", "matrix", "rows_of", "text_rows", "identity", "zeros", "blocks", "is_symmetric", "symmetric_part",
     "is_positive_definite", "is_positive_semidefinite", "rank", "inner", "scalar", "MatrixShapeError", "equal",
     "is_zero", "qq", "is_p_matrix", "dominance_proves_positive_definite", "residual_dominates",
-    "rounded_cholesky", "principal_minors_positive", "entrywise_nonnegative",
+    "rounded_cholesky", "principal_minors_positive", "entrywise_nonnegative", "SCHUR_MAX",
 ]
 
 Matrix = DomainMatrix
@@ -695,6 +697,35 @@ def _pivot_columns(m: DomainMatrix) -> list[int]:
     return list(m.rref()[1])
 
 
+# up to this size definiteness is decided by exact elimination: over FLINT's rationals 10 us (n = 1) to 272 us
+# (n = 6) against 90 us to 703 us for the proof by a rounded factor; at n = 12 the elimination is the slower
+SCHUR_MAX = 6
+
+
+def _schur_verdict(rows: list, strict: bool) -> bool:
+    """Definiteness (``strict``) or semidefiniteness of a symmetric matrix given by its rows, by exact symmetric
+    elimination.  Write S = [[a, b^T], [b, C]] (a its first diagonal entry):
+
+    * a < 0: S is not positive semidefinite (e_1^T S e_1 = a).
+    * a = 0: S is not positive definite (e_1^T S e_1 = 0 with e_1 != 0).  If some b_j != 0, S is not positive
+      semidefinite either: x = t e_1 + e_(j+1) with t = -(C_jj + 1) / (2 b_j) gives x^T S x = 2 t b_j + C_jj
+      = -1.  If b = 0, S = diag(0, C), and S is positive semidefinite iff C is.
+    * a > 0: S = L diag(a, T) L^T with T = C - b b^T / a and L = [[1, 0], [b / a, I]] (multiply out), and L is
+      invertible, so x^T S x = y^T diag(a, T) y with y = L^T x taking every value as x does: S is positive
+      (semi)definite iff T is (a > 0).
+
+    Each case leaves a smaller symmetric matrix with the same answer, or the answer; the empty matrix is
+    positive definite (vacuously).  Every entry is an exact rational."""
+    s = [list(row) for row in rows]
+    while s:
+        a, b = s[0][0], s[0][1:]
+        rest = [row[1:] for row in s[1:]]
+        if a < 0 or (a == 0 and (strict or any(x != 0 for x in b))):
+            return False
+        s = rest if a == 0 else [[x - bi * bj / a for x, bj in zip(row, b)] for row, bi in zip(rest, b)]
+    return True
+
+
 def _definite(m: DomainMatrix, strict: bool) -> bool:
     """Exact definiteness of a square m (``strict``: positive definite; else semidefinite).
 
@@ -705,13 +736,16 @@ def _definite(m: DomainMatrix, strict: bool) -> bool:
     nonsingular.  Then C = m_JJ^-1 m_J: and m = m_:J m_JJ^-1 m_J: = C^T m_JJ C (m_:J = C^T m_JJ by symmetry),
     so x^T m x = (Cx)^T m_JJ (Cx) >= 0 when m_JJ > 0; conversely m >= 0 makes its principal submatrix m_JJ
     >= 0, and a nonsingular one > 0.  A nonsingular m the fast tests leave open goes to the characteristic
-    polynomial within its work limit (:func:`_exact_verdict`)."""
+    polynomial within its work limit (:func:`_exact_verdict`).  A matrix of size n <= SCHUR_MAX is decided by
+    exact elimination (:func:`_schur_verdict`) instead."""
     from .limits import MAX_FAST_WORK
     if not is_symmetric(m):
         return False
     n = m.shape[0]
     if n == 0:                   # the empty form: x^T m x > 0 for every x != 0 holds vacuously
         return True
+    if n <= SCHUR_MAX:
+        return _schur_verdict(m.to_list(), strict)
     fast = _fast_verdict(m, strict, MAX_FAST_WORK)
     if fast is not None:
         return fast

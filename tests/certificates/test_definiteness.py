@@ -119,6 +119,15 @@ def test_zero_rows_and_diagonal_signs_decide_at_once(monkeypatch):
     assert not exact.is_positive_semidefinite(exact.matrix([[0, 1], [1, 5]]))
     assert not exact.is_positive_definite(exact.matrix([[3, 0], [0, 0]]))
     assert not exact.is_positive_semidefinite(exact.matrix([[3, 0], [0, -1]]))
+    # the same beyond SCHUR_MAX, where the fast test's own diagonal rules decide (the small ones go by elimination)
+    k = exact.SCHUR_MAX + 1
+    diag = lambda *d: [[d[i] if i == j else 0 for j in range(k)] for i in range(k)]
+    tied = diag(0, 5, *[1] * (k - 2))
+    tied[0][1] = tied[1][0] = 1
+    assert not exact.is_positive_semidefinite(exact.matrix(tied))
+    assert exact.is_positive_semidefinite(exact.matrix(diag(0, *[1] * (k - 1))))
+    assert not exact.is_positive_definite(exact.matrix(diag(0, *[1] * (k - 1))))
+    assert not exact.is_positive_semidefinite(exact.matrix(diag(*[3] * (k - 1), -1)))
 
 
 @given(st.lists(st.lists(st.one_of(st.integers(-10 ** 30, 10 ** 30).map(str),
@@ -309,3 +318,70 @@ def test_a_direction_refutes_by_its_exact_value_only(monkeypatch):
     assert exact._fast_verdict(ones, True, 2 ** 37) is not False
     offering([1, -2])                                    # x^T m x = 1 > 0: no refutation either
     assert exact._fast_verdict(exact.matrix([[1, 1], [1, 2]]), True, 2 ** 37) is not False
+
+
+# --- exact elimination for n <= SCHUR_MAX ---------------------------------------------------------------------
+
+@st.composite
+def _small_symmetric(draw):
+    """R diag(d) R^T / q for R an integer n x k matrix and d in {-1, 0, 1, 2}^k, n <= SCHUR_MAX + 1: every inertia
+    (definite, semidefinite and singular, indefinite), zero rows and columns, zero leading entries."""
+    n = draw(st.integers(1, exact.SCHUR_MAX + 1))
+    k = draw(st.integers(1, n + 1))
+    r = [[draw(st.integers(-2, 2)) for _ in range(k)] for _ in range(n)]
+    d = [draw(st.sampled_from([-1, 0, 1, 2])) for _ in range(k)]
+    q = draw(st.integers(1, 7))
+    return [[Fr(sum(r[i][t] * d[t] * r[j][t] for t in range(k)), q) for j in range(n)] for i in range(n)]
+
+
+def _sympy_verdicts(rows):
+    sm = sympy.Matrix([[sympy.Rational(x.numerator, x.denominator) for x in row] for row in rows])
+    return bool(sm.is_positive_definite), bool(sm.is_positive_semidefinite)
+
+
+@given(_small_symmetric())
+@settings(max_examples=400)
+def test_small_matrices_are_decided_by_elimination_as_sympy_and_the_rounded_factor_decide(rows):
+    """The kernel's answers on n <= SCHUR_MAX + 1 (elimination up to SCHUR_MAX, the factor's path beyond) and the
+    elimination's own on every size drawn are sympy's (its exact tests, an independent implementation)."""
+    pd, psd = _sympy_verdicts(rows)
+    m = exact.matrix(rows)
+    assert (exact.is_positive_definite(m), exact.is_positive_semidefinite(m)) == (pd, psd)
+    assert (exact._schur_verdict(m.to_list(), True), exact._schur_verdict(m.to_list(), False)) == (pd, psd)
+
+
+def test_the_factor_path_decides_the_same_small_matrices(monkeypatch):
+    """With SCHUR_MAX = 0 the small matrices of the elimination's test take the rounded factor's path and get the
+    same answers (the two paths checked against each other and sympy on one fixed set)."""
+    monkeypatch.setattr(exact, "SCHUR_MAX", 0)
+    rng = random.Random(11)
+    for _ in range(60):
+        n, k = rng.randint(1, 6), rng.randint(1, 7)
+        r = [[rng.randint(-2, 2) for _ in range(k)] for _ in range(n)]
+        d = [rng.choice([-1, 0, 1, 2]) for _ in range(k)]
+        rows = [[Fr(sum(r[i][t] * d[t] * r[j][t] for t in range(k)), 3) for j in range(n)] for i in range(n)]
+        m = exact.matrix(rows)
+        assert (exact.is_positive_definite(m), exact.is_positive_semidefinite(m)) == _sympy_verdicts(rows)
+
+
+def _no_row_check(rows, strict):
+    """A wrong elimination (the negative control): a zero pivot skipped without looking at its row."""
+    s = [list(row) for row in rows]
+    while s:
+        a, b = s[0][0], s[0][1:]
+        rest = [row[1:] for row in s[1:]]
+        if a < 0 or (a == 0 and strict):
+            return False
+        s = rest if a == 0 else [[x - bi * bj / a for x, bj in zip(row, b)] for row, bi in zip(rest, b)]
+    return True
+
+
+def test_the_elimination_test_finds_a_wrong_elimination():
+    """The negative control: the property test's generator and oracle catch an elimination that skips a zero
+    pivot's row ([[0, 1], [1, 5]] is indefinite), and one that confuses the strict and the weak question."""
+    from hypothesis import find
+    wrong = find(_small_symmetric(), lambda rows: _no_row_check(rows, False) != _sympy_verdicts(rows)[1])
+    assert not _sympy_verdicts(wrong)[1]
+    weak = find(_small_symmetric(), lambda rows: exact._schur_verdict(rows, False) != _sympy_verdicts(rows)[0])
+    assert _sympy_verdicts(weak) == (False, True)
+    assert not exact._schur_verdict([[Fr(0), Fr(1)], [Fr(1), Fr(5)]], False)

@@ -163,5 +163,7 @@ def test_certificate_sized_matrices_never_reach_the_characteristic_polynomial(mo
     assert exact.is_positive_definite(m) and exact.is_positive_semidefinite(m)
     # control: a nonsingular matrix the fast tests leave open does reach it (singular ones go by their rank)
     monkeypatch.setattr(exact, "_fast_verdict", lambda m, strict, work: None)
+    k = exact.SCHUR_MAX + 1          # smaller matrices are decided by exact elimination, before any of these tests
     with pytest.raises(AssertionError, match="charpoly computed"):
-        exact.is_positive_semidefinite(exact.matrix([[2, 1], [1, 2]]))
+        exact.is_positive_semidefinite(exact.matrix([[2 if i == j else int(abs(i - j) == 1) for j in range(k)]
+                                                     for i in range(k)]))
