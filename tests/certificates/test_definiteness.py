@@ -341,7 +341,7 @@ def _sympy_verdicts(rows):
 
 @given(_small_symmetric())
 @settings(max_examples=400)
-def test_small_matrices_are_decided_by_elimination_as_sympy_and_the_rounded_factor_decide(rows):
+def test_small_matrices_are_decided_as_sympy_decides_them(rows):
     """The kernel's answers on n <= SCHUR_MAX + 1 (elimination up to SCHUR_MAX, the factor's path beyond) and the
     elimination's own on every size drawn are sympy's (its exact tests, an independent implementation)."""
     pd, psd = _sympy_verdicts(rows)
@@ -351,8 +351,8 @@ def test_small_matrices_are_decided_by_elimination_as_sympy_and_the_rounded_fact
 
 
 def test_the_factor_path_decides_the_same_small_matrices(monkeypatch):
-    """With SCHUR_MAX = 0 the small matrices of the elimination's test take the rounded factor's path and get the
-    same answers (the two paths checked against each other and sympy on one fixed set)."""
+    """With SCHUR_MAX = 0, small matrices of every inertia (60 drawn as the elimination's test draws them) take
+    the rounded factor's path and get sympy's answers too: the two paths agree on them."""
     monkeypatch.setattr(exact, "SCHUR_MAX", 0)
     rng = random.Random(11)
     for _ in range(60):

@@ -7,11 +7,10 @@ from math import gcd
 from pathlib import Path
 
 import numpy as np
-
-from workbench import load_system, simulate
 import orjson
 from hypothesis import example, given, settings, strategies as st
 
+from workbench import load_system, simulate
 from workbench.io.trajectories import REPR_FIXED, csv_columns, exact_time_strings, float_reprs, read_csv, write_csv
 from workbench.model.signals import section6_input, step
 

@@ -133,14 +133,12 @@ def float_reprs(values: np.ndarray) -> list[str]:
     """``repr`` of each double, built by orjson where every value is 0 or has 1e-4 <= |v| < 1e16, else by
     ``repr`` itself.
 
-    Why orjson's text is ``repr``'s there: both write the shortest decimal that reads back as the same double
-    and, of the shortest, the one nearest to it (Python's ``repr`` is David Gay's dtoa in mode 0; orjson's
-    formatting is a shortest round-trip one of the Ryu family), so the digits and the decimal exponent are the
-    same; the layouts differ only in when and how an exponent is written: ``repr`` writes fixed notation
-    exactly when the exponent is in [-4, 16), and orjson writes fixed notation there too (``0.0001``,
-    ``123.0``, ``1000000000000000.0``), which tests/io/test_trajectory_files.py checks for the installed orjson
-    over random doubles and every decade of the range (measured for orjson 3.8.3 and 3.13.0 over 3.2M doubles:
-    the same texts).  Outside the range the exponents differ (``1e-05`` against ``1e-5``), so a chunk with a
+    Why orjson's text is ``repr``'s there: ``repr`` writes the shortest decimal that reads back as the same
+    double and, of the shortest, the one nearest to it (David Gay's dtoa in mode 0), in fixed notation exactly
+    when the decimal exponent is in [-4, 16); orjson writes a shortest round-trip decimal too, and its digits
+    and its fixed notation there were repr's on every double tried (3.2M, orjson 3.8.3 and 3.13.0).  That is a
+    measured fact about orjson, not a documented one, so tests/io/test_trajectory_files.py checks it for the
+    installed orjson over random doubles and every decade of the range.  Outside the range the exponents differ (``1e-05`` against ``1e-5``), so a chunk with a
     value there, or a non-finite one, takes ``repr``.  For the CSV's time column (Section 6, h = 1e-3, 150 101
     times, in-process): 27 ms against ``repr``'s 104 ms.
 
