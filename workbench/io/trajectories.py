@@ -138,8 +138,8 @@ def float_reprs(values: np.ndarray) -> list[str]:
     when the decimal exponent is in [-4, 16); orjson writes a shortest round-trip decimal too, and its digits
     and its fixed notation there were repr's on every double tried (3.2M, orjson 3.8.3 and 3.13.0).  That is a
     measured fact about orjson, not a documented one, so tests/io/test_trajectory_files.py checks it for the
-    installed orjson over random doubles and every decade of the range.  Outside the range the exponents differ (``1e-05`` against ``1e-5``), so a chunk with a
-    value there, or a non-finite one, takes ``repr``.  For the CSV's time column (Section 6, h = 1e-3, 150 101
+    installed orjson over random doubles and every decade of the range.  Outside the range the exponents differ
+    (``1e-05`` against ``1e-5``), so a chunk with a value there, or a non-finite one, takes ``repr``.  For the CSV's time column (Section 6, h = 1e-3, 150 101
     times, in-process): 27 ms against ``repr``'s 104 ms.
 
     Parameters

@@ -161,14 +161,26 @@ def time_strings(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fr
     -------
     list of str
     """
+    reading = _int64_reading(ints, D, k, h)
+    if reading is None:
+        return [_fraction_text(i, D) for i in ints]
+    num, den, off = reading
+    out = _int64_fractions(num, den)
+    for i in off:                                     # off the multiples of h: Python's integers
+        out[i] = _fraction_text(ints[i], D)
+    return out
+
+
+def _int64_reading(ints, D: int, k, h):
+    """(numerators, denominators in lowest terms, rows off the multiples of h) in int64, read from the integers
+    over D when they fit, else from the multiples (k, h) when those fit; None when neither does.  Off-multiple
+    rows (k < 0) hold 0 there and are spelled from ``ints`` by the caller."""
     if _ints_below(ints, D, 2 ** 62):
-        return _int64_fractions(*_lowest(np.asarray(ints, dtype=np.int64), np.int64(D)))
+        return (*_lowest(np.asarray(ints, dtype=np.int64), np.int64(D)), [])
     if _multiples_below(k, h, 2 ** 62):
-        out = _int64_fractions(*_lowest(np.maximum(k, 0) * np.int64(h.numerator), np.int64(h.denominator)))
-        for i in np.flatnonzero(k < 0).tolist():      # off the multiples of h: Python's integers
-            out[i] = _fraction_text(ints[i], D)
-        return out
-    return [_fraction_text(i, D) for i in ints]
+        return (*_lowest(np.maximum(k, 0) * np.int64(h.numerator), np.int64(h.denominator)),
+                np.flatnonzero(k < 0).tolist())
+    return None
 
 
 def time_string_blocks(ints: Sequence[int], D: int, k: np.ndarray | None = None, h: Fraction | None = None,
@@ -195,7 +207,9 @@ def time_string_blocks(ints: Sequence[int], D: int, k: np.ndarray | None = None,
     tuple
         (width, iterator of uint32 arrays).
     """
-    pair = _int64_pair(ints, D, k, h)
+    pair = _int64_reading(ints, D, k, h)
+    if pair is not None and len(pair[0]) and int(pair[0].min()) < 0:
+        pair = None                       # a negative time: its "-" is spelled by the strings' path
     if pair is None:
         strings = time_strings(ints, D, k, h)
         width = max(1, max(map(len, strings), default=1))
@@ -247,22 +261,6 @@ def _code_points(num, den, n_num, n_den, width: int, texts: dict) -> np.ndarray:
         out[i] = 0
         out[i, :len(text)] = np.frombuffer(text.encode("utf-32-le"), "<u4")
     return out
-
-
-def _int64_pair(ints, D: int, k, h):
-    """(numerators, denominators in lowest terms, rows off the multiples) in int64 where :func:`time_strings`
-    reads the times so, with every time >= 0; None otherwise."""
-    if _ints_below(ints, D, 2 ** 62):
-        num, den = _lowest(np.asarray(ints, dtype=np.int64), np.int64(D))
-        off = []
-    elif _multiples_below(k, h, 2 ** 62):
-        num, den = _lowest(np.maximum(k, 0) * np.int64(h.numerator), np.int64(h.denominator))
-        off = np.flatnonzero(k < 0).tolist()
-    else:
-        return None
-    if len(num) and int(num.min()) < 0:
-        return None
-    return num, np.broadcast_to(den, num.shape), off
 
 
 def _fraction_text(i: int, D: int) -> str:
