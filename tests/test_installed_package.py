@@ -9,6 +9,7 @@ site-packages.  (``--system-site-packages`` would give the base interpreter's pa
 inside a venv the dependencies were then missing.)"""
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -69,9 +70,28 @@ def venv(tmp_path_factory):
     r = subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", str(wheel)], capture_output=True,
                        text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
+    _copy_compiled_loop(Path(purelib) / "workbench" / "simulation" / "__pycache__")
     empty = base / "empty"
     empty.mkdir()
     return env_dir, empty
+
+
+def _copy_compiled_loop(dest: Path) -> None:
+    """numba's cache of the compiled loop, copied from this checkout into the installed package.
+
+    numba 0.68 keys a cached function on the sha256 of its source file's bytes (numba.core.caching's
+    ``_hash_source_file``), and the wheel's ``fastloop.py`` and ``lcp.py`` are this checkout's files: the installed
+    package loads the copy (about 0.6 s) where it compiled the loop again (40 s, 65 s beside the other tests).
+    What these tests check is the installed files, entry points and answers; compiling the loop is checked by
+    every simulation test of the suite.  Without a cache here (a run of this module alone) the installed package
+    compiles, as before."""
+    cache = ROOT / "workbench" / "simulation" / "__pycache__"
+    if not cache.is_dir():
+        return
+    dest.mkdir(parents=True, exist_ok=True)
+    for f in cache.iterdir():
+        if f.suffix in (".nbi", ".nbc") or f.name == "fastloop.sources.sha256":
+            shutil.copy2(f, dest / f.name)
 
 
 def _run(venv, *args, timeout=600):
