@@ -129,3 +129,34 @@ def test_extended_noise_campaign_claims_the_kappa_delta_term():
     assert make(Fraction(1)).spread() == float(cert.constants["kappa"] * cert.constants["delta"] / 10)
     assert check(make(Fraction(1))).holds
     assert not check(make(Fraction(0))).holds
+
+
+def _third_minus(eps=Fraction(1, 10 ** 14)):
+    """A - LC = -I/2, P = diag(1/3 - eps, 2), G^T P = H: Q = P, and margins_of's first candidate for lambda_min(P)
+    and lambda_min(Q), 1/3, is false (tests/workbench/test_rates.py)."""
+    a = Fraction(1, 3) - eps
+    half = Fraction(1, 2)
+    s = system_from_arrays([[-half, 0], [0, -half]], [[0], [1]], [[0, 2]], [[1, 0]], form="lure")
+    return s, [[a, 0], [0, Fraction(2)]]
+
+
+@pytest.mark.theorem4
+def test_a_false_untested_margin_is_proposed_again_proved():
+    from certificates import exact
+    from workbench.synthesis.certificate import margins_of
+    s, P = _third_minus()
+    cert = observer_certificate(s, P, [[0], [0]], [[0]], "observer-basic")
+    assert cert.verdict.holds
+    assert cert.margins == margins_of(exact.matrix(P), exact.matrix(P))
+    assert cert.margins["lambda_min_P_lower"] < Fraction(1, 3)
+
+
+@pytest.mark.theorem4
+def test_negative_control_without_the_second_judgement_the_instance_is_refuted(monkeypatch):
+    """Teeth of the test above: margins that are never tested leave this valid witness refuted."""
+    import theorems.instances as instances
+    from workbench.synthesis.certificate import margins_of
+    monkeypatch.setattr(instances, "margins_of", lambda p, q, proved=True: margins_of(p, q, proved=False))
+    s, P = _third_minus()
+    cert = observer_certificate(s, P, [[0], [0]], [[0]], "observer-basic")
+    assert not cert.verdict.holds and cert.status == "refuted"

@@ -122,3 +122,37 @@ def test_the_rate_search_reuses_one_compiled_problem_per_plant_with_fresh_answer
     assert [margins(0, False), margins(1, False), margins(0, False)] == [fresh[0], fresh[1], fresh[0]]
     assert fresh[0] != fresh[1] and fresh[0][0] != fresh[0][1]
     assert all(np.isfinite(m) for m, _ in fresh[0] + fresh[1])
+
+
+def _holds(margins: dict, p, q) -> bool:
+    """Every margin stated holds exactly (the kernel's claims, certificates.checks)."""
+    P, Q = exact.matrix(p.tolist()), exact.matrix(q.tolist())
+    eye = exact.identity(P.shape[0])
+    tests = {"lambda_min_P_lower": lambda v: v > 0 and exact.is_positive_semidefinite(P - eye * exact.qq(v)),
+             "lambda_max_P_upper": lambda v: exact.is_positive_semidefinite(eye * exact.qq(v) - P),
+             "lambda_min_Q_lower": lambda v: v > 0 and exact.is_positive_semidefinite(Q - eye * exact.qq(v)),
+             "decay_rate_lower": lambda v: v > 0 and exact.is_positive_semidefinite(Q - P * exact.qq(2 * v))}
+    return all(tests[k](v) for k, v in margins.items())
+
+
+@given(pairs())
+def test_untested_margins_that_hold_are_the_proved_ones(pq):
+    """margins_of(proved=False) proposes each search's first candidate: where they all hold they are what the
+    tested search returns, so a certificate the kernel verifies with them states the proved margins."""
+    p, q = pq
+    P, Q = exact.matrix(p.tolist()), exact.matrix(q.tolist())
+    untested = margins_of(P, Q, proved=False)
+    if _holds(untested, p, q):
+        assert untested == margins_of(P, Q)
+
+
+def test_an_untested_candidate_can_be_false():
+    """The case the kernel's check (and theorems.instances.observer_certificate's second judgement) is for:
+    lambda_min(P) = 1/3 - 10^-14 makes 1/3, the simple rational within 1e-12 of the float eigenvalue, the first
+    candidate, and it is above lambda_min(P)."""
+    a = Fraction(1, 3) - Fraction(1, 10 ** 14)
+    p = np.array([[a, 0], [0, Fraction(2)]], dtype=object)
+    P = exact.matrix(p.tolist())
+    untested, proved = margins_of(P, P, proved=False), margins_of(P, P)
+    assert untested["lambda_min_P_lower"] == Fraction(1, 3) and not _holds(untested, p, p)
+    assert proved["lambda_min_P_lower"] <= a and _holds(proved, p, p)

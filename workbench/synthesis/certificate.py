@@ -277,16 +277,21 @@ def verify(cert: "Certificate | dict | str | Path") -> Verdict:
     return verify_certificate(cert)
 
 
-def _bound(mat: DomainMatrix, guess: float, lower: bool) -> Fraction | None:
-    """A short rational bound on an extreme eigenvalue that the kernel's PSD test accepts."""
+def _bound(mat: DomainMatrix, guess: float, lower: bool, proved: bool = True) -> Fraction | None:
+    """A short rational bound on an extreme eigenvalue that the kernel's PSD test accepts (``proved``), or the
+    first candidate of that search, untested (``proved=False``: :func:`margins_of`)."""
     n = mat.shape[0]
     eye = exact.identity(n)
     simple = Fraction(guess).limit_denominator(1000)   # exact when the eigenvalue is a simple rational
     if abs(float(simple) - guess) <= 1e-12 * max(1.0, abs(guess)):
+        if not proved:
+            return simple
         shifted = mat - eye * exact.qq(simple) if lower else eye * exact.qq(simple) - mat
         if exact.is_positive_semidefinite(shifted):
             return simple
     slack = 1e-9 * max(1.0, abs(guess))
+    if not proved:
+        return rational_below(guess - slack) if lower else rational_above(guess + slack)
     for _ in range(12):
         if lower:
             q = rational_below(guess - slack)
@@ -300,12 +305,13 @@ def _bound(mat: DomainMatrix, guess: float, lower: bool) -> Fraction | None:
     return None
 
 
-def _rate(p: DomainMatrix, q: DomainMatrix, base: Fraction) -> Fraction:
+def _rate(p: DomainMatrix, q: DomainMatrix, base: Fraction, proved: bool = True) -> Fraction:
     """The P-norm rate: the largest short rational nu with Q - 2 nu P >= 0 (exact), at least ``base``.
 
     The sharp value is half the smallest generalized eigenvalue of (Q, P); it is tried as a simple rational
     first (exact when it is one, as for Section 6's witness: 1/10), then rounded down to 12 significant digits
-    after shrinking the float guess by 1e-12, 1e-9, 1e-6, 1e-3 in turn (the first the exact test accepts)."""
+    after shrinking the float guess by 1e-12, 1e-9, 1e-6, 1e-3 in turn (the first the exact test accepts;
+    ``proved=False``: the first candidate, untested)."""
     from scipy.linalg import eigh
     pf, qf = float_view(p), float_view(q)
     try:
@@ -318,7 +324,7 @@ def _rate(p: DomainMatrix, q: DomainMatrix, base: Fraction) -> Fraction:
     for nu in candidates:
         if nu <= base:
             return base
-        if exact.is_positive_semidefinite(q - p * exact.qq(2 * nu)):
+        if not proved or exact.is_positive_semidefinite(q - p * exact.qq(2 * nu)):
             return nu
     return base
 
@@ -346,13 +352,21 @@ def plainly_indefinite(*mats: DomainMatrix) -> bool:
     return False
 
 
-def margins_of(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
+def margins_of(p: DomainMatrix, q: DomainMatrix, *, proved: bool = True) -> dict[str, Fraction]:
     """Rational margins of the pair (P, Q) for the kernel to prove: eigenvalue bounds and the P-norm rate.
+
+    Each margin is the first of a list of short rational candidates that an exact test accepts.  With
+    ``proved=False`` each is the first candidate, untested: the kernel checks every margin a certificate states
+    (certificates.checks), so these margins are the proved ones exactly when the kernel verifies them, and a
+    refuted certificate is asked again with ``proved=True`` (the same margins as ever, at the cost of the tests
+    the kernel repeats: for a 24 x 24 witness 10 ms of exact tests of 34 ms).
 
     Parameters
     ----------
     p, q : sympy.polys.matrices.DomainMatrix
         The storage and its dissipation (both symmetric).
+    proved : bool
+        Test each candidate exactly (the margins returned hold) or not (the caller has the kernel decide).
 
     Returns
     -------
@@ -365,8 +379,8 @@ def margins_of(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
     out: dict[str, Fraction] = {}
     if ev_p[0] <= 0 or ev_q[0] <= 0 or not exact.is_symmetric(p) or not exact.is_symmetric(q):
         return out
-    lo_p, hi_p = _bound(p, ev_p[0], True), _bound(p, ev_p[-1], False)
-    lo_q = _bound(q, ev_q[0], True)
+    lo_p, hi_p = _bound(p, ev_p[0], True, proved), _bound(p, ev_p[-1], False, proved)
+    lo_q = _bound(q, ev_q[0], True, proved)
     if lo_p is not None and lo_p > 0:
         out["lambda_min_P_lower"] = lo_p
     if hi_p is not None:
@@ -374,5 +388,5 @@ def margins_of(p: DomainMatrix, q: DomainMatrix) -> dict[str, Fraction]:
     if lo_q is not None and lo_q > 0:
         out["lambda_min_Q_lower"] = lo_q
     if "lambda_min_Q_lower" in out and "lambda_max_P_upper" in out:
-        out["decay_rate_lower"] = _rate(p, q, out["lambda_min_Q_lower"] / (2 * out["lambda_max_P_upper"]))
+        out["decay_rate_lower"] = _rate(p, q, out["lambda_min_Q_lower"] / (2 * out["lambda_max_P_upper"]), proved)
     return out
