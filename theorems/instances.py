@@ -251,16 +251,15 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
         D = [[Fraction(d) if i == j else (Fraction(skew) if i < j else Fraction(-skew)) for j in range(l_dim)]
              for i in range(l_dim)]                           # D + D^T = 2 d I > 0
     K = prob.K0
-    H_rows = _rows(s0.H)
+    h_matrix = s0.H
     if extended or need_k:
         # the plant must be well posed too (Assumptions 1, 2): H G = G^T P0 G + K0 C G > 0 needs care.
         # K0 = kappa (C G)^T makes K0 C G = kappa (C G)^T (C G) >= 0; H = G^T P0 + K0 C keeps the witness.
         kappa = draw(st.integers(1 if need_k else 0, 2))
-        cg = exact.matrix(_rows(s0.C)) * exact.matrix(_rows(s0.G))
-        k_m = cg.transpose() * exact.qq(Fraction(kappa))
+        k_m = (s0.C * s0.G).transpose() * exact.qq(Fraction(kappa))
         K = _rows(k_m)
-        H_rows = _rows(exact.matrix(_rows(s0.G)).transpose() * exact.matrix(prob.P0) + k_m * exact.matrix(_rows(s0.C)))
-    system = system_from_arrays(_rows(s0.A), _rows(s0.G), H_rows, _rows(s0.C), B=_rows(s0.B), E=E, F=F, D=D,
+        h_matrix = s0.G.transpose() * exact.matrix(prob.P0) + k_m * s0.C
+    system = system_from_arrays(s0.A, s0.G, h_matrix, s0.C, B=s0.B, E=E, F=F, D=D,
                                 form="lcs" if form == "lcs" else "lure", name=s0.name)
     # the map as a user writes it ([mapping] table), built by the engine's reader; the oracle reads the same table
     table = None

@@ -106,3 +106,52 @@ def test_float_views_are_each_entry_rounded_once_and_fresh_arrays():
     a[0, 0] = 99.0
     assert s.num("A")[0, 0] == 1 / 3
     assert s.num("A") is not s.num("A")
+
+
+def _rational_rows(draw, r, c):
+    from hypothesis import strategies as st
+    return [[Fraction(draw(st.integers(-9, 9)), draw(st.integers(1, 9))) for _ in range(c)] for _ in range(r)]
+
+
+def test_exact_matrices_give_the_system_their_rows_give():
+    """system_from_arrays takes DomainMatrix arguments as they are (the campaigns build their systems from them):
+    the same System as from their rows, E and F included, on drawn shapes and entries."""
+    from hypothesis import given, strategies as st
+    from certificates import exact
+
+    @given(st.data())
+    def check(data):
+        n, l_dim, p, m = (data.draw(st.integers(1, 4)) for _ in range(4))
+        l_dim = min(l_dim, n)
+        rows = {"A": _rational_rows(data.draw, n, n), "H": _rational_rows(data.draw, l_dim, n),
+                "C": _rational_rows(data.draw, p, n), "B": _rational_rows(data.draw, n, m),
+                "E": _rational_rows(data.draw, l_dim, m), "F": _rational_rows(data.draw, l_dim, 1)}
+        rows["G"] = [[Fraction(int(i == j)) for j in range(l_dim)] for i in range(n)]      # full column rank
+        form = data.draw(st.sampled_from(["lcs", "lure"]))
+        kw = {k: rows[k] for k in ("B", "E")}
+        from_rows = system_from_arrays(rows["A"], rows["G"], rows["H"], rows["C"], F=[r[0] for r in rows["F"]],
+                                       form=form, **kw)
+        mats = {k: exact.matrix(v) for k, v in rows.items()}
+        from_exact = system_from_arrays(mats["A"], mats["G"], mats["H"], mats["C"], B=mats["B"], E=mats["E"],
+                                        F=mats["F"], form=form)
+        assert from_exact == from_rows
+    check()
+
+
+def test_exact_matrices_pass_the_file_checks():
+    """The checks a system file's matrices pass apply to DomainMatrix arguments too: G's column rank, the float
+    range of every entry, the shapes, the domain (negative controls of the pass-through)."""
+    from sympy import RR, ZZ
+    from sympy.polys.matrices import DomainMatrix
+    from certificates import exact
+    A, H, C = exact.matrix([[1, 0], [0, 1]]), exact.matrix([[1, 1]]), exact.matrix([[1, 0]])
+    with pytest.raises(InputError, match="full column rank"):
+        system_from_arrays(A, exact.matrix([[0], [0]]), H, C)
+    with pytest.raises(InputError, match=r"matrices\.A.*entry \(0, 0\)"):
+        system_from_arrays(exact.matrix([[Fraction(10) ** 400, 0], [0, 1]]), exact.matrix([[1], [0]]), H, C)
+    with pytest.raises(InputError, match=r"matrices\.H.*expected 1x2"):
+        system_from_arrays(A, exact.matrix([[1], [0]]), exact.matrix([[1, 1, 1]]), C)
+    with pytest.raises(InputError, match=r"matrices\.A.*not over QQ"):
+        system_from_arrays(DomainMatrix([[RR(1), RR(0)], [RR(0), RR(1)]], (2, 2), RR), exact.matrix([[1], [0]]), H, C)
+    ints = DomainMatrix([[ZZ(1), ZZ(0)], [ZZ(0), ZZ(1)]], (2, 2), ZZ)          # integers are rationals
+    assert system_from_arrays(ints, exact.matrix([[1], [0]]), H, C).A == A

@@ -21,6 +21,8 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
 
 from certificates import KernelError, exact
 from certificates.limits import MAX_CHANNELS, MAX_MULTIPLIERS, MAX_STATES
@@ -286,6 +288,14 @@ def load_system(path: str | Path) -> System:
 
 
 def _matrix(value: Any, key: str, src: str, vector: bool = False):
+    if isinstance(value, DomainMatrix):         # exact already (system_from_arrays): no number to read
+        if not value.domain.is_QQ and not value.domain.is_ZZ:
+            raise InputError(f"a DomainMatrix over {value.domain}, not over QQ", file=src, key=key)
+        m = value.convert_to(QQ) if value.domain.is_ZZ else value
+        if min(m.shape) == 0:
+            raise InputError("must be a non-empty list of rows", file=src, key=key)
+        check_float_range(m, key=key, file=src)
+        return m
     if vector and isinstance(value, list) and all(not isinstance(v, list) for v in value):
         value = [[v] for v in value]
     if not isinstance(value, list) or not value:
@@ -335,8 +345,11 @@ def _system_from_mapping(data: Mapping[str, Any], source: str = "") -> System:
         if key not in mats:
             raise InputError("missing (A, G, H and C are required)", file=src, key=f"matrices.{key}")
     for key, val in mats.items():
-        rows = len(val) if isinstance(val, list) else 0
-        cols = len(val[0]) if rows and isinstance(val[0], list) else rows
+        if isinstance(val, DomainMatrix):
+            rows, cols = val.shape
+        else:
+            rows = len(val) if isinstance(val, list) else 0
+            cols = len(val[0]) if rows and isinstance(val[0], list) else rows
         if max(rows, cols) > max(MAX_STATES, MAX_CHANNELS):
             raise InputError(f"{rows} x {cols} is beyond the limits (MAX_STATES = {MAX_STATES}, MAX_CHANNELS = "
                              f"{MAX_CHANNELS})", file=src, key=f"matrices.{key}")
@@ -515,8 +528,11 @@ def mapping_record(system: System) -> dict | None:
     return {"component": comps}
 
 
-def _rows_from_array(x, key: str) -> list[list[object]]:
-    """Exact rows from numbers: floats are read as the decimal repr() writes (0.1 -> 1/10)."""
+def _rows_from_array(x, key: str) -> list[list[object]] | DomainMatrix:
+    """Exact rows from numbers: floats are read as the decimal repr() writes (0.1 -> 1/10); an exact matrix as it
+    is."""
+    if isinstance(x, DomainMatrix):
+        return x
     arr = x if isinstance(x, list) else np.asarray(x, dtype=object).tolist()
     if not isinstance(arr, list) or not arr:
         raise InputError("must be a non-empty 2-D array", key=key)
@@ -527,15 +543,17 @@ def _rows_from_array(x, key: str) -> list[list[object]]:
 
 def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str = "lcs",
                        name: str = "", x0=None, xhat0=None, Bd=None, d_max=None, v_max=None) -> System:
-    """A :class:`System` from array-likes (numpy arrays, lists of numbers, strings or Fractions).
+    """A :class:`System` from array-likes (numpy arrays, lists of numbers, strings or Fractions) or exact matrices
+    (sympy ``DomainMatrix`` over QQ or ZZ, taken as they are: the campaigns build their systems from them).
 
-    Floats mean the decimal ``repr`` writes (0.1 is 1/10).
+    Floats mean the decimal ``repr`` writes (0.1 is 1/10).  Every matrix passes the same checks as a system
+    file's (shapes, limits, the full column rank of G, the float range of each entry).
 
     Parameters
     ----------
-    A, G, H, C : array_like
+    A, G, H, C : array_like or DomainMatrix
         Required matrices.
-    B, E, F, D : array_like, optional
+    B, E, F, D : array_like or DomainMatrix, optional
         Input, feedthrough of u, offset, feedthrough of w.
     form : {"lcs", "lure"}
         The sign convention (docs/formats.md).
@@ -562,7 +580,7 @@ def system_from_arrays(A, G, H, C, B=None, E=None, F=None, D=None, *, form: str 
         if v is not None:
             mats[k] = v
     data: dict[str, Any] = {"form": form, "name": name,
-                            "matrices": {k: (_rows_from_array(v, k) if k != "F" else
+                            "matrices": {k: (_rows_from_array(v, k) if k != "F" or isinstance(v, DomainMatrix) else
                                              [r[0] if isinstance(r, list) else r for r in
                                               _rows_from_array(np.reshape(np.asarray(v, dtype=object), (-1, 1)), k)])
                                          for k, v in mats.items()}}

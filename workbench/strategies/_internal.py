@@ -177,8 +177,7 @@ def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: boo
         a, g, h, c, b = t * a * ti, t * g, h * ti, c * ti, t * b
         p0, l0 = ti.transpose() * p0 * ti, t * l0
     rows = exact.rows_of
-    system = system_from_arrays(rows(a), rows(g), rows(h), rows(c), B=rows(b), form="lure",
-                                name=f"constructed n={n} l={l_dim} p={p}")
+    system = system_from_arrays(a, g, h, c, B=b, form="lure", name=f"constructed n={n} l={l_dim} p={p}")
     return ObserverProblem(system=system, P0=rows(p0), L0=rows(l0), K0=rows(k0), extended=extended)
 
 
