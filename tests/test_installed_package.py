@@ -67,8 +67,10 @@ def venv(tmp_path_factory):
                              capture_output=True, text=True, check=True).stdout.strip()
     (Path(purelib) / "running-interpreter-packages.pth").write_text("".join(f"{p}\n" for p in ours))
     wheel = next(wheels.glob("passivity_workbench-*.whl"))
+    # without PYTHONPATH, as the runs below: with PYTHONPATH naming this checkout (PYTHONPATH=. pytest) pip said
+    # "passivity-workbench is already installed with the same version" and installed nothing into the venv
     r = subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", str(wheel)], capture_output=True,
-                       text=True, timeout=600)
+                       text=True, timeout=600, env=_without_pythonpath())
     assert r.returncode == 0, r.stderr[-2000:]
     _copy_compiled_loop(Path(purelib) / "workbench" / "simulation" / "__pycache__")
     empty = base / "empty"
@@ -94,9 +96,14 @@ def _copy_compiled_loop(dest: Path) -> None:
             shutil.copy2(f, dest / f.name)
 
 
+def _without_pythonpath() -> dict:
+    """The environment without PYTHONPATH: the new venv sees what its .pth file lists, not this checkout."""
+    return {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
+
+
 def _run(venv, *args, timeout=600):
     env_dir, empty = venv
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
+    env = _without_pythonpath()
     return subprocess.run([*map(str, args)], capture_output=True, text=True, cwd=empty, timeout=timeout, env=env)
 
 
