@@ -291,7 +291,7 @@ def _matrix(value: Any, key: str, src: str, vector: bool = False):
     if isinstance(value, DomainMatrix):         # exact already (system_from_arrays): no number to read
         if not value.domain.is_QQ and not value.domain.is_ZZ:
             raise InputError(f"a DomainMatrix over {value.domain}, not over QQ", file=src, key=key)
-        m = value.convert_to(QQ) if value.domain.is_ZZ else value
+        m = (value.convert_to(QQ) if value.domain.is_ZZ else value).to_dense()     # as exact.matrix gives them
         if min(m.shape) == 0:
             raise InputError("must be a non-empty list of rows", file=src, key=key)
         check_float_range(m, key=key, file=src)

@@ -356,10 +356,11 @@ def margins_of(p: DomainMatrix, q: DomainMatrix, *, proved: bool = True) -> dict
     """Rational margins of the pair (P, Q) for the kernel to prove: eigenvalue bounds and the P-norm rate.
 
     Each margin is the first of a list of short rational candidates that an exact test accepts.  With
-    ``proved=False`` each is the first candidate, untested: the kernel checks every margin a certificate states
-    (certificates.checks), so these margins are the proved ones exactly when the kernel verifies them, and a
-    refuted certificate is asked again with ``proved=True`` (the same margins as ever, at the cost of the tests
-    the kernel repeats: for a 24 x 24 witness 10 ms of exact tests of 34 ms).
+    ``proved=False`` each is the first candidate, untested.  The kernel checks every margin a certificate states
+    (certificates.checks), so when it verifies a certificate stating these, each first candidate holds and is
+    what the tested search returns; a caller whose certificate is refuted asks again with ``proved=True``
+    (theorems.instances.observer_certificate), and so gets the tested margins in every case without paying for
+    the tests twice where they hold (the campaigns' wide instances, n = 11..24: 9.8 of the certificate's 34 ms).
 
     Parameters
     ----------
