@@ -155,3 +155,4 @@ def test_exact_matrices_pass_the_file_checks():
         system_from_arrays(DomainMatrix([[RR(1), RR(0)], [RR(0), RR(1)]], (2, 2), RR), exact.matrix([[1], [0]]), H, C)
     ints = DomainMatrix([[ZZ(1), ZZ(0)], [ZZ(0), ZZ(1)]], (2, 2), ZZ)          # integers are rationals
     assert system_from_arrays(ints, exact.matrix([[1], [0]]), H, C).A == A
+    assert system_from_arrays(A.to_sparse(), exact.matrix([[1], [0]]), H, C).A.rep.fmt == "dense"   # as exact.matrix
