@@ -397,7 +397,7 @@ def _fast_loop(plant, obs, grid: Grid, jump_times, u, x, xh, C, theta, y_post, r
     step_idx, order = grid.steps()           # in int64 through the rows' multiples of h (model/grid.py)
 
     def tables(st, l_dim, nv):
-        data = [st.step_tables(dt) for dt in order]
+        data = st.tables_for(order)
         M0 = st.part.H @ st.part.G
         pd = bool(np.all(np.linalg.eigvalsh(M0 + M0.T) > 0)) if M0.size else True
         ptype, pv, npieces = pack_pieces(st.part.rho)

@@ -61,6 +61,45 @@ class Stepper:
                 self.cache[h_exact] = d
         return d
 
+    def tables_for(self, lengths) -> list[tuple]:
+        """:meth:`step_tables` of each exact step length, those not cached computed together: one stacked inverse
+        and one stacked product per matrix for all of them, where a length at a time cost about 100 us (a theorem5
+        run has about twenty lengths: the input's and the jumps' breakpoints off the grid).  numpy's stacked
+        ``inv``, ``@`` and ``eigvalsh`` run the same LAPACK and BLAS routine on each matrix of the stack as on a
+        single one, so each table is the one :meth:`step_tables` computes, to the bit (tested).
+
+        Parameters
+        ----------
+        lengths : sequence of fractions.Fraction
+            The step lengths.
+
+        Returns
+        -------
+        list of tuple
+            ``step_tables(h)`` for each ``h`` of ``lengths``, in order.
+        """
+        missing = [h for h in dict.fromkeys(lengths) if h not in self.cache]
+        if len(missing) > 1:
+            hs = np.array([float(h) for h in missing])
+            A, B, G, H = self.part.A, self.part.B, self.part.G, self.part.H
+            eye = np.eye(self.n)
+            W = np.linalg.inv(eye - (hs * self.theta)[:, None, None] * A)
+            Phi = W @ (eye + (hs * (1 - self.theta))[:, None, None] * A)
+            Gam = (hs[:, None, None] * W) @ B
+            WG = W @ G
+            M = H @ WG
+            if self.part.D is not None:
+                M = M + self.part.D / hs[:, None, None]
+            if M.shape[1]:
+                pd = np.all(np.linalg.eigvalsh(M + np.swapaxes(M, 1, 2)) > 0, axis=1)
+            else:
+                pd = np.ones(len(missing), bool)
+            for i, h_exact in enumerate(missing):
+                if len(self.cache) >= 4096:
+                    break
+                self.cache[h_exact] = (float(hs[i]), Phi[i], Gam[i], WG[i], M[i], bool(pd[i]) and self.monotone)
+        return [self.step_tables(h) for h in lengths]
+
     def step(self, x, v_plus, v_minus, h_exact: Fraction):
         """One theta-method step: x_{k+1} = x_free - W G p, p in h rho(q - M p).
 
