@@ -81,7 +81,9 @@ BUGS = (
         ((FAST, "uth[i] = 0.5 * (u_minus[k, i] + u_plus[k, i])", "uth[i] = u_minus[k, i]"),
          (FAST, "vth[i] = 0.5 * (vm[i] + vp[i])", "vth[i] = vm[i]"))),
     Bug("stale-step-table", "every step uses the first step length's tables (non-uniform grids go wrong)",
-        ((STEPPER, "d = self.cache.get(h_exact)", "d = self.cache.get(h_exact) or next(iter(self.cache.values()), None)"),)),
+        ((STEPPER, "d = self.cache.get(h_exact)", "d = self.cache.get(h_exact) or next(iter(self.cache.values()), None)"),
+         # the compiled loop's tables are computed together (Stepper.tables_for): the same fault there
+         (STEPPER, "return [self.step_tables(h) for h in lengths]", "return [self.step_tables(lengths[0]) for h in lengths]"))),
     Bug("observer-y-pre-jump", "at a jump the observer reads the plant's output before the jump",
         ((ENGINE, 'theta_f, y_at_jumps == "post",', 'theta_f, y_at_jumps != "post",'),)),
     # issue 24: bugs in what the oracle shares with the model, paths the campaigns did not enter, a weaker harness
