@@ -66,7 +66,9 @@ class Stepper:
         and one stacked product per matrix for all of them, where a length at a time cost about 100 us (a theorem5
         run has about twenty lengths: the input's and the jumps' breakpoints off the grid).  numpy's stacked
         ``inv``, ``@`` and ``eigvalsh`` run the same LAPACK and BLAS routine on each matrix of the stack as on a
-        single one, so each table is the one :meth:`step_tables` computes, to the bit (tested).
+        single one, so each table is the one :meth:`step_tables` computes, to the bit.  That is numpy's
+        implementation, not its documentation: tests/simulation/test_step_tables.py checks it for the numpy
+        installed (n up to 24).
 
         Parameters
         ----------
