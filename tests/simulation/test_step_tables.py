@@ -1,6 +1,7 @@
-"""The step tables of the compiled loop's runs (workbench.simulation.stepper.Stepper.tables_for): all the step
-lengths of a run computed together, each table the one ``step_tables`` computes for its length alone, to the bit
-(numpy's stacked inv, matmul and eigvalsh run the same LAPACK/BLAS routine on every matrix of the stack)."""
+"""The step tables of the theta-method (workbench.simulation.stepper.Stepper): every table, whether its length is
+computed alone (``step_tables``) or beside the run's other lengths (``tables_for``, the compiled loop's route), is
+the scheme's formula for that length evaluated on one matrix at a time, to the bit (numpy's stacked inv, matmul
+and eigvalsh run the same LAPACK/BLAS routine on every matrix of the stack: its implementation, checked here)."""
 from fractions import Fraction
 
 import numpy as np
@@ -36,14 +37,29 @@ def _same(a, b):
                                        else x == y) for x, y in zip(a, b, strict=True))
 
 
+def _formula(part, theta, h_exact):
+    """The step's tables for one length on single matrices: W = (I - h theta A)^-1, Phi = W (I + h (1 - theta) A),
+    Gam = h W B, W G, M = H W G (+ D / h), and sym(M) > 0 (the map is monotone here)."""
+    h = float(h_exact)
+    n = part.A.shape[0]
+    W = np.linalg.inv(np.eye(n) - h * theta * part.A)
+    M = part.H @ (W @ part.G)
+    if part.D is not None:
+        M = M + part.D / h
+    pd = bool(np.all(np.linalg.eigvalsh(M + M.T) > 0)) if M.size else True
+    return (h, W @ (np.eye(n) + h * (1 - theta) * part.A), h * W @ part.B, W @ part.G, M, pd)
+
+
 @given(parts_and_lengths())
-def test_the_tables_together_are_each_length_alone_to_the_bit(case):
+def test_every_table_is_its_lengths_formula_to_the_bit(case):
     part, lengths, theta = case
     together = Stepper(part, theta).tables_for(lengths)
     alone = Stepper(part, theta)
     assert len(together) == len(lengths)
     for h, t in zip(lengths, together):
-        assert _same(t, alone.step_tables(h)), h
+        expected = _formula(part, theta, h)
+        assert _same(t, expected), h
+        assert _same(alone.step_tables(h), expected), h
 
 
 def test_negative_control_one_rounding_apart_is_told_apart():

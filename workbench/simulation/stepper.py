@@ -46,29 +46,15 @@ class Stepper:
         """
         d = self.cache.get(h_exact)
         if d is None:
-            h = float(h_exact)
-            A, B, G, H = self.part.A, self.part.B, self.part.G, self.part.H
-            W = np.linalg.inv(np.eye(self.n) - h * self.theta * A)
-            Phi = W @ (np.eye(self.n) + h * (1 - self.theta) * A)
-            Gam = h * W @ B
-            WG = W @ G
-            M = H @ WG
-            if self.part.D is not None:
-                M = M + self.part.D / h
-            pd = bool(np.all(np.linalg.eigvalsh(M + M.T) > 0)) if M.size else True
-            d = (h, Phi, Gam, WG, M, pd and self.monotone)
+            d = self._computed([h_exact])[0]
             if len(self.cache) < 4096:
                 self.cache[h_exact] = d
         return d
 
     def tables_for(self, lengths) -> list[tuple]:
-        """:meth:`step_tables` of each exact step length, those not cached computed together: one stacked inverse
-        and one stacked product per matrix for all of them, where a length at a time cost about 100 us (a theorem5
-        run has about twenty lengths: the input's and the jumps' breakpoints off the grid).  numpy's stacked
-        ``inv``, ``@`` and ``eigvalsh`` run the same LAPACK and BLAS routine on each matrix of the stack as on a
-        single one, so each table is the one :meth:`step_tables` computes, to the bit.  That is numpy's
-        implementation, not its documentation: tests/simulation/test_step_tables.py checks it for the numpy
-        installed (n up to 24).
+        """:meth:`step_tables` of each exact step length, those not cached computed together (:meth:`_computed`),
+        where a length at a time cost about 100 us (a theorem5 run has about twenty lengths: the input's and the
+        jumps' breakpoints off the grid).
 
         Parameters
         ----------
@@ -81,26 +67,34 @@ class Stepper:
             ``step_tables(h)`` for each ``h`` of ``lengths``, in order.
         """
         missing = [h for h in dict.fromkeys(lengths) if h not in self.cache]
-        if len(missing) > 1:
-            hs = np.array([float(h) for h in missing])
-            A, B, G, H = self.part.A, self.part.B, self.part.G, self.part.H
-            eye = np.eye(self.n)
-            W = np.linalg.inv(eye - (hs * self.theta)[:, None, None] * A)
-            Phi = W @ (eye + (hs * (1 - self.theta))[:, None, None] * A)
-            Gam = (hs[:, None, None] * W) @ B
-            WG = W @ G
-            M = H @ WG
-            if self.part.D is not None:
-                M = M + self.part.D / hs[:, None, None]
-            if M.shape[1]:
-                pd = np.all(np.linalg.eigvalsh(M + np.swapaxes(M, 1, 2)) > 0, axis=1)
-            else:
-                pd = np.ones(len(missing), bool)
-            for i, h_exact in enumerate(missing):
-                if len(self.cache) >= 4096:
-                    break
-                self.cache[h_exact] = (float(hs[i]), Phi[i], Gam[i], WG[i], M[i], bool(pd[i]) and self.monotone)
+        for h_exact, d in zip(missing, self._computed(missing) if len(missing) > 1 else ()):
+            if len(self.cache) >= 4096:
+                break
+            self.cache[h_exact] = d
         return [self.step_tables(h) for h in lengths]
+
+    def _computed(self, lengths) -> list[tuple]:
+        """The tables of the steps of the given exact lengths, as stacks: W = (I - h theta A)^-1,
+        Phi = W (I + h (1 - theta) A), Gam = h W B, W G, M = H W G (+ D / h), and whether sym(M) > 0 (with a
+        monotone map: the step's solution is unique).  numpy's stacked ``inv``, ``@`` and ``eigvalsh`` run the same
+        LAPACK and BLAS routine on each matrix of a stack as on one matrix, so a length's tables do not depend on
+        the lengths computed beside it, to the bit: numpy's implementation, not its documentation, checked for the
+        numpy installed by tests/simulation/test_step_tables.py against these formulas one length at a time."""
+        hs = np.array([float(h) for h in lengths])
+        A, B, G, H = self.part.A, self.part.B, self.part.G, self.part.H
+        eye = np.eye(self.n)
+        W = np.linalg.inv(eye - (hs * self.theta)[:, None, None] * A)
+        Phi = W @ (eye + (hs * (1 - self.theta))[:, None, None] * A)
+        Gam = (hs[:, None, None] * W) @ B
+        WG = W @ G
+        M = H @ WG
+        if self.part.D is not None:
+            M = M + self.part.D / hs[:, None, None]
+        if M.shape[1]:
+            pd = np.all(np.linalg.eigvalsh(M + np.swapaxes(M, 1, 2)) > 0, axis=1)
+        else:
+            pd = np.ones(len(lengths), bool)
+        return [(float(hs[i]), Phi[i], Gam[i], WG[i], M[i], bool(pd[i]) and self.monotone) for i in range(len(lengths))]
 
     def step(self, x, v_plus, v_minus, h_exact: Fraction):
         """One theta-method step: x_{k+1} = x_free - W G p, p in h rho(q - M p).
