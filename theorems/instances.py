@@ -147,7 +147,7 @@ def observer_certificate(system: System, P, L, K, design: str) -> Certificate:
                            witness={"P": p, "L": l_gain, "K": k, "Q": q}, margins=margins_of(p, q, proved=proved))
         claimed = dict(cert.margins)
         cert.judged(failed_status="refuted")
-        if cert.verdict.holds:
+        if cert.verdict.holds or not claimed:     # no margin claimed: none untested, the same verdict again
             break
     if not cert.margins:
         cert.margins = claimed          # a negative control keeps the bound it claims (and must violate)
