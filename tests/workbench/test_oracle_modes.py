@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from workbench.oracle.eventdriven import LureData, OracleError, _FEAS, _mode, _pieces_holding_z, _small_step_combo, _valid
+from workbench.oracle.eventdriven import (LureData, OracleError, _FEAS, _mode, _pieces_holding_z, _small_step_combo,
+                                         _step_problem, _valid)
 from workbench.oracle.reading import Line, graph_of_table
 
 pytestmark = [pytest.mark.theorem4, pytest.mark.theorem5]
@@ -82,9 +83,16 @@ def test_the_choice_is_the_definitions(case):
     scale = 1.0 + float(np.max(np.abs(x)))
     got = _small_step_combo(d, x, u, h, scale)
     want = _definition(d, x, u, h, scale)
+    # the trajectory's route: the problem's x- and u-independent parts built once for (d, h), then used at other
+    # states and inputs (here: first at 0, then at the drawn x and u)
+    problem = _step_problem(d, h)
+    _small_step_combo(d, np.zeros_like(x), np.zeros_like(u), h, scale, problem)
+    via_problem = _small_step_combo(d, x, u, h, scale, problem)
     if want is None:
-        assert got is None
+        assert got is None and via_problem is None
         return
+    assert via_problem[0] == want[1]
+    np.testing.assert_array_equal(via_problem[1], got[1])
     combo, x1 = got
     assert combo == want[1]
     np.testing.assert_allclose(x1, want[2], rtol=1e-13, atol=1e-13 * scale)     # one solve against a batch

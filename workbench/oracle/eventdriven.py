@@ -360,15 +360,25 @@ def _valid(mode: _Mode, X: np.ndarray, scale: float) -> bool:
     return True
 
 
-def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale: float):
-    """The pieces active in the solution of one implicit Euler step of length h (the oracle's own enumeration):
-    x1 = x + h (A x1 - G w + B u), w in rho(H x1 + E u + F).  Each component's row of the linear system and its
-    feasibility test are built once per piece; a piece combination stacks its rows, every combination is solved
-    in one batched solve and tested at once (the least violation wins, the first in product order on ties)."""
+@dataclass
+class _StepProblem:
+    """The parts of the one-step problem of :func:`_small_step_combo` that depend on the system and h only (not
+    on x, u): the combinations, the stacked matrices of the batched solve, each combination's bounds, and per
+    piece what its right-hand side needs from u."""
+    combos: list
+    idx: np.ndarray
+    mats: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    on_w: np.ndarray
+    pieces: list          # per piece: (component i, the piece)
+
+
+def _step_problem(d: LureData, h: float) -> _StepProblem:
+    """The x- and u-independent parts of one implicit Euler step of length h (:func:`_small_step_combo`)."""
     n, l_dim = d.n, d.l
     top = np.hstack([np.eye(n) - h * d.A, h * d.G])
-    rhs_top = x + h * d.B @ u
-    rows, rhs, lo, hi, on_w, first = [], [], [], [], [], []     # per piece, all components' pieces in one list
+    rows, lo, hi, on_w, first, pieces = [], [], [], [], [], []     # per piece, all components' pieces in one list
     for i, g in enumerate(d.graphs):
         first.append(len(rows))
         for pc in g:
@@ -376,19 +386,35 @@ def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale
             if isinstance(pc, Line):        # w_i - a H_i x1 = a (E_i u + F_i) + b
                 row[n + i] = 1.0
                 row[:n] = -pc.a * d.H[i]
-                rhs.append(pc.a * (d.E[i] @ u + d.F[i]) + pc.b)
                 lo.append(pc.z_lo), hi.append(pc.z_hi), on_w.append(False)
             else:                            # H_i x1 = z0 - E_i u - F_i
                 row[:n] = d.H[i]
-                rhs.append(pc.z0 - d.E[i] @ u - d.F[i])
                 lo.append(pc.w_lo), hi.append(pc.w_hi), on_w.append(True)
             rows.append(row)
+            pieces.append((i, pc))
     combos = list(itertools.product(*(range(len(g)) for g in d.graphs)))
     idx = np.array(combos, dtype=np.intp).reshape(len(combos), l_dim) + np.array(first, dtype=np.intp)
-    rows, rhs = np.array(rows).reshape(-1, n + l_dim), np.array(rhs, dtype=float)
+    rows = np.array(rows).reshape(-1, n + l_dim)
     mats = np.empty((len(combos), n + l_dim, n + l_dim))
     mats[:, :n] = top
     mats[:, n:] = rows[idx]
+    return _StepProblem(combos, idx, mats, np.array(lo, float)[idx], np.array(hi, float)[idx],
+                        np.array(on_w, bool)[idx], pieces)
+
+
+def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale: float,
+                      problem: _StepProblem | None = None):
+    """The pieces active in the solution of one implicit Euler step of length h (the oracle's own enumeration):
+    x1 = x + h (A x1 - G w + B u), w in rho(H x1 + E u + F).  Each component's row of the linear system and its
+    feasibility test are built once per piece; a piece combination stacks its rows, every combination is solved
+    in one batched solve and tested at once (the least violation wins, the first in product order on ties).
+    ``problem``: :func:`_step_problem` of (d, h), built here when not given (a trajectory builds it once)."""
+    n, l_dim = d.n, d.l
+    pb = _step_problem(d, h) if problem is None else problem
+    combos, idx, mats = pb.combos, pb.idx, pb.mats
+    rhs_top = x + h * d.B @ u
+    rhs = np.array([pc.a * (d.E[i] @ u + d.F[i]) + pc.b if isinstance(pc, Line) else pc.z0 - d.E[i] @ u - d.F[i]
+                    for i, pc in pb.pieces], dtype=float)
     rhss = np.empty((len(combos), n + l_dim))
     rhss[:, :n] = rhs_top
     rhss[:, n:] = rhs[idx]
@@ -408,7 +434,7 @@ def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale
     # z row by row, as one product per combination was before: a batched product may round differently, and a
     # changed rounding could change a tie and the campaigns' examples' verdicts
     z = np.array([d.H @ s[:n] + d.E @ u + d.F for s in sols_ok]).reshape(len(combos), l_dim)
-    lo_c, hi_c, w_c = np.array(lo, float)[idx], np.array(hi, float)[idx], np.array(on_w, bool)[idx]
+    lo_c, hi_c, w_c = pb.lo, pb.hi, pb.on_w
     v = np.where(w_c, sols_ok[:, n:], z)
     below = np.where(np.isfinite(lo_c), lo_c - v, 0.0)
     above = np.where(np.isfinite(hi_c), v - hi_c, 0.0)
@@ -442,11 +468,13 @@ def _pieces_holding_z(d: LureData, X: np.ndarray, U: np.ndarray, ne: int) -> lis
 
 
 def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: np.ndarray, tscale: float,
-                 scale: float, modes: dict | None = None) -> _Mode:
+                 scale: float, modes: dict | None = None, problems: dict | None = None) -> _Mode:
     """The mode the solution takes from x: the small implicit step's pieces when that mode is valid at x, else
     the valid mode whose velocity is nearest the small step's.  ``modes`` caches the modes of one input piece
-    (a mode depends on its pieces, Ae and U only; a combination with singular H_V G_V keeps its error)."""
+    (a mode depends on its pieces, Ae and U only; a combination with singular H_V G_V keeps its error),
+    ``problems`` the small step's :func:`_step_problem` by step length (it depends on d and h only)."""
     modes = {} if modes is None else modes
+    problems = {} if problems is None else problems
 
     def mode_of(combo):
         if combo not in modes:
@@ -458,7 +486,9 @@ def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: 
 
     X = np.concatenate([x, xi])
     h = 1e-9 * tscale
-    guess = _small_step_combo(d, x, U @ (xi + h * (Ae @ xi)), h, scale)
+    if h not in problems:
+        problems[h] = _step_problem(d, h)
+    guess = _small_step_combo(d, x, U @ (xi + h * (Ae @ xi)), h, scale, problems[h])
     tried = set()
     if guess is not None:
         m = mode_of(guess[0])
@@ -689,7 +719,8 @@ def _crossing(mode: _Mode, X0: np.ndarray, length: float, scale: float):
     constraint at every grid point at once), the first violated cell then located by :func:`_locate`."""
     if length <= 0:
         return None
-    norm = float(np.linalg.norm(mode.Aaug[:-2, :-2], 2)) if mode.Aaug.shape[0] > 2 else 0.0
+    # the spectral norm as numpy.linalg.norm(., 2) computes it (the largest singular value), without its wrapping
+    norm = float(np.linalg.svd(mode.Aaug[:-2, :-2], compute_uv=False).max()) if mode.Aaug.shape[0] > 2 else 0.0
     k = int(min(4096, max(32, math.ceil(8 * norm * length))))
     dt = length / k
     E = scipy.linalg.expm(mode.Aaug * dt)
@@ -874,6 +905,7 @@ def exact_trajectory(data: LureData, u, t_end, x0, *, max_events: int = 20000) -
     scale = 1.0 + float(np.max(np.abs(x))) if x.size else 1.0
     tscale = float(t_end)
     nevents = 0
+    problems: dict = {}                 # the small step's problem, the same on every piece
     for a, b in zip(starts, starts[1:]):
         Ae, U, xi = u.exosystem(a)
         modes: dict = {}                # the modes of this input piece, built as the events need them
@@ -886,7 +918,7 @@ def exact_trajectory(data: LureData, u, t_end, x0, *, max_events: int = 20000) -
         tau = 0.0
         guard = 0
         while tau < length:
-            mode = _choose_mode(data, x, xi, Ae, U, tscale, scale, modes)
+            mode = _choose_mode(data, x, xi, Ae, U, tscale, scale, modes, problems)
             X0 = np.concatenate([x, xi])
             hit = _crossing(mode, X0, length - tau, scale)
             tau1 = length if hit is None else tau + max(hit, 0.0)
