@@ -45,6 +45,38 @@ def test_right_continuity_and_left_limits(starts, data):
         assert u.left(b.start) == a.at(b.start)
 
 
+
+@given(st.lists(st.integers(0, 12), min_size=1, max_size=8, unique=True), st.data())
+def test_jumps_are_the_breakpoints_where_the_limits_differ(starts, data):
+    """u.jumps(t_end) against its definition, {b in breakpoints(t_end) : u(b-) != u(b+)}: each piece starts either
+    where the previous one ends (continuous there, a slope change) or elsewhere, over two channels, the horizon
+    drawn among the breakpoints and between them; and at least one of each kind is met (a jumps() that listed
+    every breakpoint, or none, would fail)."""
+    starts = sorted(set(Fr(s, 4) for s in starts) | {Fr(0)})
+    pieces = []
+    for s in starts:
+        slope = tuple(data.draw(st.fractions(-2, 2, max_denominator=3)) for _ in range(2))
+        if pieces and data.draw(st.booleans()):
+            value = pieces[-1].at(s)                  # continuous at s, in both channels
+            if data.draw(st.booleans()):              # or in one channel only
+                value = (value[0], value[1] + data.draw(st.sampled_from([-1, 1])))
+        else:
+            value = tuple(data.draw(st.fractions(-2, 2, max_denominator=3)) for _ in range(2))
+        pieces.append(Piece(s, value, slope))
+    u = PiecewiseAffine(pieces)
+    for t_end in (None, Fr(data.draw(st.integers(0, 13)), 4), Fr(data.draw(st.integers(0, 13)) * 2 + 1, 8)):
+        want = [b for b in u.breakpoints(t_end) if u.left(b) != u.right(b)]
+        assert u.jumps(t_end) == want
+
+
+def test_jumps_tell_a_kink_from_a_jump():
+    """Negative control of the property above, by hand: a kink at 1 (continuous, slope changes) is not a jump,
+    a drop at 2 is, and one at 3 is beyond t_end = 5/2."""
+    u = PiecewiseAffine([Piece(Fr(0), (Fr(0),), (Fr(1),)), Piece(Fr(1), (Fr(1),), (Fr(-1),)),
+                         Piece(Fr(2), (Fr(5),), (Fr(0),)), Piece(Fr(3), (Fr(0),), (Fr(0),))])
+    assert u.breakpoints() == [1, 2, 3]
+    assert u.jumps() == [2, 3] and u.jumps(Fr(5, 2)) == [2]
+
 def test_input_spec_errors():
     from workbench import InputError
     for bad in ["nope", "step:1", "square:a:1", "section6:M=3"]:

@@ -176,7 +176,10 @@ class PiecewiseAffine:
         -------
         list of fractions.Fraction
         """
-        return [b for b in self.breakpoints(t_end) if self.left(b) != self.right(b)]
+        # at the start b of piece i, u(b+) is that piece's value and u(b-) the end of piece i - 1 (left, right)
+        end = None if t_end is None else Fraction(t_end)
+        return [p.start for q, p in zip(self.pieces, self.pieces[1:])
+                if (end is None or p.start <= end) and q.at(p.start) != tuple(p.value)]
 
     def float_left(self, t_exact: Fraction, t_float: float | None = None) -> np.ndarray:
         """u(t-) as floats (the offset from the piece start is exact, rounded once).
