@@ -644,23 +644,31 @@ class ExactTrajectory:
             if (tj.numerator * D) % tj.denominator == 0:
                 jumps[tj.numerator * D // tj.denominator] = (xm, xp)
         segs = self.segments
+        # per segment, its piece's start as integers (Fraction's numerator and denominator are properties: read
+        # once here, not per row) and its tau0; a row's offset in a piece is one correctly rounded division
+        starts = [(s.start.numerator, s.start.denominator) for s in segs]
+        tau0s = [s.tau0 for s in segs]
         out = np.empty((len(ints), n))
         i = 0                                  # the current segment
         cache: dict = {}
         last = {}                              # segment index -> (tau, X) of its last evaluated row
+        nseg = len(segs)
         for k, (ti, pk) in enumerate(zip(ints, post)):
             jump = jumps.get(ti)
             if jump is not None:
                 out[k] = jump[1] if pk else jump[0]
                 continue
             # advance to the last segment whose piece starts at or before t and whose tau0 <= tau (+ tolerance)
-            while i + 1 < len(segs) and _before_or_at(segs[i + 1], ti, D):
+            while i + 1 < nseg:
+                sn, sd = starts[i + 1]
+                if sn * D > ti * sd or (ti * sd - sn * D) / (D * sd) < tau0s[i + 1] - EVENT_TOL:
+                    break
                 i += 1
-            seg = segs[i]
-            tau = _offset(ti, D, seg.start)
-            while i > 0 and tau < seg.tau0 - EVENT_TOL and segs[i - 1].start == seg.start:
+            sn, sd = starts[i]
+            tau = (ti * sd - sn * D) / (D * sd)
+            while i > 0 and tau < tau0s[i] - EVENT_TOL and starts[i - 1] == starts[i]:
                 i -= 1
-                seg = segs[i]
+            seg = segs[i]
             t_prev, X_prev = last.get(i, (seg.tau0, seg.X0))
             d = tau - t_prev
             if d < 0:                           # out of order (should not happen): from the segment's start
@@ -699,18 +707,6 @@ class ExactTrajectory:
                 ts.append(float(seg.start) + seg.tau0 + j * step)
                 xs.append(X[:self.data.n])
         return np.array(ts), np.array(xs)
-
-
-def _before_or_at(seg: "_Segment", t_int: int, denom: int) -> bool:
-    """The segment starts (its piece start plus tau0) at or before the row time t_int / denom, to EVENT_TOL."""
-    if seg.start.numerator * denom > t_int * seg.start.denominator:
-        return False
-    return _offset(t_int, denom, seg.start) >= seg.tau0 - EVENT_TOL
-
-
-def _offset(t_int: int, denom: int, start: Fraction) -> float:
-    """float(t - start) for t = t_int / denom, exactly rounded (one integer division)."""
-    return (t_int * start.denominator - start.numerator * denom) / (denom * start.denominator)
 
 
 def _crossing(mode: _Mode, X0: np.ndarray, length: float, scale: float):
