@@ -32,15 +32,32 @@ def _campaign(name: str, examples: int, seed: int = 1) -> dict:
     return {"wall": wall, "cpu": cpu, "result": out, "code": r.returncode}
 
 
+def _context() -> str:
+    """What the figure depends on beside the code: hypothesis's version (a version draws its own examples for a
+    seed: theorem5 at 1000 examples, seed 1, had 143 wide instances under hypothesis 6.155.2 and 77 under 6.177.3)
+    and the machine's speed at that moment (a loop of 10^7 additions in this interpreter: 1.4 s to 2.4 s on the
+    same 2-core machine within one day)."""
+    import hypothesis
+
+    t = time.process_time()
+    s = 0
+    for i in range(10 ** 7):
+        s += i
+    return f"hypothesis {hypothesis.__version__}, 10^7 additions in {time.process_time() - t:.2f} CPU s"
+
+
 @pytest.mark.parametrize("name", ["theorem4", "theorem5", "lemma6"])
 def test_campaign_examples_per_core_second(benchmark, name):
     run = benchmark.pedantic(_campaign, args=(name, 1000), rounds=1, iterations=1)
     res = run["result"]
     rate = res["examples"] / run["cpu"]
-    benchmark.extra_info.update(examples=res["examples"], cpu_s=run["cpu"], wall_s=run["wall"], rate=rate)
+    context = _context()
+    benchmark.extra_info.update(examples=res["examples"], cpu_s=run["cpu"], wall_s=run["wall"], rate=rate,
+                                context=context)
     print(f"\n  {name}: {res['examples']} examples in {run['cpu']:.1f} CPU s ({run['wall']:.1f} s wall): "
           f"{rate:.1f} examples per CPU second (goal {GOAL:g}) {'MET' if rate >= GOAL else 'NOT MET'}; "
-          f"accuracy checked on {res['accuracy_checked']}, jumps {res['jumps_checked']}, vacuous {res['vacuous']}")
+          f"accuracy checked on {res['accuracy_checked']}, jumps {res['jumps_checked']}, vacuous {res['vacuous']}; "
+          f"{context}")
     assert run["code"] == 0 and res["passed"]
 
 
