@@ -39,11 +39,9 @@ def _context() -> str:
     same 2-core machine within one day)."""
     import hypothesis
 
-    t = time.process_time()
-    s = 0
-    for i in range(10 ** 7):
-        s += i
-    return f"hypothesis {hypothesis.__version__}, 10^7 additions in {time.process_time() - t:.2f} CPU s"
+    loop = subprocess.run([sys.executable, "-c", "import time\nt = time.process_time()\ns = 0\nfor i in range(10 ** 7):\n"
+                           "    s += i\nprint(time.process_time() - t)"], capture_output=True, text=True, timeout=600)
+    return f"hypothesis {hypothesis.__version__}, 10^7 additions in {float(loop.stdout):.2f} CPU s"
 
 
 @pytest.mark.parametrize("name", ["theorem4", "theorem5", "lemma6"])
