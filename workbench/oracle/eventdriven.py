@@ -432,8 +432,10 @@ def _small_step_combo(d: LureData, x: np.ndarray, u: np.ndarray, h: float, scale
         usable = np.all(np.isfinite(sols), axis=1) & ~(size > 1e12 * scale)
     sols_ok = np.where(usable[:, None], sols, 0.0)
     # z row by row, as one product per combination was before: a batched product may round differently, and a
-    # changed rounding could change a tie and the campaigns' examples' verdicts
-    z = np.array([d.H @ s[:n] + d.E @ u + d.F for s in sols_ok]).reshape(len(combos), l_dim)
+    # changed rounding could change a tie and the campaigns' examples' verdicts (E u, the same in every
+    # combination, is computed once: the same sum (H x1 + E u) + F, term for term)
+    eu = d.E @ u
+    z = np.array([d.H @ s[:n] + eu + d.F for s in sols_ok]).reshape(len(combos), l_dim)
     lo_c, hi_c, w_c = pb.lo, pb.hi, pb.on_w
     v = np.where(w_c, sols_ok[:, n:], z)
     below = np.where(np.isfinite(lo_c), lo_c - v, 0.0)
