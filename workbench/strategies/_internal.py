@@ -509,11 +509,11 @@ def pac_input_pieces(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pi
         raise ValueError(f"min_pieces={min_pieces}, max_pieces={max_pieces} must satisfy 1 <= min <= max")
     t_end = Fraction(t_end)
     k = draw(st.integers(min_pieces, max_pieces))
-    starts = sorted({Fraction(0)} | {t_end * Fraction(draw(st.integers(1, 63)), 64) for _ in range(k - 1)})
+    starts = sorted({Fraction(0)} | {t_end * Fraction(draw(_integers(1, 63)), 64) for _ in range(k - 1)})
     if accumulating:
         acc = t_end * Fraction(3, 4)
         starts = sorted(set(starts) | {acc - Fraction(1, 2 ** j) * t_end / 4 for j in range(1, draw(st.integers(2, 30)))})
-    amp = st.integers(-max_amplitude, max_amplitude)
+    amp = _integers(-max_amplitude, max_amplitude)
     pieces = []
     prev = None
     for s in starts:
