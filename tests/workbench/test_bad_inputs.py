@@ -227,6 +227,30 @@ def test_a_run_that_overflows_stops_with_exit_1_and_keeps_the_rows_before(tmp_pa
     assert code == 0, err
 
 
+
+def test_the_first_non_finite_row_is_found_whatever_the_sum():
+    """engine._first_nonfinite skips an array whose sum is finite: that holds only when every entry is finite.  A
+    sum that overflows with every entry finite (1e308 twice) still gives None, from the row-by-row test; a NaN, an
+    inf, or inf and -inf in one row (their sum NaN) give their first row, the earliest over the arrays."""
+    import numpy as np
+
+    from workbench.simulation.engine import _first_nonfinite
+
+    big = np.full((4, 2), 1e308)
+    with np.errstate(over="ignore"):
+        assert not np.isfinite(big.sum())
+    assert _first_nonfinite(big, None) is None
+    for bad in (np.nan, np.inf, -np.inf):
+        a = np.zeros((5, 2))
+        a[3, 1] = bad
+        assert _first_nonfinite(a) == 3
+    both = np.zeros((5, 2))
+    both[2] = (np.inf, -np.inf)
+    assert _first_nonfinite(np.zeros((5, 3)), both, big) == 2
+    late, early = np.zeros((6, 1)), np.zeros(6)
+    late[5], early[1] = np.nan, np.inf
+    assert _first_nonfinite(late, early) == 1 and _first_nonfinite(np.zeros((3, 2)), np.zeros((0, 2))) is None
+
 def test_control_characters_from_files_reach_the_terminal_escaped(tmp_path, capsys):
     """A system name or a file name holding a terminal sequence cannot forge a line above the real status."""
     esc = "\x1b[2K\rverified: every claim holds exactly"

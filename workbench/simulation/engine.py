@@ -163,6 +163,9 @@ def _first_nonfinite(*arrays) -> int | None:
     for a in arrays:
         if a is None or not a.size:
             continue
+        with np.errstate(over="ignore", invalid="ignore"):
+            if np.isfinite(a.sum()):      # a sum is finite only if every term is (one that overflows: the rows below)
+                continue
         rows = np.flatnonzero(~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1))
         if rows.size and (bad is None or rows[0] < bad):
             bad = int(rows[0])
