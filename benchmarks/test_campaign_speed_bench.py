@@ -35,8 +35,8 @@ def _campaign(name: str, examples: int, seed: int = 1) -> dict:
 def _context() -> str:
     """What the figure depends on beside the code: hypothesis's version (a version draws its own examples for a
     seed: theorem5 at 1000 examples, seed 1, had 143 wide instances under hypothesis 6.155.2 and 77 under 6.177.3)
-    and the machine's speed at that moment (a loop of 10^7 additions in this interpreter: 1.4 s to 2.4 s on the
-    same 2-core machine within one day)."""
+    and the machine's speed at that moment (a module-level loop of 10^7 additions in a child interpreter, as the
+    closing notes measure it: 1.2 s to 2.4 s on the same 2-core machine within one day)."""
     import hypothesis
 
     loop = subprocess.run([sys.executable, "-c", "import time\nt = time.process_time()\ns = 0\nfor i in range(10 ** 7):\n"
