@@ -4,10 +4,10 @@ segment found by bisection, one exponential from the segment's start).
 
 The instance is the theorem5 counterexample kept in tests/theorems/data/event_before_row (an observer over an
 LCS with input jumps, many events, state jumps), on the rows of the step h = 1/500, of h/16 and of the grid 9 h/32
-that is not nested in h's.  Tolerance: a row is reached from its segment's start by at most as many
-products as there are rows (16,003 at h/16), with exponentials of norm about 1, each rounding at about 1e-16, so the two routes agree to
-well below 1e-11 (1 + max |x|); measured: 1.3e-14 at h, 1.1e-13 at h/16 (16,003 rows, 12 segments, 2 jumps
-at t > 0).  A row read one grid point off is 2.7e-3 away (the negative control)."""
+that is not nested in h's.  Tolerance: a row is reached from its segment's start by at most as many products
+as there are rows (16,003 at h/16), with exponentials of norm about 1, each rounding at about 1e-16, so the two
+routes agree to well below 1e-11 (1 + max |x|); measured: 1.3e-14 at h, 1.1e-13 at h/16 (12 segments, 2 jumps at
+t > 0).  A row read one grid point off is 2.7e-3 away (the negative control)."""
 import json
 from fractions import Fraction as F
 from pathlib import Path

@@ -50,8 +50,7 @@ def test_right_continuity_and_left_limits(starts, data):
 def test_jumps_are_the_breakpoints_where_the_limits_differ(starts, data):
     """u.jumps(t_end) against its definition, {b in breakpoints(t_end) : u(b-) != u(b+)}: each piece starts either
     where the previous one ends (continuous there, a slope change) or elsewhere, over two channels, the horizon
-    drawn among the breakpoints and between them; and at least one of each kind is met (a jumps() that listed
-    every breakpoint, or none, would fail)."""
+    drawn among the breakpoints and between them (a jumps() that lists every breakpoint fails it: tried)."""
     starts = sorted(set(Fr(s, 4) for s in starts) | {Fr(0)})
     pieces = []
     for s in starts:
