@@ -39,7 +39,8 @@ def _context() -> str:
     closing notes measure it: 1.2 s to 2.4 s on the same 2-core machine within one day)."""
     import hypothesis
 
-    code = "import time\nt = time.process_time()\ns = 0\nfor i in range(10 ** 7):\n    s += i\nprint(time.process_time() - t)"
+    code = ("import time\nt = time.process_time()\ns = 0\nfor i in range(10 ** 7):\n    s += i\n"
+            "print(time.process_time() - t)")
     loop = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     return f"hypothesis {hypothesis.__version__}, 10^7 additions in {float(loop.stdout):.2f} CPU s"
 
