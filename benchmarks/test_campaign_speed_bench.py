@@ -52,11 +52,11 @@ def test_campaign_examples_per_core_second(benchmark, name):
     rate = res["examples"] / run["cpu"]
     context = _context()
     benchmark.extra_info.update(examples=res["examples"], cpu_s=run["cpu"], wall_s=run["wall"], rate=rate,
-                                context=context)
+                                context=context, wide=res["paths"].get("l>10 (pivoting)", 0))
     print(f"\n  {name}: {res['examples']} examples in {run['cpu']:.1f} CPU s ({run['wall']:.1f} s wall): "
           f"{rate:.1f} examples per CPU second (goal {GOAL:g}) {'MET' if rate >= GOAL else 'NOT MET'}; "
-          f"accuracy checked on {res['accuracy_checked']}, jumps {res['jumps_checked']}, vacuous {res['vacuous']}; "
-          f"{context}")
+          f"accuracy checked on {res['accuracy_checked']}, jumps {res['jumps_checked']}, vacuous {res['vacuous']}, "
+          f"wide instances {res['paths'].get('l>10 (pivoting)', 0)}; {context}")
     assert run["code"] == 0 and res["passed"]
 
 
