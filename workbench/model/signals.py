@@ -176,7 +176,7 @@ class PiecewiseAffine:
         -------
         list of fractions.Fraction
         """
-        # at the start b of piece i, u(b+) is that piece's value and u(b-) the end of piece i - 1 (left, right)
+        # at the start b of piece i, u(b+) = right(b) is that piece's value, u(b-) = left(b) the end of piece i - 1
         end = None if t_end is None else Fraction(t_end)
         return [p.start for q, p in zip(self.pieces, self.pieces[1:])
                 if (end is None or p.start <= end) and q.at(p.start) != tuple(p.value)]

@@ -647,9 +647,15 @@ class ExactTrajectory:
                 jumps[tj.numerator * D // tj.denominator] = (xm, xp)
         segs = self.segments
         # per segment, its piece's start as integers (Fraction's numerator and denominator are properties: read
-        # once here, not per row) and its tau0; a row's offset in a piece is one correctly rounded division
+        # once here, not per row) and its tau0
         starts = [(s.start.numerator, s.start.denominator) for s in segs]
         tau0s = [s.tau0 for s in segs]
+
+        def offset(j: int, ti: int) -> float:
+            """float(t - start of segment j's piece) for t = ti / D: one correctly rounded integer division."""
+            sn, sd = starts[j]
+            return (ti * sd - sn * D) / (D * sd)
+
         out = np.empty((len(ints), n))
         i = 0                                  # the current segment
         cache: dict = {}
@@ -663,11 +669,10 @@ class ExactTrajectory:
             # advance to the last segment whose piece starts at or before t and whose tau0 <= tau (+ tolerance)
             while i + 1 < nseg:
                 sn, sd = starts[i + 1]
-                if sn * D > ti * sd or (ti * sd - sn * D) / (D * sd) < tau0s[i + 1] - EVENT_TOL:
+                if sn * D > ti * sd or offset(i + 1, ti) < tau0s[i + 1] - EVENT_TOL:
                     break
                 i += 1
-            sn, sd = starts[i]
-            tau = (ti * sd - sn * D) / (D * sd)
+            tau = offset(i, ti)
             while i > 0 and tau < tau0s[i] - EVENT_TOL and starts[i - 1] == starts[i]:
                 i -= 1
             seg = segs[i]
