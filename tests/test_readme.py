@@ -77,3 +77,24 @@ def test_ci_runs_the_readmes_commands_in_a_fresh_venv():
     assert install.replace("pip install", "python -m pip install -q") in ci
     assert run.strip() in ci
     assert ci.index("-m venv") < ci.index("pip install") < ci.index(run.strip())
+
+
+@pytest.mark.parametrize("venv_exit", [0, 1])
+def test_ci_removes_its_venv_when_it_ends(tmp_path, venv_exit):
+    """Each CI run's venv is about 1.5 GB: .ci/run removes the temporary directory it made, whether it ends at
+    the first failing step or later (here a stand-in ``python3`` on PATH: one that fails, one whose ``-m venv``
+    leaves a directory and whose next step fails).  Fifty-three runs left behind once filled the disk."""
+    bin_dir, tmp = tmp_path / "bin", tmp_path / "tmp"
+    bin_dir.mkdir()
+    tmp.mkdir()
+    stub = bin_dir / "python3"
+    stub.write_text("#!/bin/sh\n"
+                    f'[ "$1" = "-m" ] && [ "$2" = "venv" ] && [ {venv_exit} = 0 ] && '
+                    'mkdir -p "$3/bin" && : > "$3/bin/activate" && exit 0\n'
+                    "exit 1\n")
+    stub.chmod(0o755)
+    (bin_dir / "python").symlink_to(stub)       # the venv's "python -m pip": fails, so nothing is installed
+    env = {"PATH": f"{bin_dir}:/usr/bin:/bin", "TMPDIR": str(tmp), "HOME": str(tmp_path)}
+    r = subprocess.run(["bash", str(ROOT / ".ci" / "run")], env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0, r.stdout + r.stderr
+    assert list(tmp.iterdir()) == [], r.stderr
