@@ -44,7 +44,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from .errors import LimitError, MatrixShapeError, RationalParseError
 from .limits import MAX_P_MATRIX
-from .rationals import format_rational, parse_rational_pair
+from .rationals import parse_rational_pair
 
 __all__ = [
     "Matrix", "matrix", "rows_of", "text_rows", "identity", "zeros", "blocks", "is_symmetric", "symmetric_part",
@@ -169,7 +169,18 @@ def text_rows(m: DomainMatrix) -> list[list[str]]:
     -------
     list of list of str
     """
-    return [[format_rational(x) for x in row] for row in rows_of(m)]
+    # straight from the ground type's numerator and denominator (flint's fmpq or sympy's PythonMPQ), without a
+    # Fraction per entry: the text of format_rational(rows_of(m)) for the canonical form both keep (reduced,
+    # denominator > 0), a third of its time on a 24 x 24 matrix; were an entry ever not reduced, its text would
+    # still be the same number, which every reader reduces (parse_rational_pair)
+    out = []
+    for row in m.to_list():
+        text = []
+        for x in row:
+            num, den = int(x.numerator), int(x.denominator)
+            text.append(str(num) if den == 1 else f"{num}/{den}")
+        out.append(text)
+    return out
 
 
 def scalar(m: DomainMatrix) -> Fraction:

@@ -85,3 +85,30 @@ def test_pair_parse_is_in_lowest_terms(value, pair):
 def test_pair_parse_agrees_on_any_fraction_text(p, q, plus):
     text = (plus if p >= 0 else "") + f"{p}/{q}"
     assert _pair_or_error(parse_rational_pair, text) == _pair_or_error(parse_rational, text)
+
+
+@given(st.lists(st.lists(st.fractions(), min_size=1, max_size=4), min_size=1, max_size=4)
+       .filter(lambda rows: len({len(r) for r in rows}) == 1))
+def test_text_rows_is_each_entrys_format_rational(rows):
+    """A matrix's file form (exact.text_rows, written from the ground type's numerator and denominator) is
+    format_rational of each entry ("3", "-2/7"; zero "0"), and reads back to the same numbers."""
+    from certificates import exact
+
+    m = exact.matrix(rows)
+    text = exact.text_rows(m)
+    assert text == [[format_rational(q) for q in row] for row in rows]
+    assert exact.rows_of(exact.matrix(text)) == rows
+
+
+def test_text_rows_from_sympys_own_rationals():
+    """The same text from sympy's PythonMPQ entries (sympy's ground type without python-flint), including a
+    negative, an integer and zero."""
+    from sympy.external.pythonmpq import PythonMPQ
+
+    from certificates import exact
+
+    class Rows:          # text_rows reads a matrix through to_list() only
+        def to_list(self):
+            return [[PythonMPQ(-6, 4), PythonMPQ(5, 1)], [PythonMPQ(0, 3), PythonMPQ(7, -21)]]
+
+    assert exact.text_rows(Rows()) == [["-3/2", "5"], ["0", "-1/3"]]
