@@ -20,6 +20,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import shutil
@@ -184,6 +185,48 @@ def apply(bug: Bug, dest: Path) -> None:
         f.write_text(text.replace(old, new))
 
 
+@contextlib.contextmanager
+def patched_copy(bug: Bug | None):
+    """A scratch copy of the project with ``bug`` applied (None: none), removed on exit.
+
+    Parameters
+    ----------
+    bug : Bug or None
+        The bug.
+
+    Yields
+    ------
+    pathlib.Path
+        The copy's folder.
+    """
+    with tempfile.TemporaryDirectory(prefix="bugzoo-") as tmp:
+        dest = Path(tmp)
+        scratch_copy(dest)
+        if bug is not None:
+            apply(bug, dest)
+        yield dest
+
+
+def arguments(description: str) -> argparse.ArgumentParser:
+    """The options of the zoo's tools: --workers, --examples (per campaign), --only (bug names), --json (a file).
+
+    Parameters
+    ----------
+    description : str
+        The tool's one line.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--examples", type=int, default=100)
+    ap.add_argument("--only", nargs="*", default=None)
+    ap.add_argument("--json", type=Path, default=None)
+    return ap
+
+
 def _run(cmd, cwd: Path) -> tuple[int, str]:
     env = dict(os.environ, PYTHONPATH=str(cwd), PYTHONDONTWRITEBYTECODE="1", HYPOTHESIS_PROFILE="ci",
                HOME=str(cwd / ".home"))
@@ -208,11 +251,7 @@ def detect(bug: Bug | None, examples: int = 100, campaigns: tuple[str, ...] = CA
     Outcome
     """
     start = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="bugzoo-") as tmp:
-        dest = Path(tmp)
-        scratch_copy(dest)
-        if bug is not None:
-            apply(bug, dest)
+    with patched_copy(bug) as dest:
         probe, where = _run([sys.executable, "-c", "import workbench; print(workbench.__file__)"], dest)
         if probe or not where.strip().startswith(str(dest)):
             raise RuntimeError(f"the scratch copy does not import its own workbench: {where.strip()}")
@@ -246,12 +285,7 @@ def main(argv=None) -> int:
     -------
     int
     """
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--examples", type=int, default=100)
-    ap.add_argument("--only", nargs="*", default=None)
-    ap.add_argument("--json", type=Path, default=None)
-    args = ap.parse_args(argv)
+    args = arguments(__doc__.split("\n\n")[0]).parse_args(argv)
     bugs = [b for b in BUGS if args.only is None or b.name in args.only]
     with ThreadPoolExecutor(max_workers=args.workers) as pool:
         futures = [pool.submit(detect, None, args.examples)] + [pool.submit(detect, b, args.examples) for b in bugs]

@@ -28,11 +28,9 @@ Usage::
 """
 from __future__ import annotations
 
-import argparse
 import importlib.util
 import json
 import sys
-import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -113,11 +111,7 @@ def flags_of(zoo, bug, name: str, examples: int) -> list[list[str]]:
     list of list of str
         Names from :data:`CHECKS`, per example.
     """
-    with tempfile.TemporaryDirectory(prefix="zoochecks-") as tmp:
-        dest = Path(tmp)
-        zoo.scratch_copy(dest)
-        if bug is not None:
-            zoo.apply(bug, dest)
+    with zoo.patched_copy(bug) as dest:
         code, out = zoo._run([sys.executable, "-c", DRIVER, name, str(examples)], dest)
         if code != 0:
             raise RuntimeError(f"{bug.name if bug else '(none)'} / {name}: the driver failed: {out[-1500:]}")
@@ -149,20 +143,15 @@ def main(argv=None) -> int:
     Parameters
     ----------
     argv : list of str, optional
-        Command-line arguments.
+        The command line of ``tools/bug_zoo.py`` (``bug_zoo.arguments``).
 
     Returns
     -------
     int
         0, or 1 when the clean copy is flagged anywhere.
     """
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--examples", type=int, default=100)
-    ap.add_argument("--only", nargs="*", default=None)
-    ap.add_argument("--json", type=Path, default=None)
-    args = ap.parse_args(argv)
     zoo = _zoo()
+    args = zoo.arguments(__doc__.split("\n\n")[0]).parse_args(argv)
     bugs = [None] + [b for b in zoo.BUGS if b.campaigns_apply and (args.only is None or b.name in args.only)]
     jobs = [(b, c) for b in bugs for c in zoo.CAMPAIGNS]
     start = time.perf_counter()
