@@ -38,7 +38,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CHECKS = ("conclusion", "scheme", "accuracy", "exact bound", "step", "error")
 
-# run in the scratch copy: python -c DRIVER NAME EXAMPLES; prints one JSON line (a list of per-example flag lists)
+# run in the scratch copy: python -c DRIVER NAME EXAMPLES; prints one JSON line (the module run, per-example flags)
 DRIVER = r'''
 import importlib, io, contextlib, json, sys
 name, examples = sys.argv[1], int(sys.argv[2])
@@ -79,7 +79,7 @@ def check(inst):
 with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
     run_campaign(name, mod.instances(negative=False), check, examples=examples, seed=1, negative_control=False,
                  progress=None, counterexample_dir=None)
-print(json.dumps([[x for x in f if not x.startswith("(")] for f in flags]))
+print(json.dumps({"where": mod.__file__, "flags": [[x for x in f if not x.startswith("(")] for f in flags]}))
 '''
 
 
@@ -115,7 +115,10 @@ def flags_of(zoo, bug, name: str, examples: int) -> list[list[str]]:
         code, out = zoo._run([sys.executable, "-c", DRIVER, name, str(examples)], dest)
         if code != 0:
             raise RuntimeError(f"{bug.name if bug else '(none)'} / {name}: the driver failed: {out[-1500:]}")
-        return json.loads(out.strip().splitlines()[-1])
+        got = json.loads(out.strip().splitlines()[-1])
+        if not got["where"].startswith(str(dest)):    # the bug would not be in what ran (bug_zoo.detect's probe)
+            raise RuntimeError(f"the scratch copy does not import its own theorems: {got['where']}")
+        return got["flags"]
 
 
 def summary(per_example: list[list[str]]) -> dict:
