@@ -122,6 +122,17 @@ BUGS = (
     Bug("spread-dropped", "the extended observer's campaign checks the envelope without the kappa delta v_max term",
         (("theorems/noise_extended.py", "        return float(self.spread_factor * k[\"kappa\"]",
           "        return 0 * float(self.spread_factor * k[\"kappa\"]"),)),
+    # a false rate: every campaign certificate claims 3/2 of the rate the kernel proved.  In theorem4 and lemma6 only
+    # the continuous bound on the exact trajectory sees it (tools/zoo_checks.py: 12 and 30 of 100 examples, the
+    # discrete bound none); the suite's tightness test pins the margin of a certificate built by hand
+    Bug("rate-overstated", "the campaigns' certificates claim 3/2 of the proved rate nu (a false (36)/(50))",
+        (("theorems/instances.py",
+          "        cert.margins = claimed          # a negative control keeps the bound it claims (and must violate)\n"
+          "    return cert\n",
+          "        cert.margins = claimed          # a negative control keeps the bound it claims (and must violate)\n"
+          "    if \"decay_rate_lower\" in cert.margins:\n"
+          "        cert.margins[\"decay_rate_lower\"] *= Fraction(3, 2)\n"
+          "    return cert\n"),)),
 )
 
 
