@@ -98,3 +98,31 @@ def test_ci_removes_its_venv_when_it_ends(tmp_path, venv_exit):
     r = subprocess.run(["bash", str(ROOT / ".ci" / "run")], env=env, capture_output=True, text=True, timeout=60)
     assert r.returncode != 0, r.stdout + r.stderr
     assert list(tmp.iterdir()) == [], r.stderr
+
+
+def test_a_cancelled_ci_removes_its_venv(tmp_path):
+    """A CI run cancelled by SIGTERM to its process group (what a runner sends) during a step still removes its
+    temporary directory (bash skips an EXIT trap when a signal kills it, so .ci/run turns the signal into an exit)."""
+    import os
+    import signal
+    import time
+
+    bin_dir, tmp = tmp_path / "bin", tmp_path / "tmp"
+    bin_dir.mkdir()
+    tmp.mkdir()
+    stub = bin_dir / "python3"
+    stub.write_text('#!/bin/sh\n[ "$1" = "-m" ] && [ "$2" = "venv" ] && mkdir -p "$3/bin" && : > "$3/bin/activate" '
+                    '&& exit 0\nexec sleep 30\n')
+    stub.chmod(0o755)
+    (bin_dir / "python").symlink_to(stub)       # the venv's "python -m pip": a step that is still running
+    env = {"PATH": f"{bin_dir}:/usr/bin:/bin", "TMPDIR": str(tmp), "HOME": str(tmp_path)}
+    p = subprocess.Popen(["bash", str(ROOT / ".ci" / "run")], env=env, start_new_session=True,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(100):                        # until the venv exists: the run is inside its pip step
+        if any(tmp.glob("*/venv/bin/activate")):
+            break
+        time.sleep(0.05)
+    assert any(tmp.glob("*/venv/bin/activate"))
+    os.killpg(p.pid, signal.SIGTERM)
+    assert p.wait(timeout=20) == 143
+    assert list(tmp.iterdir()) == []
