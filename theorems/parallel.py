@@ -25,10 +25,12 @@ A campaign of 10^6 examples on a cluster (docs/theorems.md)::
 SIGTERM, which batch schedulers (Slurm, PBS, a container's stop) send before they kill a job, is handled like
 Ctrl-C by :func:`termination_as_interrupt` (the command line runs the campaign inside it): the finished chunks'
 result is kept and reported, not lost with the process.  Once interrupted, the client kills its local workers
-rather than wait for the chunks they run.  A job-wide SIGTERM also ends the workers (their default action); the
-client reports the interruption, not a broken pool, because its handler runs at its next bytecode and the
-kernel signals every process of the group in one pass, long before the pool could notice a worker's exit (so
-in 5 of 5 tries by hand, and in tests/theorems/test_termination.py).
+rather than wait for the chunks they run.  While it waits on them, SIGINT and SIGTERM are only noted and handled
+at the wait loop's own point, at most SIGNAL_POLL_SECONDS later (:func:`_signals_noted`: raised inside
+``concurrent.futures.wait`` the interrupt could deadlock the pool's shutdown).  A job-wide SIGTERM also ends the
+workers (their default action); the client reports the interruption, not a broken pool: the loop looks for a
+noted signal before it reads the chunks that came back, and the kernel signals every process of the group in one
+pass (tests/theorems/test_termination.py).
 """
 from __future__ import annotations
 
@@ -60,6 +62,55 @@ def _stop_workers(pool) -> None:
         return
     for proc in list(getattr(pool, "_processes", {}).values()):
         proc.kill()
+
+
+# how often the client waiting on its local workers looks for a noted signal (_signals_noted)
+SIGNAL_POLL_SECONDS = 0.1
+
+
+class _Noted(list):
+    """The signals noted while the pool is waited on, and the previous handlers to run them with."""
+
+    def __init__(self, previous: dict):
+        super().__init__()
+        self.previous = previous
+
+    def deliver(self) -> None:
+        """Handle the first noted signal now, as its previous handler would have (termination_as_interrupt's and
+        Python's SIGINT handler raise KeyboardInterrupt; the default action ends the process; ignored: nothing)."""
+        if not self:
+            return
+        signum = self[0]
+        handler = self.previous.get(signum)
+        self.clear()
+        if callable(handler):
+            handler(signum, None)
+        elif handler == signal.SIG_DFL:
+            signal.signal(signum, signal.SIG_DFL)
+            signal.raise_signal(signum)
+
+
+@contextmanager
+def _signals_noted():
+    """SIGINT and SIGTERM only noted while the client waits on its local workers; :meth:`_Noted.deliver` handles
+    them at the loop's own point.  A KeyboardInterrupt raised by a handler inside ``concurrent.futures.wait`` can
+    land while that function holds some of the futures' locks (it takes them one by one): the pool's manager
+    thread then blocks on a lock nobody releases, and the ``with pool`` exit waits for that thread for ever.  This
+    hung one ``kill PID`` of `workbench theorem theorem6 --examples 5000 --workers 2` in about ten on a loaded machine
+    (tests/theorems/test_termination.py, "the client alone").  Outside the main thread nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield _Noted({})
+        return
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    noted = _Noted(previous)
+    for s in previous:
+        signal.signal(s, lambda signum, frame: noted.append(signum))
+    try:
+        yield noted
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        noted.deliver()          # a signal noted after the loop's last look is not dropped
 
 
 @contextmanager
@@ -333,7 +384,7 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
                     os.environ.pop(k, None)
                 else:
                     os.environ[k] = v
-        with pool:
+        with pool, _signals_noted() as arrived:
             futures = {pool.submit(run_chunk, *job): c for c, job in enumerate(jobs)}
             pending = set(futures)
             try:
@@ -341,7 +392,8 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
                     running[0] = min(workers, len(pending))
                     if progress:
                         progress(examples_done[0], note())
-                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    finished, pending = wait(pending, timeout=SIGNAL_POLL_SECONDS, return_when=FIRST_COMPLETED)
+                    arrived.deliver()         # first: a job-wide SIGTERM has also failed the chunks of killed workers
                     for f in finished:
                         record(futures[f], f.result())
             except KeyboardInterrupt:

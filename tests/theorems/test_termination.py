@@ -101,3 +101,22 @@ def test_sigterm_before_the_first_example_exits_143(monkeypatch, capsys):
     assert main(["theorem", "theorem6", "--examples", "4", "--json"]) == 143
     assert json.loads(capsys.readouterr().out) == {"error": "terminated (SIGTERM) before any example finished",
                                                    "exit": 143, "command": "theorem"}
+
+
+def test_signals_are_noted_while_the_pool_is_waited_on_and_handled_at_the_loops_point():
+    # a SIGTERM while the client waits on its workers raises nothing where it lands (inside concurrent.futures'
+    # locks, a KeyboardInterrupt there can deadlock the pool's shutdown); deliver() then runs the previous handler:
+    # termination_as_interrupt's, which records SIGTERM and raises KeyboardInterrupt
+    import theorems.parallel as parallel
+
+    with parallel.termination_as_interrupt() as received:
+        with parallel._signals_noted() as noted:
+            os.kill(os.getpid(), signal.SIGTERM)
+            assert noted == [signal.SIGTERM] and received == []
+            with pytest.raises(KeyboardInterrupt):
+                noted.deliver()
+            assert received == [signal.SIGTERM] and noted == []
+        assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL      # termination_as_interrupt's again
+    with pytest.raises(KeyboardInterrupt):               # one noted after the loop's last look is still handled
+        with parallel._signals_noted():
+            os.kill(os.getpid(), signal.SIGINT)
