@@ -387,11 +387,13 @@ def run_parallel(name: str, *, examples: int, seed: int = 0, negative_control: b
         with pool, _signals_noted() as arrived:
             futures = {pool.submit(run_chunk, *job): c for c, job in enumerate(jobs)}
             pending = set(futures)
+            finished = True                   # the progress is shown at the start and after each chunk, not per poll
             try:
                 while pending and settled() is None:
-                    running[0] = min(workers, len(pending))
-                    if progress:
-                        progress(examples_done[0], note())
+                    if finished:
+                        running[0] = min(workers, len(pending))
+                        if progress:
+                            progress(examples_done[0], note())
                     finished, pending = wait(pending, timeout=SIGNAL_POLL_SECONDS, return_when=FIRST_COMPLETED)
                     arrived.deliver()         # first: a job-wide SIGTERM has also failed the chunks of killed workers
                     for f in finished:
