@@ -81,10 +81,25 @@ class IntegratorCheck:
     note: str = ""
 
     @property
+    def failing(self) -> list[str]:
+        """The parts that fail, among "scheme", "accuracy" and "exact bound": a residual beyond tolerance, a ratio
+        checked and not <= 1 (a NaN ratio fails).
+
+        Returns
+        -------
+        list of str
+        """
+        out = [] if self.scheme.holds else ["scheme"]
+        if self.accuracy is not None and not self.accuracy <= 1.0:
+            out.append("accuracy")
+        if self.exact_bound is not None and not self.exact_bound <= 1.0:
+            out.append("exact bound")
+        return out
+
+    @property
     def holds(self) -> bool:
         """Scheme residuals within tolerance, accuracy ratio and exact-bound ratio <= 1 where checked."""
-        return (self.scheme.holds and (self.accuracy is None or self.accuracy <= 1.0)
-                and (self.exact_bound is None or self.exact_bound <= 1.0))
+        return not self.failing
 
     def detail(self) -> str:
         """One line.
@@ -93,15 +108,12 @@ class IntegratorCheck:
         -------
         str
         """
-        parts = []
-        if not self.scheme.holds:
-            parts.append(self.scheme.detail())
-        if self.accuracy is not None and self.accuracy > 1:
-            parts.append(f"integrator: not converging to the exact solution (e(h/16) over e(h)/2 + floor: "
-                         f"{self.accuracy:.3g})")
-        if self.exact_bound is not None and self.exact_bound > 1:
-            parts.append(f"the continuous bound fails on the exact trajectory (ratio {self.exact_bound:.6g})")
-        return "; ".join(parts)
+        said = {"scheme": lambda: self.scheme.detail(),
+                "accuracy": lambda: ("integrator: not converging to the exact solution (e(h/16) over e(h)/2 + "
+                                     f"floor: {self.accuracy:.3g})"),
+                "exact bound": lambda: ("the continuous bound fails on the exact trajectory "
+                                        f"(ratio {self.exact_bound:.6g})")}
+        return "; ".join(said[part]() for part in self.failing)
 
 
 def _exact_error(ex, traj, on=None, on_exact=None) -> float:

@@ -50,10 +50,7 @@ flags = []
 orig_ic = integrator_checks.observer_integrator_check
 def recorded_ic(traj, inst, **kw):
     ic = orig_ic(traj, inst, **kw)
-    f = flags[-1]
-    if not ic.scheme.holds: f.append("scheme")
-    if ic.accuracy is not None and ic.accuracy > 1.0: f.append("accuracy")
-    if ic.exact_bound is not None and ic.exact_bound > 1.0: f.append("exact bound")
+    flags[-1].extend(ic.failing)
     return ic
 integrator_checks.observer_integrator_check = recorded_ic
 orig_with = conclusions.with_integrator_checks

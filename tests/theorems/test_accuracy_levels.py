@@ -89,3 +89,19 @@ def test_each_level_reuses_the_exact_states_of_the_coarse_rows_only_where_its_ro
     flipped = SimpleNamespace(t_int=rows.t_int, denom=rows.denom, post_jump=flags)
     shorter = SimpleNamespace(t_int=rows.t_int[:-1], denom=rows.denom, post_jump=traj.post_jump[:-1])
     assert not any(_same_rows(r, traj) for r in (moved, flipped, shorter))
+
+
+def test_an_integrator_checks_failing_parts_make_its_verdict_and_its_line():
+    """IntegratorCheck.failing names each failing part (a residual beyond tolerance, a ratio above 1 or NaN; a
+    ratio exactly 1, or unchecked, passes); holds is its emptiness and detail says one clause per part."""
+    from theorems.integrator_checks import IntegratorCheck
+    from theorems.scheme import SchemeCheck
+
+    assert IntegratorCheck(SchemeCheck(), 1.0, 1.0).failing == [] and IntegratorCheck(SchemeCheck()).holds
+    bad = IntegratorCheck(SchemeCheck(dynamics=2.0), float("nan"), 1.5)
+    assert bad.failing == ["scheme", "accuracy", "exact bound"] and not bad.holds
+    line = bad.detail()
+    assert "not converging" in line and "ratio 1.5" in line and line.count("; ") == 2
+    assert IntegratorCheck(SchemeCheck(), 1.01).failing == ["accuracy"]
+    assert IntegratorCheck(SchemeCheck(), None, 1.01).detail() == ("the continuous bound fails on the exact "
+                                                                 "trajectory (ratio 1.01)")
