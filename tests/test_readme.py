@@ -79,22 +79,28 @@ def test_ci_runs_the_readmes_commands_in_a_fresh_venv():
     assert ci.index("-m venv") < ci.index("pip install") < ci.index(run.strip())
 
 
-@pytest.mark.parametrize("venv_exit", [0, 1])
-def test_ci_removes_its_venv_when_it_ends(tmp_path, venv_exit):
-    """Each CI run's venv is about 1.5 GB: .ci/run removes the temporary directory it made, whether it ends at
-    the first failing step or later (here a stand-in ``python3`` on PATH: one that fails, one whose ``-m venv``
-    leaves a directory and whose next step fails).  Fifty-three runs left behind once filled the disk."""
+def _stand_in_ci(tmp_path, python3: str):
+    """(the environment, its empty TMPDIR) for a run of .ci/run whose ``python3`` (and, in the venv, ``python``) is
+    the shell script ``python3``: its ``-m venv DIR`` makes DIR/bin/activate, the rest is the script's."""
     bin_dir, tmp = tmp_path / "bin", tmp_path / "tmp"
     bin_dir.mkdir()
     tmp.mkdir()
     stub = bin_dir / "python3"
-    stub.write_text("#!/bin/sh\n"
-                    f'[ "$1" = "-m" ] && [ "$2" = "venv" ] && [ {venv_exit} = 0 ] && '
-                    'mkdir -p "$3/bin" && : > "$3/bin/activate" && exit 0\n'
-                    "exit 1\n")
+    stub.write_text('#!/bin/sh\n[ "$1" = "-m" ] && [ "$2" = "venv" ] && [ -z "$NO_VENV" ] && mkdir -p "$3/bin" '
+                    '&& : > "$3/bin/activate" && exit 0\n' + python3)
     stub.chmod(0o755)
-    (bin_dir / "python").symlink_to(stub)       # the venv's "python -m pip": fails, so nothing is installed
-    env = {"PATH": f"{bin_dir}:/usr/bin:/bin", "TMPDIR": str(tmp), "HOME": str(tmp_path)}
+    (bin_dir / "python").symlink_to(stub)       # the venv's "python -m pip": the same script
+    return {"PATH": f"{bin_dir}:/usr/bin:/bin", "TMPDIR": str(tmp), "HOME": str(tmp_path)}, tmp
+
+
+@pytest.mark.parametrize("venv_exit", [0, 1])
+def test_ci_removes_its_venv_when_it_ends(tmp_path, venv_exit):
+    """Each CI run's venv is about 1.5 GB: .ci/run removes the temporary directory it made, whether it ends at
+    the first failing step or later (a stand-in ``python3``: one whose ``-m venv`` fails, one whose venv is made
+    and whose next step, the pip install, fails).  Fifty-three runs left behind once filled the disk."""
+    env, tmp = _stand_in_ci(tmp_path, "exit 1\n")
+    if venv_exit:
+        env["NO_VENV"] = "1"
     r = subprocess.run(["bash", str(ROOT / ".ci" / "run")], env=env, capture_output=True, text=True, timeout=60)
     assert r.returncode != 0, r.stdout + r.stderr
     assert list(tmp.iterdir()) == [], r.stderr
@@ -107,15 +113,7 @@ def test_a_cancelled_ci_removes_its_venv(tmp_path):
     import signal
     import time
 
-    bin_dir, tmp = tmp_path / "bin", tmp_path / "tmp"
-    bin_dir.mkdir()
-    tmp.mkdir()
-    stub = bin_dir / "python3"
-    stub.write_text('#!/bin/sh\n[ "$1" = "-m" ] && [ "$2" = "venv" ] && mkdir -p "$3/bin" && : > "$3/bin/activate" '
-                    '&& exit 0\nexec sleep 30\n')
-    stub.chmod(0o755)
-    (bin_dir / "python").symlink_to(stub)       # the venv's "python -m pip": a step that is still running
-    env = {"PATH": f"{bin_dir}:/usr/bin:/bin", "TMPDIR": str(tmp), "HOME": str(tmp_path)}
+    env, tmp = _stand_in_ci(tmp_path, "exec sleep 30\n")      # the pip install: a step still running
     p = subprocess.Popen(["bash", str(ROOT / ".ci" / "run")], env=env, start_new_session=True,
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     for _ in range(100):                        # until the venv exists: the run is inside its pip step

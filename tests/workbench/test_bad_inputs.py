@@ -227,7 +227,6 @@ def test_a_run_that_overflows_stops_with_exit_1_and_keeps_the_rows_before(tmp_pa
     assert code == 0, err
 
 
-
 def test_the_first_non_finite_row_is_found_whatever_the_sum():
     """engine._first_nonfinite skips an array whose sum is finite: that holds only when every entry is finite.  A
     sum that overflows with every entry finite (1e308 twice) still gives None, from the row-by-row test; a NaN, an
@@ -250,6 +249,7 @@ def test_the_first_non_finite_row_is_found_whatever_the_sum():
     late, early = np.zeros((6, 1)), np.zeros(6)
     late[5], early[1] = np.nan, np.inf
     assert _first_nonfinite(late, early) == 1 and _first_nonfinite(np.zeros((3, 2)), np.zeros((0, 2))) is None
+
 
 def test_control_characters_from_files_reach_the_terminal_escaped(tmp_path, capsys):
     """A system name or a file name holding a terminal sequence cannot forge a line above the real status."""

@@ -45,7 +45,6 @@ def test_right_continuity_and_left_limits(starts, data):
         assert u.left(b.start) == a.at(b.start)
 
 
-
 @given(st.lists(st.integers(0, 12), min_size=1, max_size=8, unique=True), st.data())
 def test_jumps_are_the_breakpoints_where_the_limits_differ(starts, data):
     """u.jumps(t_end) against its definition, {b in breakpoints(t_end) : u(b-) != u(b+)}: each piece starts either
@@ -75,6 +74,7 @@ def test_jumps_tell_a_kink_from_a_jump():
                          Piece(Fr(2), (Fr(5),), (Fr(0),)), Piece(Fr(3), (Fr(0),), (Fr(0),))])
     assert u.breakpoints() == [1, 2, 3]
     assert u.jumps() == [2, 3] and u.jumps(Fr(5, 2)) == [2]
+
 
 def test_input_spec_errors():
     from workbench import InputError
