@@ -146,6 +146,59 @@ def test_hard_problems_certify(problem):
     assert cert.status == "verified", cert.provenance
 
 
+def _nearly_lossless_plant():
+    """test_hard_problems_certify's example under a random seed (dev profile), the witness P0 of its draw
+    checked here: C = 0, the slowest mode of A decays at 6.7e-8, and A^T P0 + P0 A = -Q0 with eig(Q0) >= 1e-8
+    against eig(P0) <= 4.03, so (30) is feasible with a margin below Clarabel's default tolerances."""
+    from certificates import exact
+    from workbench.model.systems import system_from_arrays
+
+    F = Fraction
+    A = [[F(-113, 84000000), F(5, 42), F(1, 84000000), F(1, 28000000), F(-1, 175000)],
+         [0, F(-1, 6000000), 0, F(1, 3), F(20, 3)], [0, 0, F(-1, 500000), 0, F(-1, 600000)],
+         [F(13, 28000000), F(1, 42), F(1, 28000000), F(-1, 16800000), F(1, 350000)],
+         [F(-43, 840000000), F(-23, 420), F(-13, 840000000), F(1, 280000000), F(-1, 1750000)]]
+    P0 = [[F(1, 25), 0, 0, F(3, 100), F(1, 10)], [0, F(3, 100), 0, 0, 0], [0, 0, F(3, 100), 0, 0],
+          [F(3, 100), 0, 0, F(3, 25), F(3, 10)], [F(1, 10), 0, 0, F(3, 10), 4]]
+    m = lambda rows: exact.matrix([[F(v) for v in row] for row in rows])
+    G, H = m([[0], [10], [10], [10], [0]]), m([[F(3, 10), F(3, 10), F(3, 10), F(6, 5), 3]])
+    Am, Pm = m(A), m(P0)
+    assert exact.is_positive_definite(Pm) and Pm * G == H.transpose()
+    assert exact.is_positive_definite(-(Am.transpose() * Pm + Pm * Am))        # the witness of (30), L = 0
+    return system_from_arrays(Am, G, H, m([[0] * 5]), B=m([[0], [10], [0], [0], [2]]), form="lure",
+                              name="nearly lossless")
+
+
+def test_a_margin_the_default_solve_cannot_resolve_is_solved_again_tightly():
+    cert = certify(_nearly_lossless_plant(), "observer-basic")
+    assert cert.status == "verified", cert.provenance
+    first, tight = cert.provenance["homogenized_margin"], cert.provenance["tight_solve"]["homogenized_margin"]
+    assert first <= 0 < tight
+
+
+def test_without_the_tight_solve_the_nearly_lossless_plant_is_not_certified(monkeypatch):
+    # negative control: the default solve alone leaves it infeasible-numerical (no exact proof either way)
+    from workbench.synthesis import lmi
+
+    monkeypatch.setattr(lmi, "margin_unresolved", lambda result: False)
+    cert = certify(_nearly_lossless_plant(), "observer-basic")
+    assert cert.status == "infeasible-numerical" and "tight_solve" not in cert.provenance
+
+
+def test_a_margin_is_unresolved_only_without_a_candidate_and_near_zero():
+    import numpy as np
+
+    from workbench.synthesis.lmi import TIGHT_RETRY_BELOW, LmiResult, margin_unresolved
+
+    def res(margin, P=None):
+        return LmiResult(status="optimal", margin=margin, P=P)
+    assert margin_unresolved(res(0.0)) and margin_unresolved(res(-0.99 * TIGHT_RETRY_BELOW))
+    assert margin_unresolved(res(0.99 * TIGHT_RETRY_BELOW))
+    assert not margin_unresolved(res(-TIGHT_RETRY_BELOW)) and not margin_unresolved(res(TIGHT_RETRY_BELOW))
+    assert not margin_unresolved(res(-1.0)) and not margin_unresolved(res(float("nan")))
+    assert not margin_unresolved(res(0.0, P=np.eye(2)))
+
+
 def test_simulate_refuses_a_certificate_without_observer_gains(tmp_path):
     out = tmp_path / "sf.json"
     assert _cli("certify", EXAMPLES / "section6.toml", "--design", "state-feedback", "-o", out).returncode == 0

@@ -65,7 +65,8 @@ from ..errors import InputError
 __all__ = ["LmiResult", "DualResult", "FeedbackResult", "solve_observer_lmi", "solve_observer_dual", "map_status",
            "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43", "LoopStep",
            "loop_storage_step", "loop_gain_step", "maximize_rate", "NoiseGainResult", "solve_noise_gain_lmi",
-           "kernel_coordinates", "output_injection", "balancing", "scaled_plant", "plant_candidate"]
+           "kernel_coordinates", "output_injection", "balancing", "scaled_plant", "plant_candidate",
+           "margin_unresolved", "TIGHT_RETRY_BELOW", "TIGHT_CLARABEL"]
 
 _STATUS = {
     "optimal": "optimal",
@@ -180,7 +181,8 @@ def _solve(problem, solvers, defaults: dict | None = None) -> tuple[str, str]:
 
 
 def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"), rate: float = 0.0,
-                       like: "LmiResult | None" = None, reuse: bool = False, eliminate_gain: bool = True) -> LmiResult:
+                       like: "LmiResult | None" = None, reuse: bool = False, eliminate_gain: bool = True,
+                       tight: bool = False) -> LmiResult:
     """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin (module docstring): one solve.
 
     ``like`` is a previous candidate whose rounding did not verify: the data are then scaled by its Jacobi
@@ -208,6 +210,9 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
         alternation from that L, the interior point's, which is the better start there (on the 3-state
         users'-data loops of its tests the first storage step has t = 0.30 and -31 from it, -61 and -254 from the
         explicit L).
+    tight : bool
+        Ask Clarabel for TIGHT_CLARABEL's tolerances (under the user's options): for a margin the default solve
+        could not tell from zero (:func:`margin_unresolved`).
 
     Returns
     -------
@@ -217,11 +222,27 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
     if like is not None and like.P is not None:
         d = 1.0 / np.sqrt(np.clip(np.diag(like.P), 1e-300, None))
     return _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d, rate=rate, reuse=reuse,
-                               eliminate_gain=eliminate_gain, first=like is None)
+                               eliminate_gain=eliminate_gain, first=like is None, tight=tight)
+
+
+def margin_unresolved(result: "LmiResult") -> bool:
+    """True when a solve gave no candidate and its margin t is within TIGHT_RETRY_BELOW of zero: below what
+    Clarabel's default tolerances (1e-8 on feasibility and gap) can tell from 0 (the constant's comment).
+
+    Parameters
+    ----------
+    result : LmiResult
+
+    Returns
+    -------
+    bool
+    """
+    return result.P is None and -TIGHT_RETRY_BELOW < result.margin < TIGHT_RETRY_BELOW
 
 
 def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: float = 0.0,
-                        reuse: bool = False, eliminate_gain: bool = True, first: bool = True) -> LmiResult:
+                        reuse: bool = False, eliminate_gain: bool = True, first: bool = True,
+                        tight: bool = False) -> LmiResult:
     import cvxpy as cp
 
     A, G, H, C = (np.asarray(x, dtype=float) for x in (A, G, H, C))
@@ -248,7 +269,8 @@ def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: fl
     else:
         prob, _, t, s, candidate = build(rate / na)
     loose = coords is not None and first and n >= LOOSE_TOLERANCE_STATES
-    status, solver = _solve(prob, solvers, defaults=_FIRST_SOLVE_CLARABEL if loose else None)
+    defaults = TIGHT_CLARABEL if tight else _FIRST_SOLVE_CLARABEL if loose else None
+    status, solver = _solve(prob, solvers, defaults=defaults)
 
     def no_candidate(margin: float) -> LmiResult:
         return LmiResult(status=status, margin=margin, solver=solver, formulation=formulation)
@@ -366,6 +388,14 @@ KERNEL_COORDINATES_MAX_COND = 1e3
 # iterations; the same digits and statuses at n = 20, 40 (8 systems), 60 (docs/benchmarks.md).
 LOOSE_TOLERANCE_STATES = 40
 _FIRST_SOLVE_CLARABEL = {"CLARABEL": {"tol_feas": 1e-7, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7}}
+
+# A first solve of (30) that ends with no candidate and a margin t within TIGHT_RETRY_BELOW (10x Clarabel's default
+# tolerances of 1e-8) of zero has not decided anything: the margin is the solver's error.  certify_observer solves
+# it once more at TIGHT_CLARABEL's 1e-11.  Found by test_hard_problems_certify (a random seed): a plant with C = 0
+# whose slowest mode decays at 6.7e-8 and whose constructed witness has eig(Q0) >= 1e-8 against eig(P0) <= 4 gave
+# t = -1.6e-10 at the defaults, t = 2.3e-11 at 1e-11, and that candidate verifies at 10 digits.
+TIGHT_RETRY_BELOW = 1e-7
+TIGHT_CLARABEL = {"CLARABEL": {"tol_feas": 1e-11, "tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11}}
 
 
 # SCS's tolerance for the modal Lyapunov form: its stopping test is relative to the data's and the iterate's largest

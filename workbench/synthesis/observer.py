@@ -83,6 +83,13 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
             "formulation": num.formulation, "solve_seconds": round(time.perf_counter() - t0, 4)}
     if maximize_rate:
         prov["rate_asked"] = rate
+    if lmi.margin_unresolved(num):            # no candidate, and a margin the default solve cannot tell from 0
+        t1 = time.perf_counter()
+        tight = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, tight=True)
+        prov["tight_solve"] = {"solver": tight.solver, "solver_status": tight.status,
+                               "homogenized_margin": tight.margin, "seconds": round(time.perf_counter() - t1, 4)}
+        if tight.P is not None:
+            num = tight
     last = None
     # the first candidate is rounded at once; only when no rounding of it verifies is the problem solved again,
     # once, scaled by that candidate's P (a badly scaled P leaves the solver's tolerance large against its margin)
