@@ -182,7 +182,7 @@ def _solve(problem, solvers, defaults: dict | None = None) -> tuple[str, str]:
 
 def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"), rate: float = 0.0,
                        like: "LmiResult | None" = None, reuse: bool = False, eliminate_gain: bool = True,
-                       tight: bool = False) -> LmiResult:
+                       tight: bool = False, balanced: bool = True) -> LmiResult:
     """Search (30) for P > 0, L and (extended) K, maximizing the homogenized margin (module docstring): one solve.
 
     ``like`` is a previous candidate whose rounding did not verify: the data are then scaled by its Jacobi
@@ -213,12 +213,16 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
     tight : bool
         Ask Clarabel for TIGHT_CLARABEL's tolerances (under the user's options): for a margin the default solve
         could not tell from zero (:func:`margin_unresolved`).
+    balanced : bool
+        Scale the data by :func:`balancing` first (without ``like``).  False solves in the plant's own coordinates:
+        a balancing that stretches one state by 2^11 leaves the normalization trace P' = 1 on that state and the
+        margin near zero (TIGHT_RETRY_BELOW's comment).
 
     Returns
     -------
     LmiResult
     """
-    d = None
+    d = None if balanced else np.ones(np.shape(A)[0])
     if like is not None and like.P is not None:
         d = 1.0 / np.sqrt(np.clip(np.diag(like.P), 1e-300, None))
     return _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d, rate=rate, reuse=reuse,
@@ -226,8 +230,8 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
 
 
 def margin_unresolved(result: "LmiResult") -> bool:
-    """True when a solve gave no candidate and its margin t is within TIGHT_RETRY_BELOW of zero: below what
-    Clarabel's default tolerances (1e-8 on feasibility and gap) can tell from 0 (the constant's comment).
+    """True when a solve's margin t is within TIGHT_RETRY_BELOW of zero: below what Clarabel's default tolerances
+    (1e-8 on feasibility and gap) can tell from 0 (the constant's comment), whether or not it gave a candidate.
 
     Parameters
     ----------
@@ -237,7 +241,7 @@ def margin_unresolved(result: "LmiResult") -> bool:
     -------
     bool
     """
-    return result.P is None and -TIGHT_RETRY_BELOW < result.margin < TIGHT_RETRY_BELOW
+    return -TIGHT_RETRY_BELOW < result.margin < TIGHT_RETRY_BELOW
 
 
 def _solve_observer_lmi(A, G, H, C, *, extended: bool, solvers, d=None, rate: float = 0.0,
@@ -389,11 +393,16 @@ KERNEL_COORDINATES_MAX_COND = 1e3
 LOOSE_TOLERANCE_STATES = 40
 _FIRST_SOLVE_CLARABEL = {"CLARABEL": {"tol_feas": 1e-7, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7}}
 
-# A first solve of (30) that ends with no candidate and a margin t within TIGHT_RETRY_BELOW (10x Clarabel's default
-# tolerances of 1e-8) of zero has not decided anything: the margin is the solver's error.  certify_observer solves
-# it once more at TIGHT_CLARABEL's 1e-11.  Found by test_hard_problems_certify (a random seed): a plant with C = 0
-# whose slowest mode decays at 6.7e-8 and whose constructed witness has eig(Q0) >= 1e-8 against eig(P0) <= 4 gave
-# t = -1.6e-10 at the defaults, t = 2.3e-11 at 1e-11, and that candidate verifies at 10 digits.
+# A first solve of (30) whose margin t is within TIGHT_RETRY_BELOW (10x Clarabel's default tolerances of 1e-8) of
+# zero, and whose candidate (if any) no rounding made exact, has not decided anything.  Where the Farkas search does not prove it infeasible
+# (Example 1's family has t ~ 0 too, and is proved so), certify_observer solves it once more, in the plant's own
+# coordinates (no balancing) at TIGHT_CLARABEL's 1e-11.  Found by test_hard_problems_certify under random seeds, two
+# feasible plants with C = 0 whose balancing stretched x1 by 2048 (its row in A of order 1, its column of order
+# 1e-7), so that trace P' = 1 sat on p'11 = 2048^2 p11:
+# * the slowest mode decaying at 6.7e-8, witness eig(Q0) >= 1e-8 against eig(P0) <= 4: t = -1.6e-10 balanced at the
+#   defaults, 2.3e-11 balanced at 1e-11, 2.6e-10 unbalanced at the defaults, 4.6e-10 unbalanced at 1e-11;
+# * witness eig(Q0) = 1e-6 against eig(P0) <= 3 (the margin the strategy's docstring names): t = -2.4e-12 balanced
+#   at the defaults, -1.1e-15 balanced at 1e-11, 7.1e-8 unbalanced at either (the plain LMI's optimum: 1.4e-7).
 TIGHT_RETRY_BELOW = 1e-7
 TIGHT_CLARABEL = {"CLARABEL": {"tol_feas": 1e-11, "tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11}}
 

@@ -83,41 +83,57 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
             "formulation": num.formulation, "solve_seconds": round(time.perf_counter() - t0, 4)}
     if maximize_rate:
         prov["rate_asked"] = rate
-    if lmi.margin_unresolved(num):            # no candidate, and a margin the default solve cannot tell from 0
-        t1 = time.perf_counter()
-        tight = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, tight=True)
-        prov["tight_solve"] = {"solver": tight.solver, "solver_status": tight.status,
-                               "homogenized_margin": tight.margin, "seconds": round(time.perf_counter() - t1, 4)}
-        if tight.P is not None:
-            num = tight
-    last = None
-    # the first candidate is rounded at once; only when no rounding of it verifies is the problem solved again,
-    # once, scaled by that candidate's P (a badly scaled P leaves the solver's tolerance large against its margin)
-    for attempt in range(2):
-        if num.P is not None:
-            for d in digits:
-                with phase(f"rounding the solver's candidate to {d} digits"):
-                    cand = rounded_candidate(system, design, num, d)
-                if cand is None:
-                    continue
-                cand.provenance = {**prov, "digits": d}
-                last = cand
-                if cand.verdict is not None and cand.verdict.holds:
-                    return cand
-        if attempt or num.P is None:
-            break
-        t1 = time.perf_counter()
-        again = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, like=num)
-        prov["rescaled_solve"] = {"solver": again.solver, "solver_status": again.status,
-                                  "homogenized_margin": again.margin, "seconds": round(time.perf_counter() - t1, 4)}
-        if again.P is None:
-            break
-        num = again
+
+    def verified_from(num: lmi.LmiResult) -> tuple[Certificate | None, Certificate | None]:
+        """(the first rounding the kernel verifies or None, the last candidate tried or None).  The candidate is
+        rounded at once; only when no rounding of it verifies is the problem solved again, once, scaled by that
+        candidate's P (a badly scaled P leaves the solver's tolerance large against its margin)."""
+        last = None
+        for attempt in range(2):
+            if num.P is not None:
+                for d in digits:
+                    with phase(f"rounding the solver's candidate to {d} digits"):
+                        cand = rounded_candidate(system, design, num, d)
+                    if cand is None:
+                        continue
+                    cand.provenance = {**prov, "digits": d}
+                    last = cand
+                    if cand.verdict is not None and cand.verdict.holds:
+                        return cand, last
+            if attempt or num.P is None:
+                break
+            t1 = time.perf_counter()
+            again = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, like=num)
+            prov["rescaled_solve"] = {"solver": again.solver, "solver_status": again.status,
+                                      "homogenized_margin": again.margin,
+                                      "seconds": round(time.perf_counter() - t1, 4)}
+            if again.P is None:
+                break
+            num = again
+        return None, last
+
+    found, last = verified_from(num)
+    if found is not None:
+        return found
     with phase("no candidate verified: looking for an exact infeasibility certificate (Farkas)"):
         infeasible = observer_infeasibility(system, design, solvers=solvers)
     if infeasible is not None:
         infeasible.provenance = {**prov, **infeasible.provenance}
         return infeasible
+    # nothing verified and a margin the first solve cannot tell from 0: once more, unbalanced and at tight tolerances
+    # (lmi.TIGHT_RETRY_BELOW), after the Farkas search (an infeasible design at the boundary, Example 1's, has
+    # t ~ 0 too, and the search proves it)
+    if lmi.margin_unresolved(num):
+        t1 = time.perf_counter()
+        retry = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, tight=True,
+                                       balanced=False)
+        prov["unresolved_retry"] = {"solver": retry.solver, "solver_status": retry.status,
+                                    "homogenized_margin": retry.margin, "balanced": False,
+                                    "seconds": round(time.perf_counter() - t1, 4)}
+        found, last_retry = verified_from(retry)
+        if found is not None:
+            return found
+        last = last_retry or last
     if last is not None and last.verdict is None:
         last.judged()                         # the candidate reported carries the kernel's verdict, screened or not
     status = "unverified" if last is not None else "infeasible-numerical"
