@@ -2,6 +2,7 @@
 LocalCluster for a fixed seed, the first violating chunk's counterexample written here, and the merge."""
 import dataclasses
 import random
+import sys
 import threading
 import warnings
 
@@ -155,28 +156,44 @@ def _alarms(caught) -> int:
 def test_on_dask_another_threads_use_of_random_is_filtered_and_nothing_else():
     """A dask worker's event-loop thread uses the global random while a chunk draws (theorems.parallel): a thread
     doing the same here makes hypothesis warn on the plain chunk (the control: the race is real), and not on the
-    chunk run as dask runs it, whose result is the same."""
+    chunk run as dask runs it, whose result is the same.
+
+    The race needs the other thread to run inside a draw's window: in rounds of one plain and one dask-style chunk
+    (at most ROUNDS, each pair as exposed as the other) until the plain chunk has warned; with a switch interval of
+    0.1 ms the threads interleave often (with Python's 5 ms, one round of 4 examples missed it now and then in the
+    full test run on a fast machine)."""
     stop = threading.Event()
 
     def other_thread():
         while not stop.wait(0.001):      # not a spin: that would hold the GIL the chunk needs
             random.random()
 
+    rounds, plain_alarms, dask_alarms = 0, 0, 0
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
     t = threading.Thread(target=other_thread, daemon=True)
     t.start()
     try:
-        with warnings.catch_warnings(record=True) as plain:
-            warnings.simplefilter("always")
-            a = run_chunk("theorem6", 4, 3, False)
-        with warnings.catch_warnings(record=True) as on_dask:      # restores the filter run_chunk_on_dask adds
-            warnings.simplefilter("always")
-            b = run_chunk_on_dask("theorem6", 4, 3, False)
+        while rounds < ROUNDS and not plain_alarms:
+            rounds += 1
+            with warnings.catch_warnings(record=True) as plain:
+                warnings.simplefilter("always")
+                a = run_chunk("theorem6", 4, 3, False)
+            with warnings.catch_warnings(record=True) as on_dask:      # restores the filter run_chunk_on_dask adds
+                warnings.simplefilter("always")
+                b = run_chunk_on_dask("theorem6", 4, 3, False)
+            plain_alarms += _alarms(plain)
+            dask_alarms += _alarms(on_dask)
+            _same(a[0], b[0])
     finally:
         stop.set()
         t.join()
-    assert _alarms(plain) >= 1
-    assert _alarms(on_dask) == 0
-    _same(a[0], b[0])
+        sys.setswitchinterval(interval)
+    assert plain_alarms >= 1, f"no race in {rounds} rounds"
+    assert dask_alarms == 0
+
+
+ROUNDS = 10
 
 
 def test_without_a_terminal_a_long_campaign_logs_plain_progress_lines(monkeypatch, capsys):
