@@ -209,7 +209,7 @@ def _stretched_by_balancing_plant():
 
 
 def _plant_with_a_candidate():
-    """The first solve's margin is 8.6e-9 > 0 with a candidate that no rounding makes exact (the data file's why)."""
+    """The first solve's margin is 8.6e-9 > 0 with candidates that no rounding makes exact (the data file's why)."""
     data = json.loads((Path(__file__).parent / "data" / "thin_margins" / "with_candidate.json").read_text())
     return _plant_with_witness(data["A"], data["P0"], data["G"], data["H"], "a candidate", C=data["C"], L0=data["L0"])
 

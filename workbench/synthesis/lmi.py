@@ -394,15 +394,19 @@ LOOSE_TOLERANCE_STATES = 40
 _FIRST_SOLVE_CLARABEL = {"CLARABEL": {"tol_feas": 1e-7, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7}}
 
 # A first solve of (30) whose margin t is within TIGHT_RETRY_BELOW (10x Clarabel's default tolerances of 1e-8) of
-# zero, and whose candidate (if any) no rounding made exact, has not decided anything.  Where the Farkas search does not prove it infeasible
-# (Example 1's family has t ~ 0 too, and is proved so), certify_observer solves it once more, in the plant's own
-# coordinates (no balancing) at TIGHT_CLARABEL's 1e-11.  Found by test_hard_problems_certify under random seeds, two
-# feasible plants with C = 0 whose balancing stretched x1 by 2048 (its row in A of order 1, its column of order
-# 1e-7), so that trace P' = 1 sat on p'11 = 2048^2 p11:
-# * the slowest mode decaying at 6.7e-8, witness eig(Q0) >= 1e-8 against eig(P0) <= 4: t = -1.6e-10 balanced at the
-#   defaults, 2.3e-11 balanced at 1e-11, 2.6e-10 unbalanced at the defaults, 4.6e-10 unbalanced at 1e-11;
-# * witness eig(Q0) = 1e-6 against eig(P0) <= 3 (the margin the strategy's docstring names): t = -2.4e-12 balanced
-#   at the defaults, -1.1e-15 balanced at 1e-11, 7.1e-8 unbalanced at either (the plain LMI's optimum: 1.4e-7).
+# zero, and whose candidate (if any) no rounding made exact, has not decided anything.  Where the Farkas search does
+# not prove it infeasible (Example 1's family has t ~ 0 too, and is proved so), certify_observer solves it once more,
+# in the plant's own coordinates (no balancing) at TIGHT_CLARABEL's 1e-11.  Found by test_hard_problems_certify under
+# random seeds (its three plants are tests of the retry):
+# * C = 0, the slowest mode decaying at 6.7e-8, witness eig(Q0) >= 1e-8 against eig(P0) <= 4, the balancing
+#   stretching x1 by 2048 (its row in A of order 1, its column of order 1e-7, so that trace P' = 1 sits on
+#   p'11 = 2048^2 p11): t = -1.6e-10 balanced at the defaults, 2.3e-11 balanced at 1e-11, 2.6e-10 unbalanced at the
+#   defaults, 4.6e-10 unbalanced at 1e-11;
+# * C = 0, witness eig(Q0) = 1e-6 against eig(P0) <= 3 (the margin the strategy's docstring names), x1 stretched by
+#   2048 too: t = -2.4e-12 balanced at the defaults, -1.1e-15 balanced at 1e-11, 7.1e-8 unbalanced at either (the
+#   plain LMI's optimum: 1.4e-7);
+# * C != 0: t = 8.6e-9 with a candidate, and 1.1e-7 with the rescaled solve's, that no rounding made exact up to 16
+#   digits; the retry's candidate (t = 3.8e-11 unbalanced) verifies at 8.
 TIGHT_RETRY_BELOW = 1e-7
 TIGHT_CLARABEL = {"CLARABEL": {"tol_feas": 1e-11, "tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11}}
 
