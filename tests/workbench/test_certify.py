@@ -239,6 +239,36 @@ def test_without_the_retry_these_plants_are_not_certified(monkeypatch, plant):
     assert cert.status in ("infeasible-numerical", "unverified") and "unresolved_retry" not in cert.provenance
 
 
+def _state_feedback_plant():
+    """Theorem 6's LMI feasible with the witness (Px0, M0) checked exactly here; the first solve's candidate
+    (t = 3.3e-7) verifies at no rounding (the data file's why)."""
+    from certificates import exact
+    from workbench.model.systems import system_from_arrays
+
+    data = json.loads((Path(__file__).parent / "data" / "thin_margins" / "state_feedback.json").read_text())
+    A, B, G, H, P, M = (exact.matrix([[Fraction(v) for v in row] for row in data[k]])
+                        for k in ("A", "B", "G", "H", "Px0", "M0"))
+    Acl = A + B * M
+    assert exact.is_positive_definite(P) and P * G == H.transpose()
+    assert exact.is_positive_definite(-(Acl.transpose() * P + P * Acl))
+    return system_from_arrays(A, G, H, exact.zeros(1, A.shape[0]), B=B, form="lure", name="state feedback")
+
+
+def test_a_state_feedback_candidate_no_rounding_verifies_is_solved_again_at_tight_settings():
+    cert = certify(_state_feedback_plant(), "state-feedback")
+    assert cert.status == "verified", cert.provenance
+    assert cert.provenance["unresolved_retry"]["homogenized_margin"] > 0
+
+
+def test_the_state_feedback_retry_at_the_default_settings_does_not_certify_it(monkeypatch):
+    # negative control: the same retry without TIGHT_FEEDBACK_CLARABEL's settings is the first solve again
+    from workbench.synthesis import lmi
+
+    monkeypatch.setattr(lmi, "TIGHT_FEEDBACK_CLARABEL", None)
+    cert = certify(_state_feedback_plant(), "state-feedback")
+    assert cert.status == "unverified" and "unresolved_retry" in cert.provenance
+
+
 @pytest.mark.example1
 def test_an_infeasible_design_at_the_boundary_is_proved_before_any_retry():
     # Example 1's family has t ~ 0 too (64 of 100 campaign instances end the first solve unresolved); the Farkas
@@ -336,3 +366,16 @@ def test_large_observers_pay_the_tight_scs_solve_only_when_the_loose_one_fails(m
     monkeypatch.setitem(syn.SYNTHESIS, "observer-basic", loose_fails)
     cert = syn.certify(s, "observer-basic")
     assert cert.status == "verified" and calls == [(("SCS",), syn.SCS_LOOSE_EPS), (("SCS",), 1e-9)]
+
+
+def test_a_problems_own_solver_settings_sit_between_the_workbenchs_and_the_users():
+    from workbench.synthesis.lmi import TIGHT_FEEDBACK_CLARABEL
+    from workbench.synthesis.solvers import SolverChoice
+
+    plain = SolverChoice().options_for("CLARABEL")
+    assert plain == {"static_regularization_constant": 1e-6}
+    tight = SolverChoice().options_for("CLARABEL", TIGHT_FEEDBACK_CLARABEL)
+    assert tight["static_regularization_constant"] == 1e-8 and tight["tol_feas"] == 1e-11
+    user = SolverChoice(options={"CLARABEL": {"tol_feas": 1e-9}}).options_for("CLARABEL", TIGHT_FEEDBACK_CLARABEL)
+    assert user["tol_feas"] == 1e-9 and user["static_regularization_constant"] == 1e-8
+    assert SolverChoice().options_for("SCS", TIGHT_FEEDBACK_CLARABEL) == {"eps": 1e-9, "max_iters": 200_000}

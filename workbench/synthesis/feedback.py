@@ -9,6 +9,8 @@ looks for an exact proof that no M exists.
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from certificates import exact
@@ -115,8 +117,12 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maxim
     prov = {"solver": num.solver, "solver_status": num.status, "homogenized_margin": num.margin}
     if maximize_rate:
         prov["rate_asked"] = rate
-    last = None
-    if num.X is not None:
+
+    def verified_from(num) -> tuple[Certificate | None, Certificate | None]:
+        """(the first rounding of the candidate the kernel verifies or None, the last candidate tried or None)."""
+        last = None
+        if num.X is None:
+            return None, None
         px_float = np.linalg.inv(num.X)
         px_float = (px_float + px_float.T) / 2
         for d in DIGITS:
@@ -134,11 +140,25 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maxim
                                margins=margins_of(px, qx), provenance={**prov, "digits": d})
             last = cert.judged()
             if cert.verdict.holds:
-                return cert
+                return cert, last
+        return None, last
+
+    found, last = verified_from(num)
+    if found is not None:
+        return found
     infeasible = state_feedback_infeasibility(system, solvers)
     if infeasible is not None:
         infeasible.provenance = {**prov, **infeasible.provenance}
         return infeasible
+    # nothing verified and no proof of infeasibility: once more at tight settings (lmi.TIGHT_FEEDBACK_CLARABEL)
+    t1 = time.perf_counter()
+    retry = lmi.solve_state_feedback_lmi(*data, solvers=solvers, rate=rate, tight=True)
+    prov["unresolved_retry"] = {"solver": retry.solver, "solver_status": retry.status,
+                                "homogenized_margin": retry.margin, "seconds": round(time.perf_counter() - t1, 4)}
+    found, last_retry = verified_from(retry)
+    if found is not None:
+        return found
+    last = last_retry or last
     if last is not None and last.verdict is None:
         last.judged()                         # the candidate reported carries the kernel's verdict
     status = "unverified" if last is not None else "infeasible-numerical"

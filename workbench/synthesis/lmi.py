@@ -66,7 +66,7 @@ __all__ = ["LmiResult", "DualResult", "FeedbackResult", "solve_observer_lmi", "s
            "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43", "LoopStep",
            "loop_storage_step", "loop_gain_step", "maximize_rate", "NoiseGainResult", "solve_noise_gain_lmi",
            "kernel_coordinates", "output_injection", "balancing", "scaled_plant", "plant_candidate",
-           "margin_unresolved", "TIGHT_RETRY_BELOW", "TIGHT_CLARABEL"]
+           "margin_unresolved", "TIGHT_RETRY_BELOW", "TIGHT_CLARABEL", "TIGHT_FEEDBACK_CLARABEL"]
 
 _STATUS = {
     "optimal": "optimal",
@@ -163,8 +163,7 @@ def _solve(problem, solvers, defaults: dict | None = None) -> tuple[str, str]:
                 warnings.simplefilter("ignore")
                 # warm_start=False: a problem solved again (the alternation's, with new parameters) gets a fresh
                 # solver, so its answer does not depend on what it solved before
-                problem.solve(solver=name, warm_start=False,
-                              **{**(defaults or {}).get(name, {}), **choice.options_for(name)})
+                problem.solve(solver=name, warm_start=False, **choice.options_for(name, defaults))
         except (TypeError, ValueError) as exc:
             if "setting" in str(exc) or "keyword" in str(exc) or "option" in str(exc):
                 raise InputError(f"{name}: {exc}", key="--solver-opt") from None
@@ -409,6 +408,14 @@ _FIRST_SOLVE_CLARABEL = {"CLARABEL": {"tol_feas": 1e-7, "tol_gap_abs": 1e-7, "to
 #   digits; the retry's candidate (t = 3.8e-11 unbalanced) verifies at 8.
 TIGHT_RETRY_BELOW = 1e-7
 TIGHT_CLARABEL = {"CLARABEL": {"tol_feas": 1e-11, "tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11}}
+
+# The state-feedback LMI's retry (certify_state_feedback, after the Farkas search, when no rounding verified):
+# tolerances of 1e-11 and Clarabel's own static regularization of 1e-8 in place of the workbench's 1e-6
+# (solvers._CLARABEL_DEFAULTS).  On 1000 plants feasible by construction (a scratch strategy like
+# observer_problems': Q0 scaled down to 1e-6, states scaled by 10^+-1, n <= 6), 11 rounded candidates did not verify
+# at the defaults, with margins t from 1e-10 to 3.3e-7; the tolerances alone verified 6 of them, the regularization
+# alone 8, both together all 11.
+TIGHT_FEEDBACK_CLARABEL = {"CLARABEL": {**TIGHT_CLARABEL["CLARABEL"], "static_regularization_constant": 1e-8}}
 
 
 # SCS's tolerance for the modal Lyapunov form: its stopping test is relative to the data's and the iterate's largest
@@ -722,7 +729,7 @@ class FeedbackResult:
 
 
 def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"), rate: float = 0.0,
-                             reuse: bool = False) -> FeedbackResult:
+                             reuse: bool = False, tight: bool = False) -> FeedbackResult:
     """Theorem 6 with the loop's triple (A + B M, G, H + E M), linear in X = Px^{-1}, Y = M X.
 
     A X + X A^T + B Y + Y^T B^T < 0, H X + E Y = G^T, X > 0 (G^T Px = H + E M times X on the right),
@@ -740,6 +747,9 @@ def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"),
         The rate nu asked for.
     reuse : bool
         Keep the problem compiled for this plant, the rate a cvxpy Parameter (:func:`maximize_rate`'s solves).
+    tight : bool
+        Ask Clarabel for TIGHT_FEEDBACK_CLARABEL's settings (under the user's options): the retry of
+        :func:`workbench.synthesis.feedback.certify_state_feedback` when no rounding verified.
 
     Returns
     -------
@@ -756,7 +766,7 @@ def solve_state_feedback_lmi(A, B, G, H, E=None, *, solvers=("CLARABEL", "SCS"),
         rate_par.value = float(rate)
     else:
         prob, _, (X, Y, t, s) = _feedback_problem(A, B, G, H, E, rate)
-    status, solver = _solve(prob, solvers)
+    status, solver = _solve(prob, solvers, defaults=TIGHT_FEEDBACK_CLARABEL if tight else None)
     if status not in ("optimal", "optimal-inaccurate") or t.value is None or t.value <= 0 or s.value <= 0:
         return FeedbackResult(status=status, margin=float("nan") if t.value is None else float(t.value), solver=solver)
     Xv = X.value / s.value

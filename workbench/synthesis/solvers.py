@@ -32,19 +32,23 @@ class SolverChoice:
     options: dict = field(default_factory=dict)       # {NAME: {option: value}}
     log: list = field(default_factory=list)           # [(name, status, seconds)]
 
-    def options_for(self, name: str) -> dict:
-        """The keyword arguments for one solver (the workbench's SCS and Clarabel defaults under the user's options).
+    def options_for(self, name: str, problem: dict | None = None) -> dict:
+        """The keyword arguments for one solver: the workbench's SCS and Clarabel defaults, under a problem's own
+        settings, under the user's options.
 
         Parameters
         ----------
         name : str
             A solver name.
+        problem : dict, optional
+            A problem's own settings, {NAME: {option: value}} (a retry's tight tolerances, say).
 
         Returns
         -------
         dict
         """
         base = dict({"SCS": _SCS_DEFAULTS, "CLARABEL": _CLARABEL_DEFAULTS}.get(name, {}))
+        base.update((problem or {}).get(name, {}))
         base.update(self.options.get(name, {}))
         return base
 
