@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from certificates import read_certificate, verify_certificate
 from workbench import certify, verify
@@ -379,3 +380,83 @@ def test_a_problems_own_solver_settings_sit_between_the_workbenchs_and_the_users
     user = SolverChoice(options={"CLARABEL": {"tol_feas": 1e-9}}).options_for("CLARABEL", TIGHT_FEEDBACK_CLARABEL)
     assert user["tol_feas"] == 1e-9 and user["static_regularization_constant"] == 1e-8
     assert SolverChoice().options_for("SCS", TIGHT_FEEDBACK_CLARABEL) == {"eps": 1e-9, "max_iters": 200_000}
+
+
+@st.composite
+def _state_feedback_problems(draw):
+    """Plants for which Theorem 6's LMI is feasible by construction, as observer_problems builds (30)'s: Px0 > 0,
+    Q0 > 0 scaled down to 1e-6, S skew, M0, then A = Px0^-1 (S - Q0 / 2) - B M0 and H = G^T Px0 (E = 0), the states
+    scaled by 10^k, |k| <= 1.  Returns (system, Px0, M0)."""
+    from certificates import exact
+    from workbench.model.systems import system_from_arrays
+    from workbench.strategies._internal import full_column_rank_rows, integer_rows, positive_definite_matrix
+
+    n = draw(st.sampled_from(range(1, 7)))
+    l_dim, m = draw(st.sampled_from(range(1, n + 1))), draw(st.integers(1, n))
+    p0 = positive_definite_matrix(draw, n)
+    q0 = positive_definite_matrix(draw, n) * exact.qq(Fraction(1, 10 ** draw(st.integers(0, 6))))
+    up = integer_rows(draw, n, n)
+    s = exact.matrix([[Fraction(up[i][j] if i < j else (-up[j][i] if i > j else 0)) for j in range(n)]
+                      for i in range(n)])
+    b, m0 = exact.matrix(integer_rows(draw, n, m)), exact.matrix(integer_rows(draw, m, n))
+    g = exact.matrix(full_column_rank_rows(draw, n, l_dim))
+    a = p0.inv() * (s - q0 * exact.qq(Fraction(1, 2))) - b * m0
+    h = g.transpose() * p0
+    k = [draw(st.integers(-1, 1)) for _ in range(n)]
+    t = exact.matrix([[Fraction(10) ** k[i] if i == j else 0 for j in range(n)] for i in range(n)])
+    ti = exact.matrix([[Fraction(10) ** -k[i] if i == j else 0 for j in range(n)] for i in range(n)])
+    system = system_from_arrays(t * a * ti, t * g, h * ti, exact.zeros(1, n), B=t * b, form="lure",
+                                name=f"state feedback n={n}")
+    return system, ti.transpose() * p0 * ti, m0 * ti
+
+
+@settings(max_examples=15, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(_state_feedback_problems())
+def test_hard_state_feedback_problems_certify(problem):
+    """Verified where the witness's margin (in Px, as _witness_margin) is resolvable; thinner, no false answer.
+    On 3000 draws (seeds 1 and 2, margins down to 3e-11) all verified, 19 through the retry."""
+    import numpy as np
+
+    from certificates import exact
+
+    system, px0, m0 = problem
+    A, B = system.num("A"), system.num("B")
+    P, M = np.array(exact.rows_of(px0), dtype=float), np.array(exact.rows_of(m0), dtype=float)
+    Q = -((A + B @ M).T @ P + P @ (A + B @ M))
+    margin = min(np.linalg.eigvalsh(P).min(), np.linalg.eigvalsh(Q).min(), 1.0) / np.trace(P)
+    cert = certify(system, "state-feedback")
+    if margin >= RESOLVED_MARGIN:
+        assert cert.status == "verified", cert.provenance
+    else:
+        assert cert.status in ("verified", "infeasible-numerical", "unverified"), cert.provenance
+
+
+def test_negative_control_the_state_feedback_property_finds_a_coarse_rounding(monkeypatch):
+    # the property of test_hard_state_feedback_problems_certify can fail: with rounding to 4 digits only and no
+    # retry, hypothesis finds a resolvable draw that is not verified
+    import numpy as np
+    from hypothesis import Phase, find
+
+    from certificates import exact
+    from workbench.synthesis import feedback, lmi
+
+    monkeypatch.setattr(feedback, "DIGITS", (4,))
+    monkeypatch.setattr(lmi, "solve_state_feedback_lmi", _without_retry(lmi.solve_state_feedback_lmi))
+
+    def broken(problem):
+        system, px0, m0 = problem
+        A, B = system.num("A"), system.num("B")
+        P, M = np.array(exact.rows_of(px0), dtype=float), np.array(exact.rows_of(m0), dtype=float)
+        Q = -((A + B @ M).T @ P + P @ (A + B @ M))
+        margin = min(np.linalg.eigvalsh(P).min(), np.linalg.eigvalsh(Q).min(), 1.0) / np.trace(P)
+        return margin >= RESOLVED_MARGIN and certify(system, "state-feedback").status != "verified"
+    find(_state_feedback_problems(), broken, settings=settings(max_examples=200, derandomize=True, database=None,
+                                                                phases=[Phase.generate],   # found is enough
+                                                                suppress_health_check=list(HealthCheck)))
+
+
+def _without_retry(solve):
+    """solve_state_feedback_lmi with its retry's settings ignored (tight=True solves as the first solve did)."""
+    def plain(*args, tight=False, **kw):
+        return solve(*args, **kw)
+    return plain
