@@ -142,7 +142,8 @@ def test_feedthrough_system_is_certified_for_43(tmp_path):
 # The thinnest margin certify promises to resolve: the witness's margin in the homogenized (30) of
 # workbench.synthesis.lmi (min(lambda_min P, lambda_min Q, s) / trace P, s = 1), 100x the tolerances of the retry
 # (lmi.TIGHT_CLARABEL, 1e-11).  Measured on 8000 draws of the strategy below (seeds 1 and 3): every draw at or above
-# it verified; below it 6 of 1085 were left infeasible-numerical, all with a witness margin under 2.7e-10.
+# it verified; below it 6 of 1085 were not (infeasible-numerical or unverified), all at a witness margin under
+# 2.7e-10.
 RESOLVED_MARGIN = 1e-9
 
 
