@@ -153,8 +153,7 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maxim
     # nothing verified and no proof of infeasibility: once more at tight settings (lmi.TIGHT_FEEDBACK_CLARABEL)
     t1 = time.perf_counter()
     retry = lmi.solve_state_feedback_lmi(*data, solvers=solvers, rate=rate, tight=True)
-    prov["unresolved_retry"] = {"solver": retry.solver, "solver_status": retry.status,
-                                "homogenized_margin": retry.margin, "seconds": round(time.perf_counter() - t1, 4)}
+    prov["unresolved_retry"] = lmi.solve_record(retry, t1)
     found, last_retry = verified_from(retry)
     if found is not None:
         return found

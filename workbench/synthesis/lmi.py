@@ -66,7 +66,7 @@ __all__ = ["LmiResult", "DualResult", "FeedbackResult", "solve_observer_lmi", "s
            "solve_state_feedback_lmi", "solve_state_feedback_dual", "solve_observer_lmi_43", "LoopStep",
            "loop_storage_step", "loop_gain_step", "maximize_rate", "NoiseGainResult", "solve_noise_gain_lmi",
            "kernel_coordinates", "output_injection", "balancing", "scaled_plant", "plant_candidate",
-           "margin_unresolved", "TIGHT_RETRY_BELOW", "TIGHT_CLARABEL", "TIGHT_FEEDBACK_CLARABEL"]
+           "margin_unresolved", "solve_record", "TIGHT_RETRY_BELOW", "TIGHT_CLARABEL", "TIGHT_FEEDBACK_CLARABEL"]
 
 _STATUS = {
     "optimal": "optimal",
@@ -226,6 +226,25 @@ def solve_observer_lmi(A, G, H, C, *, extended: bool, solvers=("CLARABEL", "SCS"
         d = 1.0 / np.sqrt(np.clip(np.diag(like.P), 1e-300, None))
     return _solve_observer_lmi(A, G, H, C, extended=extended, solvers=solvers, d=d, rate=rate, reuse=reuse,
                                eliminate_gain=eliminate_gain, first=like is None, tight=tight)
+
+
+def solve_record(result: "LmiResult | FeedbackResult", since: float) -> dict:
+    """What a certificate's provenance records of a further solve (rescaled, or a retry): solver, status, margin and
+    the seconds since ``since`` (a ``time.perf_counter()`` reading taken before it).
+
+    Parameters
+    ----------
+    result : LmiResult or FeedbackResult
+    since : float
+
+    Returns
+    -------
+    dict
+    """
+    import time
+
+    return {"solver": result.solver, "solver_status": result.status, "homogenized_margin": result.margin,
+            "seconds": round(time.perf_counter() - since, 4)}
 
 
 def margin_unresolved(result: "LmiResult") -> bool:

@@ -104,9 +104,7 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
                 break
             t1 = time.perf_counter()
             again = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, like=num)
-            prov["rescaled_solve"] = {"solver": again.solver, "solver_status": again.status,
-                                      "homogenized_margin": again.margin,
-                                      "seconds": round(time.perf_counter() - t1, 4)}
+            prov["rescaled_solve"] = lmi.solve_record(again, t1)
             if again.P is None:
                 break
             num = again
@@ -127,9 +125,7 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
         t1 = time.perf_counter()
         retry = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, tight=True,
                                        balanced=False)
-        prov["unresolved_retry"] = {"solver": retry.solver, "solver_status": retry.status,
-                                    "homogenized_margin": retry.margin, "balanced": False,
-                                    "seconds": round(time.perf_counter() - t1, 4)}
+        prov["unresolved_retry"] = {**lmi.solve_record(retry, t1), "balanced": False}
         found, last_retry = verified_from(retry)
         if found is not None:
             return found
