@@ -147,14 +147,21 @@ def test_feedthrough_system_is_certified_for_43(tmp_path):
 RESOLVED_MARGIN = 1e-9
 
 
-def _witness_margin(problem) -> float:
+def _homogenized_margin(P, A_loop) -> float:
+    """A witness's margin in the homogenized LMI: min(lambda_min P, lambda_min Q, s = 1) / trace P, Q = -(A^T P + P A)
+    (floats: a measure for choosing which draws the test holds to, not a proof)."""
     import numpy as np
 
-    A, C = problem.system.num("A"), problem.system.num("C")
-    P = np.array([[float(v) for v in row] for row in problem.P0])
-    L = np.array([[float(v) for v in row] for row in problem.L0])
-    Q = -((A - L @ C).T @ P + P @ (A - L @ C))
+    P, A_loop = (np.array([[float(v) for v in row] for row in m], dtype=float) for m in (P, A_loop))
+    Q = -(A_loop.T @ P + P @ A_loop)
     return min(np.linalg.eigvalsh(P).min(), np.linalg.eigvalsh(Q).min(), 1.0) / np.trace(P)
+
+
+def _witness_margin(problem) -> float:
+    from certificates import exact
+
+    s = problem.system
+    return _homogenized_margin(problem.P0, exact.rows_of(s.A - exact.matrix(problem.L0) * s.C))
 
 
 @settings(max_examples=15, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -411,22 +418,21 @@ def _state_feedback_problems(draw):
     return system, ti.transpose() * p0 * ti, m0 * ti
 
 
+def _feedback_witness_margin(problem) -> float:
+    from certificates import exact
+
+    system, px0, m0 = problem
+    return _homogenized_margin(exact.rows_of(px0), exact.rows_of(system.A + system.B * m0))
+
+
 @settings(max_examples=15, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(_state_feedback_problems())
 def test_hard_state_feedback_problems_certify(problem):
     """Verified where the witness's margin (in Px, as _witness_margin) is resolvable; thinner, no false answer.
     On 3000 draws (seeds 1 and 2, margins down to 3e-11) all verified, 19 through the retry."""
-    import numpy as np
-
-    from certificates import exact
-
-    system, px0, m0 = problem
-    A, B = system.num("A"), system.num("B")
-    P, M = np.array(exact.rows_of(px0), dtype=float), np.array(exact.rows_of(m0), dtype=float)
-    Q = -((A + B @ M).T @ P + P @ (A + B @ M))
-    margin = min(np.linalg.eigvalsh(P).min(), np.linalg.eigvalsh(Q).min(), 1.0) / np.trace(P)
+    system = problem[0]
     cert = certify(system, "state-feedback")
-    if margin >= RESOLVED_MARGIN:
+    if _feedback_witness_margin(problem) >= RESOLVED_MARGIN:
         assert cert.status == "verified", cert.provenance
     else:
         assert cert.status in ("verified", "infeasible-numerical", "unverified"), cert.provenance
@@ -435,22 +441,16 @@ def test_hard_state_feedback_problems_certify(problem):
 def test_negative_control_the_state_feedback_property_finds_a_coarse_rounding(monkeypatch):
     # the property of test_hard_state_feedback_problems_certify can fail: with rounding to 4 digits only and no
     # retry, hypothesis finds a resolvable draw that is not verified
-    import numpy as np
     from hypothesis import Phase, find
 
-    from certificates import exact
     from workbench.synthesis import feedback, lmi
 
     monkeypatch.setattr(feedback, "DIGITS", (4,))
     monkeypatch.setattr(lmi, "solve_state_feedback_lmi", _without_retry(lmi.solve_state_feedback_lmi))
 
     def broken(problem):
-        system, px0, m0 = problem
-        A, B = system.num("A"), system.num("B")
-        P, M = np.array(exact.rows_of(px0), dtype=float), np.array(exact.rows_of(m0), dtype=float)
-        Q = -((A + B @ M).T @ P + P @ (A + B @ M))
-        margin = min(np.linalg.eigvalsh(P).min(), np.linalg.eigvalsh(Q).min(), 1.0) / np.trace(P)
-        return margin >= RESOLVED_MARGIN and certify(system, "state-feedback").status != "verified"
+        return (_feedback_witness_margin(problem) >= RESOLVED_MARGIN
+                and certify(problem[0], "state-feedback").status != "verified")
     find(_state_feedback_problems(), broken, settings=settings(max_examples=200, derandomize=True, database=None,
                                                                 phases=[Phase.generate],   # found is enough
                                                                 suppress_health_check=list(HealthCheck)))

@@ -150,7 +150,9 @@ def certify_state_feedback(system: System, *, solvers=("CLARABEL", "SCS"), maxim
     if infeasible is not None:
         infeasible.provenance = {**prov, **infeasible.provenance}
         return infeasible
-    # nothing verified and no proof of infeasibility: once more at tight settings (lmi.TIGHT_FEEDBACK_CLARABEL)
+    # nothing verified and no proof of infeasibility: once more at tight settings (lmi.TIGHT_FEEDBACK_CLARABEL),
+    # whatever the margin (unlike the observer's retry, lmi.margin_unresolved: two of the measured candidates that
+    # did not verify had t = 3.3e-7, above TIGHT_RETRY_BELOW)
     t1 = time.perf_counter()
     retry = lmi.solve_state_feedback_lmi(*data, solvers=solvers, rate=rate, tight=True)
     prov["unresolved_retry"] = lmi.solve_record(retry, t1)
