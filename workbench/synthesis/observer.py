@@ -84,10 +84,11 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
     if maximize_rate:
         prov["rate_asked"] = rate
 
-    def verified_from(num: lmi.LmiResult) -> tuple[Certificate | None, Certificate | None]:
+    def verified_from(num: lmi.LmiResult, rescaled: str) -> tuple[Certificate | None, Certificate | None]:
         """(the first rounding the kernel verifies or None, the last candidate tried or None).  The candidate is
         rounded at once; only when no rounding of it verifies is the problem solved again, once, scaled by that
-        candidate's P (a badly scaled P leaves the solver's tolerance large against its margin)."""
+        candidate's P (a badly scaled P leaves the solver's tolerance large against its margin), recorded in the
+        provenance under ``rescaled``."""
         last = None
         for attempt in range(2):
             if num.P is not None:
@@ -104,13 +105,13 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
                 break
             t1 = time.perf_counter()
             again = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, like=num)
-            prov["rescaled_solve"] = lmi.solve_record(again, t1)
+            prov[rescaled] = lmi.solve_record(again, t1)
             if again.P is None:
                 break
             num = again
         return None, last
 
-    found, last = verified_from(num)
+    found, last = verified_from(num, "rescaled_solve")
     if found is not None:
         return found
     with phase("no candidate verified: looking for an exact infeasibility certificate (Farkas)"):
@@ -126,7 +127,7 @@ def certify_observer(system: System, design: str, *, digits=DIGITS, solvers=("CL
         retry = lmi.solve_observer_lmi(*data, extended=extended, solvers=solvers, rate=rate, tight=True,
                                        balanced=False)
         prov["unresolved_retry"] = {**lmi.solve_record(retry, t1), "balanced": False}
-        found, last_retry = verified_from(retry)
+        found, last_retry = verified_from(retry, "unresolved_retry_rescaled")
         if found is not None:
             return found
         last = last_retry or last
