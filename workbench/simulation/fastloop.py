@@ -66,7 +66,7 @@ def pack_pieces(rho):
     return ptype, pv, npieces
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, _nrt=False)
 def _try(M, q, h, combo, ptype, pv, tol, p, S, r, res):
     m = M.shape[0]
     for i in range(m):
@@ -134,42 +134,39 @@ def _zero_solves(q, ptype, pv, npieces, H, x, E, v, F):
     return True
 
 
-@nb.njit(cache=True)
-def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res, lcp):
-    """0: solved (p filled, last updated); 1: no solution; 2: solutions with different states; 3: too many
-    components to enumerate and no pivoting solver for them."""
+@nb.njit(cache=True, _nrt=True)
+def _pivoting(M, q, uniq, last, p, res, lcp, tol):
+    """_solve's code for more components than the enumeration takes: the pivoting LCP solver, warm-started from
+    the last active set."""
     m = M.shape[0]
-    scale = 1.0
+    if not (lcp and uniq):
+        return 3
+    active = np.zeros(m, np.bool_)
     for i in range(m):
-        if abs(q[i]) + 1.0 > scale:
-            scale = abs(q[i]) + 1.0
-    tol = SOLVER_TOL * scale
-    if m > ENUMERATION_MAX:
-        if not (lcp and uniq):
-            return 3
-        active = np.zeros(m, np.bool_)
-        for i in range(m):
-            active[i] = last[i] == 1          # the vertical piece (z = 0) of complementarity()
-        lam = np.zeros(m)
-        if solve_lcp(M, q, active, lam, tol) != 0:
-            return 1
-        for i in range(m):
-            p[i] = -lam[i]
-            last[i] = 1 if active[i] else 0
-        worst = 0.0
-        for i in range(m):
-            z = q[i]
-            for j in range(m):
-                z -= M[i, j] * p[j]
-            d = min(abs(z) + max(p[i], 0.0), abs(p[i]) + max(-z, 0.0))
-            if d > worst:
-                worst = d
-        if worst > res[0]:
-            res[0] = worst
-        return 0
-    if uniq and last[0] >= 0:
-        if _try(M, q, h, last, ptype, pv, tol, p, S, r, res):
-            return 0
+        active[i] = last[i] == 1          # the vertical piece (z = 0) of complementarity()
+    lam = np.zeros(m)
+    if solve_lcp(M, q, active, lam, tol) != 0:
+        return 1
+    for i in range(m):
+        p[i] = -lam[i]
+        last[i] = 1 if active[i] else 0
+    worst = 0.0
+    for i in range(m):
+        z = q[i]
+        for j in range(m):
+            z -= M[i, j] * p[j]
+        d = min(abs(z) + max(p[i], 0.0), abs(p[i]) + max(-z, 0.0))
+        if d > worst:
+            worst = d
+    if worst > res[0]:
+        res[0] = worst
+    return 0
+
+
+@nb.njit(cache=True, _nrt=True)
+def _enumerated(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res, tol):
+    """_solve's code by enumeration of every piece combination (where the warm start failed or there is none)."""
+    m = M.shape[0]
     combo = np.zeros(m, np.int64)
     cand = np.zeros(m)
     found = 0
@@ -206,6 +203,38 @@ def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res, lcp)
     return 0 if found > 0 else 1
 
 
+# The per-step solve (_solve, _try and lcp.gauss_solve) is compiled with _nrt=False, without numba's reference
+# counting: it allocates nothing (the rare paths that do, _pivoting and _enumerated, are calls of their own, with
+# _nrt=True set, since a callee inherits its caller's setting).  With it, the arrays passed in were increfed and
+# decrefed on every call (atomic operations, 18 a call of _try, which numba's pruning pass does not remove where
+# the counts sit in different blocks: numba/numba#2350), 290 ns a 1 x 1 solve against 47 ns without, and 0.65 us
+# a step of theorem5's runs against 0.36 us, the same doubles (docs/benchmarks.md).  Inlined into the loop
+# (inline="always", as before) the body takes the loop's own counting, so the solve is a call.
+_NO_REFCOUNT = True
+
+
+@nb.njit(cache=True, _nrt=False)
+def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res, lcp):
+    """0: solved (p filled, last updated); 1: no solution; 2: solutions with different states; 3: too many
+    components to enumerate and no pivoting solver for them.  No reference counting (see :data:`_NO_REFCOUNT`)."""
+    m = M.shape[0]
+    scale = 1.0
+    for i in range(m):
+        if abs(q[i]) + 1.0 > scale:
+            scale = abs(q[i]) + 1.0
+    tol = SOLVER_TOL * scale
+    code = 0
+    if m > ENUMERATION_MAX:
+        code = _pivoting(M, q, uniq, last, p, res, lcp, tol)
+    else:
+        warm = False
+        if uniq and last[0] >= 0:
+            warm = _try(M, q, h, last, ptype, pv, tol, p, S, r, res)
+        if not warm:
+            code = _enumerated(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res, tol)
+    return code
+
+
 @nb.njit(cache=True, inline="always")
 def _affine(out, A, x, B, v, c):
     """out = A x + B v + c (c may be empty)."""
@@ -227,13 +256,6 @@ def _minus_product(out, c, A, v):
         for j in range(A.shape[1]):
             s -= A[i, j] * v[j]
         out[i] = s
-
-
-# The per-step solves inlined into the loop (with _try inlined into _solve): 1.50 s -> 1.00 s for Section 6's
-# 1.5M steps with the observer, the same doubles.  The jumps' solves stay calls, so that the loop's first
-# compilation grows less: 19 s -> 35 s in-process, a cold command 23 s -> 43 s (docs/benchmarks.md, "The NPZ
-# deflated by ISA-L, ...", **The loop**).
-_step_solve = nb.njit(cache=True, inline="always")(_solve.py_func)
 
 
 @nb.njit(cache=True)
@@ -296,7 +318,7 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
             uth[i] = 0.5 * (u_minus[k, i] + u_plus[k, i])
         _affine(xf, pt.Phi[d], x, pt.Gam[d], uth, empty)
         _affine(q, pt.H, xf, pt.E, u_minus[k], pt.F)
-        code = _step_solve(pt.M[d], q, h, pt.uniq[d], pt.WG[d], pt.ptype, pt.pv, pt.npieces, last, p, S, r, res, pt.lcp)
+        code = _solve(pt.M[d], q, h, pt.uniq[d], pt.WG[d], pt.ptype, pt.pv, pt.npieces, last, p, S, r, res, pt.lcp)
         if code != 0:
             status[0] = code; status[1] = 0; status[2] = k
             return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
@@ -315,7 +337,7 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                 vth[i] = theta * vm[i] + (1.0 - theta) * vp[i]
             _affine(xhf, ob.Phi[d], xh, ob.Gam[d], vth, empty)
             _affine(q, ob.H, xhf, ob.E, vm, ob.F)
-            code = _step_solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res, ob.lcp)
+            code = _solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res, ob.lcp)
             if code != 0:
                 status[0] = code; status[1] = 1; status[2] = k
                 return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res

@@ -30,7 +30,9 @@ PIVOT_TOL = 1e-12    # = workbench.simulation.stepsolver.PIVOT_TOL
 MURTY_MAX_ITER = 2000
 
 
-@nb.njit(cache=True)
+# _nrt=False: compiled without reference counting (it allocates nothing), as are the compiled loop's per-step
+# solves that call it (workbench.simulation.fastloop, _NO_REFCOUNT).
+@nb.njit(cache=True, _nrt=False)
 def gauss_solve(A, b, out):
     """Solve A out = b by Gaussian elimination with partial pivoting, in place (A and b are overwritten).
 
