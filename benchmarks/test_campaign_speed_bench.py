@@ -1,8 +1,8 @@
 """Issue 20: theorem campaigns with every check (scheme residual, accuracy against the exact reference at h/16,
 the continuous bound on the exact trajectory, jumps), each figure printed beside its goal.
 
-* examples per CPU second for theorem4, theorem5, lemma6 at 1000 examples on one worker (goal: 30), and for every
-  other campaign at 200 examples (reported);
+* examples per CPU second for theorem4, theorem5, lemma6 at 1000 examples on one worker, the median of 3 runs
+  (goal: 30), and for every other campaign at 200 examples (reported);
 * the same campaign beside a process that keeps one core busy (a shared machine): wall time within 1.5x of the
   quiet run (the campaign runs its small dense algebra on one BLAS thread, workbench.blas).
 
@@ -10,6 +10,7 @@ the continuous bound on the exact trajectory, jumps), each figure printed beside
 """
 import json
 import resource
+import statistics
 import subprocess
 import sys
 import time
@@ -17,6 +18,7 @@ import time
 import pytest
 
 GOAL = 30.0
+ROUNDS = 3          # runs of each goal campaign; the goal is judged on their median
 
 
 def _campaign(name: str, examples: int, seed: int = 1) -> dict:
@@ -47,17 +49,23 @@ def _context() -> str:
 
 @pytest.mark.parametrize("name", ["theorem4", "theorem5", "lemma6"])
 def test_campaign_examples_per_core_second(benchmark, name):
-    run = benchmark.pedantic(_campaign, args=(name, 1000), rounds=1, iterations=1)
-    res = run["result"]
-    rate = res["examples"] / run["cpu"]
+    """The goal is judged on the median of ROUNDS runs: one run's figure is not the code's on this machine, where
+    the same command (theorem5, 1000 examples, seed 1, byte-identical output) took 29.7, 39.5 and 58.3 CPU s
+    within half an hour on 2026-12-24 (docs/benchmarks.md); min and max are printed beside it."""
+    runs = []
+    benchmark.pedantic(lambda: runs.append(_campaign(name, 1000)), rounds=ROUNDS, iterations=1)
+    res = runs[0]["result"]
+    rates = sorted(r["result"]["examples"] / r["cpu"] for r in runs)
+    rate = statistics.median(rates)
     context = _context()
-    benchmark.extra_info.update(examples=res["examples"], cpu_s=run["cpu"], wall_s=run["wall"], rate=rate,
+    benchmark.extra_info.update(examples=res["examples"], cpu_s=[r["cpu"] for r in runs], rates=rates, rate=rate,
                                 context=context, wide=res["paths"].get("l>10 (pivoting)", 0))
-    print(f"\n  {name}: {res['examples']} examples in {run['cpu']:.1f} CPU s ({run['wall']:.1f} s wall): "
-          f"{rate:.1f} examples per CPU second (goal {GOAL:g}) {'MET' if rate >= GOAL else 'NOT MET'}; "
+    print(f"\n  {name}: {res['examples']} examples, {len(runs)} runs: {rate:.1f} examples per CPU second, the median "
+          f"(min {rates[0]:.1f}, max {rates[-1]:.1f}; goal {GOAL:g}) {'MET' if rate >= GOAL else 'NOT MET'}; "
           f"accuracy checked on {res['accuracy_checked']}, jumps {res['jumps_checked']}, vacuous {res['vacuous']}, "
           f"wide instances {res['paths'].get('l>10 (pivoting)', 0)}; {context}")
-    assert run["code"] == 0 and res["passed"]
+    assert all(r["code"] == 0 and r["result"]["passed"] for r in runs)
+    assert all(r["result"] == res for r in runs)            # the same seed: the same campaign, run after run
 
 
 @pytest.mark.parametrize("name", ["example1", "lemma1", "lemma2", "lemma3", "remark5", "theorem6", "theorem7",
