@@ -1,7 +1,7 @@
 """The compiled loop's on-disk cache follows lcp.py (workbench.simulation.fastloop.flush_stale_cache).
 
-numba keys a cached function on its own file only; run_loop inlines lcp.py's solvers, so an edit of lcp.py
-alone kept the old compiled loop running (the bug zoo's stale warm start never reached the campaigns).  In a
+numba keys a cached function on its own file only; run_loop compiles lcp.py's solvers into itself, so an edit
+of lcp.py alone kept the old compiled loop running (the bug zoo's stale warm start never reached the campaigns).  In a
 scratch copy of the packages, with numba's cache copied along: importing the loop flushes nothing while the
 sources are those the cache was written from, flushes once after lcp.py changes, and not again after that.
 """

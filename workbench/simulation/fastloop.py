@@ -337,7 +337,8 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                 vth[i] = theta * vm[i] + (1.0 - theta) * vp[i]
             _affine(xhf, ob.Phi[d], xh, ob.Gam[d], vth, empty)
             _affine(q, ob.H, xhf, ob.E, vm, ob.F)
-            code = _solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res, ob.lcp)
+            code = _solve(ob.M[d], q, h, ob.uniq[d], ob.WG[d], ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res,
+                          ob.lcp)
             if code != 0:
                 status[0] = code; status[1] = 1; status[2] = k
                 return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
@@ -377,7 +378,8 @@ def run_loop(x0, xh0, sched, pt, ob, has_obs, C, y_post, theta):
                 elif not ob.jump_ok:
                     code = JUMP_WITH_D
                 else:
-                    code = _solve(ob.M0, q, 0.0, ob.uniq0, ob.G, ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res, ob.lcp)
+                    code = _solve(ob.M0, q, 0.0, ob.uniq0, ob.G, ob.ptype, ob.pv, ob.npieces, olast, p, S, r, res,
+                                  ob.lcp)
                 if code != 0:
                     status[0] = code; status[1] = 3; status[2] = k
                     return X, XJ, P, PJ, XH, XHJ, PH, PHJ, jumped, status, res
@@ -425,9 +427,10 @@ def flush_stale_cache() -> bool:
     """Flush the compiled loop's on-disk cache when lcp.py changed since it was written.
 
     numba keys a function's cache on its own file only ("cache invalidation fails to recognize changes in
-    functions defined in a different file", numba's documentation; numba/numba#1833), and run_loop inlines
-    lcp.py's solvers: an edit of lcp.py alone kept running the old compiled loop (the bug zoo's stale warm start
-    was invisible to the campaigns for that reason: the scratch copy's cache still held the correct solver).
+    functions defined in a different file", numba's documentation; numba/numba#1833), and run_loop compiles
+    lcp.py's solvers into itself: an edit of lcp.py alone kept running the old compiled loop (the bug zoo's stale
+    warm start was invisible to the campaigns for that reason: the scratch copy's cache still held the correct
+    solver).
     The stamp of the sources is stored beside numba's cache; a different stamp flushes this module's cached
     functions, which then compile again.
 
