@@ -248,6 +248,56 @@ def test_without_the_retry_these_plants_are_not_certified(monkeypatch, plant):
     assert cert.status in ("infeasible-numerical", "unverified") and "unresolved_retry" not in cert.provenance
 
 
+def _extended_plant():
+    """The extended design's (43) feasible with the witness (P0, L0, K0) checked exactly here: G^T P0 = H - K0 C, and
+    the first solve ends within TIGHT_RETRY_BELOW of zero (the data file's why)."""
+    from certificates import exact
+    from workbench.model.systems import system_from_arrays
+
+    data = json.loads((Path(__file__).parent / "data" / "thin_margins" / "extended.json").read_text())
+    A, B, G, H, C, P, L, K = (exact.matrix([[Fraction(v) for v in row] for row in data[k]])
+                              for k in ("A", "B", "G", "H", "C", "P0", "L0", "K0"))
+    Acl = A - L * C
+    assert exact.is_positive_definite(P) and P * G == (H - K * C).transpose()
+    assert exact.is_positive_definite(-(Acl.transpose() * P + P * Acl))
+    return system_from_arrays(A, G, H, C, B=B, form="lure", name="extended, thin")
+
+
+def test_an_unresolved_extended_design_is_solved_again_unbalanced_and_tightly():
+    from workbench.synthesis.lmi import TIGHT_RETRY_BELOW
+
+    cert = certify(_extended_plant(), "observer-extended")
+    assert cert.status == "verified", cert.provenance
+    retry = cert.provenance["unresolved_retry"]
+    assert abs(cert.provenance["homogenized_margin"]) < TIGHT_RETRY_BELOW and 0 < retry["homogenized_margin"]
+
+
+def test_without_the_retry_the_extended_plant_is_not_certified(monkeypatch):
+    # negative control of the two tests above and below: a resolvable margin of the hard extended strategy that the
+    # first solve alone leaves infeasible-numerical
+    from workbench.synthesis import lmi
+
+    monkeypatch.setattr(lmi, "margin_unresolved", lambda result: False)
+    cert = certify(_extended_plant(), "observer-extended")
+    assert cert.status in ("infeasible-numerical", "unverified") and "unresolved_retry" not in cert.provenance
+
+
+# Measured on 4500 draws of this strategy (500 of seed 1, 2000 each of seeds 2 and 3; 2026-12-24): every draw
+# verified, 7 through the retry (the 6 of seed 2 each infeasible-numerical without it), 255 of seed 2's 2000 at a
+# witness margin below RESOLVED_MARGIN.
+@settings(max_examples=15, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(observer_problems(min_dim=1, max_dim=6, max_multipliers=6, max_scale_exponent=1, tiny_margin_exponent=6,
+                         extended=True))
+def test_hard_extended_problems_certify(problem):
+    """The hard cases of test_hard_problems_certify for the extended observer (K0 != 0 in H = G^T P0 + K0 C):
+    verified where the witness's margin is resolvable; thinner, never a false answer."""
+    cert = certify(problem.system, "observer-extended")
+    if _witness_margin(problem) >= RESOLVED_MARGIN:
+        assert cert.status == "verified", cert.provenance
+    else:
+        assert cert.status in ("verified", "infeasible-numerical", "unverified"), cert.provenance
+
+
 def _state_feedback_plant():
     """Theorem 6's LMI feasible with the witness (Px0, M0) checked exactly here; the first solve's candidate
     (t = 3.3e-7) verifies at no rounding (the data file's why)."""
