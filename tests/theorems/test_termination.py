@@ -31,8 +31,9 @@ sys.exit(main(sys.argv[2:]))
 
 
 def _terminated(tmp_path, mode, args, *, after, group=False):
-    """(exit code, stdout, the examples the progress had shown) of ``workbench theorem ARGS`` sent SIGTERM once
-    its progress shows ``after`` examples done."""
+    """(exit code, stdout, the examples the progress had shown when the signal was sent, the most it showed before
+    the process ended) of ``workbench theorem ARGS`` sent SIGTERM once its progress shows ``after`` examples done.
+    With workers, a chunk can finish, and be reported, between the line read and the signal's arrival."""
     proc = subprocess.Popen([sys.executable, "-c", DRIVER, mode, "theorem", *args], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, cwd=tmp_path, start_new_session=True)
     shown = 0
@@ -45,17 +46,18 @@ def _terminated(tmp_path, mode, args, *, after, group=False):
         assert shown, "the campaign ended before its progress showed any example"
         (os.killpg if group else os.kill)(proc.pid, signal.SIGTERM)
         # the pipes close when every process holding them has ended: the workers, too
-        out, _ = proc.communicate(timeout=120)
+        out, err = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    return proc.returncode, out, shown
+    reported = max([shown] + [int(k) for k in re.findall(r": (\d+)/\d+ examples", err)])
+    return proc.returncode, out, shown, reported
 
 
 def test_sigterm_keeps_the_finished_examples_in_one_process(tmp_path):
-    code, out, shown = _terminated(tmp_path, "handled", ["theorem6", "--examples", "5000", "--seed", "2", "--json"],
-                                   after=3)
+    code, out, shown, _ = _terminated(tmp_path, "handled", ["theorem6", "--examples", "5000", "--seed", "2",
+                                                            "--json"], after=3)
     assert code == 143
     res = json.loads(out)
     assert res["interrupted"] is True and res["terminated_by"] == "SIGTERM" and res["passed"] is False
@@ -64,8 +66,8 @@ def test_sigterm_keeps_the_finished_examples_in_one_process(tmp_path):
 
 def test_without_the_handler_sigterm_loses_the_result(tmp_path):
     # negative control: the same run with SIGTERM's default action dies by the signal and prints nothing
-    code, out, _ = _terminated(tmp_path, "default", ["theorem6", "--examples", "5000", "--seed", "2", "--json"],
-                               after=3)
+    code, out, _, _ = _terminated(tmp_path, "default", ["theorem6", "--examples", "5000", "--seed", "2", "--json"],
+                                  after=3)
     assert code == -signal.SIGTERM and out == ""
 
 
@@ -74,12 +76,14 @@ def test_sigterm_stops_the_local_workers_and_keeps_the_chunks_done(tmp_path, gro
     # the whole process group, as a scheduler signals a job (the workers die of it), or the client alone
     # (`kill PID`): the result is the chunks in order up to the first that did not finish, not a broken pool; the
     # workers do not outlive the client (its pipes close) and nothing waits for the chunks still running
-    code, out, shown = _terminated(tmp_path, "handled", ["theorem6", "--examples", "5000", "--seed", "2",
-                                                         "--workers", "2"], after=300, group=group)
+    code, out, _, reported = _terminated(tmp_path, "handled", ["theorem6", "--examples", "5000", "--seed", "2",
+                                                               "--workers", "2"], after=300, group=group)
     assert code == 143
     m = re.search(r"TERMINATED \(SIGTERM\) after (\d+) examples: the summary above is theirs \(exit 143\)", out)
     assert m, out
-    assert 100 <= int(m.group(1)) <= shown and int(m.group(1)) % 100 == 0
+    # whole chunks, none the progress had not reported: not "<= shown", since a chunk can finish (and be reported)
+    # after the line the test read and before the signal lands (CI of 2026-12-24: 400 kept, 300 shown at the signal)
+    assert 100 <= int(m.group(1)) <= reported < 5000 and int(m.group(1)) % 100 == 0
     assert "0 violation(s)" in out
 
 
