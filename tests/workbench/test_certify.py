@@ -164,21 +164,26 @@ def _witness_margin(problem) -> float:
     return _homogenized_margin(problem.P0, exact.rows_of(s.A - exact.matrix(problem.L0) * s.C))
 
 
-@settings(max_examples=15, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(observer_problems(min_dim=1, max_dim=6, max_multipliers=6, max_scale_exponent=1, tiny_margin_exponent=6))
-def test_hard_problems_certify(problem):
-    """Hard cases: l up to n, Q0 scaled down to 1e-6, cond(P) up to ~1e5: verified where the witness's margin is
-    resolvable (RESOLVED_MARGIN); thinner, never a false answer: (30) is feasible, so never "infeasible"."""
-    cert = certify(problem.system, "observer-basic")
-    if _witness_margin(problem) >= RESOLVED_MARGIN:
+def _verified_where_resolvable(cert, witness_margin: float) -> None:
+    """The hard tests' rule: verified where the witness's margin is resolvable (RESOLVED_MARGIN); thinner, never a
+    false answer (the LMI is feasible by construction, so never "infeasible")."""
+    if witness_margin >= RESOLVED_MARGIN:
         assert cert.status == "verified", cert.provenance
     else:
         assert cert.status in ("verified", "infeasible-numerical", "unverified"), cert.provenance
 
 
-def _plant_with_witness(A, P0, G, H, name, C=None, L0=None):
-    """A plant of test_hard_problems_certify's draws under random seeds (dev profile), with the witness (P0, L0) of
-    its construction checked exactly here: (30) is feasible.  C and L0 zero unless given."""
+@settings(max_examples=15, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(observer_problems(min_dim=1, max_dim=6, max_multipliers=6, max_scale_exponent=1, tiny_margin_exponent=6))
+def test_hard_problems_certify(problem):
+    """Hard cases: l up to n, Q0 scaled down to 1e-6, cond(P) up to ~1e5: verified where the witness's margin is
+    resolvable (RESOLVED_MARGIN); thinner, never a false answer: (30) is feasible, so never "infeasible"."""
+    _verified_where_resolvable(certify(problem.system, "observer-basic"), _witness_margin(problem))
+
+
+def _plant_with_witness(A, P0, G, H, name, C=None, L0=None, K0=None, B=None):
+    """A plant of the hard tests' draws under random seeds, with the witness (P0, L0, K0) of its construction checked
+    exactly here: (30) is feasible (G^T P0 = H - K0 C, P0 > 0, Q > 0).  C, L0 and K0 zero, B ones, unless given."""
     from certificates import exact
     from workbench.model.systems import system_from_arrays
 
@@ -186,10 +191,11 @@ def _plant_with_witness(A, P0, G, H, name, C=None, L0=None):
     n = len(A)
     Am, Pm, Gm, Hm = m(A), m(P0), m(G), m(H)
     Cm, Lm = m(C or [[0] * n]), m(L0 or [[0]] * n)
+    Km = m(K0) if K0 else exact.zeros(Hm.shape[0], Cm.shape[0])
     Acl = Am - Lm * Cm
-    assert exact.is_positive_definite(Pm) and Pm * Gm == Hm.transpose()
+    assert exact.is_positive_definite(Pm) and Pm * Gm == (Hm - Km * Cm).transpose()
     assert exact.is_positive_definite(-(Acl.transpose() * Pm + Pm * Acl))
-    return system_from_arrays(Am, Gm, Hm, Cm, B=m([[1]] * n), form="lure", name=name)
+    return system_from_arrays(Am, Gm, Hm, Cm, B=m(B or [[1]] * n), form="lure", name=name)
 
 
 def _nearly_lossless_plant():
@@ -223,62 +229,37 @@ def _plant_with_a_candidate():
     return _plant_with_witness(data["A"], data["P0"], data["G"], data["H"], "a candidate", C=data["C"], L0=data["L0"])
 
 
-UNRESOLVED = [_nearly_lossless_plant, _stretched_by_balancing_plant, _plant_with_a_candidate]
-UNRESOLVED_IDS = ["nearly lossless", "stretched by balancing", "a candidate"]
+def _extended_plant():
+    """An extended design (K0 != 0) whose first solve ends within TIGHT_RETRY_BELOW of zero (the data file's why)."""
+    data = json.loads((Path(__file__).parent / "data" / "thin_margins" / "extended.json").read_text())
+    return _plant_with_witness(data["A"], data["P0"], data["G"], data["H"], "extended, thin", C=data["C"],
+                               L0=data["L0"], K0=data["K0"], B=data["B"])
 
 
-@pytest.mark.parametrize("plant", UNRESOLVED, ids=UNRESOLVED_IDS)
-def test_a_margin_the_first_solve_cannot_resolve_is_solved_again_unbalanced_and_tightly(plant):
+UNRESOLVED = [(_nearly_lossless_plant, "observer-basic"), (_stretched_by_balancing_plant, "observer-basic"),
+              (_plant_with_a_candidate, "observer-basic"), (_extended_plant, "observer-extended")]
+UNRESOLVED_IDS = ["nearly lossless", "stretched by balancing", "a candidate", "extended"]
+
+
+@pytest.mark.parametrize("plant, design", UNRESOLVED, ids=UNRESOLVED_IDS)
+def test_a_margin_the_first_solve_cannot_resolve_is_solved_again_unbalanced_and_tightly(plant, design):
     from workbench.synthesis.lmi import TIGHT_RETRY_BELOW
 
-    cert = certify(plant(), "observer-basic")
+    cert = certify(plant(), design)
     assert cert.status == "verified", cert.provenance
     retry = cert.provenance["unresolved_retry"]
     assert abs(cert.provenance["homogenized_margin"]) < TIGHT_RETRY_BELOW and 0 < retry["homogenized_margin"]
     assert retry["balanced"] is False
 
 
-@pytest.mark.parametrize("plant", UNRESOLVED, ids=UNRESOLVED_IDS)
-def test_without_the_retry_these_plants_are_not_certified(monkeypatch, plant):
-    # negative control: the first solve alone leaves them infeasible-numerical or unverified (no proof either way)
+@pytest.mark.parametrize("plant, design", UNRESOLVED, ids=UNRESOLVED_IDS)
+def test_without_the_retry_these_plants_are_not_certified(monkeypatch, plant, design):
+    # negative control of the test above and of the hard property tests (each plant is one of their draws): the
+    # first solve alone leaves them infeasible-numerical or unverified (no proof either way)
     from workbench.synthesis import lmi
 
     monkeypatch.setattr(lmi, "margin_unresolved", lambda result: False)
-    cert = certify(plant(), "observer-basic")
-    assert cert.status in ("infeasible-numerical", "unverified") and "unresolved_retry" not in cert.provenance
-
-
-def _extended_plant():
-    """The extended design's (43) feasible with the witness (P0, L0, K0) checked exactly here: G^T P0 = H - K0 C, and
-    the first solve ends within TIGHT_RETRY_BELOW of zero (the data file's why)."""
-    from certificates import exact
-    from workbench.model.systems import system_from_arrays
-
-    data = json.loads((Path(__file__).parent / "data" / "thin_margins" / "extended.json").read_text())
-    A, B, G, H, C, P, L, K = (exact.matrix([[Fraction(v) for v in row] for row in data[k]])
-                              for k in ("A", "B", "G", "H", "C", "P0", "L0", "K0"))
-    Acl = A - L * C
-    assert exact.is_positive_definite(P) and P * G == (H - K * C).transpose()
-    assert exact.is_positive_definite(-(Acl.transpose() * P + P * Acl))
-    return system_from_arrays(A, G, H, C, B=B, form="lure", name="extended, thin")
-
-
-def test_an_unresolved_extended_design_is_solved_again_unbalanced_and_tightly():
-    from workbench.synthesis.lmi import TIGHT_RETRY_BELOW
-
-    cert = certify(_extended_plant(), "observer-extended")
-    assert cert.status == "verified", cert.provenance
-    retry = cert.provenance["unresolved_retry"]
-    assert abs(cert.provenance["homogenized_margin"]) < TIGHT_RETRY_BELOW and 0 < retry["homogenized_margin"]
-
-
-def test_without_the_retry_the_extended_plant_is_not_certified(monkeypatch):
-    # negative control of the two tests above and below: a resolvable margin of the hard extended strategy that the
-    # first solve alone leaves infeasible-numerical
-    from workbench.synthesis import lmi
-
-    monkeypatch.setattr(lmi, "margin_unresolved", lambda result: False)
-    cert = certify(_extended_plant(), "observer-extended")
+    cert = certify(plant(), design)
     assert cert.status in ("infeasible-numerical", "unverified") and "unresolved_retry" not in cert.provenance
 
 
@@ -291,11 +272,7 @@ def test_without_the_retry_the_extended_plant_is_not_certified(monkeypatch):
 def test_hard_extended_problems_certify(problem):
     """The hard cases of test_hard_problems_certify for the extended observer (K0 != 0 in H = G^T P0 + K0 C):
     verified where the witness's margin is resolvable; thinner, never a false answer."""
-    cert = certify(problem.system, "observer-extended")
-    if _witness_margin(problem) >= RESOLVED_MARGIN:
-        assert cert.status == "verified", cert.provenance
-    else:
-        assert cert.status in ("verified", "infeasible-numerical", "unverified"), cert.provenance
+    _verified_where_resolvable(certify(problem.system, "observer-extended"), _witness_margin(problem))
 
 
 def _state_feedback_plant():
@@ -480,12 +457,7 @@ def _feedback_witness_margin(problem) -> float:
 def test_hard_state_feedback_problems_certify(problem):
     """Verified where the witness's margin (in Px, as _witness_margin) is resolvable; thinner, no false answer.
     On 3000 draws (seeds 1 and 2, margins down to 3e-11) all verified, 19 through the retry."""
-    system = problem[0]
-    cert = certify(system, "state-feedback")
-    if _feedback_witness_margin(problem) >= RESOLVED_MARGIN:
-        assert cert.status == "verified", cert.provenance
-    else:
-        assert cert.status in ("verified", "infeasible-numerical", "unverified"), cert.provenance
+    _verified_where_resolvable(certify(problem[0], "state-feedback"), _feedback_witness_margin(problem))
 
 
 def test_negative_control_the_state_feedback_property_finds_a_coarse_rounding(monkeypatch):
