@@ -210,13 +210,10 @@ def _enumerated(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res,
 # the counts sit in different blocks: numba/numba#2350), 290 ns a 1 x 1 solve against 47 ns without, and 0.65 us
 # a step of theorem5's runs against 0.36 us, the same doubles (docs/benchmarks.md).  Inlined into the loop
 # (inline="always", as before) the body takes the loop's own counting, so the solve is a call.
-_NO_REFCOUNT = True
-
-
 @nb.njit(cache=True, _nrt=False)
 def _solve(M, q, h, uniq, statemap, ptype, pv, npieces, last, p, S, r, res, lcp):
     """0: solved (p filled, last updated); 1: no solution; 2: solutions with different states; 3: too many
-    components to enumerate and no pivoting solver for them.  No reference counting (see :data:`_NO_REFCOUNT`)."""
+    components to enumerate and no pivoting solver for them.  Without reference counting (the comment above)."""
     m = M.shape[0]
     scale = 1.0
     for i in range(m):

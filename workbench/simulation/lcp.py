@@ -31,7 +31,7 @@ MURTY_MAX_ITER = 2000
 
 
 # _nrt=False: compiled without reference counting (it allocates nothing), as are the compiled loop's per-step
-# solves that call it (workbench.simulation.fastloop, _NO_REFCOUNT).
+# solves that call it (workbench.simulation.fastloop, the comment above _solve).
 @nb.njit(cache=True, _nrt=False)
 def gauss_solve(A, b, out):
     """Solve A out = b by Gaussian elimination with partial pivoting, in place (A and b are overwritten).
