@@ -154,6 +154,8 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
     from workbench.blas import single_blas_thread
     from workbench.simulation.engine import compiled_loop_preferred
 
+    from .memo import campaign_scope
+
     res = CampaignResult(name, 0, 0, None, None, seed, negative_control, asked=examples,
                          max_vacuous_share=max_vacuous_share)
     state = {"last_fail": None}
@@ -198,8 +200,9 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
             raise _Violation(out.detail)
 
     try:
-        # small dense algebra on one BLAS thread (workbench.blas); every run in the compiled loop, its load paid once
-        with single_blas_thread, compiled_loop_preferred():
+        # small dense algebra on one BLAS thread (workbench.blas); every run in the compiled loop, its load paid once;
+        # the repeated certificates and simulations of hypothesis's examples computed once (theorems/memo.py)
+        with single_blas_thread, compiled_loop_preferred(), campaign_scope():
             prop()
     except _Violation:
         pass

@@ -19,6 +19,8 @@ from workbench.strategies import (MAP_TABLE_KINDS, admissible_state, domain_poin
                                   non_monotone_maps, observer_problems, pac_input_pieces, sine_channels, step_sizes)
 from workbench.synthesis.certificate import Certificate, margins_of
 
+from .memo import memoized
+
 __all__ = ["ObserverInstance", "observer_certificate", "hypotheses_of_observer", "observer_instances", "T_END",
            "THETAS", "WIDE_L"]
 
@@ -113,14 +115,23 @@ class ObserverInstance:
         -------
         workbench.simulation.Trajectory
         """
-        return simulate(self.system, self.u, self.t_end, h, theta=self.theta, x0=self.x0, xhat0=self.xhat0,
-                        rho=self.rho,
-                        observer=self.used_gains, observer_rho=self.observer_rho,
-                        y_at_jumps=self.y_at_jumps, observer_uses_D=self.observer_uses_D)
+        return _simulated(self.system, self.u, self.t_end, h, theta=self.theta, x0=self.x0, xhat0=self.xhat0,
+                          rho=self.rho, observer=self.used_gains, observer_rho=self.observer_rho,
+                          y_at_jumps=self.y_at_jumps, observer_uses_D=self.observer_uses_D)
+
+
+def _simulated(system: System, u, t_end, h, **options) -> Trajectory:
+    """``simulate(system, u, t_end, h, **options)``, memoized inside a campaign (theorems/memo.py: hypothesis
+    runs the same plant, input and step again and again)."""
+    maps = ("rho", "observer_rho")              # frozen, and the same objects on every call of an example
+    rest = {k: v for k, v in options.items() if k not in maps}
+    return memoized("simulation", lambda: simulate(system, u, t_end, h, **options), (t_end, h, rest),
+                    shared=(system, u, *(options.get(k) for k in maps)))
 
 
 def observer_certificate(system: System, P, L, K, design: str) -> Certificate:
-    """The exact certificate (P, L, K, Q, margins) of a constructed witness, judged by the kernel.
+    """The exact certificate (P, L, K, Q, margins) of a constructed witness, judged by the kernel; inside a
+    campaign memoized on (system, P, L, K, design), which hypothesis draws again and again (theorems/memo.py).
 
     Parameters
     ----------
@@ -136,6 +147,11 @@ def observer_certificate(system: System, P, L, K, design: str) -> Certificate:
     workbench.synthesis.Certificate
         A refuted one keeps the margins it claims (a negative control's bound).
     """
+    return memoized("certificate", lambda: _judged_certificate(system, P, L, K, design), (P, L, K, design),
+                    shared=(system,))
+
+
+def _judged_certificate(system: System, P, L, K, design: str) -> Certificate:
     p = P if not isinstance(P, list) else exact.matrix(P)
     l_gain = L if not isinstance(L, list) else exact.matrix(L)
     k = K if not isinstance(K, list) else exact.matrix(K)
@@ -342,7 +358,7 @@ def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(
     existing = set(u.starts) | set(taken)      # the data's starts too (a continuation the engine merged away)
     free = [T_END * Fraction(j, 64) for j in range(1, 57) if T_END * Fraction(j, 64) not in existing]
     if observer is not None:
-        run = simulate(system, u, T_END, h, theta=theta, x0=x0, rho=rho, observer=observer, xhat0=xhat0)
+        run = _simulated(system, u, T_END, h, theta=theta, x0=x0, rho=rho, observer=observer, xhat0=xhat0)
         H, C, E, F = system.num("H"), system.num("C"), system.num("E"), system.num("F").reshape(-1)
         Kf = np.array([[float(v) for v in row] for row in observer[1]])
         z = run.x @ H.T + run.u @ E.T + F
@@ -361,7 +377,7 @@ def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(
         near = np.flatnonzero(np.abs(run.tf - float(tj)) <= float(h))
         z = np.max(run.x[near] @ H.T + run.u[near] * E + F, axis=0)
     else:
-        traj = simulate(system, u, tj, h, theta=theta, x0=x0, rho=rho)
+        traj = _simulated(system, u, tj, h, theta=theta, x0=x0, rho=rho)
         z = H @ traj.x[-1] + E * float(u.left(tj)[0]) + F
     drop = int(np.ceil(float(np.max((z + 1.0) / E)))) + draw(st.integers(0, 3))
     before = u.right(tj)
