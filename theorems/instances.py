@@ -15,8 +15,9 @@ from workbench.model.signals import Piece, PiecewiseAffine, SineInput
 from workbench.model.systems import System, system_from_arrays
 from workbench.oracle.reading import OracleInput
 from workbench.simulation import Trajectory, simulate
-from workbench.strategies import (MAP_TABLE_KINDS, admissible_state, domain_points, integer_rows, monotone_map_tables,
-                                  non_monotone_maps, observer_problems, pac_input_pieces, sine_channels, step_sizes)
+from workbench.strategies import (MAP_TABLE_KINDS, admissible_state, cached_integers, cached_sampled_from,
+                                  domain_points, integer_rows, monotone_map_tables, non_monotone_maps,
+                                  observer_problems, pac_input_pieces, sine_channels, step_sizes)
 from workbench.synthesis.certificate import Certificate, margins_of
 
 from .memo import memoized
@@ -243,7 +244,7 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     need_k = broken in ("y(t-)", "K")
     # each path (n, l, map kind, theta, input kind) is its own sampled_from draw (even over its choices): one
     # seeded random for all of them was worse, hypothesis's mutations copy the seed and with it every path at once
-    pick = lambda options: draw(st.sampled_from(tuple(options)))
+    pick = lambda options: draw(cached_sampled_from(tuple(options)))
     wide = bool(wide_share) and maps == "monotone" and pick(range(wide_share)) == 0
     if wide:
         n_dim = l_wide = pick(WIDE_L)
@@ -259,11 +260,11 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     n, l_dim = s0.n, s0.l
     ints = lambda r, c, lo=-2, hi=2: integer_rows(draw, r, c, lo, hi)
     E = ints(l_dim, 1, 1, 3) if form == "lcs" else [[0] for _ in range(l_dim)]
-    F = [draw(st.integers(0, 2)) for _ in range(l_dim)] if form == "lcs" else [0] * l_dim
+    F = [draw(cached_integers(0, 2)) for _ in range(l_dim)] if form == "lcs" else [0] * l_dim
     D = None
     if with_D:
-        d = draw(st.integers(1, 3))
-        skew = draw(st.integers(-2, 2))
+        d = draw(cached_integers(1, 3))
+        skew = draw(cached_integers(-2, 2))
         D = [[Fraction(d) if i == j else (Fraction(skew) if i < j else Fraction(-skew)) for j in range(l_dim)]
              for i in range(l_dim)]                           # D + D^T = 2 d I > 0
     K = prob.K0
@@ -271,7 +272,7 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     if extended or need_k:
         # the plant must be well posed too (Assumptions 1, 2): H G = G^T P0 G + K0 C G > 0 needs care.
         # K0 = kappa (C G)^T makes K0 C G = kappa (C G)^T (C G) >= 0; H = G^T P0 + K0 C keeps the witness.
-        kappa = draw(st.integers(1 if need_k else 0, 2))
+        kappa = draw(cached_integers(1 if need_k else 0, 2))
         k_m = (s0.C * s0.G).transpose() * exact.qq(Fraction(kappa))
         K = _rows(k_m)
         h_matrix = s0.G.transpose() * exact.matrix(prob.P0) + k_m * s0.C
@@ -284,8 +285,8 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     elif maps == "polyhedral":
         comps = []
         for _ in range(l_dim):
-            lo = -draw(st.integers(1, 4))
-            comps.append({"kind": "normal-cone-interval", "lo": lo, "hi": lo + draw(st.integers(1, 6))})
+            lo = -draw(cached_integers(1, 4))
+            comps.append({"kind": "normal-cone-interval", "lo": lo, "hi": lo + draw(cached_integers(1, 6))})
         table = {"component": comps}
     elif maps != "non-monotone" and polyhedral_share and not wide and pick(range(polyhedral_share)) == 0:
         r = pick((1, 2, 3))
@@ -307,7 +308,7 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
         pieces = draw(pac_input_pieces(dim=1, t_end=T_END, jumps=jumps, accumulating=accumulating,
                                        max_amplitude=5 if form == "lcs" else 2))
         u, u_data = PiecewiseAffine([Piece(*p) for p in pieces]), OracleInput(pieces)
-    fr = lambda: draw(st.integers(0, 8)) / 8
+    fr = lambda: draw(cached_integers(0, 8)) / 8
     if polyhedral:                            # z = H x in S: x0 with z = 0 (inside: F_S > 0), x_hat0 with a small z
         x0 = _null_part(system, draw, n).tolist()
         xhat0 = _inside_polyhedron(system, table, [fr() - 0.5 for _ in range(l_dim)])
@@ -369,7 +370,7 @@ def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(
         separated = [t for t, g in zip(free, at) if g > 1e-6]
         # none apart (both slide on the constraint, e in null(H - K C)): the time where they are farthest apart
         free = separated or [free[int(np.argmax(at))]]
-    tj = draw(st.sampled_from(free))
+    tj = draw(cached_sampled_from(tuple(free)))
     E, H, F = system.num("E").reshape(-1), system.num("H"), system.num("F").reshape(-1)
     if observer is not None:
         # z(t_j-) from the run already made: the largest z on the rows within a step of t_j (t_j is off the grid;
@@ -379,7 +380,7 @@ def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(
     else:
         traj = _simulated(system, u, tj, h, theta=theta, x0=x0, rho=rho)
         z = H @ traj.x[-1] + E * float(u.left(tj)[0]) + F
-    drop = int(np.ceil(float(np.max((z + 1.0) / E)))) + draw(st.integers(0, 3))
+    drop = int(np.ceil(float(np.max((z + 1.0) / E)))) + draw(cached_integers(0, 3))
     before = u.right(tj)
     return (tj, tuple(v - drop for v in before), (Fraction(0),))
 
@@ -416,7 +417,7 @@ def _separated_observer_state(system, K, xhat0, draw):
     forced jump moves x and x_hat by the same vector and leaves e as it was: a jump that checks nothing of (47)."""
     H, C = system.num("H"), system.num("C")
     Kf = np.array([[float(v) for v in row] for row in K])
-    shift = draw(st.sampled_from([0.5, 1.0, 2.0]))
+    shift = draw(cached_sampled_from((0.5, 1.0, 2.0)))
     d, *_ = np.linalg.lstsq(H - Kf @ C, shift * np.ones(H.shape[0]), rcond=None)
     return (np.array(xhat0) + d).tolist()
 
@@ -441,7 +442,7 @@ def _null_part(system, draw, n):
     basis = vt[rank:]
     if basis.shape[0] == 0:
         return np.zeros(n)
-    coef = np.array([draw(st.integers(-3, 3)) for _ in range(basis.shape[0])], dtype=float)
+    coef = np.array([draw(cached_integers(-3, 3)) for _ in range(basis.shape[0])], dtype=float)
     return coef @ basis
 
 

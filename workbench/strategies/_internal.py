@@ -23,10 +23,12 @@ from certificates import exact
 
 from ..model.systems import System, system_from_arrays
 
-__all__ = ["integer_rows", "full_column_rank_rows", "positive_definite_matrix", "ObserverProblem", "observer_problems", "infeasible_observer_problems", "strictly_passive_triples",
-           "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs", "step_sizes",
-           "pac_input_pieces", "sine_channels", "monotone_map_tables", "MAP_TABLE_KINDS",
-           "grid_observer_problem", "decimal_observer_problem", "many_contact_lcs", "admissible_state", "domain_points"]
+__all__ = ["cached_integers", "cached_sampled_from", "integer_rows", "full_column_rank_rows",
+           "positive_definite_matrix", "ObserverProblem", "observer_problems", "infeasible_observer_problems",
+           "strictly_passive_triples", "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs",
+           "step_sizes", "pac_input_pieces", "sine_channels", "monotone_map_tables", "MAP_TABLE_KINDS",
+           "grid_observer_problem", "decimal_observer_problem", "many_contact_lcs", "admissible_state",
+           "domain_points"]
 
 
 @dataclass(frozen=True)
@@ -55,16 +57,51 @@ def integer_rows(draw, rows: int, cols: int, lo: int = -3, hi: int = 3):
     -------
     list of list of int
     """
-    entry = _integers(lo, hi)
+    entry = cached_integers(lo, hi)
     return [[draw(entry) for _ in range(cols)] for _ in range(rows)]
 
 
 @lru_cache(maxsize=None)
-def _integers(lo: int, hi: int):
+def cached_integers(lo: int, hi: int):
     """st.integers(lo, hi), built once and unwrapped: the same draws and spans (a draw's span takes the
     unwrapped strategy's label either way), without hypothesis's per-draw strategy lookup and unwrapping (a
-    campaign draws a few hundred matrix entries per example, 1500 for its wide instances)."""
+    campaign draws a few hundred matrix entries per example, 1500 for its wide instances), nor its validation
+    of a new strategy object at each draw.
+
+    Parameters
+    ----------
+    lo, hi : int
+        The range.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy of int
+    """
     strategy = st.integers(lo, hi)
+    return getattr(strategy, "wrapped_strategy", strategy)
+
+
+@lru_cache(maxsize=4096)
+def cached_sampled_from(options):
+    """st.sampled_from(options), built once per options and unwrapped, as :func:`cached_integers`: the same
+    draws (hypothesis reads a list as the tuple of its items, so pass that tuple; a range stays a range).
+
+    Parameters
+    ----------
+    options : tuple or range
+        The values (hashable).
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+    """
+    strategy = st.sampled_from(options)
+    return getattr(strategy, "wrapped_strategy", strategy)
+
+
+@lru_cache(maxsize=None)
+def _permutations_of_range(n: int):
+    strategy = st.permutations(list(range(n)))
     return getattr(strategy, "wrapped_strategy", strategy)
 
 
@@ -85,7 +122,7 @@ def full_column_rank_rows(draw, n: int, l_dim: int):
     """
     r = integer_rows(draw, n - l_dim, l_dim)
     g = [[Fraction(int(i == j)) for j in range(l_dim)] for i in range(l_dim)] + [[Fraction(x) for x in row] for row in r]
-    perm = draw(st.permutations(list(range(n))))
+    perm = draw(_permutations_of_range(n))
     return [g[i] for i in perm]
 
 
@@ -104,7 +141,7 @@ def positive_definite_matrix(draw, n: int):
     sympy.polys.matrices.DomainMatrix
     """
     m = exact.matrix(integer_rows(draw, n, n))
-    return m * m.transpose() + exact.identity(n) * exact.qq(Fraction(draw(st.integers(1, 4))))
+    return m * m.transpose() + exact.identity(n) * exact.qq(Fraction(draw(cached_integers(1, 4))))
 
 
 @st.composite
@@ -145,13 +182,13 @@ def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: boo
     if max_outputs < 1 or max_multipliers < 1 or max_scale_exponent < 0:
         raise ValueError("max_outputs and max_multipliers must be >= 1, max_scale_exponent >= 0")
     # sampled_from draws evenly; st.integers favours the lower end (60 of 100 theorem4 examples had n = 1)
-    n = draw(st.sampled_from(range(min_dim, max_dim + 1)))
-    l_dim = draw(st.sampled_from(range(min(min_multipliers, n), min(n, max_multipliers) + 1)))
-    p = draw(st.integers(1, min(n, max_outputs)))
+    n = draw(cached_sampled_from(range(min_dim, max_dim + 1)))
+    l_dim = draw(cached_sampled_from(range(min(min_multipliers, n), min(n, max_multipliers) + 1)))
+    p = draw(cached_integers(1, min(n, max_outputs)))
     p0 = positive_definite_matrix(draw, n)
     q0 = positive_definite_matrix(draw, n)
     if tiny_margin_exponent:
-        q0 = q0 * exact.qq(Fraction(1, 10 ** draw(st.integers(0, tiny_margin_exponent))))
+        q0 = q0 * exact.qq(Fraction(1, 10 ** draw(cached_integers(0, tiny_margin_exponent))))
     s_up = integer_rows(draw, n, n)
     s = exact.matrix([[Fraction(s_up[i][j] if i < j else (-s_up[j][i] if i > j else 0)) for j in range(n)]
                       for i in range(n)])
@@ -159,19 +196,19 @@ def observer_problems(draw, *, min_dim: int = 1, max_dim: int = 4, extended: boo
     a_l = p0.inv() * (s - q0 * half)
     c_rows = integer_rows(draw, p, n)
     if nonzero_c:
-        c_rows[0][0] = draw(st.sampled_from([-2, -1, 1, 2]))
+        c_rows[0][0] = draw(cached_sampled_from((-2, -1, 1, 2)))
     c = exact.matrix(c_rows)
     l0 = exact.matrix(integer_rows(draw, n, p))
     k_rows = integer_rows(draw, l_dim, p)
     if nonzero_k:
-        k_rows[0][0] = draw(st.sampled_from([-2, -1, 1, 2]))
+        k_rows[0][0] = draw(cached_sampled_from((-2, -1, 1, 2)))
     k0 = exact.matrix(k_rows) if extended else exact.zeros(l_dim, p)
     g = exact.matrix(full_column_rank_rows(draw, n, l_dim))
     a = a_l + l0 * c
     h = g.transpose() * p0 + k0 * c
     b = exact.matrix(integer_rows(draw, n, 1))
     if max_scale_exponent:
-        ks = [draw(st.integers(-max_scale_exponent, max_scale_exponent)) for _ in range(n)]
+        ks = [draw(cached_integers(-max_scale_exponent, max_scale_exponent)) for _ in range(n)]
         t = exact.matrix([[Fraction(10) ** ks[i] if i == j else 0 for j in range(n)] for i in range(n)])
         ti = exact.matrix([[Fraction(10) ** -ks[i] if i == j else 0 for j in range(n)] for i in range(n)])
         a, g, h, c, b = t * a * ti, t * g, h * ti, c * ti, t * b
@@ -508,12 +545,13 @@ def pac_input_pieces(draw, *, dim: int = 1, t_end=2, min_pieces: int = 1, max_pi
     if min_pieces < 1 or max_pieces < min_pieces:
         raise ValueError(f"min_pieces={min_pieces}, max_pieces={max_pieces} must satisfy 1 <= min <= max")
     t_end = Fraction(t_end)
-    k = draw(st.integers(min_pieces, max_pieces))
-    starts = sorted({Fraction(0)} | {t_end * Fraction(draw(_integers(1, 63)), 64) for _ in range(k - 1)})
+    k = draw(cached_integers(min_pieces, max_pieces))
+    starts = sorted({Fraction(0)} | {t_end * Fraction(draw(cached_integers(1, 63)), 64) for _ in range(k - 1)})
     if accumulating:
         acc = t_end * Fraction(3, 4)
-        starts = sorted(set(starts) | {acc - Fraction(1, 2 ** j) * t_end / 4 for j in range(1, draw(st.integers(2, 30)))})
-    amp = _integers(-max_amplitude, max_amplitude)
+        more = range(1, draw(cached_integers(2, 30)))
+        starts = sorted(set(starts) | {acc - Fraction(1, 2 ** j) * t_end / 4 for j in more})
+    amp = cached_integers(-max_amplitude, max_amplitude)
     pieces = []
     prev = None
     for s in starts:
@@ -691,4 +729,4 @@ def step_sizes(draw, *, choices=(Fraction(1, 100), Fraction(1, 200), Fraction(1,
     -------
     hypothesis.strategies.SearchStrategy of fractions.Fraction
     """
-    return draw(st.sampled_from(choices))
+    return draw(cached_sampled_from(tuple(choices)))
