@@ -357,8 +357,9 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
 
 
 def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(), theta=1):
-    """The piece (t_j, value, slope) that gives ``u`` one more breakpoint t_j in (0, T) where it drops far enough that z(t_j+) < 0 at x(t_j-): the
-    plant is simulated to t_j to measure z(t_j-), and E > 0 (entries 1 to 3) gives the drop.  Lemma 6 and
+    """The piece (t_j, value, slope) that gives ``u`` one more breakpoint t_j in (0, T) where it drops far enough
+    that z(t_j+) < 0 at x(t_j-): the plant is simulated to t_j to measure z(t_j-), and E > 0 (entries 1 to 3)
+    gives the drop.  Lemma 6 and
     Theorem 5 are about jumps; without a real jump at t > 0 an instance checks nothing of them.
 
     A jump changes e only where z(t_j-) != z_hat(t_j-): where both sit on the constraint (z = z_hat = 0, sliding)
