@@ -356,6 +356,9 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     return inst
 
 
+_JUMP_CANDIDATES = tuple(T_END * Fraction(j, 64) for j in range(1, 57))      # the forced jump's times t_j
+
+
 def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(), theta=1):
     """The piece (t_j, value, slope) that gives ``u`` one more breakpoint t_j in (0, T) where it drops far enough
     that z(t_j+) < 0 at x(t_j-): the plant is simulated to t_j to measure z(t_j-), and E > 0 (entries 1 to 3)
@@ -367,7 +370,7 @@ def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(
     is simulated first and t_j is drawn among the candidate times (from T/32 on: sliding of both, which pins e to
     null(H - K C), often starts early) where |z - z_hat| is not roundoff, or is the time where it is largest."""
     existing = set(u.starts) | set(taken)      # the data's starts too (a continuation the engine merged away)
-    free = [T_END * Fraction(j, 64) for j in range(1, 57) if T_END * Fraction(j, 64) not in existing]
+    free = [t for t in _JUMP_CANDIDATES if t not in existing]
     if observer is not None:
         run = _simulated(system, u, T_END, h, theta=theta, x0=x0, rho=rho, observer=observer, xhat0=xhat0)
         H, C, E, F = system.num("H"), system.num("C"), system.num("E"), system.num("F").reshape(-1)
@@ -376,7 +379,7 @@ def _forced_jump(system, rho, u, x0, h, draw, observer=None, xhat0=None, taken=(
         zh = run.xhat @ (H - Kf @ C).T + run.x @ (Kf @ C).T + run.u @ E.T + F
         gap = np.max(np.abs(z - zh), axis=1) / (1 + np.max(np.abs(z), axis=1))
         tf = run.tf
-        at = [gap[min(int(np.searchsorted(tf, float(t))), len(tf) - 1)] for t in free]
+        at = gap[np.minimum(np.searchsorted(tf, [float(t) for t in free]), len(tf) - 1)]
         separated = [t for t, g in zip(free, at) if g > 1e-6]
         # none apart (both slide on the constraint, e in null(H - K C)): the time where they are farthest apart
         free = separated or [free[int(np.argmax(at))]]
