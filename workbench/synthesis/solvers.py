@@ -10,6 +10,7 @@ seconds); :meth:`SolverChoice.summary` goes into the certificate's provenance wi
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 from ..errors import InputError
 
@@ -78,6 +79,14 @@ class SolverChoice:
         return out
 
 
+@lru_cache(maxsize=1)
+def _installed_solvers() -> frozenset:
+    """cvxpy's installed solvers, asked once per process: cvxpy tries to import every solver it knows on each
+    call (0.9 ms), and a campaign of SDPs chooses its solvers several times per example (6% of example1's)."""
+    import cvxpy
+    return frozenset(cvxpy.installed_solvers())
+
+
 def solver_choice(solvers=None, options: dict | None = None) -> SolverChoice:
     """A checked :class:`SolverChoice` from names (any case) and options.
 
@@ -99,12 +108,10 @@ def solver_choice(solvers=None, options: dict | None = None) -> SolverChoice:
     """
     if isinstance(solvers, SolverChoice):
         return solvers
-    import cvxpy
-
     names = tuple(str(n).upper() for n in (solvers or DEFAULT_SOLVERS))
     if isinstance(solvers, str):
         names = (solvers.upper(),)
-    installed = set(cvxpy.installed_solvers())
+    installed = _installed_solvers()
     usable = [s for s in SDP_SOLVERS if s in installed]
     for name in names:
         if name not in SDP_SOLVERS:
