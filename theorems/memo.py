@@ -13,9 +13,9 @@ every call).
 A key is the exact content of the arguments (:func:`exact_key`): integers, Fractions, strings, floats by their
 ``repr`` (which reads back to the same double), numpy arrays by dtype, shape and bytes, exact matrices by their
 entries, dataclasses field by field (and by their public attributes beyond the fields; a private one is a cache
-of the fields) and other objects attribute by attribute, each with its type's name.  A value
-it cannot key (a function, an object without attributes it knows) raises TypeError, and the call is then made
-as if there were no memo: two different arguments are never given one key.
+of the fields) and other objects attribute by attribute, each with its type's name.  A value it cannot key (a
+function, an object without attributes it knows) raises TypeError, and the call is then made as if there were no
+memo: two different arguments are never given one key.
 
 Arguments passed as ``shared`` (a plant, an input, a map: built once per example and passed to each of its
 calls) are keyed once per object and then by identity, the object held so that its id is not reused: they must
@@ -81,7 +81,8 @@ def _sequence(obj) -> tuple:
 
 
 def _mapping(obj) -> tuple:
-    return ("dict", tuple(sorted(((exact_key(k), exact_key(v)) for k, v in obj.items()), key=lambda kv: repr(kv[0]))))
+    items = ((exact_key(k), exact_key(v)) for k, v in obj.items())
+    return ("dict", tuple(sorted(items, key=lambda kv: repr(kv[0]))))
 
 
 def _array(obj) -> tuple:
@@ -109,7 +110,7 @@ def _keyer_of(cls) -> Callable:
     if cls is DomainMatrix:
         return _domain_matrix
     if issubclass(cls, np.generic):
-        return lambda v: exact_key(v.item())
+        return lambda v: ("numpy", v.dtype.str, exact_key(v.item()))
     name = f"{cls.__module__}.{cls.__qualname__}"
     if dataclasses.is_dataclass(cls) and not hasattr(cls, "__slots__"):
         names = tuple(f.name for f in dataclasses.fields(cls))

@@ -84,7 +84,7 @@ def test_keys_tell_apart_what_equality_of_numbers_does_not():
              (np.zeros(2), np.zeros(2, dtype=np.float32)), (np.zeros((2, 1)), np.zeros((1, 2))),
              (np.array([0.1]), np.array([0.1 + 2 ** -56])),
              (exact.matrix([[Fraction(1, 3)]]), exact.matrix([[Fraction(1, 3) + Fraction(1, 10 ** 30)]])),
-             (exact.matrix([[1, 2]]), exact.matrix([[1], [2]]))]
+             (exact.matrix([[1, 2]]), exact.matrix([[1], [2]])), (np.float32(0.5), np.float64(0.5))]
     for a, b in pairs:
         assert exact_key(a) != exact_key(b), (a, b)
     # numpy's repr rounds to 8 digits: a key made of it would call these two equal (the negative control)
