@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from fractions import Fraction
-from functools import lru_cache
 
 import numpy as np
 from hypothesis import strategies as st
@@ -17,8 +16,8 @@ from workbench.model.systems import System, system_from_arrays
 from workbench.oracle.reading import OracleInput
 from workbench.simulation import Trajectory, simulate
 from workbench.strategies import (MAP_TABLE_KINDS, admissible_state, cached_integers, cached_sampled_from,
-                                  domain_points, integer_rows, monotone_map_tables, non_monotone_maps,
-                                  observer_problems, pac_input_pieces, sine_channels, step_sizes)
+                                  cached_strategy, domain_points, integer_rows, monotone_map_tables,
+                                  non_monotone_maps, observer_problems, pac_input_pieces, sine_channels, step_sizes)
 from workbench.synthesis.certificate import Certificate, margins_of
 
 from .memo import memoized
@@ -198,14 +197,6 @@ def _rows(m):
     return exact.rows_of(m)
 
 
-@lru_cache(maxsize=1024)
-def _strategy(factory, **kwargs):
-    """``factory(**kwargs)``, built once per arguments: hypothesis validates a new strategy object at its first
-    draw, and the instances draw their plant, input and step from a handful of argument sets (the same draws
-    either way, as workbench.strategies.cached_integers)."""
-    return factory(**kwargs)
-
-
 @st.composite
 def observer_instances(draw, *, form: str = "lure", extended: bool = False, jumps: bool = False,
                        maps: str = "monotone", max_dim: int = 4, with_D: bool = False, broken: str = "",
@@ -260,11 +251,11 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     else:
         n_dim = pick(range(1, max_dim + 1))
         l_wide = pick(range(1, min(n_dim, max_dim if hard else 2) + 1))
-    prob = draw(_strategy(observer_problems, min_dim=n_dim, max_dim=n_dim, extended=extended or need_k,
-                          min_multipliers=l_wide, max_multipliers=l_wide,
-                          max_scale_exponent=1 if hard and not wide else 0,
-                          tiny_margin_exponent=6 if hard and not wide else 0,
-                          nonzero_k=need_k, nonzero_c=broken in ("L", "K", "y(t-)")))
+    prob = draw(cached_strategy(observer_problems, min_dim=n_dim, max_dim=n_dim, extended=extended or need_k,
+                                min_multipliers=l_wide, max_multipliers=l_wide,
+                                max_scale_exponent=1 if hard and not wide else 0,
+                                tiny_margin_exponent=6 if hard and not wide else 0,
+                                nonzero_k=need_k, nonzero_c=broken in ("L", "K", "y(t-)")))
     s0 = prob.system
     n, l_dim = s0.n, s0.l
     ints = lambda r, c, lo=-2, hi=2: integer_rows(draw, r, c, lo, hi)
@@ -311,11 +302,11 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
     design = "observer-extended" if (extended or need_k) else "observer-basic"
     cert = observer_certificate(system, prob.P0, prob.L0, K, design)
     if smooth_inputs and not jumps and pick((False, True)):
-        channels = draw(_strategy(sine_channels, dim=1, max_amplitude=2))
+        channels = draw(cached_strategy(sine_channels, dim=1, max_amplitude=2))
         u, u_data = SineInput(channels), OracleInput(sines=[(0, *c) for c in channels], dim=1)
     else:
-        pieces = draw(_strategy(pac_input_pieces, dim=1, t_end=T_END, jumps=jumps, accumulating=accumulating,
-                                max_amplitude=5 if form == "lcs" else 2))
+        pieces = draw(cached_strategy(pac_input_pieces, dim=1, t_end=T_END, jumps=jumps,
+                                      accumulating=accumulating, max_amplitude=5 if form == "lcs" else 2))
         u, u_data = PiecewiseAffine([Piece(*p) for p in pieces]), OracleInput(pieces)
     fr = lambda: draw(cached_integers(0, 8)) / 8
     if polyhedral:                            # z = H x in S: x0 with z = 0 (inside: F_S > 0), x_hat0 with a small z
@@ -327,7 +318,7 @@ def observer_instances(draw, *, form: str = "lure", extended: bool = False, jump
         xhat0 = _admissible_observer_state(system, rho, u, x0, K, [fr() for _ in range(l_dim)], draw)
     if jumps and form == "lcs":
         xhat0 = _separated_observer_state(system, K, xhat0, draw)
-    h = draw(_strategy(step_sizes))
+    h = draw(cached_strategy(step_sizes))
     theta = pick(thetas)
     if wide:
         h, theta = _pivoting_step(system, prob.L0, K, h, theta)

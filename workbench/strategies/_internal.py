@@ -23,7 +23,7 @@ from certificates import exact
 
 from ..model.systems import System, system_from_arrays
 
-__all__ = ["cached_integers", "cached_sampled_from", "integer_rows", "full_column_rank_rows",
+__all__ = ["cached_strategy", "cached_integers", "cached_sampled_from", "integer_rows", "full_column_rank_rows",
            "positive_definite_matrix", "ObserverProblem", "observer_problems", "infeasible_observer_problems",
            "strictly_passive_triples", "monotone_graphs", "monotone_maps", "non_monotone_maps", "pac_inputs",
            "step_sizes", "pac_input_pieces", "sine_channels", "monotone_map_tables", "MAP_TABLE_KINDS",
@@ -61,12 +61,31 @@ def integer_rows(draw, rows: int, cols: int, lo: int = -3, hi: int = 3):
     return [[draw(entry) for _ in range(cols)] for _ in range(rows)]
 
 
-@lru_cache(maxsize=None)
+@lru_cache(maxsize=4096)
+def cached_strategy(factory, *args, **kwargs):
+    """``factory(*args, **kwargs)`` (a hypothesis strategy), built once per arguments and unwrapped: the same
+    draws and spans (a draw's span takes the unwrapped strategy's label either way), without hypothesis's
+    per-draw strategy lookup and unwrapping, nor its validation of a new strategy object at its first draw (a
+    campaign draws a few hundred matrix entries per example, 1500 for its wide instances; validation was 4.3% of
+    theorem5's campaign).
+
+    Parameters
+    ----------
+    factory : callable
+        A strategy constructor (``st.integers``, a composite, ...).
+    *args, **kwargs
+        Its arguments (hashable).
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+    """
+    strategy = factory(*args, **kwargs)
+    return getattr(strategy, "wrapped_strategy", strategy)
+
+
 def cached_integers(lo: int, hi: int):
-    """st.integers(lo, hi), built once and unwrapped: the same draws and spans (a draw's span takes the
-    unwrapped strategy's label either way), without hypothesis's per-draw strategy lookup and unwrapping (a
-    campaign draws a few hundred matrix entries per example, 1500 for its wide instances), nor its validation
-    of a new strategy object at each draw.
+    """``st.integers(lo, hi)`` built once (:func:`cached_strategy`).
 
     Parameters
     ----------
@@ -77,32 +96,23 @@ def cached_integers(lo: int, hi: int):
     -------
     hypothesis.strategies.SearchStrategy of int
     """
-    strategy = st.integers(lo, hi)
-    return getattr(strategy, "wrapped_strategy", strategy)
+    return cached_strategy(st.integers, lo, hi)
 
 
-@lru_cache(maxsize=4096)
 def cached_sampled_from(options):
-    """st.sampled_from(options), built once per options and unwrapped, as :func:`cached_integers`: the same
-    draws (hypothesis reads a list as the tuple of its items, so pass that tuple; a range stays a range).
+    """``st.sampled_from(options)`` built once (:func:`cached_strategy`); hypothesis reads a list as the tuple
+    of its items, so pass that tuple (a range stays a range).
 
     Parameters
     ----------
     options : tuple or range
-        The values (hashable).
+        The values.
 
     Returns
     -------
     hypothesis.strategies.SearchStrategy
     """
-    strategy = st.sampled_from(options)
-    return getattr(strategy, "wrapped_strategy", strategy)
-
-
-@lru_cache(maxsize=None)
-def _permutations_of_range(n: int):
-    strategy = st.permutations(list(range(n)))
-    return getattr(strategy, "wrapped_strategy", strategy)
+    return cached_strategy(st.sampled_from, options)
 
 
 def full_column_rank_rows(draw, n: int, l_dim: int):
@@ -122,7 +132,7 @@ def full_column_rank_rows(draw, n: int, l_dim: int):
     """
     r = integer_rows(draw, n - l_dim, l_dim)
     g = [[Fraction(int(i == j)) for j in range(l_dim)] for i in range(l_dim)] + [[Fraction(x) for x in row] for row in r]
-    perm = draw(_permutations_of_range(n))
+    perm = draw(cached_strategy(st.permutations, tuple(range(n))))   # a list is read as this tuple
     return [g[i] for i in perm]
 
 
