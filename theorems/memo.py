@@ -92,8 +92,14 @@ def _array(obj) -> tuple:
 
 
 def _domain_matrix(obj) -> tuple:
-    # the domain's own elements (flint's fmpq or sympy's PythonMPQ): hashable, and equal only when equal rationals
-    return ("DomainMatrix", str(obj.domain), obj.shape, tuple(obj.to_list_flat()))
+    elements = obj.to_list_flat()
+    if obj.domain.is_QQ or obj.domain.is_ZZ:
+        # a rational by its reduced numerator and denominator, as ints: hashing flint's fmpq itself builds a
+        # Python Fraction per entry (Python's numeric hash), which was half of the cost of keying a plant
+        flat = tuple(x for e in elements for x in (int(e.numerator), int(e.denominator)))
+        return ("DomainMatrix", str(obj.domain), obj.shape, flat)
+    # another domain's own elements: hashable, and equal only when equal
+    return ("DomainMatrix", str(obj.domain), obj.shape, tuple(elements))
 
 
 def _keyer_of(cls) -> Callable:

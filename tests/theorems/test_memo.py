@@ -92,6 +92,46 @@ def test_keys_tell_apart_what_equality_of_numbers_does_not():
     assert repr(a) == repr(b) and exact_key(a) != exact_key(b)
 
 
+# exact matrices as a plant holds them: small rationals, and a variant with one entry changed (its numerator and
+# denominator swapped, its sign, its numerator or denominator moved by one) or the same entries in a new matrix
+EXACT = st.tuples(st.integers(1, 3), st.integers(1, 3)).flatmap(
+    lambda rc: st.tuples(st.lists(st.lists(st.fractions(-4, 4, max_denominator=6), min_size=rc[1], max_size=rc[1]),
+                                  min_size=rc[0], max_size=rc[0]),
+                         st.integers(0, 4), st.integers(0, rc[0] * rc[1] - 1)))
+
+
+def _entry_changed(rows, change: int, at: int):
+    flat = [v for row in rows for v in row]
+    v = flat[at]
+    flat[at] = [v if v == 0 else 1 / v, -v, Fraction(v.numerator + 1, v.denominator),
+                Fraction(v.numerator, v.denominator + 1), v][change]
+    cols = len(rows[0])
+    return [flat[i:i + cols] for i in range(0, len(flat), cols)]
+
+
+@given(EXACT)
+def test_exact_matrices_have_equal_keys_exactly_when_their_entries_are(data):
+    rows, change, at = data
+    a, b = exact.matrix(rows), exact.matrix(_entry_changed(rows, change, at))
+    assert (exact_key(a) == exact_key(b)) == (a.shape == b.shape and a.to_list() == b.to_list())
+
+
+def test_the_matrix_property_finds_a_key_without_denominators():
+    """Negative control: a key of the numerators alone calls 1/2 and 1/3 alike, and the property finds it."""
+    from hypothesis import Phase, find
+
+    lossy = lambda m: (m.shape, tuple(int(e.numerator) for e in m.to_list_flat()))     # noqa: E731
+
+    def agrees(data):
+        rows, change, at = data
+        a, b = exact.matrix(rows), exact.matrix(_entry_changed(rows, change, at))
+        return (lossy(a) == lossy(b)) == (a.to_list() == b.to_list())
+
+    found = find(EXACT, lambda d: not agrees(d), settings=settings(database=None, max_examples=2000,
+                                                                       phases=[Phase.generate]))
+    assert not agrees(found)
+
+
 def test_keys_of_equal_objects_are_equal():
     m1, m2 = exact.matrix([[Fraction(1, 3), 2]]), exact.matrix([[Fraction(2, 6), 2]])
     assert exact_key(m1) == exact_key(m2)
