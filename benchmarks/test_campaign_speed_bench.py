@@ -34,17 +34,24 @@ def _campaign(name: str, examples: int, seed: int = 1) -> dict:
     return {"wall": wall, "cpu": cpu, "result": out, "code": r.returncode}
 
 
-def _context() -> str:
-    """What the figure depends on beside the code: hypothesis's version (a version draws its own examples for a
-    seed: theorem5 at 1000 examples, seed 1, had 143 wide instances under hypothesis 6.155.2 and 77 under 6.177.3)
-    and the machine's speed at that moment (a module-level loop of 10^7 additions in a child interpreter, as the
-    closing notes measure it: 1.2 s to 2.4 s on the same 2-core machine within one day)."""
-    import hypothesis
-
+def _additions_seconds() -> float:
+    """The machine's speed at this moment: CPU seconds of a module-level loop of 10^7 additions in a child
+    interpreter, as the closing notes measure it (0.51 s to 1.19 s on the same 2-core machine within one day)."""
     code = ("import time\nt = time.process_time()\ns = 0\nfor i in range(10 ** 7):\n    s += i\n"
             "print(time.process_time() - t)")
     loop = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
-    return f"hypothesis {hypothesis.__version__}, 10^7 additions in {float(loop.stdout):.2f} CPU s"
+    return float(loop.stdout)
+
+
+def _context(before: float, after: float) -> str:
+    """What the figure depends on beside the code: hypothesis's version (a version draws its own examples for a
+    seed: theorem5 at 1000 examples, seed 1, had 143 wide instances under hypothesis 6.155.2 and 77 under 6.177.3)
+    and the machine's speed before and after the runs (:func:`_additions_seconds`: a figure taken while the
+    machine was slower than usual shows there)."""
+    import hypothesis
+
+    return (f"hypothesis {hypothesis.__version__}, 10^7 additions in {before:.2f} CPU s before the runs, "
+            f"{after:.2f} after")
 
 
 @pytest.mark.parametrize("name", ["theorem4", "theorem5", "lemma6"])
@@ -53,11 +60,12 @@ def test_campaign_examples_per_core_second(benchmark, name):
     the same command (theorem5, 1000 examples, seed 1, byte-identical output) took 29.7, 39.5 and 58.3 CPU s
     within half an hour on 2026-12-24 (docs/benchmarks.md); min and max are printed beside it."""
     runs = []
+    before = _additions_seconds()
     benchmark.pedantic(lambda: runs.append(_campaign(name, 1000)), rounds=ROUNDS, iterations=1)
     res = runs[0]["result"]
     rates = sorted(r["result"]["examples"] / r["cpu"] for r in runs)
     rate = statistics.median(rates)
-    context = _context()
+    context = _context(before, _additions_seconds())
     benchmark.extra_info.update(examples=res["examples"], cpu_s=[r["cpu"] for r in runs], rates=rates, rate=rate,
                                 context=context, wide=res["paths"].get("l>10 (pivoting)", 0))
     print(f"\n  {name}: {res['examples']} examples, {len(runs)} runs: {rate:.1f} examples per CPU second, the median "
