@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from workbench.oracle.eventdriven import (LureData, OracleError, _FEAS, _mode, _pieces_holding_z, _small_step_combo,
+from workbench.oracle.eventdriven import (LureData, OracleError, _FEAS, _choose_mode, _mode, _pieces_holding_z,
+                                         _small_step_combo,
                                          _step_problem, _valid)
 from workbench.oracle.reading import Line, graph_of_table
 
@@ -166,3 +167,72 @@ def test_the_z_filter_drops_the_pieces_z_is_not_on_and_a_stricter_one_would_miss
     assert valid == [tuple(vertical)]
     strict = [[k for k, pc in enumerate(relay) if isinstance(pc, Line) and pc.z_lo < 0.0 < pc.z_hi]]
     assert _missed(strict, valid) == valid
+
+
+def _by_the_step(d, x, xi, Ae, U, tscale, scale):
+    """The mode choice without its first rule, written plainly: the small step's pieces when their mode is valid,
+    else the valid combinations of the full enumeration (the small step's excluded), the one whose velocity is
+    nearest the small step's when there are several.  ("singular", None) where the small step's mode is
+    singular, as a combination or OracleError otherwise."""
+    X = np.concatenate([x, xi])
+    h = 1e-9 * tscale
+    guess = _small_step_combo(d, x, U @ (xi + h * (Ae @ xi)), h, scale)
+    if guess is not None:
+        try:
+            m = _mode(d, guess[0], Ae, U)
+        except OracleError:
+            return "singular", None
+        if _valid(m, X, scale):
+            return m.combo, m
+    valid = [c for c in _valid_combos(d, X, U, Ae, scale) if guess is None or c != guess[0]]
+    if not valid:
+        return OracleError, None
+    if guess is None or len(valid) == 1:
+        return valid[0], None
+    v_step = (guess[1] - x) / h
+    return min(valid, key=lambda c: float(np.linalg.norm(_mode(d, c, Ae, U).Aaug[:d.n] @ X - v_step))), None
+
+
+def _chosen(d, x, xi, Ae, U, tscale, scale, choose=_choose_mode):
+    try:
+        return choose(d, x, xi, Ae, U, tscale, scale).combo
+    except OracleError:
+        return OracleError
+
+
+@settings(max_examples=300, deadline=None)
+@given(steps())
+def test_the_mode_chosen_is_the_small_steps_rules(case):
+    """_choose_mode takes the one combination holding z at x without the small step when its mode is valid; the
+    proposition: that is what the small step's rules choose (the first rule only saves their work).  Where the
+    small step's own pieces have a singular mode (the rules raise), the choice must still be a valid mode that
+    holds z at x, or an OracleError."""
+    d, x, u, _h = case
+    xi, Ae, U = np.array([1.0]), np.zeros((1, 1)), u.reshape(-1, 1)
+    scale = 1.0 + float(np.max(np.abs(x)))
+    want, _ = _by_the_step(d, x, xi, Ae, U, 1.0, scale)
+    got = _chosen(d, x, xi, Ae, U, 1.0, scale)
+    if want == "singular":
+        X = np.concatenate([x, xi])
+        assert got is OracleError or (got in _valid_combos(d, X, U, Ae, scale)
+                                      and all(k in ks for k, ks in zip(got, _pieces_holding_z(d, X, U, 1))))
+        return
+    assert got == want
+
+
+def test_a_held_combination_whose_mode_is_not_valid_is_not_chosen():
+    """Negative control of the first rule's validity test: one piece, w = z on z in [5, 6], at z = 6 with z
+    rising (x' = 1): the piece holds z but its mode leaves at once, so there is no consistent mode.  A first
+    rule that took the held combination without asking its validity would choose it."""
+    d = LureData(np.zeros((1, 1)), np.ones((1, 1)), np.zeros((1, 1)), np.ones((1, 1)), np.zeros((1, 1)),
+                 np.zeros(1), ((Line(1.0, 0.0, 5.0, 6.0),),))
+    x, xi, Ae, U = np.array([6.0]), np.array([1.0]), np.zeros((1, 1)), np.ones((1, 1))
+    assert _pieces_holding_z(d, np.concatenate([x, xi]), U, 1) == [[0]]
+    assert _chosen(d, x, xi, Ae, U, 1.0, 7.0) is OracleError
+    assert _by_the_step(d, x, xi, Ae, U, 1.0, 7.0)[0] is OracleError
+
+    def unchecked(d, x, xi, Ae, U, tscale, scale):
+        holding = _pieces_holding_z(d, np.concatenate([x, xi]), U, Ae.shape[0])
+        return _mode(d, tuple(ks[0] for ks in holding), Ae, U)
+
+    assert _chosen(d, x, xi, Ae, U, 1.0, 7.0, choose=unchecked) == (0,)

@@ -471,10 +471,16 @@ def _pieces_holding_z(d: LureData, X: np.ndarray, U: np.ndarray, ne: int) -> lis
 
 def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: np.ndarray, tscale: float,
                  scale: float, modes: dict | None = None, problems: dict | None = None) -> _Mode:
-    """The mode the solution takes from x: the small implicit step's pieces when that mode is valid at x, else
-    the valid mode whose velocity is nearest the small step's.  ``modes`` caches the modes of one input piece
-    (a mode depends on its pieces, Ae and U only; a combination with singular H_V G_V keeps its error),
-    ``problems`` the small step's :func:`_step_problem` by step length (it depends on d and h only)."""
+    """The mode the solution takes from x: the one combination whose pieces hold z at x when it is the only one
+    and its mode is valid (the solution's mode at x is among those combinations, :func:`_pieces_holding_z`);
+    else the small implicit step's pieces when that mode is valid at x, else the valid mode whose velocity is
+    nearest the small step's.  The first rule picks what the other two would (the small step's pieces, when
+    valid, are that one combination; when not, it is the only valid candidate) without the small step, at
+    about half the calls of theorem5's trajectories; where the small step's pieces are a combination with
+    singular H_V G_V that does not hold z at x, it gives the mode where they raised.  ``modes`` caches the modes
+    of one input piece (a mode depends on its pieces, Ae and U only; a combination with singular H_V G_V keeps
+    its error), ``problems`` the small step's :func:`_step_problem` by step length (it depends on d and h
+    only)."""
     modes = {} if modes is None else modes
     problems = {} if problems is None else problems
 
@@ -487,6 +493,14 @@ def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: 
         return modes[combo]
 
     X = np.concatenate([x, xi])
+    holding = _pieces_holding_z(d, X, U, Ae.shape[0])
+    if all(len(ks) == 1 for ks in holding):
+        # one combination holds its z-constraints at X: when its mode is valid it is the only consistent one
+        # (every valid combination is among those held, _pieces_holding_z), so whatever the small step's guess,
+        # the rules below return it: the guess valid is this mode, the guess invalid leaves it the only candidate
+        only = mode_of(tuple(ks[0] for ks in holding))
+        if not isinstance(only, OracleError) and _valid(only, X, scale):
+            return only
     h = 1e-9 * tscale
     if h not in problems:
         problems[h] = _step_problem(d, h)
@@ -500,7 +514,7 @@ def _choose_mode(d: LureData, x: np.ndarray, xi: np.ndarray, Ae: np.ndarray, U: 
         if _valid(m, X, scale):
             return m
     candidates = []
-    for combo in itertools.product(*_pieces_holding_z(d, X, U, Ae.shape[0])):
+    for combo in itertools.product(*holding):
         if combo in tried:
             continue
         m = mode_of(combo)
