@@ -1,7 +1,7 @@
 """Issue 20: theorem campaigns with every check (scheme residual, accuracy against the exact reference at h/16,
 the continuous bound on the exact trajectory, jumps), each figure printed beside its goal.
 
-* examples per CPU second for theorem4, theorem5, lemma6 at 1000 examples on one worker, the median of 3 runs
+* examples per CPU second for theorem4, theorem5, lemma6 at 1000 examples on one worker, the median of 5 runs
   (goal: 30), and for every other campaign at 200 examples (reported);
 * the same campaign beside a process that keeps one core busy (a shared machine): wall time within 1.5x of the
   quiet run (the campaign runs its small dense algebra on one BLAS thread, workbench.blas).
@@ -18,7 +18,9 @@ import time
 import pytest
 
 GOAL = 30.0
-ROUNDS = 3          # runs of each goal campaign; the goal is judged on their median
+# runs of each goal campaign; the goal is judged on their median.  5 since 2026-12-24, late night: two benchmark
+# runs of the same code twelve minutes apart gave theorem5 medians of 38.9 and 29.1 (its six runs 26.0 to 39.2)
+ROUNDS = 5
 
 
 def _campaign(name: str, examples: int, seed: int = 1) -> dict:
