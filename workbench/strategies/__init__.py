@@ -9,8 +9,8 @@ negative control that breaks one hypothesis.
 * :func:`monotone_map_tables` - ``[mapping]`` tables over every kind, drawn evenly;
 * :func:`pac_inputs` - piecewise-AC inputs with exact breakpoints (:func:`pac_input_pieces`: their data);
   :func:`sine_channels`; :func:`step_sizes`;
-* draw helpers for composites: :func:`cached_strategy`, :func:`cached_integers`, :func:`cached_sampled_from` (a strategy built once),
-  :func:`integer_rows`, :func:`full_column_rank_rows`,
+* draw helpers for composites: :func:`cached_strategy`, :func:`cached_integers`, :func:`cached_sampled_from`
+  (a strategy built once), :func:`integer_rows`, :func:`full_column_rank_rows`,
   :func:`positive_definite_matrix`, :func:`domain_points`, :func:`admissible_state`.
 """
 from ._internal import (cached_strategy, cached_integers, cached_sampled_from, integer_rows, full_column_rank_rows, positive_definite_matrix, ObserverProblem, observer_problems, infeasible_observer_problems, strictly_passive_triples, monotone_graphs, monotone_maps, non_monotone_maps, pac_inputs, step_sizes, grid_observer_problem, decimal_observer_problem, many_contact_lcs, admissible_state, domain_points, pac_input_pieces, sine_channels, monotone_map_tables, MAP_TABLE_KINDS)
