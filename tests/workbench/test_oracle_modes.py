@@ -62,15 +62,15 @@ def _definition(d, x, u, h, scale):
 
 
 @st.composite
-def steps(draw):
+def steps(draw, graphs=GRAPHS):
     n = draw(st.integers(1, 3))
     l_dim = draw(st.integers(1, 3))
     mat = lambda r, c: np.array(draw(st.lists(st.integers(-3, 3), min_size=r * c, max_size=r * c)),
                                 float).reshape(r, c)
-    kinds = [draw(st.sampled_from(sorted(GRAPHS))) for _ in range(l_dim)]
+    kinds = [draw(st.sampled_from(sorted(graphs))) for _ in range(l_dim)]
     d = LureData(mat(n, n), mat(n, 1), mat(n, l_dim), mat(l_dim, n), np.zeros((l_dim, 1)),
                  np.array(draw(st.lists(st.integers(-2, 2), min_size=l_dim, max_size=l_dim)), float) / 2,
-                 tuple(GRAPHS[k] for k in kinds))
+                 tuple(graphs[k] for k in kinds))
     x = np.array(draw(st.lists(st.integers(-4, 4), min_size=n, max_size=n)), float) / 4
     u = np.array([draw(st.integers(-2, 2))], float)
     h = draw(st.sampled_from([1e-9, 1e-3, 0.1]))
@@ -193,6 +193,17 @@ def _by_the_step(d, x, xi, Ae, U, tscale, scale):
     return min(valid, key=lambda c: float(np.linalg.norm(_mode(d, c, Ae, U).Aaug[:d.n] @ X - v_step))), None
 
 
+@st.composite
+def at_a_pieces_end(draw):
+    """States where one piece combination holds z and component 0 sits at its piece's end: every component's
+    graph is one piece that ends (w = z on z <= 0, no wall there), F puts z_0 at 0 and the others inside.  With
+    the maps' maximal monotone graphs the one piece holding z is interior, hence valid, and the first rule's
+    validity test is never asked; here the held piece is left at once whenever z_0 rises (no consistent mode)."""
+    d, x, u, h = draw(steps(graphs={"ending": (Line(1.0, 0.0, -np.inf, 0.0),)}))
+    inside = np.array([0.0] + [draw(st.integers(1, 4)) / 2 for _ in range(d.l - 1)])
+    return LureData(d.A, d.B, d.G, d.H, d.E, -(d.H @ x) - inside, d.graphs), x, u, h
+
+
 def _chosen(d, x, xi, Ae, U, tscale, scale, choose=_choose_mode):
     try:
         return choose(d, x, xi, Ae, U, tscale, scale).combo
@@ -201,12 +212,13 @@ def _chosen(d, x, xi, Ae, U, tscale, scale, choose=_choose_mode):
 
 
 @settings(max_examples=300, deadline=None)
-@given(steps())
+@given(st.one_of(steps(), at_a_pieces_end()))
 def test_the_mode_chosen_is_the_small_steps_rules(case):
     """_choose_mode takes the one combination holding z at x without the small step when its mode is valid; the
     proposition: that is what the small step's rules choose (the first rule only saves their work).  Where the
     small step's own pieces have a singular mode (the rules raise), the choice must still be a valid mode that
-    holds z at x, or an OracleError."""
+    holds z at x, or an OracleError.  A first rule without its validity test fails this (tried: on the states
+    at_a_pieces_end draws, where the one held piece is left at once)."""
     d, x, u, _h = case
     xi, Ae, U = np.array([1.0]), np.zeros((1, 1)), u.reshape(-1, 1)
     scale = 1.0 + float(np.max(np.abs(x)))
