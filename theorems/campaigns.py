@@ -152,6 +152,7 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
     from hypothesis import seed as hseed
 
     from workbench.blas import single_blas_thread
+    from workbench.collector import rare_collections
     from workbench.simulation.engine import compiled_loop_preferred
 
     from .memo import campaign_scope
@@ -201,8 +202,9 @@ def run_campaign(name: str, strategy, check: Callable, *, examples: int = 100, s
 
     try:
         # small dense algebra on one BLAS thread (workbench.blas); every run in the compiled loop, its load paid once;
-        # the repeated certificates and simulations of hypothesis's examples computed once (theorems/memo.py)
-        with single_blas_thread, compiled_loop_preferred(), campaign_scope():
+        # the repeated certificates and simulations of hypothesis's examples computed once (theorems/memo.py); the
+        # cyclic collector in larger batches (workbench.collector)
+        with single_blas_thread, compiled_loop_preferred(), campaign_scope(), rare_collections:
             prop()
     except _Violation:
         pass

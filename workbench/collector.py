@@ -1,0 +1,55 @@
+"""Python's cyclic garbage collector run less often, scoped to a campaign.
+
+A campaign allocates millions of small containers (hypothesis's choice sequences, Fractions, numpy arrays) and
+keeps a large heap alive (sympy, numba, scipy, hypothesis's data tree).  With CPython's default thresholds
+(700, 10, 10) the collector ran 1876 collections in theorem5 at 1000 examples (seed 1, hypothesis 6.177.3),
+2.6 to 3.2 CPU s of 43 to 55, 1.8 to 2.1 s of them full collections that walk the whole heap; with the first
+generation's threshold at 10,000 allocations, 377 collections and 0.8 to 1.0 s (gc.callbacks, docs/benchmarks.md).
+Garbage cycles are still collected, only in larger batches: a campaign's peak memory grew from 282 to 307 MB
+there.  Nothing a campaign computes depends on when the collector runs (its JSON is byte-identical).
+
+:data:`rare_collections` raises the first generation's threshold for the duration of the work it wraps (a
+``with`` block or a decorated function) and restores the thresholds after, whatever happened inside; a
+threshold already higher is kept, and a collector the user disabled (``gc.disable()`` or a threshold of 0)
+stays so.
+"""
+from __future__ import annotations
+
+import gc
+import threading
+from contextlib import ContextDecorator
+
+__all__ = ["rare_collections", "RareCollections", "FIRST_GENERATION"]
+
+FIRST_GENERATION = 10_000     # allocations between two collections of the youngest generation (CPython: 700)
+
+
+class RareCollections(ContextDecorator):
+    """The context (and decorator) that raises gc's first threshold while active (module docstring); reentrant:
+    only the outermost entry changes and restores the thresholds."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._depth = 0
+        self._saved = None
+
+    def __enter__(self):
+        with self._lock:
+            if self._depth == 0:
+                self._saved = gc.get_threshold()
+                first, *rest = self._saved
+                if 0 < first < FIRST_GENERATION:
+                    gc.set_threshold(FIRST_GENERATION, *rest)
+            self._depth += 1
+        return self
+
+    def __exit__(self, *exc):
+        with self._lock:
+            self._depth -= 1
+            if self._depth == 0:
+                gc.set_threshold(*self._saved)
+                self._saved = None
+        return False
+
+
+rare_collections = RareCollections()
