@@ -129,3 +129,47 @@ def test_the_hard_observer_instances(benchmark):
     print(f"\n  theorem4, hard instances: {out['examples']} examples in {out['cpu']:.1f} CPU s "
           f"({out['examples'] / out['cpu']:.1f} examples per CPU second)")
     assert out["passed"]
+
+
+COLLECTOR = """
+import gc, json, sys, time
+import workbench.collector
+workbench.collector.FIRST_GENERATION = int(sys.argv[1])
+spent, started = [0.0, 0, 0.0], [0.0]
+def timed(phase, info):
+    if phase == "start":
+        started[0] = time.process_time()
+        return
+    d = time.process_time() - started[0]
+    spent[0] += d
+    spent[1] += 1
+    spent[2] += d if info["generation"] == 2 else 0.0
+gc.callbacks.append(timed)
+import contextlib, io
+from workbench.cli import main
+out = io.StringIO()
+with contextlib.redirect_stdout(out):
+    main(["theorem", "theorem5", "--examples", sys.argv[2], "--seed", "1", "--json"])
+print(json.dumps({"gc": spent[0], "collections": spent[1], "full": spent[2], "cpu": time.process_time(),
+                  "result": json.loads(out.getvalue())}))
+"""
+
+
+def test_the_cyclic_collectors_share(benchmark):
+    """theorem5 at 1000 examples with the collector's first threshold at CPython's 700 and at the campaigns'
+    (workbench.collector): the CPU seconds spent in collections (gc.callbacks) and the campaign's, the same
+    JSON from both."""
+    def run(first):
+        r = subprocess.run([sys.executable, "-c", COLLECTOR, str(first), "1000"], capture_output=True, text=True,
+                           timeout=3600)
+        assert r.returncode == 0, r.stderr[-2000:]
+        return json.loads(r.stdout.strip().splitlines()[-1])
+
+    from workbench.collector import FIRST_GENERATION
+
+    default = run(700)
+    raised = benchmark.pedantic(run, args=(FIRST_GENERATION,), rounds=1, iterations=1)
+    for label, r in (("700 (CPython)", default), (f"{FIRST_GENERATION} (campaigns)", raised)):
+        print(f"\n  first threshold {label}: {r['collections']} collections, {r['gc']:.2f} CPU s "
+              f"({r['full']:.2f} s full) of the campaign's {r['cpu']:.1f} s ({100 * r['gc'] / r['cpu']:.1f}%)")
+    assert raised["result"] == default["result"]       # when the collector runs changes nothing a campaign finds
