@@ -1,4 +1,4 @@
-"""Python's cyclic garbage collector run less often, scoped to a campaign.
+"""Python's cyclic garbage collector run less often, scoped to a command or a campaign.
 
 A campaign allocates millions of small containers (hypothesis's choice sequences, Fractions, numpy arrays) and
 keeps a large heap alive (sympy, numba, scipy, hypothesis's data tree).  With CPython's default thresholds
@@ -8,10 +8,17 @@ generation's threshold at 10,000 allocations, 377 collections and 0.8 to 1.0 s (
 Garbage cycles are still collected, only in larger batches: a campaign's peak memory grew from 282 to 307 MB
 there.  Nothing a campaign computes depends on when the collector runs (its JSON is byte-identical).
 
+The same holds of the other commands on a smaller scale: ``workbench repro section6`` (the main job) spent 0.68
+of its 4.05 CPU s in 680 collections, mostly while importing sympy, numba, scipy and cvxpy, and 0.33 s in 56 with
+the raised threshold.  So :func:`workbench.cli.main` runs every command inside it, and
+:func:`theorems.campaigns.run_campaign` too (a campaign's chunks run it in their worker processes, and a
+Python user calls it directly).
+
 :data:`rare_collections` raises the first generation's threshold for the duration of the work it wraps (a
 ``with`` block or a decorated function) and restores the thresholds after, whatever happened inside; a
 threshold already higher is kept, and a collector the user disabled (``gc.disable()`` or a threshold of 0)
-stays so.
+stays so (``workbench simulate`` disables it for its own run: one simulation makes no garbage cycles to speak
+of).
 """
 from __future__ import annotations
 

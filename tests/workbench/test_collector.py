@@ -72,7 +72,7 @@ def test_a_campaigns_checks_run_with_the_raised_threshold(thresholds):
 
 def test_the_theorem_command_runs_with_the_raised_threshold(thresholds, monkeypatch, capsys):
     """``workbench theorem``, its imports included (where the collector ran full collections over sympy's and
-    numba's new objects), runs under the raised threshold."""
+    numba's new objects), runs under the raised threshold (workbench.cli.main)."""
     import theorems.parallel as parallel
 
     from workbench import cli
@@ -88,5 +88,29 @@ def test_the_theorem_command_runs_with_the_raised_threshold(thresholds, monkeypa
     monkeypatch.setattr(parallel, "run_parallel", watched)
     assert cli.main(["theorem", "lemma1", "--examples", "2", "--seed", "1", "--json"]) == 0
     capsys.readouterr()
+    assert seen == [FIRST_GENERATION]
+    assert gc.get_threshold() == (700, 10, 10)
+
+
+@pytest.mark.parametrize("command, module, func", [("examples", "workbench.cli.examples", "cmd_examples"),
+                                                   ("repro", "paper_repro.cli", "cmd_repro")])
+def test_every_command_runs_with_the_raised_threshold(thresholds, monkeypatch, command, module, func):
+    """Every command runs inside it (``repro section6``, the main job, spent 0.68 of its 4.05 CPU s in
+    collections at CPython's thresholds): the command's function, replaced by one that records the threshold,
+    sees the raised one, and the process's comes back after, also when the command fails."""
+    import importlib
+
+    from workbench import cli
+
+    gc.set_threshold(700, 10, 10)
+    seen = []
+
+    def recording(args):
+        seen.append(gc.get_threshold()[0])
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(importlib.import_module(module), func, recording)
+    argv = [command] if command == "examples" else [command, "section6", "--out", "unused"]
+    assert cli.main(argv) == 130
     assert seen == [FIRST_GENERATION]
     assert gc.get_threshold() == (700, 10, 10)

@@ -112,13 +112,16 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     args = parser.parse_args(argv)
+    from ..collector import rare_collections
     try:
-        if args.command == "theorem":        # campaigns draw their own progress bar
-            code = args.func(args)
-        else:
-            from .common import phase_display
-            with phase_display(args):
+        # the cyclic collector in larger batches while the command imports and runs (workbench.collector)
+        with rare_collections:
+            if args.command == "theorem":        # campaigns draw their own progress bar
                 code = args.func(args)
+            else:
+                from .common import phase_display
+                with phase_display(args):
+                    code = args.func(args)
         sys.stdout.flush()
         return code
     except BrokenPipeError:

@@ -11,7 +11,6 @@ import json
 import sys
 from pathlib import Path
 
-from ..collector import rare_collections
 from ..errors import InputError
 from .common import Verbosity, common_flags
 
@@ -122,7 +121,6 @@ def _hypothesis_home() -> str | None:
     return home
 
 
-@rare_collections        # the cyclic collector less often while the command imports and runs (workbench.collector)
 def cmd_theorem(args) -> int:
     from theorems import RESULTS, module
     from theorems.parallel import run_parallel, termination_as_interrupt
