@@ -121,6 +121,27 @@ def test_signals_are_noted_while_the_pool_is_waited_on_and_handled_at_the_loops_
                 noted.deliver()
             assert received == [signal.SIGTERM] and noted == []
         assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL      # termination_as_interrupt's again
-    with pytest.raises(KeyboardInterrupt):               # one noted after the loop's last look is still handled
-        with parallel._signals_noted():
+    # SIGINT's handler set here as Python sets it at start-up: a process started with SIGINT ignored (a shell's
+    # background job, nohup) keeps it ignored, and there a noted SIGINT is rightly dropped (the test below)
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):               # one noted after the loop's last look is still handled
+            with parallel._signals_noted():
+                os.kill(os.getpid(), signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGINT, inherited)
+
+
+def test_a_noted_signal_whose_handler_was_ignore_is_dropped():
+    # SIGINT ignored before the wait (a campaign started as a background job): noted, then delivered to SIG_IGN,
+    # which does nothing; the handler is SIG_IGN again after
+    import theorems.parallel as parallel
+
+    inherited = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with parallel._signals_noted() as noted:
             os.kill(os.getpid(), signal.SIGINT)
+            assert noted == [signal.SIGINT]
+        assert noted == [] and signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, inherited)
