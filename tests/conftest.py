@@ -20,6 +20,20 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.ge
 _WARMING: dict = {}
 
 
+def pytest_sessionstart(session):
+    """Every test process runs with the cyclic collector's first threshold raised, as the workbench's commands
+    and campaigns do (workbench.collector): in the default run the collector took 15.1 of the workers' 194 CPU s
+    at CPython's threshold (13,873 collections), and 4.8 s in 799 with the raised one (2026-12-25)."""
+    import gc
+
+    from workbench.collector import FIRST_GENERATION
+
+    # set directly, not by entering rare_collections: its tests need it unentered (tests/workbench/test_collector.py)
+    first, *rest = gc.get_threshold()
+    if 0 < first < FIRST_GENERATION:
+        gc.set_threshold(FIRST_GENERATION, *rest)
+
+
 def pytest_configure(config):
     """Under pytest-xdist, the controller compiles the simulation loop once, while the workers start.
 
