@@ -1,4 +1,5 @@
-"""workbench.collector: the cyclic collector's first threshold raised while a campaign runs, and restored after."""
+"""workbench.collector: the cyclic collector's first threshold raised while a command or a campaign runs, and restored
+after."""
 import gc
 
 import pytest
