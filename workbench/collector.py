@@ -6,7 +6,8 @@ keeps a large heap alive (sympy, numba, scipy, hypothesis's data tree).  With CP
 hypothesis 6.177.3): 2.46 CPU s of the command's 37.8, 1.71 s of them full collections that walk the whole heap;
 with the first generation's threshold at 10,000 allocations, 116 collections and 0.87 s, 0.07 s of them
 full (gc.callbacks; benchmarks/test_campaign_speed_bench.py, docs/benchmarks.md).  Garbage cycles are still
-collected, only in larger batches: the command's peak memory grew from 284 to 307 MB.  Nothing a campaign computes depends on when the collector runs (its JSON is byte-identical).
+collected, only in larger batches: the command's peak memory grew from 284 to 307 MB.  Nothing a campaign
+computes depends on when the collector runs (its JSON is byte-identical).
 
 The same holds of the other commands on a smaller scale: ``workbench repro section6`` (the main job) spent 0.68
 of its 4.05 CPU s in 680 collections, mostly while importing sympy, numba, scipy and cvxpy, and 0.33 s in 56 with
