@@ -248,3 +248,63 @@ def test_a_held_combination_whose_mode_is_not_valid_is_not_chosen():
         return _mode(d, tuple(ks[0] for ks in holding), Ae, U)
 
     assert _chosen(d, x, xi, Ae, U, 1.0, 7.0, choose=unchecked) == (0,)
+
+
+def _sliding_relay():
+    """x' = 40 x - w - 1, z = 10 x, w in Sgn(z), from x(0) = 1/40 (u = 1)."""
+    from fractions import Fraction
+
+    from workbench.oracle.reading import OracleInput
+
+    d = LureData(np.array([[40.0]]), np.array([[-1.0]]), np.array([[1.0]]), np.array([[10.0]]), np.zeros((1, 1)),
+                 np.zeros(1), (graph_of_table("relay", {"amplitude": 1.0}),))
+    return d, OracleInput([(Fraction(0), (Fraction(1),), (Fraction(0),))]), np.array([1 / 40])
+
+
+def test_an_unstable_sliding_equilibrium_is_held():
+    """While x > 0, w = 1 and x = 1/20 - e^(40 t)/40, which reaches 0 at t* = ln 2 / 40; from there the solution
+    is x = 0, w = -1 (unique: the inclusion x' in 40 x - 1 - Sgn(10 x) is a monotone one plus a Lipschitz term).
+    At x = 0 two modes are valid at once: w = -1 on z <= 0, where x' = 40 x (an unstable equilibrium), and the
+    vertical piece, z held at 0 with w = -1 at the end of its range.  The first holds x = 0 only in exact
+    arithmetic: the event's roundoff grows like e^(40 (t - t*)), 10^34 by t = 2.  The small step's rule takes
+    the vertical piece (found by the campaigns: theorem4, 300 examples, seed 1, hypothesis 6.155.2, example 9,
+    a relay at x = 5.6e-17 with x' = 1.9 x there).  Tolerance: the event is located to EVENT_TOL in time and
+    |x'| <= 2 before it, so |x(t*)| <= 2e-13 and the vertical piece keeps it; 1e-9 is 5000 times that."""
+    import math
+
+    from workbench.oracle.eventdriven import exact_trajectory
+
+    d, u, x0 = _sliding_relay()
+    ex = exact_trajectory(d, u, 2, x0)
+    t_star = math.log(2) / 40
+    for t in (0.005, 0.015):
+        assert abs(ex.state(t)[0] - (1 / 20 - math.exp(40 * t) / 40)) <= 1e-12
+    assert [s.combo for s in ex.segments] == [(2,), (1,)]
+    assert abs(float(ex.segments[1].start) + ex.segments[1].tau0 - t_star) <= 1e-12
+    for t in (0.1, 1, 2):
+        assert abs(ex.state(t)[0]) <= 1e-9
+
+
+def test_the_first_valid_held_mode_leaves_the_unstable_equilibrium(monkeypatch):
+    """Negative control of the test above: a mode choice that takes the first held combination whenever its mode
+    is valid, several being held, picks w = -1 on z <= 0 at x = 0, and the reference leaves the equilibrium."""
+    import workbench.oracle.eventdriven as eventdriven
+
+    real = eventdriven._choose_mode
+
+    def first_valid(d, x, xi, Ae, U, tscale, scale, modes=None, problems=None):
+        X = np.concatenate([x, xi])
+        for combo in itertools.product(*_pieces_holding_z(d, X, U, Ae.shape[0])):
+            m = _mode(d, combo, Ae, U)
+            if _valid(m, X, scale):
+                return m
+            break
+        return real(d, x, xi, Ae, U, tscale, scale, modes, problems)
+
+    monkeypatch.setattr(eventdriven, "_choose_mode", first_valid)
+    d, u, x0 = _sliding_relay()
+    try:
+        ex = eventdriven.exact_trajectory(d, u, 2, x0)
+    except OracleError:           # or it chatters about x = 0 until the oracle calls it Zeno
+        return
+    assert abs(ex.state(2)[0]) > 1e-6
