@@ -95,7 +95,7 @@ def test_the_theorem_command_runs_with_the_raised_threshold(thresholds, monkeypa
 
 @pytest.mark.parametrize("command, module, func", [("examples", "workbench.cli.examples", "cmd_examples"),
                                                    ("repro", "paper_repro.cli", "cmd_repro")])
-def test_every_command_runs_with_the_raised_threshold(thresholds, monkeypatch, command, module, func):
+def test_every_command_runs_with_the_raised_threshold(thresholds, monkeypatch, tmp_path, command, module, func):
     """Every command runs inside it (``repro section6``, the main job, spent 0.68 of its 4.05 CPU s in
     collections at CPython's thresholds): the command's function, replaced by one that records the threshold,
     sees the raised one, and the process's comes back after, also when the command fails."""
@@ -111,7 +111,7 @@ def test_every_command_runs_with_the_raised_threshold(thresholds, monkeypatch, c
         raise KeyboardInterrupt
 
     monkeypatch.setattr(importlib.import_module(module), func, recording)
-    argv = [command] if command == "examples" else [command, "section6", "--out", "unused"]
+    argv = [command] if command == "examples" else [command, "section6", "--out", str(tmp_path / "out")]
     assert cli.main(argv) == 130
     assert seen == [FIRST_GENERATION]
     assert gc.get_threshold() == (700, 10, 10)
