@@ -26,12 +26,10 @@ def pytest_sessionstart(session):
     at CPython's threshold (13,873 collections), and 4.8 s in 799 with the raised one (2026-12-25)."""
     import gc
 
-    from workbench.collector import FIRST_GENERATION
+    from workbench.collector import raised_thresholds
 
-    # set directly, not by entering rare_collections: its tests need it unentered (tests/workbench/test_collector.py)
-    first, *rest = gc.get_threshold()
-    if 0 < first < FIRST_GENERATION:
-        gc.set_threshold(FIRST_GENERATION, *rest)
+    # set, not entered as rare_collections: its own tests need it unentered (tests/workbench/test_collector.py)
+    gc.set_threshold(*raised_thresholds(gc.get_threshold()))
 
 
 def pytest_configure(config):

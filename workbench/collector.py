@@ -27,9 +27,26 @@ import gc
 import threading
 from contextlib import ContextDecorator
 
-__all__ = ["rare_collections", "RareCollections", "FIRST_GENERATION"]
+__all__ = ["rare_collections", "RareCollections", "raised_thresholds", "FIRST_GENERATION"]
 
 FIRST_GENERATION = 10_000     # allocations between two collections of the youngest generation (CPython: 700)
+
+
+def raised_thresholds(thresholds: tuple) -> tuple:
+    """The collector's thresholds with the first raised to :data:`FIRST_GENERATION`, unless it is 0 (the user
+    disabled collection) or already higher.
+
+    Parameters
+    ----------
+    thresholds : tuple of int
+        As ``gc.get_threshold()`` gives them.
+
+    Returns
+    -------
+    tuple of int
+    """
+    first, *rest = thresholds
+    return (FIRST_GENERATION, *rest) if 0 < first < FIRST_GENERATION else tuple(thresholds)
 
 
 class RareCollections(ContextDecorator):
@@ -45,9 +62,7 @@ class RareCollections(ContextDecorator):
         with self._lock:
             if self._depth == 0:
                 self._saved = gc.get_threshold()
-                first, *rest = self._saved
-                if 0 < first < FIRST_GENERATION:
-                    gc.set_threshold(FIRST_GENERATION, *rest)
+                gc.set_threshold(*raised_thresholds(self._saved))
             self._depth += 1
         return self
 
