@@ -303,8 +303,6 @@ def test_the_first_valid_held_mode_leaves_the_unstable_equilibrium(monkeypatch):
 
     monkeypatch.setattr(eventdriven, "_choose_mode", first_valid)
     d, u, x0 = _sliding_relay()
-    try:
-        ex = eventdriven.exact_trajectory(d, u, 2, x0)
-    except OracleError:           # or it chatters about x = 0 until the oracle calls it Zeno
-        return
-    assert abs(ex.state(2)[0]) > 1e-6
+    ex = eventdriven.exact_trajectory(d, u, 2, x0)
+    assert [s.combo for s in ex.segments[:2]] == [(2,), (0,)]       # w = -1 on z <= 0 taken at x = 0
+    assert abs(ex.state(2)[0]) > 1e-6                               # and the roundoff grown (-8.6e11 measured)
