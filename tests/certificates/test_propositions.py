@@ -32,6 +32,9 @@ EXPECTED = {   # corpus entry: (proposition key, words of its title, words of it
     "separation_lcs": ("closed-loop/separation-lcs", "Theorem 9 with Theorem 7", "P-matrix", 0),
     "separation_lure": ("closed-loop/separation-lure", "Theorem 8 with Theorem 7", "(57)", 1),
     "direct_lcs": ("closed-loop/direct", "Theorem 6 applied to", "(58)", 0),   # the LCS map is data, F >= 0 a claim
+    # the noise gains (beyond the paper): the route chooses the proposition, the basic one by default
+    "section6_robust": ("observer-robust/(30)", "basic observer's error under noise", "LMI (30), K = 0", 3),
+    "relay_robust_extended": ("observer-robust/bounded-range", "rho of bounded range", "kappa^2 I - K^T K >= 0", 3),
 }
 
 
