@@ -1,6 +1,6 @@
 """Mutation testing of the trusted kernel (``certificates/``): how much of the kernel do its tests pin?
 
-    python tools/mutate_kernel.py [--workers 2] [--only FILE] [--extended] [--report out/mutation.json]
+    python tools/mutate_kernel.py [--workers 2] [--only FILE [--lines A-B]] [--extended] [--report out/mutation.json]
 
 Each mutant changes one thing in one kernel file; the kernel's own tests (``tests/certificates``) run
 against it and must fail ("killed").  Operators (the set of the issue-9 review, plus --extended):
@@ -12,6 +12,9 @@ against it and must fail ("killed").  Operators (the set of the issue-9 review, 
 * ``delete``   a claim deleted: the ``v.add(...)`` statement removed;
 * ``raise``    a ``raise`` statement removed;
 * ``arith`` (--extended) ``+`` <-> ``-``, ``*`` <-> ``/``.
+
+``--only FILE --lines A-B`` runs the mutants whose node starts on lines A to B of that file: after a change to a
+few lines, or to re-run mutants a run may have judged on a copy taken mid-edit (2026-12-25).
 
 A mutant runs in a scratch folder holding the mutated copy of ``certificates/`` and a link to ``tests/``,
 with ``python -m pytest tests/certificates -x``; the scratch folder comes first on ``sys.path`` (the
@@ -29,6 +32,7 @@ import argparse
 import ast
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -198,6 +202,22 @@ def mutants_of(path: Path, extended: bool) -> list[tuple[Mutant, str]]:
     return out
 
 
+def lines_span(text: str) -> tuple[int, int]:
+    """``"A-B"`` (or ``"A"``) as the inclusive line range (A, B); ValueError for anything else."""
+    m = re.fullmatch(r"(\d+)(?:-(\d+))?", text)
+    lo = int(m.group(1)) if m else 0
+    hi = int(m.group(2) or lo) if m else 0
+    if lo < 1 or hi < lo:
+        raise ValueError(f"{text!r} is not a line range A-B with 1 <= A <= B")
+    return lo, hi
+
+
+def on_lines(todo: list, span: tuple[int, int]) -> list:
+    """The (mutant, source) pairs of ``todo`` whose mutated node starts on a line of ``span`` (inclusive)."""
+    lo, hi = span
+    return [x for x in todo if lo <= x[0].line <= hi]
+
+
 def run_mutant(m: Mutant, source: str, timeout: float) -> Mutant:
     with tempfile.TemporaryDirectory(prefix="mutant-") as tmp:
         t = Path(tmp)
@@ -221,12 +241,21 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--only", help="one kernel file, e.g. control.py")
+    ap.add_argument("--lines", help="with --only: the mutants on lines A-B of that file (to re-run some, e.g. 260-280)")
     ap.add_argument("--extended", action="store_true", help="also mutate arithmetic")
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--report", default=str(ROOT / "out" / "mutation.json"))
     args = ap.parse_args(argv)
     files = [KERNEL / args.only] if args.only else sorted(p for p in KERNEL.glob("*.py"))
     todo = [x for f in files for x in mutants_of(f, args.extended)]
+    if args.lines:
+        if not args.only:
+            ap.error("--lines needs --only FILE")
+        try:
+            lo, hi = lines_span(args.lines)
+        except ValueError as exc:
+            ap.error(f"--lines: {exc}")
+        todo = on_lines(todo, (lo, hi))
     print(f"{len(todo)} mutants of {len(files)} kernel files", flush=True)
     done = []
     with ThreadPoolExecutor(max_workers=args.workers) as pool:
