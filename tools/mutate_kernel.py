@@ -246,16 +246,18 @@ def main(argv=None) -> int:
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--report", default=str(ROOT / "out" / "mutation.json"))
     args = ap.parse_args(argv)
-    files = [KERNEL / args.only] if args.only else sorted(p for p in KERNEL.glob("*.py"))
-    todo = [x for f in files for x in mutants_of(f, args.extended)]
-    if args.lines:
+    span = None
+    if args.lines:                  # refused before the mutants are built (all of them take about 20 s)
         if not args.only:
             ap.error("--lines needs --only FILE")
         try:
-            lo, hi = lines_span(args.lines)
+            span = lines_span(args.lines)
         except ValueError as exc:
             ap.error(f"--lines: {exc}")
-        todo = on_lines(todo, (lo, hi))
+    files = [KERNEL / args.only] if args.only else sorted(p for p in KERNEL.glob("*.py"))
+    todo = [x for f in files for x in mutants_of(f, args.extended)]
+    if span is not None:
+        todo = on_lines(todo, span)
     print(f"{len(todo)} mutants of {len(files)} kernel files", flush=True)
     done = []
     with ThreadPoolExecutor(max_workers=args.workers) as pool:
