@@ -1,16 +1,9 @@
 """tools/mutate_kernel.py's selection of mutants by line (``--only FILE --lines A-B``), used to re-run the mutants
 of a few lines after a change instead of the whole hour-long run."""
-import importlib.util
-import sys
-from pathlib import Path
-
 import pytest
+from tool_modules import load_tool
 
-ROOT = Path(__file__).resolve().parents[1]
-spec = importlib.util.spec_from_file_location("mutate_kernel", ROOT / "tools" / "mutate_kernel.py")
-mk = importlib.util.module_from_spec(spec)
-sys.modules["mutate_kernel"] = mk          # dataclasses look their module up
-spec.loader.exec_module(mk)
+mk = load_tool("mutate_kernel")
 
 
 def test_a_line_range_is_read_inclusive():

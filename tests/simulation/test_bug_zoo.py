@@ -4,19 +4,15 @@ runs under the ``thorough`` hypothesis profile or with WORKBENCH_BUG_ZOO=1; the 
 end to end (theta -> 1/2 in the compiled loop) and checks that the clean copy passes the integrator's tests
 (so that a caught bug is not a broken copy).  The reference-loop bug (u at the left end) left the default run
 to keep it under ten minutes: it cost 36 s, as the suite runs almost to its end before it fails."""
-import importlib.util
 import os
-import sys
 from pathlib import Path
 
 import pytest
 from hypothesis import settings
+from tool_modules import load_tool
 
 ROOT = Path(__file__).resolve().parents[2]
-spec = importlib.util.spec_from_file_location("bug_zoo", ROOT / "tools" / "bug_zoo.py")
-zoo = importlib.util.module_from_spec(spec)
-sys.modules["bug_zoo"] = zoo          # dataclasses look their module up
-spec.loader.exec_module(zoo)
+zoo = load_tool("bug_zoo")
 
 FULL = settings.default.max_examples >= 1000 or os.environ.get("WORKBENCH_BUG_ZOO") == "1"
 DEFAULT = {"theta-half"}

@@ -1,15 +1,9 @@
 """tools/zoo_checks.py: the per-check table of the bug zoo.  Its summary counts what it says, and end to end on
 one campaign a bug the scheme residual catches is flagged by that check, while the clean copy is flagged by none
 (the table's negative control)."""
-import importlib.util
-import sys
-from pathlib import Path
+from tool_modules import load_tool
 
-ROOT = Path(__file__).resolve().parents[2]
-spec = importlib.util.spec_from_file_location("zoo_checks", ROOT / "tools" / "zoo_checks.py")
-zc = importlib.util.module_from_spec(spec)
-sys.modules["zoo_checks"] = zc
-spec.loader.exec_module(zc)
+zc = load_tool("zoo_checks")
 
 
 def test_summary_counts_flags_and_sole_flags():
